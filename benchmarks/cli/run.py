@@ -1,0 +1,60 @@
+"""``csm-bench run``: run a profile's grid and write results (and the report)."""
+
+from __future__ import annotations
+
+import sys
+from pathlib import Path
+
+from . import CliError
+from .common import add_executor_args, executor_from_args
+
+HELP = "Run a benchmark profile and write its results table, provenance and report."
+
+
+def add_parser(subparsers) -> None:
+    p = subparsers.add_parser("run", help=HELP, description=HELP)
+    p.add_argument(
+        "--profile",
+        default="quick",
+        help="a shipped profile name (quick, full) or a TOML file (default: quick)",
+    )
+    p.add_argument("--out", required=True, type=Path, help="results directory")
+    p.add_argument(
+        "--force", action="store_true", help="recompute every case, ignoring cached results"
+    )
+    p.add_argument("--no-report", action="store_true", help="do not build the report")
+    p.add_argument("--no-progress", action="store_true", help="hide the progress bar")
+    add_executor_args(p)
+    p.set_defaults(func=run)
+
+
+def run(args) -> int:
+    from ..profiles import load_profile
+    from ..runner import RunInterrupted, run_profile
+
+    profile = load_profile(args.profile)
+    if args.out.exists() and not args.out.is_dir():
+        raise CliError(f"--out exists and is not a directory: {str(args.out)!r}")
+    executor = executor_from_args(args)
+    try:
+        result = run_profile(
+            profile, args.out, executor=executor, force=args.force, progress=not args.no_progress
+        )
+    except RunInterrupted as exc:
+        print(
+            f"csm-bench run: interrupted: {exc.done}/{exc.total} tasks finished and cached in "
+            f"{args.out / 'cache'}; run the same command again to resume.",
+            file=sys.stderr,
+        )
+        return 130
+    finally:
+        executor.close()
+    meta = result.metadata
+    print(f"{meta['rows']} rows in {meta['elapsed_s']:.1f} s -> {args.out / 'results.csv'}")
+    if not args.no_report:
+        from reports import build_report
+
+        paths = build_report(args.out, out=args.out / "report")
+        print(f"report: {paths['markdown']}")
+        print(f"report: {paths['html']}")
+    return 0

@@ -1,0 +1,437 @@
+"""The runner: profile -> cases -> (scene, detector) -> maps -> scores -> table on disk.
+
+One runner serves every grid. Each (case, method) task is a pure function of its
+description, so it can run in any process of any executor; its result is stored in a
+cache under a key derived from everything that determines it (case, method and
+parameters, protocol, metric settings, code and model version), written atomically.
+A rerun skips cached tasks, so an interrupted sweep resumes where it stopped and ends
+with the same table as an uninterrupted one.
+
+Two protocols share the machinery:
+
+``default``
+    every method with its profile parameters on the evaluation seeds;
+``tuned``
+    for methods marked ``tune``, the detector's ``tune_param`` is chosen on the
+    tuning seeds (highest mean tolerance F1 over the groups marked ``tune``), then
+    evaluated on the evaluation seeds of those groups.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+import time
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+from tqdm.auto import tqdm
+
+import baselines
+
+from . import provenance
+from .atomic import atomic_path, atomic_write_json, atomic_write_text
+from .cases import Case, build_cases, render_case
+from .executor import Executor, LocalExecutor
+from .profiles import MethodSpec, Profile
+
+__all__ = ["RunResult", "Task", "execute_task", "run_profile", "CASE_COLUMNS"]
+
+CASE_COLUMNS = [
+    "protocol",
+    "group",
+    "shape",
+    "sweep",
+    "sweep_value",
+    "degradation",
+    "level",
+    "seed",
+    "method",
+    "label",
+]
+RESULTS_FORMAT = 1
+
+
+@dataclass(frozen=True)
+class Task:
+    """One detector on one case: scored (``kind="score"``) or swept (``"sweep"``)."""
+
+    kind: str
+    case: Case
+    method: str
+    label: str
+    params: dict
+    protocol: str
+    max_dist: float
+    code_version: str
+    maps_dir: str | None = None
+    fingerprint: str = ""
+    grid: tuple = field(default_factory=tuple)
+
+    def key(self) -> str:
+        blob = json.dumps(
+            {
+                "format": RESULTS_FORMAT,
+                "kind": self.kind,
+                "case": self.case.to_dict(),
+                "method": self.method,
+                "params": self.params,
+                "protocol": self.protocol,
+                "max_dist": self.max_dist,
+                "code": self.code_version,
+                "model": self.fingerprint,
+                "grid": list(self.grid),
+                "maps": self.maps_dir is not None,
+            },
+            sort_keys=True,
+            default=str,
+        )
+        return hashlib.sha256(blob.encode()).hexdigest()
+
+
+# Per-process caches: a detector is built (and an ONNX session opened) once per process.
+_DETECTORS: dict[str, baselines.Detector] = {}
+
+
+def _detector(method: str, params: dict) -> baselines.Detector:
+    key = json.dumps([method, params], sort_keys=True, default=str)
+    if key not in _DETECTORS:
+        _DETECTORS[key] = baselines.get(method, **params)
+    return _DETECTORS[key]
+
+
+def _case_fields(task: Task) -> dict:
+    c = task.case
+    return {
+        "protocol": task.protocol,
+        "group": c.group,
+        "shape": c.shape,
+        "sweep": c.sweep,
+        "sweep_value": c.sweep_value,
+        "degradation": c.degradation,
+        "level": c.level,
+        "seed": c.seed,
+        "method": task.method,
+        "label": task.label,
+    }
+
+
+def _save_maps(task: Task, scene, image, edges) -> None:
+    import cv2
+
+    c = task.case
+    folder = (
+        Path(task.maps_dir)
+        / c.group
+        / (f"{c.shape}_{c.sweep}{c.sweep_value:g}_{c.degradation}{c.level:g}")
+    )
+    for name, array in (
+        ("image", image),
+        ("truth", scene.contour.astype(np.uint8) * 255),
+        (task.label, edges.astype(np.uint8) * 255),
+    ):
+        path = folder / f"{name}.png"
+        if name != task.label and path.exists():
+            continue
+        ok, buf = cv2.imencode(".png", np.ascontiguousarray(array))
+        if ok:
+            with atomic_path(path) as tmp:
+                tmp.write_bytes(buf.tobytes())
+
+
+def execute_task(task: Task) -> list[dict]:
+    """Run one task and return its rows (one for "score", one per grid value for "sweep")."""
+    import cv2
+
+    from . import metrics
+
+    cv2.setNumThreads(1)  # timings are single-threaded, whatever the executor
+    scene, image = render_case(task.case)
+    detector = _detector(task.method, task.params)
+    base = _case_fields(task)
+    if task.kind == "sweep":
+        maps = detector.detect_sweep(image, task.grid)
+        rows = []
+        for value, edges in zip(task.grid, maps, strict=False):
+            scores = metrics.boundary_scores(edges, scene.contour, max_dist=task.max_dist)
+            rows.append(
+                {
+                    **base,
+                    "param": detector.tune_param,
+                    "value": float(value),
+                    "tol_precision": scores["precision"],
+                    "tol_recall": scores["recall"],
+                    "tol_f1": scores["f1"],
+                }
+            )
+        return rows
+    start = time.perf_counter()
+    edges = detector.detect(image)
+    elapsed = time.perf_counter() - start
+    scores = metrics.score_all(
+        edges, scene.contour, image=image, geometry=scene.geometry, max_dist=task.max_dist
+    )
+    if task.maps_dir is not None:
+        _save_maps(task, scene, image, edges)
+    return [{**base, **scores, "time_s": elapsed}]
+
+
+def _run_cached(tasks, *, executor: Executor, cache_dir: Path, force: bool, desc: str, progress):
+    """Rows of every task, in task order, computing only those not cached."""
+    results: list[list[dict] | None] = [None] * len(tasks)
+    todo = []
+    for i, task in enumerate(tasks):
+        path = cache_dir / f"{task.key()}.json"
+        if not force and path.is_file():
+            try:
+                results[i] = json.loads(path.read_text())["rows"]
+                continue
+            except (ValueError, KeyError):
+                pass  # unreadable entry: recompute it
+        todo.append(i)
+    bar = tqdm(
+        total=len(tasks),
+        initial=len(tasks) - len(todo),
+        desc=desc,
+        unit="task",
+        disable=not progress,
+        dynamic_ncols=True,
+    )
+    try:
+        for j, rows in executor.imap_unordered(execute_task, [tasks[i] for i in todo]):
+            i = todo[j]
+            atomic_write_json(cache_dir / f"{tasks[i].key()}.json", {"rows": rows})
+            results[i] = rows
+            bar.update(1)
+    except KeyboardInterrupt:
+        done = sum(r is not None for r in results)
+        bar.close()
+        raise RunInterrupted(done, len(tasks)) from None
+    bar.close()
+    return [row for rows in results for row in rows]
+
+
+class RunInterrupted(KeyboardInterrupt):
+    """Ctrl-C during a run: how much finished (it is cached) and how much there was."""
+
+    def __init__(self, done: int, total: int):
+        super().__init__(f"{done}/{total} tasks finished")
+        self.done, self.total = done, total
+
+
+@dataclass
+class RunResult:
+    """What a run wrote: the table, the tuning sweep and where they are."""
+
+    table: pd.DataFrame
+    tuning: pd.DataFrame
+    metadata: dict
+    out: Path
+
+
+def _choose(tuning: pd.DataFrame) -> dict[str, dict]:
+    """The tuned value per method: highest mean tolerance F1; ties go to the first value."""
+    chosen = {}
+    for label, frame in tuning.groupby("label", sort=True):
+        means = frame.groupby("value", sort=False)["tol_f1"].mean()
+        order = list(dict.fromkeys(frame["value"]))  # grid order
+        means = means.reindex(order)
+        best = means.idxmax()
+        chosen[label] = {
+            "param": frame["param"].iloc[0],
+            "value": float(best),
+            "mean_tol_f1": float(means.max()),
+        }
+    return chosen
+
+
+def _tasks(profile: Profile, cases, methods, *, protocol, kind, code, maps_dir, params_for=None):
+    tasks = []
+    for case in cases:
+        for spec in methods:
+            params = dict(spec.params) if params_for is None else params_for(spec)
+            detector = _detector(spec.name, params)
+            tasks.append(
+                Task(
+                    kind=kind,
+                    case=case,
+                    method=spec.name,
+                    label=spec.label,
+                    params=params,
+                    protocol=protocol,
+                    max_dist=profile.max_dist,
+                    code_version=code,
+                    maps_dir=maps_dir
+                    if case.seed == profile.seeds[0] and kind == "score"
+                    else None,
+                    fingerprint=detector.fingerprint(),
+                    grid=tuple(detector.tune_grid) if kind == "sweep" else (),
+                )
+            )
+    return tasks
+
+
+def run_profile(
+    profile: Profile,
+    out,
+    *,
+    executor: Executor | None = None,
+    force: bool = False,
+    progress: bool = True,
+    save_maps: bool = True,
+) -> RunResult:
+    """Run every case of ``profile`` and write the results into ``out``.
+
+    Writes ``results.csv`` (and ``results.parquet`` with pyarrow), ``tuning.csv``,
+    ``metadata.json`` (provenance, profile, metric directions and units, tuned
+    values) and example contour maps under ``maps/``, each atomically. The rows are
+    in grid order and identical whatever the executor and worker count, except the
+    ``time_s`` column (wall time of ``detect``).
+    """
+    from . import metrics
+
+    out = Path(out)
+    out.mkdir(parents=True, exist_ok=True)
+    cache_dir = out / "cache"
+    cache_dir.mkdir(exist_ok=True)
+    maps_dir = str(out / "maps") if save_maps else None
+    own_executor = executor is None
+    executor = executor or LocalExecutor()
+    code = provenance.code_version()
+    started = time.perf_counter()
+    try:
+        eval_cases = build_cases(profile, role="eval")
+        tune_cases = build_cases(profile, role="tune")
+        tuned_methods = [m for m in profile.methods if m.tune]
+        for spec in tuned_methods:
+            if _detector(spec.name, dict(spec.params)).tune_param is None:
+                raise ValueError(f"Method {spec.label!r} has tune = true but nothing to tune.")
+
+        tasks = _tasks(
+            profile,
+            eval_cases,
+            profile.methods,
+            protocol="default",
+            kind="score",
+            code=code,
+            maps_dir=maps_dir,
+        )
+        sweep_tasks = _tasks(
+            profile,
+            tune_cases,
+            tuned_methods,
+            protocol="tuned",
+            kind="sweep",
+            code=code,
+            maps_dir=None,
+        )
+        rows = _run_cached(
+            tasks + sweep_tasks,
+            executor=executor,
+            cache_dir=cache_dir,
+            force=force,
+            desc=f"{profile.name}: default + tuning",
+            progress=progress,
+        )
+        n_default = sum(1 for _ in tasks)
+        default_rows = rows[:n_default]
+        tuning = pd.DataFrame(rows[n_default:])
+        chosen = _choose(tuning) if len(tuning) else {}
+
+        tuned_groups = {g.group for g in profile.scenes if g.tune}
+        tuned_cases = [c for c in eval_cases if c.group in tuned_groups]
+
+        def tuned_params(spec: MethodSpec) -> dict:
+            return {**spec.params, chosen[spec.label]["param"]: chosen[spec.label]["value"]}
+
+        tuned_tasks = _tasks(
+            profile,
+            tuned_cases,
+            tuned_methods,
+            protocol="tuned",
+            kind="score",
+            code=code,
+            maps_dir=None,
+            params_for=tuned_params,
+        )
+        tuned_rows = _run_cached(
+            tuned_tasks,
+            executor=executor,
+            cache_dir=cache_dir,
+            force=force,
+            desc=f"{profile.name}: tuned",
+            progress=progress,
+        )
+    finally:
+        if own_executor:
+            executor.close()
+
+    table = pd.DataFrame(default_rows + tuned_rows)
+    metric_names = [c for c in table.columns if c not in CASE_COLUMNS and c != "time_s"]
+    metadata = {
+        "format": RESULTS_FORMAT,
+        "profile": profile.to_dict(),
+        "profile_sha256": hashlib.sha256(profile.text.encode()).hexdigest(),
+        "provenance": provenance.collect(
+            executor=type(executor).__name__,
+            workers=executor.workers,
+            models={
+                m.label: _detector(m.name, dict(m.params)).fingerprint() for m in profile.methods
+            },
+        ),
+        "methods": {
+            m.label: {
+                "method": m.name,
+                "params": _detector(m.name, dict(m.params)).params,
+                "description": baselines.describe()[m.name],
+            }
+            for m in profile.methods
+        },
+        "tuned": chosen,
+        "metrics": {
+            name: {
+                "higher_is_better": metrics.get_metric(name).higher_is_better,
+                "unit": metrics.get_metric(name).unit,
+                "description": metrics.get_metric(name).description,
+            }
+            for name in metric_names
+        },
+        "time_s": {
+            "higher_is_better": False,
+            "unit": "s",
+            "description": "wall time of one detect() call, single-threaded",
+        },
+        "rows": len(table),
+        "elapsed_s": round(time.perf_counter() - started, 3),
+    }
+    write_results(out, table, tuning, metadata)
+    return RunResult(table=table, tuning=tuning, metadata=metadata, out=out)
+
+
+def write_results(out: Path, table: pd.DataFrame, tuning: pd.DataFrame, metadata: dict) -> None:
+    """Write the results files atomically (metadata last: its presence marks a complete run)."""
+    atomic_write_text(out / "results.csv", table.to_csv(index=False))
+    atomic_write_text(out / "tuning.csv", tuning.to_csv(index=False))
+    try:
+        import pyarrow  # noqa: F401
+    except ImportError:
+        pass
+    else:
+        with atomic_path(out / "results.parquet") as tmp:
+            table.to_parquet(tmp, index=False)
+    atomic_write_json(out / "metadata.json", metadata)
+
+
+def read_results(out) -> tuple[pd.DataFrame, pd.DataFrame, dict]:
+    """Load ``results.csv``, ``tuning.csv`` and ``metadata.json`` from a results directory."""
+    out = Path(out)
+    meta_path = out / "metadata.json"
+    if not meta_path.is_file():
+        raise ValueError(f"Not a results directory (no metadata.json): {str(out)!r}")
+    metadata = json.loads(meta_path.read_text())
+    table = pd.read_csv(out / "results.csv")
+    tuning_path = out / "tuning.csv"
+    tuning = pd.read_csv(tuning_path) if tuning_path.stat().st_size > 1 else pd.DataFrame()
+    return table, tuning, metadata

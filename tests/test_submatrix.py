@@ -1,0 +1,279 @@
+"""Tests of the submatrix method (SM) and the combined submatrix method (CSM)."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+from hypothesis.extra.numpy import arrays
+
+import csm
+from csm import (
+    Config,
+    PairDifferences,
+    combined_edges,
+    combined_strength,
+    submatrix_edges,
+    submatrix_strength,
+)
+
+
+def brute_force_strength(f, m, n, mode="raw", seams=False):
+    """The paper's rule with explicit loops over tiles and pairs, from the issue's text."""
+    f = np.asarray(f, dtype=np.float64)
+    height, width = f.shape
+    out = np.zeros((height, width))
+    for r0 in range(0, height, m):
+        r1 = min(r0 + m, height)
+        for c0 in range(0, width, n):
+            c1 = min(c0 + n, width)
+            last_row = r1 if (seams and r1 < height) else r1 - 1
+            for i in range(r0, last_row):
+                d = math.sqrt(sum((f[i + 1, j] - f[i, j]) ** 2 for j in range(c0, c1)))
+                if mode == "rms":
+                    d /= math.sqrt(c1 - c0)
+                for j in range(c0, c1):
+                    out[i, j] = max(out[i, j], d)
+            last_col = c1 if (seams and c1 < width) else c1 - 1
+            for j in range(c0, last_col):
+                d = math.sqrt(sum((f[i, j + 1] - f[i, j]) ** 2 for i in range(r0, r1)))
+                if mode == "rms":
+                    d /= math.sqrt(r1 - r0)
+                for i in range(r0, r1):
+                    out[i, j] = max(out[i, j], d)
+    return out
+
+
+class TestKnownValues:
+    def test_step_inside_a_tile_draws_one_row(self):
+        img = np.zeros((8, 8), dtype=np.uint8)
+        img[2:] = 10  # step between rows 1 and 2, inside the tile rows [0, 4)
+        strength = submatrix_strength(img, block=(4, 4))
+        expected = np.zeros((8, 8), np.float32)
+        expected[1, :] = 20.0  # sqrt(4 * 10**2) in both tile columns
+        np.testing.assert_array_equal(strength, expected)
+        edges = submatrix_edges(img, block=(4, 4), threshold=15)
+        np.testing.assert_array_equal(edges, expected > 0)
+
+    def test_threshold_is_strict(self):
+        img = np.zeros((8, 8), dtype=np.uint8)
+        img[2:] = 10
+        assert not submatrix_edges(img, block=(4, 4), threshold=20).any()
+        assert submatrix_edges(img, block=(4, 4), threshold=19.999).sum() == 8
+
+    def test_vertical_step_draws_one_column_across_the_tile_rows(self):
+        img = np.zeros((6, 6), dtype=np.uint8)
+        img[:, 4:] = 30  # step between columns 3 and 4, inside tile columns [3, 6)
+        strength = submatrix_strength(img, block=(3, 3))
+        expected = np.zeros((6, 6), np.float32)
+        expected[:, 3] = np.float32(math.sqrt(3 * 30**2))
+        np.testing.assert_array_equal(strength, expected)
+
+    def test_step_on_tile_border_missed_without_seams_found_with_seams(self):
+        img = np.zeros((8, 8), dtype=np.uint8)
+        img[4:] = 10  # pair (3, 4) straddles the tiles [0, 4) and [4, 8)
+        assert not submatrix_edges(img, block=(4, 4), threshold=1).any()
+        edges = submatrix_edges(img, block=(4, 4), threshold=1, seams=True)
+        expected = np.zeros((8, 8), bool)
+        expected[3, :] = True  # drawn on the upper row, in the upper tile's span
+        np.testing.assert_array_equal(edges, expected)
+
+    def test_line_spans_only_its_tile(self):
+        img = np.zeros((4, 8), dtype=np.uint8)
+        img[2:, 0] = 100  # change only in column 0: only the first tile column sees it
+        strength = submatrix_strength(img, block=(4, 4))
+        assert np.all(strength[1, 1:4] == 100) and np.all(strength[:, 4:] == 0)
+        # column pair (0, 1) over the tile's rows: sqrt(2 * 100**2), drawn on column 0
+        np.testing.assert_allclose(strength[:, 0], [math.sqrt(2e4)] * 4, rtol=1e-6)
+
+    def test_partial_tiles(self):
+        img = np.zeros((5, 5), dtype=np.uint8)
+        img[4, :] = 6  # the last tile row holds row 4 only: no pair inside it
+        assert not submatrix_strength(img, block=(2, 2)).any()
+        # with seams the pair (3, 4) is examined; tile columns are [0,2), [2,4), [4,5)
+        s = submatrix_strength(img, block=(2, 2), seams=True)
+        np.testing.assert_allclose(s[3], [math.sqrt(72)] * 4 + [6.0], rtol=1e-6)
+
+    def test_rms_mode_divides_by_sqrt_of_vector_length(self):
+        img = np.zeros((4, 6), dtype=np.uint8)
+        img[2:] = 10
+        raw = submatrix_strength(img, block=(4, 4))
+        rms = submatrix_strength(img, block=(4, 4), threshold_mode="rms")
+        np.testing.assert_allclose(
+            raw[1], [20, 20, 20, 20, math.sqrt(200), math.sqrt(200)], rtol=1e-6
+        )
+        np.testing.assert_allclose(rms[1], [10.0] * 6, rtol=1e-6)
+
+    def test_overlapping_lines_keep_the_maximum(self):
+        img = np.zeros((4, 4), dtype=np.uint8)
+        img[1:, 1:] = 8
+        s = submatrix_strength(img, block=(4, 4))
+        # row pair (0, 1): sqrt(3 * 64); column pair (0, 1): sqrt(3 * 64); pixel (0, 0) has both
+        assert s[0, 0] == np.float32(math.sqrt(192))
+
+    def test_flat_image_gives_no_lines(self):
+        assert not submatrix_strength(np.full((9, 7), 77, np.uint8), block=(3, 2)).any()
+
+    def test_one_pixel_image(self):
+        s = submatrix_strength(np.zeros((1, 1), np.uint8), block=(4, 4))
+        assert s.shape == (1, 1) and s.dtype == np.float32 and s[0, 0] == 0
+
+
+class TestAgainstBruteForce:
+    @settings(max_examples=150, deadline=None)
+    @given(
+        img=arrays(np.uint8, st.tuples(st.integers(1, 13), st.integers(1, 13))),
+        m=st.integers(1, 15),
+        n=st.integers(1, 15),
+        mode=st.sampled_from(["raw", "rms"]),
+        seams=st.booleans(),
+    )
+    def test_matches_loops(self, img, m, n, mode, seams):
+        got = submatrix_strength(img, block=(m, n), threshold_mode=mode, seams=seams)
+        want = brute_force_strength(img, m, n, mode, seams)
+        np.testing.assert_allclose(got, want.astype(np.float32), rtol=1e-6, atol=1e-5)
+
+    @settings(max_examples=60, deadline=None)
+    @given(
+        img=arrays(
+            np.float64, st.tuples(st.integers(1, 10), st.integers(1, 10)), elements=st.floats(0, 1)
+        ),
+        m=st.integers(1, 6),
+        n=st.integers(1, 6),
+        threshold=st.floats(0, 400),
+    )
+    def test_edges_equal_strength_above_threshold(self, img, m, n, threshold):
+        edges = submatrix_edges(img, block=(m, n), threshold=threshold)
+        assert edges.dtype == bool and edges.shape == img.shape
+        np.testing.assert_array_equal(edges, submatrix_strength(img, block=(m, n)) > threshold)
+
+
+class TestInputs:
+    def test_uint16_is_scaled_to_255(self):
+        img8 = np.zeros((4, 4), np.uint8)
+        img8[2:] = 255
+        img16 = img8.astype(np.uint16) * 257
+        np.testing.assert_allclose(
+            submatrix_strength(img16, block=(4, 4)),
+            submatrix_strength(img8, block=(4, 4)),
+            rtol=1e-6,
+        )
+
+    def test_float_is_scaled_from_unit_range(self):
+        img = np.zeros((4, 4))
+        img[2:] = 0.5
+        assert submatrix_strength(img, block=(4, 4))[1, 0] == pytest.approx(math.sqrt(4 * 127.5**2))
+
+    def test_rgb_uses_bt601_weights(self):
+        rgb = np.zeros((4, 4, 3), np.uint8)
+        rgb[2:] = (100, 50, 200)
+        gray = 0.299 * 100 + 0.587 * 50 + 0.114 * 200
+        assert submatrix_strength(rgb, block=(4, 1))[1, 0] == pytest.approx(gray, rel=1e-6)
+
+    def test_rgba_drops_alpha(self):
+        rgb = np.random.default_rng(0).integers(0, 256, (6, 6, 3), dtype=np.uint8)
+        rgba = np.dstack([rgb, np.full((6, 6), 7, np.uint8)])
+        np.testing.assert_array_equal(
+            submatrix_strength(rgba, block=(3, 3)), submatrix_strength(rgb, block=(3, 3))
+        )
+
+    @pytest.mark.parametrize(
+        "image, match",
+        [
+            (np.zeros((0, 4)), "empty"),
+            (np.zeros(5), "1-D"),
+            (np.zeros((2, 2, 3, 1)), "4-D"),
+            (np.array([[0.0, np.nan]]), "NaN or inf"),
+            (np.array([[0.0, np.inf]]), "NaN or inf"),
+            (np.zeros((3, 3, 2)), "channels"),
+            (np.zeros((3, 3), np.int32), "dtype"),
+        ],
+    )
+    def test_bad_images(self, image, match):
+        with pytest.raises(ValueError, match=match):
+            submatrix_strength(image, block=(2, 2))
+
+    @pytest.mark.parametrize(
+        "block", [(0, 2), (2, -1), (2.0, 2), (2, 1.5), (True, 2), 3, (1, 2, 3), "ab"]
+    )
+    def test_bad_blocks(self, block):
+        with pytest.raises(ValueError, match="Invalid block"):
+            submatrix_strength(np.zeros((4, 4), np.uint8), block=block)
+
+    def test_bad_block_message_carries_value(self):
+        with pytest.raises(ValueError, match=r"Got: 0"):
+            submatrix_edges(np.zeros((4, 4), np.uint8), block=(0, 2), threshold=1)
+
+    @pytest.mark.parametrize("threshold", [-1, -0.01, float("nan"), "5", None, True])
+    def test_bad_thresholds(self, threshold):
+        with pytest.raises(ValueError, match="Invalid threshold"):
+            submatrix_edges(np.zeros((4, 4), np.uint8), block=(2, 2), threshold=threshold)
+
+    def test_unknown_mode(self):
+        with pytest.raises(ValueError, match="threshold_mode.*'mean'"):
+            submatrix_strength(np.zeros((4, 4), np.uint8), block=(2, 2), threshold_mode="mean")
+
+    def test_numpy_integer_block_accepted(self):
+        s = submatrix_strength(np.zeros((4, 4), np.uint8), block=(np.int64(2), np.int32(2)))
+        assert s.shape == (4, 4)
+
+
+class TestCombined:
+    def test_union_of_configs(self):
+        rng = np.random.default_rng(1)
+        img = rng.integers(0, 256, (20, 17), dtype=np.uint8)
+        configs = [(5, 2, 150.0), (2, 5, 120.0), (3, 3, 200.0)]
+        want = np.zeros(img.shape, bool)
+        for m, n, t in configs:
+            want |= submatrix_edges(img, block=(m, n), threshold=t)
+        np.testing.assert_array_equal(combined_edges(img, configs), want)
+        np.testing.assert_array_equal(combined_edges(img, [Config(*c) for c in configs]), want)
+
+    def test_known_union(self):
+        img = np.zeros((6, 6), dtype=np.uint8)
+        img[3:, 3:] = 200
+        edges = combined_edges(img, [(6, 2, 100), (2, 6, 100)])
+        want = np.zeros((6, 6), bool)
+        want[:, 2] = True  # (6, 2): column pair (2, 3) over all rows
+        want[2, :] = True  # (2, 6): row pair (2, 3) across all columns
+        want[2, 0:2] = True
+        np.testing.assert_array_equal(edges, want)
+
+    def test_combined_strength_matches_edges(self):
+        rng = np.random.default_rng(2)
+        img = rng.integers(0, 256, (16, 16), dtype=np.uint8)
+        configs = [(4, 2, 90.0), (2, 4, 110.0)]
+        np.testing.assert_array_equal(
+            combined_strength(img, configs) > 1, combined_edges(img, configs)
+        )
+
+    def test_shared_differences_give_same_result(self):
+        img = np.random.default_rng(3).random((12, 9))
+        diffs = PairDifferences(img)
+        configs = [(3, 2, 20.0)]
+        np.testing.assert_array_equal(
+            combined_edges(img, configs, differences=diffs), combined_edges(img, configs)
+        )
+
+    def test_config_accepts_mappings_and_rejects_bad(self):
+        assert Config.coerce({"m": 2, "n": 3, "threshold": 4}) == Config(2, 3, 4.0)
+        with pytest.raises(ValueError, match="unknown keys"):
+            Config.coerce({"m": 2, "n": 3, "threshold": 4, "x": 1})
+        with pytest.raises(ValueError, match="Invalid config"):
+            Config.coerce((2, 3))
+        with pytest.raises(ValueError, match="at least one"):
+            combined_edges(np.zeros((4, 4), np.uint8), [])
+
+    def test_single_triple_is_one_config(self):
+        img = np.zeros((4, 4), np.uint8)
+        img[2:] = 50
+        np.testing.assert_array_equal(
+            combined_edges(img, (4, 4, 10)), submatrix_edges(img, block=(4, 4), threshold=10)
+        )
+
+    def test_public_names(self):
+        for name in ("submatrix_edges", "submatrix_strength", "combined_edges", "Config"):
+            assert hasattr(csm, name)
