@@ -7,11 +7,14 @@ call :meth:`Detector.detect` (a one-pixel-wide boolean contour map) or
 
 from __future__ import annotations
 
-import difflib
 from abc import ABC, abstractmethod
 from collections.abc import Callable
 
 import numpy as np
+
+# One "did you mean" message for every name lookup in the suite; it lives in synthetic
+# because synthetic imports no other package of the suite.
+from synthetic.naming import unknown_name_error
 
 __all__ = ["Detector", "available", "describe", "get", "register", "unknown_name_error"]
 
@@ -103,14 +106,6 @@ def register(name: str, *, description: str = "") -> Callable[[type[Detector]], 
         return cls
 
     return decorator
-
-
-def unknown_name_error(kind: str, name, names) -> ValueError:
-    """The "Unknown method 'x'. Did you mean ...? Available: ..." error, for any registry."""
-    names = sorted(names)
-    close = difflib.get_close_matches(str(name), names, n=3, cutoff=0.5)
-    hint = f" Did you mean {', '.join(repr(c) for c in close)}?" if close else ""
-    return ValueError(f"Unknown {kind} {name!r}.{hint} Available: {', '.join(names)}")
 
 
 def _load_plugins() -> None:

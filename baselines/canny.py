@@ -1,0 +1,331 @@
+"""The Canny baseline: ``cv2.Canny`` with fixed or median-rule thresholds, or MATLAB's defaults."""
+
+from __future__ import annotations
+
+import math
+import numbers
+
+import cv2
+import numpy as np
+
+from csm.image import as_gray
+
+from .matlab import canny_local_maxima, canny_thresholds, hysteresis, smooth_gradient
+from .registry import Detector, register
+
+__all__ = ["CannyDetector"]
+
+_MODES = ("matlab", "median")
+_DEFAULTS = {
+    "sigma": 0.33,
+    "blur_sigma": 0.0,
+    "gaussian_sigma": math.sqrt(2.0),
+    "percent_not_edges": 0.7,
+    "threshold_ratio": 0.4,
+}
+# Which thresholds modes each option belongs to ("fixed" = a (low, high) pair).
+_APPLIES_TO = {
+    "sigma": ("median",),
+    "blur_sigma": ("median", "fixed"),
+    "gaussian_sigma": ("matlab",),
+    "percent_not_edges": ("matlab",),
+    "threshold_ratio": ("matlab",),
+}
+
+
+def _is_real(value) -> bool:
+    return isinstance(value, numbers.Real) and not isinstance(value, bool) and math.isfinite(value)
+
+
+def _check_thresholds(thresholds):
+    if isinstance(thresholds, str):
+        if thresholds not in _MODES:
+            raise ValueError(
+                f"Invalid thresholds. Should be 'matlab', 'median' or a (low, high) pair. "
+                f"Got: {thresholds!r}"
+            )
+        return thresholds
+    try:
+        pair = tuple(thresholds)
+    except TypeError:
+        pair = None
+    if pair is None or len(pair) != 2 or not all(_is_real(t) for t in pair):
+        raise ValueError(
+            f"Invalid thresholds. Should be 'matlab', 'median' or a (low, high) pair of "
+            f"numbers. Got: {thresholds!r}"
+        )
+    low, high = float(pair[0]), float(pair[1])
+    if not 0 <= low <= high:
+        raise ValueError(
+            f"Invalid thresholds. Should satisfy 0 <= low <= high. Got: {thresholds!r}"
+        )
+    return (low, high)
+
+
+def _check_option(name: str, value, *, low: float, high: float, open_low: bool, open_high: bool):
+    ok = _is_real(value)
+    if ok:
+        ok = (value > low if open_low else value >= low) and (
+            value < high if open_high else value <= high
+        )
+    if not ok:
+        interval = f"{'(' if open_low else '['}{low:g}, {high:g}{')' if open_high else ']'}"
+        raise ValueError(f"Invalid {name}. Should be in {interval}. Got: {value!r}")
+    return float(value)
+
+
+@register("canny", description="Canny edges: fixed, median-rule or MATLAB-default thresholds")
+class CannyDetector(Detector):
+    """Canny edge detector with three threshold policies.
+
+    Parameters
+    ----------
+    thresholds : {"matlab", "median"} or (float, float), optional
+        ``"matlab"`` (default): parity with MATLAB's ``edge(I, 'canny')`` defaults (see
+        Notes). ``"median"``: ``cv2.Canny`` with ``low = max(0, (1 - sigma) * m)`` and
+        ``high = min(255, (1 + sigma) * m)``, ``m`` the median gray level of the image
+        given to ``cv2.Canny`` (a common automatic rule). A pair ``(low, high)`` with
+        ``0 <= low <= high``: ``cv2.Canny`` with those thresholds.
+    sigma : float, optional
+        Spread of the median rule, in [0, 1] (default 0.33). Only for ``"median"``.
+    blur_sigma : float, optional
+        Standard deviation in pixels of a Gaussian blur applied before ``cv2.Canny``
+        (default 0: none). Only for ``"median"`` and fixed thresholds.
+    gaussian_sigma : float, optional
+        MATLAB's smoothing sigma, > 0 (default sqrt(2)). Only for ``"matlab"``.
+    percent_not_edges : float, optional
+        MATLAB's PercentOfPixelsNotEdges, in (0, 1) (default 0.7). Only for ``"matlab"``.
+    threshold_ratio : float, optional
+        MATLAB's ThresholdRatio, low / high, in (0, 1) (default 0.4). Only for ``"matlab"``.
+
+    An option that does not apply to the chosen ``thresholds`` must keep its default
+    (else ``ValueError``), so that no option is ever silently ignored.
+
+    Notes
+    -----
+    **OpenCV modes** (``"median"``, fixed). The gray image (:func:`csm.image.as_gray`),
+    blurred by ``cv2.GaussianBlur`` in float32 if ``blur_sigma > 0`` (OpenCV's kernel
+    size for that sigma, replicated borders), is rounded to uint8 (``cv2.Canny`` takes
+    8-bit images) and passed to ``cv2.Canny(image, low, high, L2gradient=True)``
+    (3x3 Sobel, replicated borders, NMS, 8-connected hysteresis). :meth:`strength` is
+    the L2 magnitude of the 3x3 Sobel of that same uint8 image, in gray levels, the
+    quantity the thresholds apply to: an edge pixel has strength above ``low`` and its
+    edge chain contains a pixel above ``high``. With ``L2gradient`` OpenCV compares the
+    integer squared magnitude with the squared threshold, which is exactly
+    ``magnitude > t`` (checked in the tests at ``t = max`` magnitude).
+
+    **MATLAB mode**, re-implemented from the documented behaviour of ``edge.m`` (the
+    algorithm description of MATLAB's Canny method and its documented defaults), not
+    from MATLAB code:
+
+    - The image in [0, 1] (gray levels / 255) is smoothed and differentiated with
+      separable kernels of length ``8 * ceil(sigma)`` (16 for sqrt(2), taps at
+      half-integer offsets): a Gaussian normalised to sum 1 across the derivative
+      direction, and along it the central difference of that Gaussian with its
+      positive and negative taps each normalised to sum to +1 / -1 (see
+      :func:`baselines.matlab.derivative_of_gaussian_kernels`); each pass is
+      ``imfilter(..., 'conv', 'replicate')``, whose centre rule for even kernels puts
+      the gradient half a pixel down and right of the pixel it is stored at.
+    - The magnitude ``hypot(gx, gy)`` is divided by its maximum (if > 0); that
+      normalised magnitude is :meth:`strength`, in [0, 1].
+    - ``high = k / 64``, ``k`` the first 1-based bin of ``imhist(magnitude, 64)``
+      (centres ``linspace(0, 1, 64)``) whose cumulative count exceeds
+      ``percent_not_edges`` of the pixels; ``low = threshold_ratio * high``.
+    - Non-maximum suppression interpolates the magnitude linearly between the two
+      neighbours that bracket the gradient direction, on both sides, and keeps pixels
+      ``>=`` both (border pixels excluded); those above ``low`` are weak, those also
+      above ``high`` strong; the result is the 8-connected components of the weak
+      pixels that contain a strong one (``bwselect(..., 8)``). A consequence of the
+      ``>=`` and of the half-pixel shift: on a 45-degree step the two pixels straddling
+      it tie, and the edge comes out two pixels wide.
+
+    Why not ``cv2.Canny(dx, dy, low, high)`` for this mode: OpenCV's NMS snaps the
+    gradient direction to one of four axes without interpolation and breaks ties
+    asymmetrically, and the int16 derivatives would quantise the magnitude, so it is
+    not MATLAB's rule. The NMS is therefore ours (numpy) and the hysteresis is
+    ``scipy.ndimage.label`` with 8-connectivity (``skimage.filters.
+    apply_hysteresis_threshold`` labels 4-connected components, unlike MATLAB).
+    Computation is float64, MATLAB's is single: results can differ only where a value
+    ties a threshold or a neighbour within single-precision rounding.
+
+    Hypothesis the report will test: MATLAB's automatic thresholds (30% of pixels
+    above ``high`` before NMS, whatever the image) explain the paper's Canny precision
+    of about 0.003 (Table 1): on scenes whose true contour is a small fraction of the
+    pixels they mark texture and noise as edges.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> import baselines
+    >>> image = np.zeros((16, 16), dtype=np.uint8)
+    >>> image[:, 8:] = 255
+    >>> detector = baselines.get("canny", thresholds=(50, 100))
+    >>> np.flatnonzero(detector.detect(image).any(axis=0)).tolist()
+    [7]
+    """
+
+    def __init__(
+        self,
+        *,
+        thresholds="matlab",
+        sigma=_DEFAULTS["sigma"],
+        blur_sigma=_DEFAULTS["blur_sigma"],
+        gaussian_sigma=_DEFAULTS["gaussian_sigma"],
+        percent_not_edges=_DEFAULTS["percent_not_edges"],
+        threshold_ratio=_DEFAULTS["threshold_ratio"],
+    ):
+        thresholds = _check_thresholds(thresholds)
+        inf = math.inf
+        options = {
+            "sigma": _check_option("sigma", sigma, low=0, high=1, open_low=False, open_high=False),
+            "blur_sigma": _check_option(
+                "blur_sigma", blur_sigma, low=0, high=inf, open_low=False, open_high=True
+            ),
+            "gaussian_sigma": _check_option(
+                "gaussian_sigma", gaussian_sigma, low=0, high=inf, open_low=True, open_high=True
+            ),
+            "percent_not_edges": _check_option(
+                "percent_not_edges", percent_not_edges, low=0, high=1, open_low=True, open_high=True
+            ),
+            "threshold_ratio": _check_option(
+                "threshold_ratio", threshold_ratio, low=0, high=1, open_low=True, open_high=True
+            ),
+        }
+        mode = thresholds if isinstance(thresholds, str) else "fixed"
+        for name, value in options.items():
+            if mode not in _APPLIES_TO[name] and value != _DEFAULTS[name]:
+                raise ValueError(
+                    f"Invalid {name}. It applies only to thresholds="
+                    f"{' or '.join(_APPLIES_TO[name])}; thresholds is {thresholds!r}. "
+                    f"Got: {value!r}"
+                )
+        super().__init__(thresholds=thresholds, **options)
+
+    # The tuned protocol: in MATLAB mode it sweeps PercentOfPixelsNotEdges, which sets
+    # the high threshold as a quantile of the magnitude (low = threshold_ratio * high)
+    # and keeps MATLAB's smoothing; in median mode it sweeps the rule's sigma.
+    _TUNE = {
+        "matlab": (
+            "percent_not_edges",
+            (
+                0.5,
+                0.6,
+                0.7,
+                0.8,
+                0.85,
+                0.9,
+                0.92,
+                0.94,
+                0.95,
+                0.96,
+                0.97,
+                0.975,
+                0.98,
+                0.985,
+                0.99,
+                0.993,
+                0.996,
+                0.998,
+            ),
+        ),
+        "median": ("sigma", tuple(round(v, 2) for v in np.linspace(0.05, 1.0, 20))),
+    }
+
+    @property
+    def tune_param(self):
+        mode = self.params["thresholds"]
+        return self._TUNE[mode][0] if isinstance(mode, str) else None
+
+    @property
+    def tune_grid(self):
+        mode = self.params["thresholds"]
+        return self._TUNE[mode][1] if isinstance(mode, str) else ()
+
+    def detect_sweep(self, image, values) -> list[np.ndarray]:
+        """Edge maps with ``tune_param`` at each of ``values``.
+
+        In MATLAB mode the gradients and the non-maximum suppression do not depend on
+        the thresholds, so they are computed once.
+        """
+        if not self._matlab:
+            return super().detect_sweep(image, values)
+        gx, gy, magnitude, _, _ = self._matlab_maps(image)
+        maxima = canny_local_maxima(gx, gy, magnitude)
+        out = []
+        for value in values:
+            _check_option("percent_not_edges", value, low=0, high=1, open_low=True, open_high=True)
+            low, high = canny_thresholds(
+                magnitude, percent_not_edges=value, threshold_ratio=self.params["threshold_ratio"]
+            )
+            weak = maxima & (magnitude > low)
+            out.append(hysteresis(weak, weak & (magnitude > high)))
+        return out
+
+    @property
+    def _matlab(self) -> bool:
+        return self.params["thresholds"] == "matlab"
+
+    # -- OpenCV modes -------------------------------------------------------------------
+
+    def _cv_input(self, image) -> np.ndarray:
+        gray = as_gray(image)
+        if self.params["blur_sigma"] > 0:
+            gray = cv2.GaussianBlur(
+                gray.astype(np.float32),
+                (0, 0),
+                self.params["blur_sigma"],
+                borderType=cv2.BORDER_REPLICATE,
+            )
+        if gray.dtype != np.uint8:
+            gray = np.clip(np.rint(gray), 0, 255).astype(np.uint8)
+        return gray
+
+    def _cv_thresholds(self, gray: np.ndarray) -> tuple[float, float]:
+        if self.params["thresholds"] != "median":
+            return self.params["thresholds"]
+        median = float(np.median(gray))
+        sigma = self.params["sigma"]
+        return max(0.0, (1.0 - sigma) * median), min(255.0, (1.0 + sigma) * median)
+
+    # -- MATLAB mode --------------------------------------------------------------------
+
+    def _matlab_maps(self, image):
+        gray = np.asarray(as_gray(image), dtype=np.float64) / 255.0
+        gx, gy = smooth_gradient(gray, self.params["gaussian_sigma"])
+        magnitude = np.hypot(gx, gy)
+        peak = magnitude.max()
+        if peak > 0:
+            magnitude /= peak
+        low, high = canny_thresholds(
+            magnitude,
+            percent_not_edges=self.params["percent_not_edges"],
+            threshold_ratio=self.params["threshold_ratio"],
+        )
+        return gx, gy, magnitude, low, high
+
+    # -- public -------------------------------------------------------------------------
+
+    def thresholds_for(self, image) -> tuple[float, float]:
+        """The ``(low, high)`` hysteresis thresholds used on ``image``, in strength units."""
+        if self._matlab:
+            return tuple(float(t) for t in self._matlab_maps(image)[3:])
+        return self._cv_thresholds(self._cv_input(image))
+
+    def strength(self, image) -> np.ndarray:
+        """The gradient magnitude the thresholds apply to, float32 (H, W) (see Notes)."""
+        if self._matlab:
+            return self._matlab_maps(image)[2].astype(np.float32)
+        gray = self._cv_input(image)
+        dx = cv2.Sobel(gray, cv2.CV_32F, 1, 0, ksize=3, borderType=cv2.BORDER_REPLICATE)
+        dy = cv2.Sobel(gray, cv2.CV_32F, 0, 1, ksize=3, borderType=cv2.BORDER_REPLICATE)
+        return cv2.magnitude(dx, dy)
+
+    def detect(self, image) -> np.ndarray:
+        """One-pixel-wide Canny edge map, bool (H, W)."""
+        if self._matlab:
+            gx, gy, magnitude, low, high = self._matlab_maps(image)
+            weak = canny_local_maxima(gx, gy, magnitude) & (magnitude > low)
+            return hysteresis(weak, weak & (magnitude > high))
+        gray = self._cv_input(image)
+        low, high = self._cv_thresholds(gray)
+        return cv2.Canny(gray, low, high, L2gradient=True) > 0

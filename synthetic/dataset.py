@@ -1,0 +1,193 @@
+"""A scene as files (image, mask and contour PNGs plus a JSON sidecar) and back.
+
+:func:`scene_files` returns the bytes of each file, so that the caller writes them
+(atomically, in ``benchmarks``); :func:`read_scene` loads a written scene.
+"""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import cv2
+import numpy as np
+
+from .degrade import apply_degradations
+from .scene import Scene
+
+__all__ = ["FORMAT", "FORMAT_VERSION", "degrade_scene", "read_scene", "scene_files"]
+
+FORMAT = "csm-bench-scene"
+FORMAT_VERSION = 1
+_SUFFIXES = {"image": ".png", "contour": "_contour.png", "mask": "_mask.png"}
+
+
+def degrade_scene(scene: Scene, steps, *, seed=0) -> Scene:
+    """The scene with its image degraded by :func:`synthetic.apply_degradations`.
+
+    Ground truth, geometry and params are unchanged; the steps and seed are recorded
+    in ``degradations`` and ``degradation_seed``. A scene is degraded once, from clean.
+    """
+    if scene.degradations:
+        raise ValueError(
+            f"Invalid scene. Should be clean (not yet degraded). Got: {scene.degradations!r}"
+        )
+    steps = tuple((str(kind), float(level)) for kind, level in steps)
+    image = apply_degradations(scene.image, steps, seed=seed)
+    return Scene(
+        scene.shape,
+        image,
+        scene.mask,
+        scene.contour,
+        scene.geometry,
+        scene.params,
+        degradations=steps,
+        degradation_seed=int(seed),
+    )
+
+
+def _png(array: np.ndarray) -> bytes:
+    ok, buffer = cv2.imencode(".png", array)
+    if not ok:  # pragma: no cover - OpenCV always encodes uint8 gray images
+        raise RuntimeError("OpenCV failed to encode PNG")
+    return buffer.tobytes()
+
+
+def scene_files(scene: Scene, stem: str) -> dict[str, bytes]:
+    """The files of a scene as ``{file name: bytes}``.
+
+    Parameters
+    ----------
+    scene : Scene
+    stem : str
+        Base file name without directory: gives ``<stem>.png`` (image),
+        ``<stem>_contour.png`` and ``<stem>_mask.png`` (0/255) and ``<stem>.json``.
+
+    Returns
+    -------
+    dict of str to bytes
+
+    Notes
+    -----
+    The sidecar holds ``format``, ``version``, ``shape``, ``size`` ([H, W]), ``seed``,
+    ``params``, ``degradations`` (list of ``{"kind", "level"}``), ``degradation_seed``,
+    ``geometry`` and ``files`` (the role of each file name).
+
+    Examples
+    --------
+    >>> from synthetic import make_scene
+    >>> sorted(scene_files(make_scene("circle", size=(16, 16)), "c0"))
+    ['c0.json', 'c0.png', 'c0_contour.png', 'c0_mask.png']
+    """
+    if not isinstance(stem, str) or not stem or "/" in stem or "\\" in stem or stem in {".", ".."}:
+        raise ValueError(f"Invalid stem. Should be a file name without directory. Got: {stem!r}")
+    names = {role: stem + suffix for role, suffix in _SUFFIXES.items()}
+    sidecar = {
+        "format": FORMAT,
+        "version": FORMAT_VERSION,
+        "shape": scene.shape,
+        "size": list(scene.size),
+        "seed": scene.params.get("seed"),
+        "params": scene.params,
+        "degradations": [{"kind": k, "level": v} for k, v in scene.degradations],
+        "degradation_seed": scene.degradation_seed,
+        "geometry": scene.geometry,
+        "files": names,
+    }
+    text = json.dumps(sidecar, indent=2, sort_keys=True, allow_nan=False) + "\n"
+    return {
+        names["image"]: _png(scene.image),
+        names["contour"]: _png(scene.contour.astype(np.uint8) * 255),
+        names["mask"]: _png(scene.mask.astype(np.uint8) * 255),
+        f"{stem}.json": text.encode("utf-8"),
+    }
+
+
+def _sidecar_path(path_or_stem) -> Path:
+    path = Path(path_or_stem)
+    name = path.name
+    for suffix in (".json", *sorted(_SUFFIXES.values(), key=len, reverse=True)):
+        if name.endswith(suffix):
+            name = name[: -len(suffix)]
+            break
+    return path.with_name(name + ".json")
+
+
+def _tuples(points):
+    return [tuple(float(c) for c in p) for p in points]
+
+
+def _geometry(geometry: dict) -> dict:
+    # JSON has no tuples: give points back the (x, y) tuples make_scene builds.
+    geometry = dict(geometry)
+    if "vertices" in geometry:
+        geometry["vertices"] = _tuples(geometry["vertices"])
+    if "center" in geometry:
+        geometry["center"] = tuple(float(c) for c in geometry["center"])
+    if "polygons" in geometry:
+        geometry["polygons"] = [_tuples(q) for q in geometry["polygons"]]
+    return geometry
+
+
+def _read_png(path: Path, size, *, binary: bool) -> np.ndarray:
+    data = np.frombuffer(path.read_bytes(), dtype=np.uint8)
+    array = cv2.imdecode(data, cv2.IMREAD_UNCHANGED)
+    if array is None or array.dtype != np.uint8 or array.shape != tuple(size):
+        got = "undecodable" if array is None else f"dtype {array.dtype}, shape {array.shape}"
+        raise ValueError(
+            f"Invalid scene file {str(path)!r}. Should be a {size[0]}x{size[1]} 8-bit "
+            f"gray PNG. Got: {got}"
+        )
+    if binary:
+        if not np.isin(array, (0, 255)).all():
+            raise ValueError(f"Invalid scene file {str(path)!r}. Should hold only 0 and 255.")
+        return array == 255
+    return array
+
+
+def read_scene(path_or_stem) -> Scene:
+    """Load a scene written from :func:`scene_files`.
+
+    Parameters
+    ----------
+    path_or_stem : str or os.PathLike
+        ``DIR/<stem>``, or the path of any of its files (``.json``, ``.png``,
+        ``_mask.png``, ``_contour.png``).
+
+    Returns
+    -------
+    Scene
+        Equal to the written one: same arrays, params, geometry and degradations.
+
+    Raises
+    ------
+    OSError
+        A file is missing.
+    ValueError
+        A file is not what the sidecar describes.
+    """
+    sidecar_path = _sidecar_path(path_or_stem)
+    try:
+        meta = json.loads(sidecar_path.read_text(encoding="utf-8"))
+    except json.JSONDecodeError as exc:
+        raise ValueError(f"Invalid scene sidecar {str(sidecar_path)!r}: {exc}") from None
+    if not isinstance(meta, dict) or meta.get("format") != FORMAT:
+        raise ValueError(
+            f"Invalid scene sidecar {str(sidecar_path)!r}. Should have format {FORMAT!r}."
+        )
+    if meta.get("version") != FORMAT_VERSION:
+        raise ValueError(
+            f"Unsupported scene format version in {str(sidecar_path)!r}. "
+            f"Should be {FORMAT_VERSION}. Got: {meta.get('version')!r}"
+        )
+    folder, names, size = sidecar_path.parent, meta["files"], tuple(meta["size"])
+    return Scene(
+        shape=meta["shape"],
+        image=_read_png(folder / names["image"], size, binary=False),
+        mask=_read_png(folder / names["mask"], size, binary=True),
+        contour=_read_png(folder / names["contour"], size, binary=True),
+        geometry=_geometry(meta["geometry"]),
+        params=meta["params"],
+        degradations=tuple((d["kind"], float(d["level"])) for d in meta["degradations"]),
+        degradation_seed=meta["degradation_seed"],
+    )

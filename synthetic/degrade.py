@@ -1,0 +1,258 @@
+"""Seeded, composable image degradations for robustness curves.
+
+Each degradation maps a clean uint8 gray image and a level to a degraded uint8 image
+(rounded to the nearest gray level and clipped to [0, 255]); level 0 returns an
+unchanged copy. :func:`apply_degradations` composes several, each drawing from its own
+child of ``np.random.SeedSequence(seed)``, so adding a step leaves earlier ones alone.
+"""
+
+from __future__ import annotations
+
+import math
+import numbers
+import types
+from collections.abc import Callable
+from dataclasses import dataclass
+
+import cv2
+import numpy as np
+
+from .checks import check_seed
+from .naming import unknown_name_error
+
+__all__ = ["DEGRADATIONS", "Degradation", "apply_degradations", "degrade"]
+
+
+@dataclass(frozen=True)
+class Degradation:
+    """Spec of one degradation kind."""
+
+    name: str
+    unit: str
+    levels: tuple  # default levels for a robustness curve, 0 first
+    description: str
+    maximum: float | None  # largest valid level, None for no bound
+    integer: bool  # whether levels must be integers
+    apply: Callable  # (float image, level, rng) -> float image
+
+
+def _to_uint8(values: np.ndarray) -> np.ndarray:
+    return np.clip(np.rint(values), 0, 255).astype(np.uint8)
+
+
+def _gaussian_noise(image, sigma, rng):
+    return image + rng.normal(0.0, sigma, size=image.shape)
+
+
+def _salt_pepper(image, density, rng):
+    hit = rng.random(image.shape) < density
+    salt = rng.random(image.shape) < 0.5
+    out = image.copy()
+    out[hit] = np.where(salt[hit], 255.0, 0.0)
+    return out
+
+
+def _blur(image, sigma, rng):
+    # Float input avoids OpenCV's fixed-point uint8 path; borders are mirrored
+    # (BORDER_REFLECT_101), the kernel spans about 4 sigma each side.
+    return cv2.GaussianBlur(
+        image.astype(np.float32),
+        (0, 0),
+        sigmaX=sigma,
+        sigmaY=sigma,
+        borderType=cv2.BORDER_REFLECT_101,
+    ).astype(np.float64)
+
+
+def _illumination(image, amplitude, rng):
+    h, w = image.shape
+    y = np.linspace(0.0, 1.0, h) if h > 1 else np.full(1, 0.5)
+    x = np.linspace(0.0, 1.0, w) if w > 1 else np.full(1, 0.5)
+    # A diagonal ramp from -A/2 at the top-left to +A/2 at the bottom-right corner:
+    # it tilts rows and columns alike and keeps the mean brightness.
+    ramp = amplitude * ((y[:, None] + x[None, :]) / 2 - 0.5)
+    return image + ramp
+
+
+def _jpeg(image, level, rng):
+    quality = 100 - int(level)
+    ok, buffer = cv2.imencode(".jpg", image.astype(np.uint8), [cv2.IMWRITE_JPEG_QUALITY, quality])
+    if not ok:  # pragma: no cover - OpenCV always encodes a valid uint8 image
+        raise RuntimeError("OpenCV failed to encode JPEG")
+    return cv2.imdecode(buffer, cv2.IMREAD_GRAYSCALE).astype(np.float64)
+
+
+#: Every degradation by name (read-only).
+DEGRADATIONS = types.MappingProxyType(
+    {
+        spec.name: spec
+        for spec in [
+            Degradation(
+                "gaussian_noise",
+                "gray levels (sigma)",
+                (0, 5, 10, 20, 30, 40, 50),
+                "Additive zero-mean Gaussian noise of standard deviation sigma.",
+                None,
+                False,
+                _gaussian_noise,
+            ),
+            Degradation(
+                "salt_pepper",
+                "fraction of pixels",
+                (0, 0.01, 0.02, 0.05, 0.1, 0.2),
+                "Each pixel independently set to 0 or 255 (equally likely) with this probability.",
+                1.0,
+                False,
+                _salt_pepper,
+            ),
+            Degradation(
+                "blur",
+                "pixels (sigma)",
+                (0, 0.5, 1, 1.5, 2, 3),
+                "Gaussian blur (OpenCV) of standard deviation sigma, mirrored borders.",
+                None,
+                False,
+                _blur,
+            ),
+            Degradation(
+                "illumination",
+                "gray levels (amplitude)",
+                (0, 25, 50, 100, 150, 200),
+                "Linear ramp added from -A/2 at the top-left corner to +A/2 at the "
+                "bottom-right, constant along anti-diagonals.",
+                None,
+                False,
+                _illumination,
+            ),
+            Degradation(
+                "jpeg",
+                "100 - JPEG quality",
+                (0, 50, 70, 80, 90, 95),
+                "JPEG compression (OpenCV) at quality 100 - level.",
+                99,
+                True,
+                _jpeg,
+            ),
+        ]
+    }
+)
+
+
+def _check_image(image) -> np.ndarray:
+    if not isinstance(image, np.ndarray) or image.dtype != np.uint8 or image.ndim != 2:
+        got = (
+            f"dtype {image.dtype}, shape {image.shape}"
+            if isinstance(image, np.ndarray)
+            else type(image).__name__
+        )
+        raise ValueError(f"Invalid image. Should be a 2-D uint8 array. Got: {got}")
+    return image
+
+
+def _check_level(spec: Degradation, level) -> float:
+    ok = isinstance(level, numbers.Real) and not isinstance(level, bool | np.bool_)
+    ok = ok and math.isfinite(level) and level >= 0
+    ok = ok and (spec.maximum is None or level <= spec.maximum)
+    ok = ok and (not spec.integer or float(level).is_integer())
+    if not ok:
+        kind = "an integer" if spec.integer else "a finite number"
+        bound = f" and <= {spec.maximum}" if spec.maximum is not None else ""
+        raise ValueError(
+            f"Invalid level for {spec.name}. Should be {kind} >= 0{bound} ({spec.unit}). "
+            f"Got: {level!r}"
+        )
+    return float(level)
+
+
+def _check_seed(seed):
+    # degrade() also takes a SeedSequence: apply_degradations passes child streams.
+    if isinstance(seed, np.random.SeedSequence):
+        return seed
+    return check_seed(seed)
+
+
+def degrade(image, kind, level, *, seed=0) -> np.ndarray:
+    """Apply one degradation.
+
+    Parameters
+    ----------
+    image : ndarray of uint8, shape (H, W)
+        Gray image.
+    kind : str
+        A key of :data:`DEGRADATIONS`: ``gaussian_noise`` (sigma, gray levels),
+        ``salt_pepper`` (density in [0, 1]), ``blur`` (sigma, pixels),
+        ``illumination`` (ramp amplitude, gray levels) or ``jpeg`` (100 - quality,
+        integer in [0, 99]).
+    level : float
+        Strength in the kind's unit; 0 is the clean image.
+    seed : int or numpy.random.SeedSequence, optional
+        Seed of the generator of the random kinds.
+
+    Returns
+    -------
+    ndarray of uint8, shape (H, W)
+        A new array; at level 0 (or for an empty image) an unchanged copy.
+
+    Examples
+    --------
+    >>> flat = np.full((32, 32), 128, dtype=np.uint8)
+    >>> noisy = degrade(flat, "gaussian_noise", 10, seed=1)
+    >>> bool(8 < noisy.astype(float).std() < 12)
+    True
+    """
+    image = _check_image(image)
+    if not isinstance(kind, str) or kind not in DEGRADATIONS:
+        raise unknown_name_error("degradation", kind, DEGRADATIONS)
+    spec = DEGRADATIONS[kind]
+    level = _check_level(spec, level)
+    seed = _check_seed(seed)
+    if level == 0 or image.size == 0:  # nothing to degrade
+        return image.copy()
+    rng = np.random.default_rng(seed)
+    return _to_uint8(spec.apply(image.astype(np.float64), level, rng))
+
+
+def apply_degradations(image, steps, *, seed=0) -> np.ndarray:
+    """Apply several degradations in order.
+
+    Parameters
+    ----------
+    image : ndarray of uint8, shape (H, W)
+        Gray image.
+    steps : sequence of (str, float)
+        ``(kind, level)`` pairs, applied first to last.
+    seed : int, optional
+        Step ``i`` uses child ``i`` of ``np.random.SeedSequence(seed)``.
+
+    Returns
+    -------
+    ndarray of uint8, shape (H, W)
+
+    Examples
+    --------
+    >>> flat = np.full((16, 16), 100, dtype=np.uint8)
+    >>> out = apply_degradations(flat, [("blur", 1.0), ("gaussian_noise", 5)], seed=3)
+    >>> out.shape, out.dtype
+    ((16, 16), dtype('uint8'))
+    """
+    image = _check_image(image)
+    steps = _check_steps(steps)
+    children = np.random.SeedSequence(check_seed(seed)).spawn(len(steps))
+    out = image.copy()
+    for (kind, level), child in zip(steps, children, strict=True):
+        out = degrade(out, kind, level, seed=child)
+    return out
+
+
+def _check_steps(steps) -> list:
+    if isinstance(steps, str | bytes) or not hasattr(steps, "__iter__"):
+        raise ValueError(f"Invalid steps. Should be a sequence of (kind, level). Got: {steps!r}")
+    steps = list(steps)
+    for step in steps:
+        if not isinstance(step, tuple | list) or len(step) != 2:
+            raise ValueError(f"Invalid step. Should be a (kind, level) pair. Got: {step!r}")
+        kind, level = step
+        if not isinstance(kind, str) or kind not in DEGRADATIONS:
+            raise unknown_name_error("degradation", kind, DEGRADATIONS)
+        _check_level(DEGRADATIONS[kind], level)
+    return steps

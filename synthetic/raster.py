@@ -1,0 +1,98 @@
+"""Exact rasterisation of analytic regions onto the pixel grid.
+
+Coordinates are ``(x, y)`` with x the column and y the row; pixel ``(row, col)`` has
+its centre at ``(x, y) = (col, row)``. A pixel belongs to a region iff its centre lies
+inside the region or on its boundary. Polygons are convex and tested with half-plane
+(cross product) tests, circles with ``(x - cx)**2 + (y - cy)**2 <= r**2``; both in
+float64 with no tolerance, so they are exact whenever the coordinates are exactly
+representable (e.g. axis-aligned shapes at integer or half-integer positions). For a
+rotated edge a centre within ~1e-12 px of the edge may fall on either side.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+__all__ = ["Circle", "Polygon", "label_map", "region_contour", "render"]
+
+
+@dataclass(frozen=True)
+class Polygon:
+    """A convex polygon, vertices ``((x, y), ...)`` in either winding order."""
+
+    vertices: tuple[tuple[float, float], ...]
+
+    def contains(self, x: np.ndarray, y: np.ndarray) -> np.ndarray:
+        v = np.asarray(self.vertices, dtype=np.float64)
+        a, b = v, np.roll(v, -1, axis=0)
+        # Twice the signed area fixes the winding, so "inside" is one sign of the
+        # cross products whichever order the vertices were given in.
+        area2 = np.sum(a[:, 0] * b[:, 1] - b[:, 0] * a[:, 1])
+        sign = 1.0 if area2 >= 0 else -1.0
+        inside = np.ones(np.broadcast(x, y).shape, dtype=bool)
+        for (ax, ay), (bx, by) in zip(a, b, strict=True):
+            inside &= sign * ((bx - ax) * (y - ay) - (by - ay) * (x - ax)) >= 0
+        return inside
+
+
+@dataclass(frozen=True)
+class Circle:
+    """A closed disk of centre ``(x, y)`` and radius ``radius``."""
+
+    center: tuple[float, float]
+    radius: float
+
+    def contains(self, x: np.ndarray, y: np.ndarray) -> np.ndarray:
+        cx, cy = self.center
+        return (x - cx) ** 2 + (y - cy) ** 2 <= self.radius**2
+
+
+def label_map(regions, size, *, offset=(0.0, 0.0)) -> np.ndarray:
+    """Index (1-based) of the last region containing each sample point, 0 for none.
+
+    Sample points are the pixel centres shifted by ``offset = (dx, dy)``; later regions
+    are painted over earlier ones, so a point shared by two regions takes the later.
+    """
+    h, w = size
+    y, x = np.mgrid[0:h, 0:w].astype(np.float64)
+    x += offset[0]
+    y += offset[1]
+    labels = np.zeros((h, w), dtype=np.int32)
+    for index, region in enumerate(regions, start=1):
+        labels[region.contains(x, y)] = index
+    return labels
+
+
+def region_contour(labels: np.ndarray) -> np.ndarray:
+    """Pixels of a region (label > 0) with a 4-neighbour of another label or off the image.
+
+    With one region this is the mask pixels having a 4-neighbour outside the mask or
+    lying on the image border.
+    """
+    # -1 is no label, so every border pixel of a region differs from its padding.
+    padded = np.pad(labels, 1, constant_values=-1)
+    centre = padded[1:-1, 1:-1]
+    differs = (
+        (padded[:-2, 1:-1] != centre)
+        | (padded[2:, 1:-1] != centre)
+        | (padded[1:-1, :-2] != centre)
+        | (padded[1:-1, 2:] != centre)
+    )
+    return differs & (labels > 0)
+
+
+def render(regions, intensities, background, size, *, antialias: int = 1) -> np.ndarray:
+    """Gray image of the painted regions, uint8.
+
+    With ``antialias = k > 1`` each pixel averages ``k x k`` samples on a regular grid
+    centred on the pixel centre (offsets ``(i + 0.5) / k - 0.5``), then rounds.
+    """
+    lut = np.asarray([background, *intensities], dtype=np.float64)
+    offsets = (np.arange(antialias) + 0.5) / antialias - 0.5
+    total = np.zeros(size, dtype=np.float64)
+    for dy in offsets:
+        for dx in offsets:
+            total += lut[label_map(regions, size, offset=(dx, dy))]
+    return np.clip(np.rint(total / antialias**2), 0, 255).astype(np.uint8)

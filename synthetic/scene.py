@@ -1,0 +1,143 @@
+"""``make_scene``: a synthetic image with its exact mask, contour and geometry."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from .checks import check_seed, is_integer
+from .naming import unknown_name_error
+from .raster import label_map, region_contour, render
+from .shapes import SHAPES, build_shape
+
+__all__ = ["MIN_SIZE", "Scene", "make_scene"]
+
+#: Smallest image side a scene is made for.
+MIN_SIZE = 8
+
+
+@dataclass(frozen=True, eq=False)
+class Scene:
+    """A rendered scene and its ground truth. Arrays are read-only.
+
+    Attributes
+    ----------
+    shape : str
+        Generator name, e.g. ``"circle"``.
+    image : ndarray of uint8, shape (H, W)
+        The gray image (degraded if ``degradations`` is not empty).
+    mask : ndarray of bool, shape (H, W)
+        Pixels whose centre lies in the object (any region).
+    contour : ndarray of bool, shape (H, W)
+        Object pixels with a 4-neighbour in another region, the ground or off the image.
+    geometry : dict
+        The analytic shape: ``{"kind": "polygon", "vertices": [(x, y), ...]}``,
+        ``{"kind": "circle", "center": (x, y), "radius": r}`` or, for multi-region
+        scenes, ``{"kind": "polygons", "polygons": [[(x, y), ...], ...],
+        "intensities": [g, ...]}`` in paint order (later polygons cover earlier ones).
+    params : dict
+        Every parameter used, drawn or given, and the ``seed``; JSON-serialisable.
+        ``make_scene(shape, size=scene.size, **scene.params)`` rebuilds the clean scene.
+    degradations : tuple of (str, float)
+        The degradations applied to ``image``, in order (empty for a clean scene).
+    degradation_seed : int or None
+        The seed of :func:`synthetic.apply_degradations`, None for a clean scene.
+    """
+
+    shape: str
+    image: np.ndarray = field(repr=False)
+    mask: np.ndarray = field(repr=False)
+    contour: np.ndarray = field(repr=False)
+    geometry: dict
+    params: dict
+    degradations: tuple = field(default=())
+    degradation_seed: int | None = None
+
+    def __post_init__(self):
+        for name in ("image", "mask", "contour"):
+            array = np.array(getattr(self, name))  # a private copy, then frozen
+            array.setflags(write=False)
+            object.__setattr__(self, name, array)
+
+    @property
+    def size(self) -> tuple[int, int]:
+        """``(height, width)`` of the image."""
+        return tuple(int(n) for n in self.image.shape)
+
+
+def _check_size(size) -> tuple[int, int]:
+    ok = isinstance(size, tuple | list) and len(size) == 2
+    ok = ok and all(is_integer(n) and n >= MIN_SIZE for n in size)
+    if not ok:
+        raise ValueError(
+            f"Invalid size. Should be (height, width), integers >= {MIN_SIZE}. Got: {size!r}"
+        )
+    return int(size[0]), int(size[1])
+
+
+def make_scene(shape, *, size=(256, 256), seed=0, antialias=1, **params) -> Scene:
+    """Render a synthetic scene with exact ground truth.
+
+    Parameters
+    ----------
+    shape : {"rectangle", "triangle", "circle", "staircase", "door"}
+        The generator. ``synthetic.SHAPES[shape].params`` lists its parameters.
+    size : (int, int), optional
+        ``(height, width)`` of the image, each at least 8.
+    seed : int, optional
+        Seed of ``np.random.default_rng``, which draws every parameter not given.
+    antialias : int, optional
+        Samples per axis for supersampled anti-aliasing of ``image`` (1, the default,
+        is none). ``mask`` and ``contour`` do not depend on it.
+    **params
+        Shape parameters (position, size, rotation, gray levels); see Notes.
+
+    Returns
+    -------
+    Scene
+
+    Notes
+    -----
+    Coordinates are ``(x, y)`` = (column, row) with pixel centres at integers. A pixel
+    is in a region iff its centre is inside the analytic region or on its boundary
+    (see :mod:`synthetic.raster`); overlapping regions go to the later one. ``mask`` is
+    the union of the regions. ``contour`` is the set of pixels of each region having a
+    4-neighbour in a different region, the ground, or outside the image; with a single
+    region, the mask pixels with a 4-neighbour outside the mask or on the image border.
+    In two-tone scenes both sides of an internal edge (tread/riser, frame/leaf) are
+    contour pixels, while against the ground only the object side is.
+
+    Defaults: ground 50, object 200 (contrast 150); risers and door frames 120.
+    Adjacent regions must differ in gray level, so every contour pixel lies on a step.
+    Drawn shapes lie inside ``[1, W - 2] x [1, H - 2]``; drawn rotations are uniform
+    in ``[0, 90)`` degrees for rectangles and ``[0, 120)`` for triangles.
+
+    Examples
+    --------
+    >>> scene = make_scene("circle", size=(64, 64), seed=1)
+    >>> scene.image.dtype, scene.mask.shape
+    (dtype('uint8'), (64, 64))
+    >>> again = make_scene("circle", size=scene.size, **scene.params)
+    >>> bool((again.image == scene.image).all())
+    True
+    """
+    if not isinstance(shape, str) or shape not in SHAPES:
+        raise unknown_name_error("shape", shape, SHAPES)
+    size = _check_size(size)
+    seed = check_seed(seed)
+    if not is_integer(antialias) or antialias < 1:
+        raise ValueError(f"Invalid antialias. Should be an integer >= 1. Got: {antialias!r}")
+    built, used = build_shape(shape, size, np.random.default_rng(seed), params)
+    labels = label_map(built.regions, size)
+    image = render(
+        built.regions, built.intensities, built.background, size, antialias=int(antialias)
+    )
+    return Scene(
+        shape=shape,
+        image=image,
+        mask=labels > 0,
+        contour=region_contour(labels),
+        geometry=built.geometry,
+        params={**used, "antialias": int(antialias), "seed": seed},
+    )

@@ -1,0 +1,155 @@
+"""Tests of ``csm-bench generate``."""
+
+from __future__ import annotations
+
+import json
+import shutil
+import subprocess
+
+import numpy as np
+import pytest
+
+import benchmarks.cli as cli
+import synthetic
+
+
+@pytest.fixture
+def main(monkeypatch):
+    """``benchmarks.cli.main`` with only this subcommand loaded, so that these unit tests
+    do not depend on the other subcommands' modules (the subprocess test loads them all)."""
+    monkeypatch.setattr(cli, "COMMANDS", ["generate"])
+    return cli.main
+
+
+def _error_line(capsys) -> str:
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1, err  # one line, no traceback
+    return err[0]
+
+
+class TestGenerate:
+    def test_writes_every_file(self, main, tmp_path, capsys):
+        out = tmp_path / "data"
+        code = main(
+            ["generate", "--out", str(out), "--count", "2", "--size", "24x40", "--seed", "5"]
+        )
+        assert code == 0
+        names = sorted(p.name for p in out.iterdir())
+        stems = [f"{s}_{i:04d}" for s in ("circle", "rectangle", "triangle") for i in (5, 6)]
+        expected = sorted(
+            f"{stem}{suffix}"
+            for stem in stems
+            for suffix in (".png", ".json", "_mask.png", "_contour.png")
+        )
+        assert names == expected
+        captured = capsys.readouterr()
+        assert f"Wrote 6 scenes (24 files) to {out}" in captured.out
+        assert "generate" in captured.err  # the tqdm bar
+
+    def test_files_read_back_as_the_scene(self, main, tmp_path):
+        assert (
+            main(
+                [
+                    "generate",
+                    "--out",
+                    str(tmp_path),
+                    "--shapes",
+                    "staircase,door",
+                    "--size",
+                    "32",
+                    "--seed",
+                    "3",
+                    "--antialias",
+                    "2",
+                ]
+            )
+            == 0
+        )
+        for shape in ("staircase", "door"):
+            back = synthetic.read_scene(tmp_path / f"{shape}_0003")
+            ref = synthetic.make_scene(shape, size=(32, 32), seed=3, antialias=2)
+            np.testing.assert_array_equal(back.image, ref.image)
+            np.testing.assert_array_equal(back.contour, ref.contour)
+            assert back.params == ref.params
+
+    def test_degradations_are_applied_and_recorded(self, main, tmp_path):
+        assert (
+            main(
+                [
+                    "generate",
+                    "--out",
+                    str(tmp_path),
+                    "--shapes",
+                    "circle",
+                    "--size",
+                    "32x32",
+                    "--degrade",
+                    "gaussian_noise=10",
+                    "--degrade",
+                    "blur=1",
+                ]
+            )
+            == 0
+        )
+        back = synthetic.read_scene(tmp_path / "circle_0000.json")
+        assert back.degradations == (("gaussian_noise", 10.0), ("blur", 1.0))
+        clean = synthetic.make_scene("circle", size=(32, 32), seed=0)
+        expected = synthetic.apply_degradations(clean.image, back.degradations, seed=0)
+        np.testing.assert_array_equal(back.image, expected)
+        meta = json.loads((tmp_path / "circle_0000.json").read_text())
+        assert meta["degradation_seed"] == 0
+
+    @pytest.mark.parametrize(
+        ("args", "message"),
+        [
+            (["--shapes", "cirle"], "Unknown shape 'cirle'. Did you mean 'circle'?"),
+            (["--shapes", ","], "Invalid --shapes"),
+            (["--count", "0"], "Invalid --count. Should be an integer >= 1. Got: '0'"),
+            (["--count", "two"], "Invalid --count"),
+            (["--seed", "-3"], "Invalid --seed. Should be an integer >= 0. Got: '-3'"),
+            (["--size", "32by32"], "Invalid --size. Should be HEIGHTxWIDTH"),
+            (["--size", "4x4"], "Invalid size. Should be (height, width), integers >= 8"),
+            (["--antialias", "0"], "Invalid --antialias"),
+            (["--degrade", "blur"], "Invalid --degrade. Should be KIND=LEVEL"),
+            (["--degrade", "fog=1"], "Unknown degradation 'fog'"),
+            (["--degrade", "jpeg=120"], "Invalid level for jpeg"),
+        ],
+    )
+    def test_bad_arguments(self, main, tmp_path, capsys, args, message):
+        out = tmp_path / "never"
+        assert main(["generate", "--out", str(out), "--size", "16", *args]) == 2
+        line = _error_line(capsys)
+        assert line.startswith("csm-bench generate: error: ")
+        assert message in line
+        assert not out.exists()  # nothing written
+
+    def test_out_is_a_file(self, main, tmp_path, capsys):
+        target = tmp_path / "file"
+        target.write_text("x")
+        assert main(["generate", "--out", str(target), "--size", "16"]) == 2
+        assert "Invalid --out. Should be a folder" in _error_line(capsys)
+
+
+def test_console_script_end_to_end(tmp_path):
+    exe = shutil.which("csm-bench")
+    assert exe, "the csm-bench console script is not installed (pip install -e .)"
+    out = tmp_path / "set"
+    ok = subprocess.run(
+        [exe, "generate", "--out", str(out), "--shapes", "rectangle", "--size", "16x16"],
+        capture_output=True,
+        text=True,
+        timeout=120,
+    )
+    assert ok.returncode == 0, ok.stderr
+    assert f"to {out}" in ok.stdout
+    assert synthetic.read_scene(out / "rectangle_0000").mask.any()
+    bad = subprocess.run(
+        [exe, "generate", "--out", str(out), "--count", "-1"],
+        capture_output=True,
+        text=True,
+        timeout=120,
+    )
+    assert bad.returncode == 2
+    assert bad.stderr.strip() == (
+        "csm-bench generate: error: Invalid --count. Should be an integer >= 1. Got: '-1'"
+    )

@@ -1,0 +1,168 @@
+"""One interface for every detector: what the runner relies on, checked for each method."""
+
+from __future__ import annotations
+
+import json
+
+import numpy as np
+import pytest
+
+import baselines
+import synthetic
+from baselines.csm_detector import load_preset, preset_names
+
+# "onnx" needs a user's model description; it has its own tests (test_onnx_model.py).
+METHODS = [name for name in baselines.available() if name != "onnx"]
+
+
+@pytest.fixture(scope="module")
+def noisy_scene():
+    scene = synthetic.make_scene("rectangle", size=(64, 80), seed=3)
+    return scene, synthetic.degrade(scene.image, "gaussian_noise", 10, seed=4)
+
+
+def test_expected_methods_are_registered():
+    assert {"csm", "sm", "sobel", "canny", "hed", "onnx"} <= set(baselines.available())
+    assert set(baselines.describe()) == set(baselines.available())
+
+
+@pytest.mark.parametrize("name", METHODS)
+class TestEveryDetector:
+    def test_maps_have_the_image_shape_and_dtypes(self, name, noisy_scene):
+        _, image = noisy_scene
+        detector = baselines.get(name)
+        edges = detector.detect(image)
+        strength = detector.strength(image)
+        assert edges.shape == image.shape and edges.dtype == bool
+        assert strength.shape == image.shape and strength.dtype == np.float32
+        assert np.isfinite(strength).all()
+        if detector.strength_range is not None:
+            low, high = detector.strength_range
+            assert strength.min() >= low and strength.max() <= high
+
+    def test_finds_part_of_the_contour(self, name, noisy_scene):
+        scene, image = noisy_scene
+        edges = baselines.get(name).detect(image)
+        # every method sees a clear rectangle: some true contour pixel within 1 px is found
+        near = np.zeros_like(scene.contour)
+        near[1:-1, 1:-1] = scene.contour[1:-1, 1:-1]
+        assert (edges & scene.contour).any() or (edges & np.roll(scene.contour, 1, 0)).any()
+
+    def test_rgb_and_gray_agree(self, name):
+        gray = synthetic.make_scene("circle", size=(48, 48), seed=1).image
+        rgb = np.repeat(gray[:, :, None], 3, axis=2)
+        detector = baselines.get(name)
+        np.testing.assert_array_equal(detector.detect(gray), detector.detect(rgb))
+
+    def test_spec_is_json_and_rebuilds_the_detector(self, name, noisy_scene):
+        _, image = noisy_scene
+        detector = baselines.get(name)
+        spec = json.loads(json.dumps(detector.spec()))
+        assert spec["method"] == name
+        again = baselines.get(spec["method"], **spec["params"])
+        np.testing.assert_array_equal(again.detect(image), detector.detect(image))
+
+    def test_sweep_equals_one_detector_per_value(self, name, noisy_scene):
+        _, image = noisy_scene
+        detector = baselines.get(name)
+        if detector.tune_param is None:
+            pytest.fail(f"{name} has no tunable parameter: the tuned protocol needs one")
+        values = list(detector.tune_grid[:: max(1, len(detector.tune_grid) // 4)])
+        swept = detector.detect_sweep(image, values)
+        assert len(swept) == len(values)
+        for value, edges in zip(values, swept):
+            single = baselines.get(name, **{**detector.params, detector.tune_param: value})
+            np.testing.assert_array_equal(edges, single.detect(image), err_msg=f"{name} at {value}")
+
+    def test_unknown_parameter_is_a_clear_error(self, name):
+        with pytest.raises(ValueError, match=f"method '{name}'.*bogus"):
+            baselines.get(name, bogus=1)
+
+    def test_bad_image_is_a_clear_error(self, name):
+        with pytest.raises(ValueError, match="image"):
+            baselines.get(name).detect(np.array([[np.nan, 0.0]]))
+
+
+class TestRegistry:
+    def test_unknown_name_suggests(self):
+        with pytest.raises(ValueError, match=r"Unknown method 'cany'\. Did you mean 'canny'\?"):
+            baselines.get("cany")
+
+    def test_unknown_name_lists_available(self):
+        with pytest.raises(ValueError, match="Available: .*sobel"):
+            baselines.get("zzz")
+
+    def test_duplicate_registration_is_refused(self):
+        with pytest.raises(ValueError, match="already registered"):
+
+            @baselines.register("canny")
+            class Other(baselines.Detector):  # pragma: no cover - never instantiated
+                def detect(self, image):
+                    return image
+
+                def strength(self, image):
+                    return image
+
+
+class TestCsmDetector:
+    def test_threshold_scale_scales_every_threshold(self, noisy_scene):
+        import csm
+
+        _, image = noisy_scene
+        preset = load_preset("rational")
+        scaled = [csm.Config(c.m, c.n, c.threshold * 1.7) for c in preset["configs"]]
+        want = csm.combined_edges(
+            image, scaled, threshold_mode=preset["threshold_mode"], seams=preset["seams"]
+        )
+        got = baselines.get("csm", threshold_scale=1.7).detect(image)
+        np.testing.assert_array_equal(got, want)
+
+    def test_explicit_configs(self):
+        import csm
+
+        image = synthetic.make_scene("triangle", size=(40, 40), seed=0).image
+        got = baselines.get("csm", configs=[(4, 2, 30.0)], seams=False).detect(image)
+        np.testing.assert_array_equal(got, csm.combined_edges(image, [(4, 2, 30.0)]))
+
+    def test_strength_above_one_is_detect(self, noisy_scene):
+        _, image = noisy_scene
+        detector = baselines.get("csm")
+        np.testing.assert_array_equal(detector.strength(image) > 1, detector.detect(image))
+
+    def test_presets(self, tmp_path):
+        assert "rational" in preset_names()
+        path = tmp_path / "p.json"
+        path.write_text(json.dumps({"configs": [{"m": 3, "n": 5, "threshold": 9}]}))
+        assert baselines.get("csm", preset=str(path)).params["configs"] == [
+            {"m": 3, "n": 5, "threshold": 9.0}
+        ]
+        with pytest.raises(ValueError, match="Unknown CSM preset 'rationl'.*'rational'"):
+            baselines.get("csm", preset="rationl")
+        with pytest.raises(ValueError, match="no such file"):
+            baselines.get("csm", preset=str(tmp_path / "missing.json"))
+        path.write_text("{not json")
+        with pytest.raises(ValueError, match="Invalid preset"):
+            baselines.get("csm", preset=str(path))
+
+    @pytest.mark.parametrize(
+        "params, match",
+        [
+            ({"threshold_scale": 0}, "threshold_scale"),
+            ({"threshold_mode": "mean"}, "threshold_mode"),
+            ({"seams": "yes"}, "seams"),
+            ({"configs": []}, "configs"),
+            ({"configs": [(0, 2, 1.0)]}, "block"),
+        ],
+    )
+    def test_bad_parameters(self, params, match):
+        with pytest.raises(ValueError, match=match):
+            baselines.get("csm", **params)
+
+    def test_sm_is_one_block(self):
+        import csm
+
+        image = synthetic.make_scene("circle", size=(32, 32), seed=2).image
+        got = baselines.get("sm", block=(4, 8), threshold=40.0).detect(image)
+        np.testing.assert_array_equal(got, csm.submatrix_edges(image, block=(4, 8), threshold=40.0))
+        with pytest.raises(ValueError, match="block"):
+            baselines.get("sm", block=(0, 1))
