@@ -1,0 +1,436 @@
+"""Run any ONNX edge model (HED, PiDiNet, TEED, DexiNed, your own) with onnxruntime.
+
+An :class:`OnnxEdgeModel` turns an image into the model's input tensor, runs one
+shared onnxruntime session and returns the edge map at the image's size. The
+``onnx`` detector wraps it for the registry: ``baselines.get("onnx",
+model="path/to/model.toml")``.
+
+Model description (TOML)
+------------------------
+A small TOML file says how to feed the model. Every key but ``path`` is optional::
+
+    path = "pidinet.onnx"        # the model, relative to this TOML file (or absolute)
+    channel_order = "RGB"        # "RGB" or "BGR": the order of the input's 3 channels
+    scale = 0.00392156862745098  # pixel values in [0, 255] are multiplied by this first
+    mean = [0.485, 0.456, 0.406] # then the per-channel mean (in channel_order) is subtracted
+    std = [0.229, 0.224, 0.225]  # and the result divided by the per-channel std
+    size_multiple = 16           # pad height and width up to a multiple of this
+    pad_mode = "reflect"         # "reflect" (mirror without repeating the edge) or "edge"
+    output = 0                   # output index, or its name, e.g. output = "fused"
+    activation = "sigmoid"       # "sigmoid" when the output is logits, else "none"
+
+Defaults: ``channel_order = "RGB"``, ``scale = 1.0``, ``mean = [0, 0, 0]``,
+``std = [1, 1, 1]``, ``size_multiple = 1``, ``pad_mode = "reflect"``, ``output = 0``,
+``activation = "none"``. A key not listed above is an error naming the key and the
+file.
+
+Model contract: one float32 input of shape (N, 3, H, W), N = 1 is used; the selected
+output has shape (1, 1, H, W), (1, H, W) or (H, W) at the (padded) input size.
+"""
+
+from __future__ import annotations
+
+import math
+import sys
+from pathlib import Path
+
+import numpy as np
+
+from csm.image import as_rgb
+
+from .model_cache import sha256_file
+from .registry import Detector, register
+from .thinning import thin_edges, thin_edges_sweep
+
+__all__ = [
+    "INSTALL_HINT",
+    "MissingDependencyError",
+    "OnnxDetector",
+    "OnnxEdgeModel",
+    "get_session",
+    "read_description",
+    "require",
+]
+
+#: What to run when an optional dependency of ONNX models is missing.
+INSTALL_HINT = "pip install 'csm-bench[onnx]'"
+
+_CHANNEL_ORDERS = ("RGB", "BGR")
+_ACTIVATIONS = ("none", "sigmoid")
+_PAD_MODES = ("reflect", "edge")
+_TOML_KEYS = (
+    "path",
+    "channel_order",
+    "scale",
+    "mean",
+    "std",
+    "size_multiple",
+    "pad_mode",
+    "output",
+    "activation",
+)
+
+# One onnxruntime session per (model file, thread count) per process: creating one
+# costs far more than running a small image. The file's size and mtime are part of
+# the key so that a rebuilt model is not served from a stale session.
+_SESSIONS: dict[tuple[str, int, int, int], object] = {}
+
+
+class MissingDependencyError(ImportError, ValueError):
+    """An optional dependency is missing.
+
+    Both an ``ImportError`` (what it is) and a ``ValueError`` (so that runners and the
+    CLI, which report ``ValueError`` as a one-line user error, show the install hint).
+    """
+
+
+def require(module: str):
+    """Import an optional dependency (``onnxruntime``, ``onnx``, ``h5py``) or explain.
+
+    Raises
+    ------
+    MissingDependencyError
+        Naming the missing module and the install command.
+    """
+    import importlib
+
+    try:
+        return importlib.import_module(module)
+    except ImportError as exc:
+        raise MissingDependencyError(
+            f"ONNX edge models need the Python package {module!r}, which is not installed. "
+            f"Install it with: {INSTALL_HINT}"
+        ) from exc
+
+
+def get_session(path, *, threads: int = 1):
+    """The process-wide onnxruntime ``InferenceSession`` for ``path`` and ``threads``.
+
+    Parameters
+    ----------
+    path : path-like
+        An ``.onnx`` file.
+    threads : int, optional
+        Intra-op threads. 1 (the default) gives run-to-run identical results and fair
+        single-core timings.
+
+    Returns
+    -------
+    onnxruntime.InferenceSession
+
+    Raises
+    ------
+    ValueError
+        When the file is missing or onnxruntime cannot load it.
+    """
+    threads = _check_threads(threads)
+    path = Path(path)
+    if not path.is_file():
+        raise ValueError(f"ONNX model file not found: {path}")
+    st = path.stat()
+    key = (str(path.resolve()), st.st_size, st.st_mtime_ns, threads)
+    session = _SESSIONS.get(key)
+    if session is None:
+        ort = require("onnxruntime")
+        options = ort.SessionOptions()
+        options.intra_op_num_threads = threads
+        options.inter_op_num_threads = 1
+        options.execution_mode = ort.ExecutionMode.ORT_SEQUENTIAL
+        options.log_severity_level = 3  # errors only: no warnings on stderr per session
+        try:
+            session = ort.InferenceSession(
+                str(path), sess_options=options, providers=["CPUExecutionProvider"]
+            )
+        except Exception as exc:  # onnxruntime raises its own exception types
+            raise ValueError(
+                f"Cannot load ONNX model {path}: the file is corrupt or not an ONNX model "
+                f"({type(exc).__name__}: {str(exc).strip().splitlines()[0][:200]}). "
+                "Re-export or rebuild it."
+            ) from None
+        _SESSIONS[key] = session
+    return session
+
+
+class OnnxEdgeModel:
+    """An ONNX edge model with its preprocessing, run on the CPU by onnxruntime.
+
+    Parameters
+    ----------
+    path : path-like
+        The ``.onnx`` file.
+    channel_order : {"RGB", "BGR"}, optional
+        Order of the model's three input channels.
+    mean, std : sequence of 3 floats, optional
+        Per-channel normalisation, in ``channel_order``, applied after ``scale``:
+        ``x = (pixel * scale - mean) / std`` with pixels in [0, 255].
+    scale : float, optional
+        Factor applied to pixel values in [0, 255] first (1/255 for models fed [0, 1]).
+    size_multiple : int, optional
+        Height and width are padded at the bottom and right up to a multiple of this
+        (for models whose down- and up-sampling need it); the output is cropped back.
+    output : int or str, optional
+        Which output to return: index or name.
+    activation : {"none", "sigmoid"}, optional
+        ``"sigmoid"`` when the selected output is logits.
+    pad_mode : {"reflect", "edge"}, optional
+        How the padding is filled: mirrored without repeating the border pixel
+        (``numpy.pad`` "reflect", no artificial edge at the seam) or by repeating it.
+    threads : int, optional
+        onnxruntime intra-op threads (1 = deterministic, single core).
+
+    Examples
+    --------
+    >>> model = OnnxEdgeModel("pidinet.onnx", scale=1 / 255)  # doctest: +SKIP
+    >>> edges = model(image)  # float32 (H, W)  # doctest: +SKIP
+    """
+
+    def __init__(
+        self,
+        path,
+        *,
+        channel_order: str = "RGB",
+        mean=(0.0, 0.0, 0.0),
+        std=(1.0, 1.0, 1.0),
+        scale: float = 1.0,
+        size_multiple: int = 1,
+        output: int | str = 0,
+        activation: str = "none",
+        pad_mode: str = "reflect",
+        threads: int = 1,
+    ):
+        if channel_order not in _CHANNEL_ORDERS:
+            raise ValueError(
+                f"Invalid channel_order. Should be one of {', '.join(_CHANNEL_ORDERS)}. "
+                f"Got: {channel_order!r}"
+            )
+        if activation not in _ACTIVATIONS:
+            raise ValueError(
+                f"Invalid activation. Should be one of {', '.join(_ACTIVATIONS)}. "
+                f"Got: {activation!r}"
+            )
+        if pad_mode not in _PAD_MODES:
+            raise ValueError(
+                f"Invalid pad_mode. Should be one of {', '.join(_PAD_MODES)}. Got: {pad_mode!r}"
+            )
+        if (
+            isinstance(size_multiple, bool)
+            or not isinstance(size_multiple, (int, np.integer))
+            or size_multiple < 1
+        ):
+            raise ValueError(
+                f"Invalid size_multiple. Should be an integer >= 1. Got: {size_multiple!r}"
+            )
+        if (
+            isinstance(scale, bool)
+            or not isinstance(scale, (int, float))
+            or not (math.isfinite(scale) and scale > 0)
+        ):
+            raise ValueError(f"Invalid scale. Should be a finite number > 0. Got: {scale!r}")
+        if isinstance(output, bool) or not isinstance(output, (int, np.integer, str)):
+            raise ValueError(f"Invalid output. Should be an index or a name. Got: {output!r}")
+        self.path = Path(path)
+        self.channel_order = channel_order
+        self.mean = _triple(mean, "mean")
+        self.std = _triple(std, "std")
+        if np.any(self.std <= 0):
+            raise ValueError(f"Invalid std. Should be > 0. Got: {std!r}")
+        self.scale = float(scale)
+        self.size_multiple = int(size_multiple)
+        self.activation = activation
+        self.pad_mode = pad_mode
+        self.threads = _check_threads(threads)
+        self.session = get_session(self.path, threads=self.threads)
+        self._input = self.session.get_inputs()[0].name
+        self.output = output
+        self._output = self._output_name(output)
+
+    @classmethod
+    def from_toml(cls, path, **overrides) -> OnnxEdgeModel:
+        """Build a model from a TOML description (see the module docstring).
+
+        Parameters
+        ----------
+        path : path-like
+            The TOML file. A relative ``path`` inside it is relative to the file.
+        **overrides
+            Constructor arguments that take precedence (e.g. ``threads``).
+
+        Raises
+        ------
+        ValueError
+            Missing or unreadable file, missing ``path`` key, unknown keys (named with
+            the file), or invalid values.
+        """
+        return cls(**read_description(path), **overrides)
+
+    def preprocess(self, image) -> np.ndarray:
+        """The (1, 3, H', W') float32 input tensor, H' and W' padded to ``size_multiple``."""
+        rgb = as_rgb(image)
+        if self.channel_order == "BGR":
+            rgb = rgb[:, :, ::-1]
+        x = (rgb * np.float32(self.scale) - self.mean) / self.std
+        h, w = x.shape[:2]
+        pad_h = -h % self.size_multiple
+        pad_w = -w % self.size_multiple
+        if pad_h or pad_w:
+            x = np.pad(x, ((0, pad_h), (0, pad_w), (0, 0)), mode=self.pad_mode)
+        return np.ascontiguousarray(x.transpose(2, 0, 1)[None], dtype=np.float32)
+
+    def __call__(self, image) -> np.ndarray:
+        """The edge map of ``image``: float32 (H, W), cropped back to the image size."""
+        x = self.preprocess(image)
+        h, w = np.shape(image)[:2]
+        (y,) = self.session.run([self._output], {self._input: x})
+        y = np.asarray(y, dtype=np.float32)
+        raw_shape = y.shape
+        while y.ndim > 2 and y.shape[0] == 1:
+            y = y[0]
+        if y.shape != x.shape[2:]:
+            raise ValueError(
+                f"ONNX model {self.path} output {self._output!r} has shape "
+                f"{raw_shape} for an input of {x.shape[2:]}: expected (1, 1, H, W), "
+                "(1, H, W) or (H, W) at the input size."
+            )
+        y = y[:h, :w]
+        if self.activation == "sigmoid":
+            # exp of a large negative logit overflows to inf, which still gives 0.
+            with np.errstate(over="ignore"):
+                y = 1.0 / (1.0 + np.exp(-y))
+        return np.ascontiguousarray(y, dtype=np.float32)
+
+    def _output_name(self, output) -> str:
+        names = [o.name for o in self.session.get_outputs()]
+        if isinstance(output, str):
+            if output not in names:
+                raise ValueError(
+                    f"Invalid output. The model {self.path} has no output {output!r}. "
+                    f"Outputs: {', '.join(names)}"
+                )
+            return output
+        if not -len(names) <= output < len(names):
+            raise ValueError(
+                f"Invalid output. The model {self.path} has {len(names)} output(s) "
+                f"({', '.join(names)}). Got index: {output!r}"
+            )
+        return names[output]
+
+    def __repr__(self) -> str:
+        return (
+            f"OnnxEdgeModel({str(self.path)!r}, channel_order={self.channel_order!r}, "
+            f"mean={self.mean.tolist()}, std={self.std.tolist()}, scale={self.scale}, "
+            f"size_multiple={self.size_multiple}, output={self.output!r}, "
+            f"activation={self.activation!r}, pad_mode={self.pad_mode!r}, "
+            f"threads={self.threads})"
+        )
+
+
+def read_description(path) -> dict:
+    """Read and check a TOML model description; return constructor arguments.
+
+    The ``path`` key is resolved relative to the TOML file. Values are validated by
+    :class:`OnnxEdgeModel` itself.
+    """
+    if sys.version_info >= (3, 11):
+        import tomllib
+    else:  # pragma: no cover - exercised on Python 3.10 only
+        import tomli as tomllib
+
+    toml_path = Path(path)
+    try:
+        with open(toml_path, "rb") as fh:
+            data = tomllib.load(fh)
+    except FileNotFoundError:
+        raise ValueError(f"Model description not found: {toml_path}") from None
+    except tomllib.TOMLDecodeError as exc:
+        raise ValueError(f"Invalid TOML in model description {toml_path}: {exc}") from None
+    unknown = sorted(set(data) - set(_TOML_KEYS))
+    if unknown:
+        raise ValueError(
+            f"Unknown key(s) {', '.join(repr(k) for k in unknown)} in model description "
+            f"{toml_path}. Allowed: {', '.join(_TOML_KEYS)}"
+        )
+    if "path" not in data:
+        raise ValueError(f"Missing key 'path' (the .onnx file) in model description {toml_path}")
+    if not isinstance(data["path"], str):
+        raise ValueError(
+            f"Invalid key 'path' in model description {toml_path}: should be a string. "
+            f"Got: {data['path']!r}"
+        )
+    model_path = Path(data.pop("path")).expanduser()
+    if not model_path.is_absolute():
+        model_path = toml_path.parent / model_path
+    return {"path": model_path, **data}
+
+
+class SoftMapDetector(Detector):
+    """Base of the detectors whose maps come from one soft edge map of a model.
+
+    ``strength`` is the model's map; ``detect`` keeps its thinned crests above
+    ``threshold`` (:func:`baselines.thinning.thin_edges`). Subclasses set
+    ``self.model`` (an :class:`OnnxEdgeModel`) and ``self._sha256`` (the model file's
+    digest, part of every cache key of the runner).
+    """
+
+    tune_param = "threshold"
+    tune_grid = tuple(float(v) for v in np.round(np.linspace(0.05, 0.95, 19), 2))
+    model: OnnxEdgeModel
+    _sha256 = ""
+
+    def strength(self, image) -> np.ndarray:
+        return self.model(image)
+
+    def detect(self, image) -> np.ndarray:
+        return thin_edges(self.strength(image), threshold=self.params["threshold"])
+
+    def detect_sweep(self, image, values) -> list[np.ndarray]:
+        # One forward pass and one non-maximum suppression for the whole sweep.
+        return thin_edges_sweep(self.strength(image), values)
+
+    def fingerprint(self) -> str:
+        return self._sha256
+
+
+@register("onnx", description="Any ONNX edge model described by a TOML file, thinned")
+class OnnxDetector(SoftMapDetector):
+    """Any ONNX edge model described by a TOML file, thinned.
+
+    Parameters
+    ----------
+    model : path-like
+        The TOML model description (see :mod:`baselines.onnx_model`).
+    threshold : float, optional
+        ``detect`` keeps thinned pixels whose strength is above this.
+    threads : int, optional
+        onnxruntime intra-op threads.
+    """
+
+    def __init__(self, *, model, threshold: float = 0.5, threads: int = 1):
+        _check_threshold(threshold)
+        super().__init__(model=str(model), threshold=float(threshold), threads=threads)
+        self.model = OnnxEdgeModel.from_toml(model, threads=threads)
+        self._sha256 = sha256_file(self.model.path)
+        if self.model.activation == "sigmoid":
+            self.strength_range = (0.0, 1.0)
+
+
+def _check_threshold(threshold) -> None:
+    if isinstance(threshold, bool) or not isinstance(threshold, (int, float, np.floating)):
+        raise ValueError(f"Invalid threshold. Should be a number. Got: {threshold!r}")
+    if not math.isfinite(threshold):
+        raise ValueError(f"Invalid threshold. Should be finite. Got: {threshold!r}")
+
+
+def _check_threads(threads) -> int:
+    if isinstance(threads, bool) or not isinstance(threads, (int, np.integer)) or threads < 1:
+        raise ValueError(f"Invalid threads. Should be an integer >= 1. Got: {threads!r}")
+    return int(threads)
+
+
+def _triple(value, name: str) -> np.ndarray:
+    try:
+        arr = np.asarray(value, dtype=np.float32)
+    except (TypeError, ValueError):
+        arr = None
+    if arr is None or arr.shape != (3,) or not np.all(np.isfinite(arr)):
+        raise ValueError(f"Invalid {name}. Should be 3 finite numbers. Got: {value!r}")
+    return arr
