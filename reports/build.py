@@ -1,0 +1,822 @@
+"""Build the report of a results directory: Markdown, self-contained HTML, CSV tables.
+
+:func:`build_report` reads what :func:`benchmarks.runner.run_profile` wrote (and the
+optional ``timing.json`` and ``optimizers.json``) and runs no detector. Each section
+is a function of the loaded results returning report blocks; a section whose data the
+profile did not produce says so instead of failing.
+"""
+
+from __future__ import annotations
+
+import json
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+
+from benchmarks.atomic import atomic_write_bytes, atomic_write_text
+from benchmarks.runner import CASE_COLUMNS, read_results
+
+from . import figures as F
+from . import tables as T
+from .claims import evaluate_claims
+from .document import Bullets, Figure, Heading, Paragraph, Table, fmt_number, render_markdown
+from .html import render_html
+from .paper import CITATION, PAPER_SHAPES, load_paper_table1, paper_as_results
+
+__all__ = ["REQUIRED_COLUMNS", "SECTIONS", "build_report", "load_results"]
+
+#: Columns without which no report can be built; other metric columns are optional
+#: (the sections needing them say they are missing).
+REQUIRED_COLUMNS = [*CASE_COLUMNS, "precision", "recall", "f1", "iou", "time_s"]
+
+INTERVAL_NOTE = (
+    "Intervals are two-sided 95% Student-t intervals over the evaluation seeds "
+    "(mean +- t(0.975, n-1) sd / sqrt(n)), clipped to the metric's range; none with a "
+    "single seed. With few seeds they are wide: that is the honest uncertainty."
+)
+
+
+def load_results(results_dir) -> tuple[pd.DataFrame, pd.DataFrame, dict]:
+    """The results of ``results_dir``, checked: ``(table, tuning, metadata)``.
+
+    Raises
+    ------
+    ValueError
+        Not a results directory, an empty ``results.csv``, or required columns missing.
+    """
+    path = Path(results_dir)
+    if not path.is_dir():
+        raise ValueError(f"Not a results directory (no such directory): {str(path)!r}")
+    try:
+        table, tuning, metadata = read_results(path)
+    except pd.errors.EmptyDataError:
+        raise ValueError(f"Empty results table: {str(path / 'results.csv')!r}") from None
+    missing = [c for c in REQUIRED_COLUMNS if c not in table.columns]
+    if missing:
+        raise ValueError(f"results.csv in {str(path)!r} lacks columns: {', '.join(missing)}")
+    if table.empty:
+        raise ValueError(f"Empty results table: {str(path / 'results.csv')!r}")
+    return table, tuning, metadata
+
+
+@dataclass
+class _Context:
+    """The loaded results and the files written so far."""
+
+    table: pd.DataFrame
+    tuning: pd.DataFrame
+    metadata: dict
+    results_dir: Path
+    out: Path
+    paper: pd.DataFrame
+    labels: list[str]
+    colors: dict  # display name -> colour
+    figures: list[Path] = field(default_factory=list)
+    tables: list[Path] = field(default_factory=list)
+
+    @property
+    def profile(self) -> dict:
+        return self.metadata.get("profile", {})
+
+    @property
+    def provenance(self) -> dict:
+        return self.metadata.get("provenance", {})
+
+    def write_csv(self, name: str, numbers: pd.DataFrame) -> str:
+        """Write ``tables/<name>.csv``; return its path relative to the report."""
+        path = self.out / "tables" / f"{name}.csv"
+        atomic_write_text(path, numbers.to_csv(index=False))
+        self.tables.append(path)
+        return f"tables/{name}.csv"
+
+    def add_table(
+        self, name: str, numbers: pd.DataFrame, display: pd.DataFrame, caption: str
+    ) -> Table:
+        return Table(display, caption, csv=self.write_csv(name, numbers))
+
+    def add_figure(self, name: str, fig, caption: str) -> Figure:
+        data = F.png_bytes(fig)
+        path = self.out / "figures" / f"{name}.png"
+        atomic_write_bytes(path, data)
+        self.figures.append(path)
+        return Figure(f"figures/{name}.png", caption, data)
+
+
+# ---------------------------------------------------------------- cell formatting
+
+
+def _vs(ours, paper) -> str:
+    """Our value beside the paper's and the difference."""
+    if paper is None or not np.isfinite(paper):
+        return fmt_number(ours)
+    return f"{fmt_number(ours)} (paper {fmt_number(paper)}, \u0394 {ours - paper:+.4f})"
+
+
+def _ci(mean, lo, hi) -> str:
+    if not np.isfinite(lo):
+        return fmt_number(mean)
+    return f"{fmt_number(mean, digits=3)} [{lo:.3f}, {hi:.3f}]"
+
+
+def _display_name(metadata: dict, label: str) -> str:
+    """The name a reader sees: HED is named as such, other methods by their label."""
+    method = metadata.get("methods", {}).get(label, {}).get("method", label)
+    return "HED (ONNX)" if method == "hed" else label
+
+
+def _label_of(ctx: _Context, label: str) -> str:
+    return _display_name(ctx.metadata, label)
+
+
+def _named(ctx: _Context, frame: pd.DataFrame) -> pd.DataFrame:
+    """``frame`` with display names in ``label`` (for figure legends)."""
+    return frame.assign(label=[_label_of(ctx, lab) for lab in frame["label"]])
+
+
+def _missing(what: str) -> Paragraph:
+    return Paragraph(f"Not in this results directory: {what}.")
+
+
+# ---------------------------------------------------------------- sections
+
+
+def _intro(ctx: _Context) -> list:
+    prof, prov = ctx.profile, ctx.provenance
+    size = prof.get("size", ["?", "?"])
+    return [
+        Heading("csm-bench report: the combined submatrix method against Sobel, Canny and HED", 1),
+        Paragraph(
+            f"Built from the profile `{prof.get('name', 'unknown')}` "
+            f"({prof.get('description', 'no description')}): {size[0]}x{size[1]} scenes, "
+            f"evaluation seeds {prof.get('seeds', '?')}, tuning seeds "
+            f"{prof.get('tuning_seeds', '?')}, {len(ctx.table)} result rows, run on "
+            f"{prov.get('date', 'an unknown date')}. The `quick` profile is a CI-sized smoke "
+            "grid; quote the `full` profile's numbers."
+        ),
+        Paragraph(
+            f"Paper: {CITATION}. Its learned model is a YOLO-like network; ours is HED "
+            "(Xie & Tu 2015) run with ONNX Runtime, labelled `hed`, and compared with the "
+            'paper\'s "YOLO" row.'
+        ),
+    ]
+
+
+def _table1_paper(ctx: _Context) -> list:
+    blocks = [Heading("Table 1 (a): the paper's protocol")]
+    frame = T.table1_paper(ctx.table, ctx.paper, ctx.labels)
+    if frame.empty:
+        return blocks + [
+            _missing(f"clean default-protocol rows of the shapes group ({', '.join(PAPER_SHAPES)})")
+        ]
+    display = pd.DataFrame(
+        {
+            "shape": frame["shape"],
+            "method": [_label_of(ctx, lab) for lab in frame["label"]],
+            "paper row": frame["paper_method"],
+            **{
+                name: [_vs(o, p) for o, p in zip(frame[m], frame[f"{m}_paper"])]
+                for m, name in (
+                    ("precision", "precision"),
+                    ("recall", "recall"),
+                    ("f1", "F1"),
+                    ("iou", "IoU"),
+                )
+            },
+            "time (s)": [
+                f"{fmt_number(o)} (paper {fmt_number(p)})" if np.isfinite(p) else fmt_number(o)
+                for o, p in zip(frame["time_s"], frame["time_s_paper"])
+            ],
+        }
+    )
+    blocks += [
+        Paragraph(
+            "Pixel-exact matching (a detected pixel counts only on a ground-truth contour "
+            "pixel), one clean scene per shape (the first evaluation seed), each method with "
+            "its profile parameters: MATLAB-parity thresholds for Sobel and Canny. \u0394 = "
+            "ours minus the paper's. Times are ours on this machine and the paper's on its "
+            "own; compare ratios, not seconds."
+        ),
+        ctx.add_table(
+            "table1_paper_protocol",
+            frame,
+            display,
+            "Table 1 under the paper's protocol: ours (paper, difference)",
+        ),
+    ]
+    return blocks
+
+
+def _table1_fair(ctx: _Context) -> list:
+    blocks = [Heading("Table 1 (b): a fair protocol")]
+    frame = T.table1_fair(ctx.table, ctx.paper, ctx.labels)
+    if frame.empty:
+        return blocks + [
+            _missing(
+                "tuned-protocol rows of the shapes group (methods marked `tune` in the profile)"
+            )
+        ]
+    tuned = ctx.metadata.get("tuned", {})
+    display = pd.DataFrame(
+        {
+            "shape": frame["shape"],
+            "method": [_label_of(ctx, lab) for lab in frame["label"]],
+            "paper row": frame["paper_method"],
+            "seeds": frame["n"],
+            "tuned": [
+                f"{tuned[lab]['param']} = {tuned[lab]['value']:g}" if lab in tuned else ""
+                for lab in frame["label"]
+            ],
+            **{
+                name: [
+                    f"{_ci(r[m], r[f'{m}_lo'], r[f'{m}_hi'])} (paper "
+                    f"{fmt_number(r[f'{m}_paper'])}, \u0394 {r[f'{m}_diff']:+.4f})"
+                    if np.isfinite(r[f"{m}_paper"])
+                    else _ci(r[m], r[f"{m}_lo"], r[f"{m}_hi"])
+                    for _, r in frame.iterrows()
+                ]
+                for m, name in (
+                    ("tol_precision", "precision (1 px)"),
+                    ("tol_recall", "recall (1 px)"),
+                    ("tol_f1", "F1 (1 px)"),
+                )
+                if m in frame.columns
+            },
+        }
+    )
+    untuned = [lab for lab in ctx.labels if lab not in set(frame["label"])]
+    blocks += [
+        Paragraph(
+            f"Tolerance matching (one-to-one, within {ctx.profile.get('max_dist', 1.0):g} px), "
+            "each method's threshold parameter tuned on the tuning seeds (highest mean "
+            "tolerance F1) and applied to the held-out evaluation seeds, clean scenes. "
+            + INTERVAL_NOTE
+            + " The paper's values are pixel-exact; the difference shows how "
+            "much of the gap is protocol."
+        ),
+        ctx.add_table(
+            "table1_fair_protocol",
+            frame,
+            display,
+            "Table 1 under the fair protocol: mean [95% interval] (paper, difference)",
+        ),
+    ]
+    needed = {"label", "param", "value", "tol_f1"}
+    if not ctx.tuning.empty and needed <= set(ctx.tuning.columns):
+        chosen = {_label_of(ctx, lab): t for lab, t in tuned.items()}
+        blocks.append(
+            ctx.add_figure(
+                "tuning",
+                F.tuning_figure(_named(ctx, ctx.tuning), chosen, colors=ctx.colors),
+                "The tuning sweep: mean tolerance F1 over the tuning seeds against each "
+                "method's parameter; dashed = the value chosen",
+            )
+        )
+        ends = ctx.tuning.groupby("label")["value"].agg(["min", "max"])
+        edge = [
+            f"{lab} ({t['param']} = {t['value']:g})"
+            for lab, t in tuned.items()
+            if lab in ends.index and t["value"] in (ends.loc[lab, "min"], ends.loc[lab, "max"])
+        ]
+        if edge:
+            blocks.append(
+                Paragraph(
+                    "Chosen at an end of its tuning grid (the best value may lie beyond it): "
+                    + ", ".join(edge)
+                    + "."
+                )
+            )
+    if untuned:
+        blocks.append(Paragraph(f"Not tuned in this profile (absent above): {', '.join(untuned)}."))
+    return blocks
+
+
+def _claims(ctx: _Context) -> list:
+    frame = evaluate_claims(ctx.table, paper=paper_as_results(ctx.paper))
+    display = frame[["claim", "where", "protocol", "numbers", "result", "paper_table"]].rename(
+        columns={"paper_table": "paper's Table 1"}
+    )
+    counts = frame["result"].value_counts()
+    return [
+        Heading("Claims checklist"),
+        Paragraph(
+            'Each claim is a check on our data; "reproduced" means the check passes under '
+            "that protocol. The last column applies the same check to the paper's own Table 1 "
+            f'("n/a" where Table 1 lacks the data). Tally: {counts.get("reproduced", 0)} '
+            f"reproduced, {counts.get('not reproduced', 0)} not reproduced, "
+            f"{counts.get('no data', 0)} without data."
+        ),
+        ctx.add_table("claims", frame, display, "The paper's claims as checks"),
+    ]
+
+
+def _degradation_unit(name: str) -> str:
+    try:
+        import synthetic
+
+        return synthetic.DEGRADATIONS[name].unit
+    except (ImportError, KeyError, AttributeError):
+        return ""
+
+
+def _robustness(ctx: _Context) -> list:
+    blocks = [Heading("Robustness to degradations (Figure 14)")]
+    summary = T.robustness_summary(ctx.table)
+    if summary.empty:
+        return blocks + [_missing("degraded scenes of the shapes group")]
+    blocks.append(
+        Paragraph(
+            "F1 and IoU (default parameters, pixel-exact, as the paper's Figure 14) and F1 with "
+            "1-px tolerance under tuned thresholds, against the level of each degradation; one "
+            "panel per shape, one line per method, the band is the 95% t-interval over seeds."
+        )
+    )
+    csv = ctx.write_csv("robustness", summary)  # too long to print: CSV only
+    blocks.append(Paragraph(f"Every point of the curves (mean, interval, n): `{csv}`."))
+    for deg in dict.fromkeys(summary["degradation"]):
+        fig = F.robustness_figure(
+            _named(ctx, summary), degradation=deg, unit=_degradation_unit(deg), colors=ctx.colors
+        )
+        blocks.append(
+            ctx.add_figure(f"robustness_{deg}", fig, f"F1 and IoU against {deg} level, per shape")
+        )
+    if not {"salt_pepper", "blur"} & set(summary["degradation"]):
+        blocks.append(Paragraph("No salt-and-pepper or blur levels in this profile."))
+    return blocks
+
+
+def _wide(summary: pd.DataFrame, index: str, ctx) -> pd.DataFrame:
+    """Methods as rows, ``metric`` x ``index`` as columns, mean [interval] cells."""
+    cells = summary.assign(
+        cell=[_ci(m, lo, hi) for m, lo, hi in zip(summary["mean"], summary["lo"], summary["hi"])]
+    )
+    wide = cells.pivot_table(
+        index="label", columns=["metric", index], values="cell", aggfunc="first", sort=False
+    )
+    wide.columns = [f"{m} {v if isinstance(v, str) else format(v, 'g')}" for m, v in wide.columns]
+    wide = wide.reindex([lab for lab in ctx.labels if lab in wide.index])
+    wide.insert(0, "method", [_label_of(ctx, lab) for lab in wide.index])
+    return wide.reset_index(drop=True).fillna("\u2014")
+
+
+def _similarity(ctx: _Context) -> list:
+    blocks = [Heading("Similarity to the image and to the reference edges (Figures 10-11)")]
+    summary = T.similarity_summary(ctx.table)
+    if summary.empty:
+        return blocks + [_missing("cosine, angle_deg and jaccard columns on clean scenes")]
+    blocks += [
+        Paragraph(
+            "Cosine similarity and angle between the binary contour matrix and the original "
+            "image (the paper's Figures 10-11), and Jaccard similarity with the reference "
+            "edges; our reference is the exact ground-truth contour (the paper used Canny's "
+            "contours of a staircase photograph). Default parameters, clean scenes, mean over "
+            "seeds with 95% intervals."
+        ),
+        ctx.add_table(
+            "similarity",
+            summary,
+            _wide(summary, "shape", ctx),
+            "Cosine, angle (degrees) and Jaccard per method and scene",
+        ),
+        ctx.add_figure(
+            "similarity",
+            F.bars_figure(
+                _named(ctx, summary), metrics=["cosine", "angle_deg", "jaccard"], colors=ctx.colors
+            ),
+            "Cosine similarity, angle and Jaccard per scene and method",
+        ),
+    ]
+    return blocks
+
+
+def _prf(ctx: _Context) -> list:
+    blocks = [Heading("Precision, recall and F1 per shape (Figure 13)")]
+    frame = T.table1_paper(ctx.table, ctx.paper, ctx.labels)
+    if frame.empty:
+        return blocks + [_missing("clean default-protocol rows of the shapes group")]
+    blocks += [
+        Paragraph("The paper's protocol (as Table 1 (a)); crosses mark the paper's values."),
+        ctx.add_figure(
+            "prf_per_shape",
+            F.prf_figure(_named(ctx, frame), colors=ctx.colors),
+            "Precision, recall and F1 per shape and method (pixel-exact)",
+        ),
+    ]
+    return blocks
+
+
+def _read_map(path: Path):
+    if not path.is_file():
+        return None
+    import cv2
+
+    return cv2.imread(str(path), cv2.IMREAD_GRAYSCALE)
+
+
+def _spread(values, k=3):
+    """Up to ``k`` values: the first, the last and one in the middle."""
+    values = sorted(dict.fromkeys(values))
+    if len(values) <= k:
+        return values
+    idx = np.unique(np.linspace(0, len(values) - 1, k).round().astype(int))
+    return [values[i] for i in idx]
+
+
+def _map_rows(ctx: _Context, rows: pd.DataFrame, *, vary: str):
+    """The grid rows (title, cells) of the maps of ``rows``' cases, varying ``vary``."""
+    grid = []
+    for case in rows.drop_duplicates(
+        ["shape", "sweep", "sweep_value", "degradation", "level"]
+    ).itertuples(index=False):
+        folder = (
+            ctx.results_dir
+            / "maps"
+            / case.group
+            / f"{case.shape}_{case.sweep}{case.sweep_value:g}_{case.degradation}"
+            f"{case.level:g}"
+        )
+        if not folder.is_dir():
+            continue
+        if vary == "level":
+            title = "clean" if case.level == 0 else f"{case.degradation} {case.level:g}"
+        else:
+            title = f"{case.sweep} {case.sweep_value:g}"
+        cells = [
+            ("image", _read_map(folder / "image.png")),
+            ("ground truth", _read_map(folder / "truth.png")),
+        ]
+        cells += [(_label_of(ctx, lab), _read_map(folder / f"{lab}.png")) for lab in ctx.labels]
+        grid.append((f"{case.shape}\n{title}", cells))
+    return grid
+
+
+def _maps(ctx: _Context) -> list:
+    blocks = [Heading("Contour maps (Figure 12)")]
+    if not (ctx.results_dir / "maps").is_dir():
+        return blocks + [_missing("example contour maps (`maps/`; the run used --no-maps)")]
+    blocks.append(
+        Paragraph(
+            "The first evaluation seed: image, ground-truth contour and each method's contour "
+            "map (default parameters) at a few noise levels."
+        )
+    )
+    table = ctx.table[ctx.table["protocol"] == "default"]
+    added = 0
+    for group in dict.fromkeys(table["group"]):
+        rows = table[table["group"] == group]
+        sweep = rows[rows["sweep"] != "none"]
+        if len(sweep):  # a sweep: its values on the clean image
+            clean = sweep[sweep["level"] == 0]
+            rows = clean[clean["sweep_value"].isin(_spread(clean["sweep_value"], 4))]
+            grids = [("all", _map_rows(ctx, rows, vary="sweep"))]
+        else:
+            noisy = rows[rows["degradation"].isin(["gaussian_noise", "none"])]
+            noisy = noisy[noisy["level"].isin(_spread(noisy["level"]))]
+            grids = [
+                (shape, _map_rows(ctx, noisy[noisy["shape"] == shape], vary="level"))
+                for shape in dict.fromkeys(noisy["shape"])
+            ]
+        for name, grid in grids:
+            if not grid:
+                continue
+            key = group if name == "all" else f"{group}_{name}"
+            caption = f"Contour maps: {group}" + ("" if name == "all" else f", {name}")
+            blocks.append(ctx.add_figure(f"maps_{key}", F.maps_figure(grid), caption))
+            added += 1
+    if not added:
+        blocks.append(_missing("map images for the cases of the table"))
+    return blocks
+
+
+def _shine(ctx: _Context) -> list:
+    blocks = [Heading("Where CSM should shine: horizontal and vertical structures")]
+    blocks.append(
+        Paragraph(
+            "The paper recommends CSM when objects consist mainly of horizontal and vertical "
+            "elements (stairs, doors, pillars). A rectangle rotated away from the axes should "
+            "hurt CSM more than the gradient methods; staircases and doors should favour it."
+        )
+    )
+    rot = T.rotation_summary(ctx.table)
+    if rot.empty:
+        blocks.append(_missing("an orientation sweep (group `orientation`)"))
+    else:
+        blocks += [
+            ctx.add_figure(
+                "rotation",
+                F.rotation_figure(_named(ctx, rot), colors=ctx.colors),
+                "F1 against rotation angle per method (default parameters)",
+            ),
+            ctx.add_table(
+                "rotation",
+                rot,
+                _wide(rot[rot["degradation"] == "none"], "sweep_value", ctx),
+                "F1 against rotation (clean); columns are metric and angle",
+            ),
+        ]
+    nav = T.navigation_summary(ctx.table)
+    if nav.empty:
+        blocks.append(_missing("staircase/door scenes (group `navigation`)"))
+    else:
+        wide = nav.assign(
+            cell=[_ci(m, lo, hi) for m, lo, hi in zip(nav["mean"], nav["lo"], nav["hi"])]
+        )
+        wide = wide.pivot_table(
+            index=["shape", "degradation", "level", "label"],
+            columns="metric",
+            values="cell",
+            aggfunc="first",
+            sort=False,
+        ).reset_index()
+        wide["label"] = [_label_of(ctx, lab) for lab in wide["label"]]
+        wide["condition"] = [
+            "clean" if lv == 0 else f"{d} {lv:g}"
+            for d, lv in zip(wide["degradation"], wide["level"])
+        ]
+        metrics = [
+            m for m in ("f1", "tol_precision", "tol_recall", "tol_f1", "iou") if m in wide.columns
+        ]
+        display = (
+            wide[["shape", "condition", "label", *metrics]]
+            .rename(
+                columns={
+                    "label": "method",
+                    "f1": "F1 (pixel)",
+                    "tol_precision": "precision (1 px)",
+                    "tol_recall": "recall (1 px)",
+                    "tol_f1": "F1 (1 px)",
+                    "iou": "IoU",
+                }
+            )
+            .fillna("\u2014")
+        )
+        blocks.append(
+            ctx.add_table(
+                "navigation", nav, display, "Staircase and door: mean [95% interval] over seeds"
+            )
+        )
+    return blocks
+
+
+def _timing(ctx: _Context) -> list:
+    prov, prof = ctx.provenance, ctx.profile
+    size = prof.get("size", ["?", "?"])
+    blocks = [Heading("Timing")]
+    timing_path = ctx.results_dir / "timing.json"
+    if timing_path.is_file():
+        bench = pd.DataFrame(json.loads(timing_path.read_text()))
+        blocks += [
+            Paragraph(
+                "From the timing benchmarks (`timing.json`, pytest-benchmark, "
+                "single-threaded): each method against `cv2.Canny` on the same frame, "
+                "measured in the same run."
+            ),
+            ctx.add_table(
+                "timing_benchmarks",
+                bench,
+                bench.copy(),
+                "Time per image and ratio to single-threaded cv2.Canny",
+            ),
+        ]
+    else:
+        blocks.append(
+            Paragraph(
+                "No `timing.json` (the timing benchmarks of `tox -e bench`) "
+                "in this results directory; the times below come from the "
+                "run itself."
+            )
+        )
+    frame = T.timing_from_results(ctx.table, ctx.labels)
+    display = pd.DataFrame(
+        {
+            "method": [_label_of(ctx, lab) for lab in frame["label"]],
+            "calls": frame["n"],
+            "median (ms)": frame["median_s"] * 1e3,
+            "IQR (ms)": [
+                f"{a * 1e3:.3f}-{b * 1e3:.3f}" for a, b in zip(frame["p25_s"], frame["p75_s"])
+            ],
+            "ratio to Canny": frame["ratio_to_canny"],
+            "ratio to Sobel": frame["ratio_to_sobel"],
+        }
+    )
+    blocks += [
+        Paragraph(
+            f"Wall time of one `detect` call per image at {size[0]}x{size[1]}, "
+            f"single-threaded (OpenCV threads = 1), median over every default-protocol case, "
+            f"on {prov.get('cpu', 'an unknown CPU')} ({prov.get('cpu_count', '?')} logical "
+            f"CPUs, {prov.get('platform', '?')}); {prov.get('workers', '?')} worker processes "
+            "ran side by side, so absolute times are noisy: compare ratios."
+        ),
+        ctx.add_table("timing", frame, display, "Time per image from the run"),
+    ]
+    return blocks
+
+
+def _optimizers(ctx: _Context) -> list:
+    blocks = [Heading("Optimizers of the CSM parameters")]
+    path = ctx.results_dir / "optimizers.json"
+    if not path.is_file():
+        return blocks + [
+            _missing("`optimizers.json` (GA vs random search vs differential evolution, issue 5)")
+        ]
+    runs = pd.DataFrame(json.loads(path.read_text()))
+    need = {"optimizer", "evaluations", "best_fitness"}
+    if not need <= set(runs.columns):
+        return blocks + [_missing(f"columns {sorted(need - set(runs.columns))} in optimizers.json")]
+    final = runs.sort_values("evaluations", kind="stable").groupby("optimizer", sort=False).tail(1)
+    blocks += [
+        Paragraph("Best fitness found against the number of fitness evaluations."),
+        ctx.add_figure(
+            "optimizers",
+            F.optimizers_figure(runs),
+            "Best fitness against evaluations per optimizer",
+        ),
+        ctx.add_table(
+            "optimizers",
+            runs,
+            final[["optimizer", "evaluations", "best_fitness"]],
+            "Best fitness at the last evaluation count",
+        ),
+    ]
+    return blocks
+
+
+def _kv(pairs) -> pd.DataFrame:
+    return pd.DataFrame({"item": [k for k, _ in pairs], "value": [str(v) for _, v in pairs]})
+
+
+def _provenance(ctx: _Context) -> list:
+    prov, prof, meta = ctx.provenance, ctx.profile, ctx.metadata
+    git = prov.get("git", {})
+    pairs = [
+        ("profile", prof.get("name", "unknown")),
+        ("profile file", prof.get("source", "")),
+        ("profile sha256", meta.get("profile_sha256", "")),
+        ("evaluation seeds", prof.get("seeds", "")),
+        ("tuning seeds", prof.get("tuning_seeds", "")),
+        ("image size", "x".join(str(s) for s in prof.get("size", []))),
+        ("git commit", f"{git.get('commit', 'unknown')}{' (dirty)' if git.get('dirty') else ''}"),
+        ("code version", prov.get("code_version", "")),
+        ("date", prov.get("date", "")),
+        ("command", prov.get("command", "")),
+        ("executor", f"{prov.get('executor', '')}, {prov.get('workers', '?')} workers"),
+        ("cpu", f"{prov.get('cpu', '')} ({prov.get('cpu_count', '?')} logical CPUs)"),
+        ("platform", prov.get("platform", "")),
+        ("rows", meta.get("rows", len(ctx.table))),
+        ("run time (s)", meta.get("elapsed_s", "")),
+        ("results directory", str(ctx.results_dir)),
+    ]
+    pairs += [(f"model {lab}", h or "(no model file)") for lab, h in prov.get("models", {}).items()]
+    kv = _kv(pairs)
+    packages = _kv(sorted(prov.get("packages", {}).items()))
+    methods = pd.DataFrame(
+        [
+            {
+                "label": lab,
+                "method": m.get("method", ""),
+                "params": json.dumps(m.get("params", {}), sort_keys=True),
+                "description": m.get("description", ""),
+            }
+            for lab, m in meta.get("methods", {}).items()
+        ],
+        columns=["label", "method", "params", "description"],
+    )
+    tuned = pd.DataFrame(
+        [{"label": lab, **t} for lab, t in meta.get("tuned", {}).items()],
+        columns=["label", "param", "value", "mean_tol_f1"],
+    )
+    return [
+        Heading("Provenance"),
+        ctx.add_table("provenance", kv, kv, "What produced these results"),
+        ctx.add_table("packages", packages, packages, "Package versions"),
+        ctx.add_table("methods", methods, methods, "Methods and their full parameters"),
+        ctx.add_table(
+            "tuned", tuned, tuned, "Tuned thresholds (chosen on the tuning seeds; none if empty)"
+        ),
+    ]
+
+
+def _differences(ctx: _Context) -> list:
+    prof, meta = ctx.profile, ctx.metadata
+    size = prof.get("size", ["?", "?"])
+    levels = []
+    for group in prof.get("scenes", []):
+        degs = "; ".join(f"{k} {v}" for k, v in group.get("degradations", {}).items())
+        sweep = group.get("sweep")
+        levels.append(
+            f"`{group.get('group')}` ({', '.join(group.get('shapes', []))}): "
+            f"{degs}" + (f"; sweep {sweep}" if sweep else "")
+        )
+    params = [
+        f"`{lab}` ({m.get('method')}): {json.dumps(m.get('params', {}), sort_keys=True)}"
+        for lab, m in meta.get("methods", {}).items()
+    ]
+    items = [
+        f"Image size: ours {size[0]}x{size[1]} synthetic scenes; the paper does not state the "
+        "size of its rectangle, triangle and circle images.",
+        "Scenes: the paper's shapes are single images with known contour coordinates; ours "
+        "are generated by `synthetic` with seeded random position, size and gray levels, one "
+        "scene per evaluation seed, with exact ground truth. The paper's protocol uses the "
+        "first seed only; the fair protocol every seed.",
+        "Noise and degradations: the paper's Figure 14 does not state its noise model or "
+        "levels; ours (" + " | ".join(levels) + ") with units from `synthetic.DEGRADATIONS`.",
+        "Parameters the paper does not state for Table 1: CSM's submatrix sizes and "
+        "thresholds, Sobel's and Canny's thresholds (we assume MATLAB's automatic "
+        "thresholds, `edge(I,'sobel')` / `edge(I,'canny')`), the learned model. Ours: "
+        + "; ".join(params)
+        + ".",
+        'Learned model: the paper\'s "YOLO-like" model is not specified; we run HED (ONNX, '
+        "BSDS500 weights) and compare it with the paper's YOLO row.",
+        f"Matching: the paper's metrics are pixel-exact; Table 1 (b) and the tolerance "
+        f"columns use one-to-one matching within {prof.get('max_dist', 1.0):g} px, because a "
+        "contour one pixel off the ground truth is a correct contour.",
+        "Figures 10-11: the paper compares against a staircase photograph and takes Canny's "
+        "edges as the reference for Jaccard; we use synthetic scenes and their exact "
+        "ground-truth contour.",
+        "Timing: the paper's times come from its own (unstated) machine and software; ours "
+        "are single-threaded on the machine in the Provenance section, so only ratios "
+        "between methods are comparable.",
+        INTERVAL_NOTE,
+    ]
+    return [Heading("What differs from the paper and why"), Bullets(tuple(items))]
+
+
+#: The sections in report order (the introduction has no heading of level 2).
+SECTIONS = (
+    _intro,
+    _table1_paper,
+    _table1_fair,
+    _claims,
+    _robustness,
+    _similarity,
+    _prf,
+    _maps,
+    _shine,
+    _timing,
+    _optimizers,
+    _provenance,
+    _differences,
+)
+
+
+def _labels(table: pd.DataFrame, metadata: dict) -> list[str]:
+    present = list(dict.fromkeys(table["label"]))
+    profile = [
+        m.get("label", m.get("name")) for m in metadata.get("profile", {}).get("methods", [])
+    ]
+    ordered = [lab for lab in dict.fromkeys(profile) if lab in present]
+    return ordered + [lab for lab in present if lab not in ordered]
+
+
+def build_report(results_dir, *, out=None) -> dict:
+    """Build the report of a results directory.
+
+    Parameters
+    ----------
+    results_dir : str or Path
+        A directory written by :func:`benchmarks.runner.run_profile`.
+    out : str or Path, optional
+        Where to write the report (default ``results_dir / "report"``).
+
+    Returns
+    -------
+    dict
+        ``markdown`` and ``html`` (paths of ``report.md`` and ``report.html``),
+        ``figures`` and ``tables`` (lists of the PNG and CSV paths written).
+
+    Raises
+    ------
+    ValueError
+        ``results_dir`` is not a results directory or lacks required columns.
+
+    Notes
+    -----
+    Runs no detector. Every file is written atomically; figures are deterministic.
+    """
+    results_dir = Path(results_dir)
+    table, tuning, metadata = load_results(results_dir)
+    out = results_dir / "report" if out is None else Path(out)
+    if out.exists() and not out.is_dir():
+        raise ValueError(f"Invalid out. Should be a directory. Got: {str(out)!r}")
+    labels = _labels(table, metadata)
+    ctx = _Context(
+        table=table,
+        tuning=tuning,
+        metadata=metadata,
+        results_dir=results_dir,
+        out=out,
+        paper=load_paper_table1(),
+        labels=labels,
+        colors=F.method_colors([_display_name(metadata, lab) for lab in labels]),
+    )
+    blocks = [block for section in SECTIONS for block in section(ctx)]
+    title = f"csm-bench report ({ctx.profile.get('name', 'unknown')} profile)"
+    md_path = atomic_write_text(out / "report.md", render_markdown(blocks))
+    html_path = atomic_write_text(out / "report.html", render_html(blocks, title=title))
+    return {
+        "markdown": md_path,
+        "html": html_path,
+        "figures": list(ctx.figures),
+        "tables": list(ctx.tables),
+    }

@@ -1,0 +1,530 @@
+"""Tests of the report builder (reports/) and `csm-bench report`, on crafted results."""
+
+from __future__ import annotations
+
+import html
+import json
+from html.parser import HTMLParser
+
+import cv2
+import numpy as np
+import pandas as pd
+import pytest
+
+from benchmarks.cli import main
+from benchmarks.runner import write_results
+from reports import build_report
+from reports.build import REQUIRED_COLUMNS, load_results
+from reports.claims import (
+    CLAIMS,
+    canny_matlab_thresholds,
+    csm_about_as_fast_as_sobel,
+    csm_horizontal_vertical,
+    evaluate_claims,
+    sobel_highest_f1,
+)
+from reports.document import fmt_number, markdown_table
+from reports.paper import load_paper_table1, paper_as_results
+from reports.tables import clean_rows, summarize
+
+METHODS = ["csm", "sobel", "canny", "hed"]
+SHAPES = ["rectangle", "triangle", "circle"]
+METRICS = [
+    "precision",
+    "recall",
+    "f1",
+    "iou",
+    "accuracy",
+    "tol_precision",
+    "tol_recall",
+    "tol_f1",
+    "cosine",
+    "angle_deg",
+    "jaccard",
+    "pratt_fom",
+    "mean_dist",
+    "hausdorff",
+]
+SECTIONS = [
+    "Table 1 (a): the paper's protocol",
+    "Table 1 (b): a fair protocol",
+    "Claims checklist",
+    "Robustness to degradations (Figure 14)",
+    "Similarity to the image and to the reference edges (Figures 10-11)",
+    "Precision, recall and F1 per shape (Figure 13)",
+    "Contour maps (Figure 12)",
+    "Where CSM should shine: horizontal and vertical structures",
+    "Timing",
+    "Optimizers of the CSM parameters",
+    "Provenance",
+    "What differs from the paper and why",
+]
+# Per-method base score: Sobel best, CSM between Canny and Sobel.
+BASE = {"csm": 0.5, "sobel": 0.8, "canny": 0.2, "hed": 0.4}
+TIME = {"csm": 0.002, "sobel": 0.001, "canny": 0.004, "hed": 0.1}
+
+
+def _row(
+    protocol,
+    group,
+    shape,
+    method,
+    *,
+    seed,
+    degradation="gaussian_noise",
+    level=0.0,
+    sweep="none",
+    sweep_value=0.0,
+    score=None,
+):
+    s = BASE[method] if score is None else score
+    s = float(np.clip(s - 0.004 * level + 0.01 * seed, 0, 1))
+    rec = {
+        "protocol": protocol,
+        "group": group,
+        "shape": shape,
+        "sweep": sweep,
+        "sweep_value": sweep_value,
+        "degradation": degradation,
+        "level": level,
+        "seed": seed,
+        "method": method,
+        "label": method,
+    }
+    rec.update({m: s for m in METRICS})
+    rec.update(
+        {
+            "angle_deg": 90 * (1 - s),
+            "mean_dist": 1 - s,
+            "hausdorff": 3 * (1 - s),
+            "time_s": TIME[method] * (1 + 0.1 * seed),
+        }
+    )
+    return rec
+
+
+def _table(*, groups=("shapes", "orientation", "navigation")) -> pd.DataFrame:
+    rows = []
+    for protocol in ("default", "tuned"):
+        for shape in SHAPES if "shapes" in groups else []:
+            for degradation, levels in (
+                ("gaussian_noise", (0.0, 10.0, 20.0)),
+                ("salt_pepper", (0.0, 0.05)),
+            ):
+                for level in levels:
+                    for seed in (0, 1, 2):
+                        for m in METHODS:
+                            rows.append(
+                                _row(
+                                    protocol,
+                                    "shapes",
+                                    shape,
+                                    m,
+                                    seed=seed,
+                                    degradation=degradation,
+                                    level=level,
+                                )
+                            )
+    if "orientation" in groups:
+        for angle in (0.0, 45.0):
+            for seed in (0, 1, 2):
+                for m in METHODS:
+                    score = BASE[m] * (0.5 if (m == "csm" and angle == 45) else 1)
+                    rows.append(
+                        _row(
+                            "default",
+                            "orientation",
+                            "rectangle",
+                            m,
+                            seed=seed,
+                            degradation="none",
+                            sweep="rotation",
+                            sweep_value=angle,
+                            score=score,
+                        )
+                    )
+    if "navigation" in groups:
+        for shape in ("staircase", "door"):
+            for seed in (0, 1, 2):
+                for m in METHODS:
+                    rows.append(_row("default", "navigation", shape, m, seed=seed))
+    return pd.DataFrame(rows)
+
+
+def _metadata(table: pd.DataFrame) -> dict:
+    return {
+        "format": 1,
+        "profile": {
+            "name": "test",
+            "description": "crafted",
+            "size": [32, 32],
+            "seeds": [0, 1, 2],
+            "tuning_seeds": [100],
+            "max_dist": 1.0,
+            "methods": [{"name": m, "label": m, "params": {}, "tune": True} for m in METHODS],
+            "scenes": [
+                {
+                    "group": "shapes",
+                    "shapes": SHAPES,
+                    "params": {},
+                    "sweep": None,
+                    "tune": True,
+                    "degradations": {"gaussian_noise": [0, 10, 20], "salt_pepper": [0, 0.05]},
+                }
+            ],
+            "source": "test.toml",
+        },
+        "profile_sha256": "0" * 64,
+        "provenance": {
+            "git": {"commit": "abc", "dirty": False},
+            "code_version": "c0de",
+            "packages": {"numpy": np.__version__},
+            "cpu": "Test CPU",
+            "cpu_count": 2,
+            "platform": "test",
+            "date": "2026-01-01T00:00:00",
+            "command": "pytest",
+            "executor": "LocalExecutor",
+            "workers": 1,
+            "models": {m: "" for m in METHODS} | {"hed": "f" * 64},
+        },
+        "methods": {
+            m: {"method": m, "params": {"threshold": 1}, "description": m} for m in METHODS
+        },
+        "tuned": {m: {"param": "threshold", "value": 2.0, "mean_tol_f1": 0.5} for m in METHODS},
+        "metrics": {},
+        "time_s": {"higher_is_better": False, "unit": "s", "description": "time"},
+        "rows": len(table),
+        "elapsed_s": 1.0,
+    }
+
+
+def _write_map(folder, name, value):
+    folder.mkdir(parents=True, exist_ok=True)
+    image = np.zeros((32, 32), np.uint8)
+    image[8:24, 8:24] = value
+    cv2.imwrite(str(folder / f"{name}.png"), image)
+
+
+@pytest.fixture(scope="module")
+def results_dir(tmp_path_factory):
+    out = tmp_path_factory.mktemp("results")
+    table = _table()
+    tuning = pd.DataFrame(
+        {"label": ["csm"], "param": ["threshold"], "value": [1.0], "tol_f1": [0.5]}
+    )
+    write_results(out, table, tuning, _metadata(table))
+    folder = out / "maps" / "shapes" / "rectangle_none0_gaussian_noise0"
+    for name, value in (("image", 200), ("truth", 255), ("csm", 255), ("sobel", 255)):
+        _write_map(folder, name, value)
+    return out
+
+
+@pytest.fixture(scope="module")
+def built(results_dir, tmp_path_factory):
+    out = tmp_path_factory.mktemp("report")
+    return build_report(results_dir, out=out), out
+
+
+class _Refs(HTMLParser):
+    def __init__(self):
+        super().__init__()
+        self.refs, self.imgs, self.tags = [], [], []
+
+    def handle_starttag(self, tag, attrs):
+        self.tags.append(tag)
+        for key, value in attrs:
+            if key in ("src", "href"):
+                self.refs.append(value or "")
+            if tag == "img" and key == "src":
+                self.imgs.append(value or "")
+
+
+def _md_table(markdown: str, caption: str) -> list[list[str]]:
+    """The rows (header first, separator dropped) of the table under ``*caption*``."""
+    lines = markdown.splitlines()
+    start = lines.index(f"*{caption}*") + 2
+    rows = []
+    for line in lines[start:]:
+        if not line.startswith("|"):
+            break
+        rows.append([c.strip() for c in line.strip("|").split(" | ")])
+    return [rows[0], *rows[2:]]
+
+
+class TestPaperTable:
+    def test_twelve_rows(self):
+        paper = load_paper_table1()
+        assert paper.shape == (12, 7)
+        assert set(paper["shape"]) == set(SHAPES)
+        assert set(paper["method"]) == {"CSM", "Sobel", "Canny", "YOLO"}
+
+    def test_known_values(self):
+        paper = load_paper_table1().set_index(["shape", "method"])
+        assert paper.loc[("rectangle", "Sobel"), "recall"] == 1.0
+        assert paper.loc[("circle", "CSM"), "f1"] == pytest.approx(0.3483)
+        assert paper.loc[("triangle", "Canny"), "time_s"] == pytest.approx(0.0765)
+
+    def test_as_results_maps_yolo_to_hed(self):
+        table = paper_as_results()
+        assert set(table["label"]) == set(METHODS)
+        assert (table["protocol"] == "default").all() and (table["level"] == 0).all()
+
+
+class TestMarkdownTable:
+    def test_known_output(self):
+        frame = pd.DataFrame({"a": ["x", "y|z"], "b": [1.5, float("nan")]})
+        assert markdown_table(frame) == ("| a | b |\n|---|--:|\n| x | 1.5000 |\n| y\\|z | \u2014 |")
+
+    def test_empty_frame_has_header(self):
+        assert markdown_table(pd.DataFrame(columns=["a"])) == "| a |\n|---|"
+
+    @pytest.mark.parametrize(
+        ("value", "text"), [(0.5, "0.5000"), (0.00012345, "0.0001234"), (3, "3"), (None, "\u2014")]
+    )
+    def test_fmt_number(self, value, text):
+        assert fmt_number(value) == text
+
+
+class TestSummarize:
+    def test_t_interval_by_hand(self):
+        rows = pd.DataFrame({"g": ["a", "a"], "f1": [0.2, 0.4], "time_s": [0.2, 0.4]})
+        out = summarize(rows, ["g"], ["f1", "time_s"]).set_index("metric")
+        half = 12.706204736 * np.std([0.2, 0.4], ddof=1) / np.sqrt(2)
+        assert out.loc["time_s", "mean"] == pytest.approx(0.3)
+        assert out.loc["time_s", "lo"] == pytest.approx(0.3 - half)
+        assert out.loc["f1", "lo"] == 0.0 and out.loc["f1", "hi"] == 1.0  # clipped to [0, 1]
+        assert out.loc["f1", "n"] == 2
+
+    def test_single_seed_has_no_interval(self):
+        out = summarize(pd.DataFrame({"g": ["a"], "f1": [0.5]}), ["g"], ["f1"])
+        assert np.isnan(out["lo"].iloc[0]) and out["mean"].iloc[0] == 0.5
+
+    def test_clean_rows_counts_each_seed_once(self):
+        rows = clean_rows(_table(), protocol="tuned", groups=["shapes"])
+        # level 0 appears under two degradations; one row per shape, seed and method
+        assert len(rows) == 3 * 3 * 4
+        assert (rows["degradation"] == "none").all()
+
+
+def _shapes(scores: dict, *, protocol="default", metric_overrides=None) -> pd.DataFrame:
+    rows = [_row(protocol, "shapes", s, m, seed=0, score=scores[m]) for s in SHAPES for m in scores]
+    frame = pd.DataFrame(rows)
+    for col, value in (metric_overrides or {}).items():
+        frame[col] = value
+    return frame
+
+
+class TestClaims:
+    def test_sobel_highest_true(self):
+        check = sobel_highest_f1(_shapes(BASE), view="paper")
+        assert check.passed is True
+        assert "rectangle" in check.numbers
+
+    def test_sobel_highest_false(self):
+        check = sobel_highest_f1(_shapes({**BASE, "hed": 0.9}), view="paper")
+        assert check.passed is False
+
+    def test_missing_method_is_no_data(self):
+        check = sobel_highest_f1(_shapes({"csm": 0.5, "canny": 0.2}), view="paper")
+        assert check.passed is None and check.numbers.startswith("no data")
+
+    def test_unknown_view(self):
+        with pytest.raises(ValueError, match="Invalid view"):
+            sobel_highest_f1(_shapes(BASE), view="nope")
+
+    def test_speed_within_factor_two(self):
+        table = _shapes(BASE)
+        assert csm_about_as_fast_as_sobel(table, view="paper").passed is True  # 2 ms vs 1 ms
+        table.loc[table["method"] == "csm", "time_s"] = 0.0021
+        assert csm_about_as_fast_as_sobel(table, view="paper").passed is False
+
+    def test_matlab_hypothesis(self):
+        default = _shapes({"canny": 0.01})
+        tuned = _shapes({"canny": 0.9}, protocol="tuned")
+        assert canny_matlab_thresholds(pd.concat([default, tuned])).passed is True
+        tuned_low = _shapes({"canny": 0.3}, protocol="tuned")
+        assert canny_matlab_thresholds(pd.concat([default, tuned_low])).passed is False
+        assert canny_matlab_thresholds(default).passed is None
+
+    def test_horizontal_vertical(self):
+        table = _table()
+        assert csm_horizontal_vertical(table, view="seeds").passed is True
+        flat = table.copy()
+        flat.loc[(flat["method"] == "csm") & (flat["sweep_value"] == 45), "tol_f1"] = 0.99
+        assert csm_horizontal_vertical(flat, view="seeds").passed is False
+
+    def test_evaluate_on_paper_table(self):
+        out = evaluate_claims(_table()).set_index(["key", "protocol"])
+        paper_view = out.xs("sobel_highest_f1", level="key").iloc[0]
+        assert paper_view["result"] == "reproduced" and paper_view["paper_table"] == "holds"
+        # the paper's own times: CSM is ~3x slower than Sobel on triangle and circle
+        speed = out.xs("csm_about_as_fast_as_sobel", level="key").iloc[0]
+        assert speed["paper_table"] == "fails"
+        assert len(out) == sum(len(c.views) for c in CLAIMS)
+
+
+class TestBuildReport:
+    def test_outputs(self, built):
+        paths, out = built
+        assert paths["markdown"] == out / "report.md" and paths["markdown"].is_file()
+        assert paths["html"] == out / "report.html" and paths["html"].is_file()
+        assert paths["figures"] and all(p.read_bytes()[:4] == b"\x89PNG" for p in paths["figures"])
+        names = {p.name for p in paths["tables"]}
+        assert {
+            "table1_paper_protocol.csv",
+            "table1_fair_protocol.csv",
+            "claims.csv",
+            "robustness.csv",
+            "timing.csv",
+            "provenance.csv",
+        } <= names
+
+    def test_every_section_in_markdown_and_html(self, built):
+        paths, _ = built
+        md, page = paths["markdown"].read_text(), paths["html"].read_text()
+        for title in SECTIONS:
+            assert f"\n## {title}\n" in md
+            assert ">" + html.escape(title) + "</h2>" in page
+
+    def test_html_is_self_contained(self, built):
+        paths, _ = built
+        parser = _Refs()
+        parser.feed(paths["html"].read_text())
+        assert parser.imgs and all(src.startswith("data:image/png;base64,") for src in parser.imgs)
+        assert not [r for r in parser.refs if r.startswith(("http:", "https:", "//"))]
+        assert all(r.startswith(("data:", "#")) for r in parser.refs)
+        assert "script" not in parser.tags and "link" not in parser.tags
+
+    def test_table1_markdown_rows_and_columns(self, built):
+        md = built[0]["markdown"].read_text()
+        rows = _md_table(md, "Table 1 under the paper's protocol: ours (paper, difference)")
+        assert rows[0] == [
+            "shape",
+            "method",
+            "paper row",
+            "precision",
+            "recall",
+            "F1",
+            "IoU",
+            "time (s)",
+        ]
+        assert len(rows) - 1 == 12
+        hed = [r for r in rows if r[1] == "HED (ONNX)"]
+        assert len(hed) == 3 and all(r[2] == "YOLO" for r in hed)
+        rect_sobel = next(r for r in rows if r[:2] == ["rectangle", "sobel"])
+        assert rect_sobel[5] == "0.8000 (paper 0.6647, \u0394 +0.1353)"
+
+    def test_fair_table_has_intervals(self, built):
+        md = built[0]["markdown"].read_text()
+        rows = _md_table(
+            md, "Table 1 under the fair protocol: mean [95% interval] (paper, difference)"
+        )
+        assert len(rows) - 1 == 12 and rows[0][3] == "seeds"
+        assert all(r[3] == "3" for r in rows[1:])
+        assert "[" in rows[1][5]
+
+    def test_claims_table(self, built):
+        md = built[0]["markdown"].read_text()
+        rows = _md_table(md, "The paper's claims as checks")
+        assert rows[0] == ["claim", "where", "protocol", "numbers", "result", "paper's Table 1"]
+        assert len(rows) - 1 == sum(len(c.views) for c in CLAIMS)
+
+    def test_csv_matches_display(self, built):
+        _, out = built
+        frame = pd.read_csv(out / "tables" / "table1_paper_protocol.csv")
+        assert len(frame) == 12
+        sobel = frame[(frame["shape"] == "rectangle") & (frame["label"] == "sobel")].iloc[0]
+        assert sobel["f1_diff"] == pytest.approx(0.8 - 0.6647)
+
+    def test_figures_deterministic(self, results_dir, built, tmp_path):
+        again = build_report(results_dir, out=tmp_path)
+        first = {p.name: p.read_bytes() for p in built[0]["figures"]}
+        assert {p.name: p.read_bytes() for p in again["figures"]} == first
+
+    def test_missing_sections_say_so(self, tmp_path):
+        table = _table(groups=("shapes",))
+        write_results(tmp_path, table, pd.DataFrame(), _metadata(table))
+        md = build_report(tmp_path)["markdown"].read_text()
+        assert "Not in this results directory: an orientation sweep" in md
+        assert "Not in this results directory: example contour maps" in md
+        assert "No `timing.json`" in md
+
+    def test_optional_columns_missing(self, tmp_path):
+        table = _table().drop(columns=["cosine", "angle_deg", "jaccard", "tol_f1"])
+        write_results(tmp_path, table, pd.DataFrame(), _metadata(table))
+        md = build_report(tmp_path)["markdown"].read_text()
+        assert "Not in this results directory: cosine, angle_deg and jaccard" in md
+        claims = _md_table(md, "The paper's claims as checks")
+        assert [r[4] for r in claims if r[0].startswith("CSM has the highest cosine")] == [
+            "no data",
+            "no data",
+        ]
+
+    def test_timing_and_optimizers_json(self, tmp_path):
+        table = _table(groups=("shapes",))
+        write_results(tmp_path, table, pd.DataFrame(), _metadata(table))
+        (tmp_path / "timing.json").write_text(
+            json.dumps(
+                [{"method": "csm", "size": "640x480", "time_s": 0.001, "ratio_to_canny": 0.4}]
+            )
+        )
+        (tmp_path / "optimizers.json").write_text(
+            json.dumps(
+                [
+                    {"optimizer": o, "evaluations": e, "best_fitness": f}
+                    for o in ("ga", "random")
+                    for e, f in ((10, 0.2), (20, 0.5))
+                ]
+            )
+        )
+        paths = build_report(tmp_path)
+        md = paths["markdown"].read_text()
+        assert "| csm | 640x480 | 0.0010 | 0.4000 |" in md
+        assert any(p.name == "optimizers.png" for p in paths["figures"])
+
+    def test_missing_columns(self, tmp_path):
+        table = _table(groups=("shapes",)).drop(columns=["f1", "seed"])
+        write_results(tmp_path, table, pd.DataFrame(), _metadata(table))
+        with pytest.raises(ValueError, match="lacks columns: seed, f1"):
+            load_results(tmp_path)
+
+    def test_not_a_results_directory(self, tmp_path):
+        with pytest.raises(ValueError, match="no metadata.json"):
+            build_report(tmp_path)
+        with pytest.raises(ValueError, match="no such directory"):
+            build_report(tmp_path / "absent")
+
+    def test_required_columns_cover_case_columns(self):
+        assert {"protocol", "label", "level", "time_s"} <= set(REQUIRED_COLUMNS)
+
+
+class TestCli:
+    def test_end_to_end(self, results_dir, tmp_path, capsys):
+        assert main(["report", str(results_dir), "--out", str(tmp_path / "r")]) == 0
+        lines = capsys.readouterr().out.splitlines()
+        assert lines == [
+            f"report: {tmp_path / 'r' / 'report.md'}",
+            f"report: {tmp_path / 'r' / 'report.html'}",
+        ]
+        assert (tmp_path / "r" / "report.html").is_file()
+
+    def test_not_a_results_directory(self, tmp_path, capsys):
+        assert main(["report", str(tmp_path)]) == 2
+        err = capsys.readouterr().err.strip()
+        assert err.startswith("csm-bench report: error: Not a results directory")
+        assert "\n" not in err
+
+    def test_missing_columns(self, tmp_path, capsys):
+        table = _table(groups=("shapes",)).drop(columns=["iou"])
+        write_results(tmp_path, table, pd.DataFrame(), _metadata(table))
+        assert main(["report", str(tmp_path)]) == 2
+        assert capsys.readouterr().err.strip() == (
+            f"csm-bench report: error: results.csv in {str(tmp_path)!r} lacks columns: iou"
+        )
+
+    def test_out_is_a_file(self, results_dir, tmp_path, capsys):
+        target = tmp_path / "file"
+        target.write_text("x")
+        assert main(["report", str(results_dir), "--out", str(target)]) == 2
+        assert "not a directory" in capsys.readouterr().err
