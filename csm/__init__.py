@@ -5,6 +5,7 @@ how it is evaluated: it imports no other package of csm-bench.
 """
 
 from .image import as_gray, as_rgb, check_image
+from .optimize import OptimizeResult, convergence_records, load_configs, optimize
 from .submatrix import (
     THRESHOLD_MODES,
     Config,
@@ -18,12 +19,16 @@ from .submatrix import (
 __all__ = [
     "THRESHOLD_MODES",
     "Config",
+    "OptimizeResult",
     "PairDifferences",
     "as_gray",
     "as_rgb",
     "check_image",
     "combined_edges",
     "combined_strength",
+    "convergence_records",
+    "load_configs",
+    "optimize",
     "submatrix_edges",
     "submatrix_strength",
 ]

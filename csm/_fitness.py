@@ -1,0 +1,367 @@
+"""Fast fitness kernels of the optimiser: one image, thousands of CSM configurations.
+
+Everything that does not depend on the candidate is computed once per image: prefix
+sums of the adjacent-pair squared differences, the image's bit planes and norm, the
+reference packed to bits, the true contour's dilation and index. Each block size's line
+distances (one value per tile and pair, see :class:`_TileLines`) are computed once and
+cached, so a candidate costs, per configuration, a comparison of those small arrays
+with its threshold and a spread of the result over the tiles; then an OR and a few
+popcounts on bit-packed maps. No BLAS call is involved, so the kernels don't slow down
+when other processes compete for the cores.
+
+The scores follow the definitions (and the empty-set conventions) of
+``benchmarks.metrics``, which this package may not import; ``tests/test_optimize.py``
+checks them against it.
+"""
+
+from __future__ import annotations
+
+import uuid
+from collections import OrderedDict
+
+import numpy as np
+
+from .image import as_gray
+from .submatrix import PairDifferences
+
+__all__ = [
+    "ImageObjective",
+    "ToleranceMatcher",
+    "canny_reference",
+    "tolerance_f1",
+    "tolerance_matches",
+]
+
+#: Pixel offsets within Euclidean distance 1 of a pixel: itself and its 4 neighbours.
+_WITHIN_ONE = ((0, 0), (-1, 0), (1, 0), (0, -1), (0, 1))
+
+
+def canny_reference(image) -> np.ndarray:
+    """Canny edges of ``image`` with MATLAB's automatic thresholds (the paper's reference).
+
+    MATLAB's ``edge(I, "canny")`` smooths with a Gaussian of sigma sqrt(2), then bins
+    the gradient magnitude, scaled by its maximum, into 64 bins and puts the high
+    threshold at the upper edge of the bin where 70 % of the pixels are reached
+    ("70 % of pixels are not edges"), the low one at 0.4 x high. The same rule is
+    applied here to OpenCV's Canny (L2 gradient, 3x3 Sobel) on the smoothed image.
+
+    Returns
+    -------
+    ndarray of bool, shape (H, W)
+        All False for a flat image.
+    """
+    import cv2
+
+    gray = as_gray(image)
+    gray8 = gray if gray.dtype == np.uint8 else np.clip(np.rint(gray), 0, 255).astype(np.uint8)
+    smooth = cv2.GaussianBlur(gray8, (0, 0), sigmaX=np.sqrt(2.0), borderType=cv2.BORDER_REPLICATE)
+    gx = cv2.Sobel(smooth, cv2.CV_64F, 1, 0, ksize=3)
+    gy = cv2.Sobel(smooth, cv2.CV_64F, 0, 1, ksize=3)
+    magnitude = np.hypot(gx, gy)
+    peak = float(magnitude.max())
+    if peak <= 0:
+        return np.zeros(gray.shape, dtype=bool)
+    counts, _ = np.histogram(magnitude / peak, bins=64, range=(0.0, 1.0))
+    bin_index = int(np.argmax(np.cumsum(counts) > 0.7 * magnitude.size))
+    high = (bin_index + 1) / 64 * peak
+    return cv2.Canny(smooth, 0.4 * high, high, L2gradient=True) > 0
+
+
+def _ratios(matched: int, n_pred: int, n_gt: int) -> tuple[float, float, float]:
+    """Precision, recall and F1; both sets empty is perfect agreement, one empty is 0."""
+    both_empty = n_pred == 0 and n_gt == 0
+    precision = matched / n_pred if n_pred else float(both_empty)
+    recall = matched / n_gt if n_gt else float(both_empty)
+    total = precision + recall
+    return precision, recall, (2.0 * precision * recall / total if total > 0 else 0.0)
+
+
+class ToleranceMatcher:
+    """Maximum one-to-one matchings of edge maps to one true contour, 1 px tolerance.
+
+    Exact: a predicted pixel with no true pixel within distance 1 (itself or a
+    4-neighbour; diagonals are sqrt(2) away) can't be matched, so only the predicted
+    pixels on the true contour dilated by a cross enter the bipartite graph, which
+    SciPy's Hopcroft-Karp solves exactly. The dilation and the index of the true pixels
+    are computed once per contour.
+    """
+
+    def __init__(self, gt: np.ndarray):
+        import cv2
+
+        gt = np.asarray(gt, dtype=bool)
+        height, width = gt.shape
+        self.n_gt = int(np.count_nonzero(gt))
+        self._index = np.full((height + 2, width + 2), -1, dtype=np.int64)
+        gy, gx = np.nonzero(gt)
+        self._index[gy + 1, gx + 1] = np.arange(gy.size)
+        cross = cv2.getStructuringElement(cv2.MORPH_CROSS, (3, 3))
+        self._near = cv2.dilate(gt.view(np.uint8), cross, borderType=cv2.BORDER_CONSTANT) > 0
+        self._candidates = np.empty_like(gt)
+
+    def matches(self, pred: np.ndarray) -> int:
+        """Size of a maximum matching of ``pred`` (same shape) to the true pixels."""
+        from scipy.sparse import csr_matrix
+        from scipy.sparse.csgraph import maximum_bipartite_matching
+
+        py, px = np.nonzero(np.logical_and(pred, self._near, out=self._candidates))
+        if py.size == 0:
+            return 0
+        offsets = np.array(_WITHIN_ONE) + 1
+        partners = self._index[py[:, None] + offsets[:, 0], px[:, None] + offsets[:, 1]]
+        rows, which = np.nonzero(partners >= 0)
+        cols = partners[rows, which]
+        graph = csr_matrix(
+            (np.ones(rows.size, dtype=np.int8), (rows, cols)), shape=(py.size, self.n_gt)
+        )
+        match = maximum_bipartite_matching(graph, perm_type="column")
+        return int(np.count_nonzero(match >= 0))
+
+    def f1(self, pred: np.ndarray) -> float:
+        return _ratios(self.matches(pred), int(np.count_nonzero(pred)), self.n_gt)[2]
+
+
+def tolerance_matches(pred: np.ndarray, gt: np.ndarray) -> int:
+    """Size of a maximum one-to-one matching of pred and gt pixels at distance <= 1."""
+    return ToleranceMatcher(gt).matches(np.asarray(pred, dtype=bool))
+
+
+def tolerance_f1(pred: np.ndarray, gt: np.ndarray) -> float:
+    """F1 with a 1 px tolerance and one-to-one matching (exact)."""
+    return ToleranceMatcher(gt).f1(np.asarray(pred, dtype=bool))
+
+
+class ImageObjective:
+    """Fitness of CSM configurations on one image.
+
+    Parameters
+    ----------
+    image : array_like
+        The image (any input of :func:`csm.image.as_gray`).
+    kind : {"paper", "truth"} or callable
+        ``"paper"``: 0.7 x cosine(contours, image) + 0.3 x pixel F1 against
+        ``target``; ``"truth"``: tolerance F1 against ``target``; a callable
+        ``kind(edges) -> float`` gets the bool contour map.
+    target : ndarray of bool or None
+        Reference (``"paper"``) or ground truth (``"truth"``) contour map.
+    threshold_mode, seams
+        As in :func:`csm.combined_edges`.
+    cache_bytes : int
+        Memory budget of the strength-map cache (least recently used maps are dropped).
+    """
+
+    def __init__(self, image, *, kind, target, threshold_mode, seams, cache_bytes=1 << 30):
+        self._token = uuid.uuid4().hex
+        self._init(image, kind, target, threshold_mode, seams, cache_bytes)
+
+    def _init(self, image, kind, target, threshold_mode, seams, cache_bytes):
+        import cv2  # imported here so that ``import csm`` stays light
+
+        self._transpose = cv2.transpose
+        self._image = image
+        self._cache_bytes = int(cache_bytes)
+        gray = as_gray(image)
+        self.shape = gray.shape
+        self.kind = kind
+        self.target = target
+        self.threshold_mode = threshold_mode
+        self.seams = seams
+        # 8-bit images (the usual case) take the exact per-tile path; others threshold
+        # full strength maps of PairDifferences.
+        if gray.dtype == np.uint8:
+            self._tiles = _TileLines(gray, threshold_mode=threshold_mode, seams=seams)
+        else:
+            self._tiles = None
+            self._diffs = PairDifferences(image)
+        self._cache: OrderedDict[tuple[int, int], tuple] = OrderedDict()
+        self._cached_bytes = 0
+        self._edges = np.empty(self.shape, dtype=bool)
+        self._edges_t = np.empty(self.shape[::-1], dtype=bool)
+        self._image_sum = _MaskedSum(gray)
+        self._norm = self._image_sum.norm
+        if kind == "truth":
+            self._matcher = ToleranceMatcher(target)
+        elif kind == "paper":
+            self._n_target = int(np.count_nonzero(target))
+            self._packed_target = np.packbits(target)
+
+    def _block(self, m: int, n: int) -> tuple:
+        """Per-block data, computed once: tile lines, or the full strength map."""
+        key = (m, n)
+        cached = self._cache.get(key)
+        if cached is not None:
+            self._cache.move_to_end(key)
+            return cached
+        if self._tiles is not None:
+            data = self._tiles.lines(m, n)
+        else:
+            data = (
+                self._diffs.strength(key, threshold_mode=self.threshold_mode, seams=self.seams),
+            )
+        self._cache[key] = data
+        self._cached_bytes += sum(a.nbytes for a in data)
+        while self._cached_bytes > self._cache_bytes and len(self._cache) > 1:
+            _, dropped = self._cache.popitem(last=False)
+            self._cached_bytes -= sum(a.nbytes for a in dropped)
+        return data
+
+    def edges(self, configs) -> np.ndarray:
+        """CSM contour map of ``configs`` ((m, n, threshold) triples); a reused buffer.
+
+        Equal to ``combined_edges(image, configs, threshold_mode=..., seams=...)``.
+        """
+        edges = self._edges
+        edges.fill(False)
+        height, width = self.shape
+        if self._tiles is None:
+            for m, n, threshold in configs:
+                (strength,) = self._block(m, n)
+                edges |= strength > np.float32(threshold)
+            return edges
+        edges_t = self._edges_t
+        edges_t.fill(False)
+        for m, n, threshold in configs:
+            horizontal, vertical = self._block(m, n)
+            threshold = np.float32(threshold)
+            edges[:, :-1] |= _spread(vertical > threshold, m, height)
+            edges_t[:, :-1] |= _spread(horizontal > threshold, n, width)
+        # OpenCV transposes bytes with SIMD, ten times faster than a strided numpy OR.
+        np.logical_or(edges, self._transpose(edges_t.view(np.uint8)).view(bool), out=edges)
+        return edges
+
+    def __call__(self, configs) -> float:
+        edges = self.edges(configs)
+        if callable(self.kind):
+            return float(self.kind(edges.copy()))
+        if self.kind == "truth":
+            return self._matcher.f1(edges)
+        packed = np.packbits(edges)
+        count = _popcount(packed)
+        # For a 0/1 matrix E: cos(E, f) = sum(f[E]) / (sqrt(|E|) ||f||); two zero
+        # matrices agree (1.0), one zero matrix is orthogonal to anything (0.0).
+        if count and self._norm:
+            cosine = self._image_sum(edges, packed) / (np.sqrt(count) * self._norm)
+        else:
+            cosine = float(count == 0 and self._norm == 0)
+        matched = _popcount(np.bitwise_and(packed, self._packed_target))
+        return 0.7 * cosine + 0.3 * _ratios(matched, count, self._n_target)[2]
+
+    def __getstate__(self):
+        # Only the inputs travel to a worker; it rebuilds the rest once (see __setstate__).
+        return (
+            self._token,
+            (self._image, self.kind, self.target, self.threshold_mode, self.seams),
+            self._cache_bytes,
+        )
+
+    def __setstate__(self, state):
+        # A worker process sees the same objective once per task; keep one live copy per
+        # token so its strength-map cache survives from one generation to the next.
+        token, inputs, cache_bytes = state
+        live = _LIVE.get(token)
+        if live is not None:
+            self.__dict__ = live.__dict__
+            return
+        self._token = token
+        self._init(*inputs, cache_bytes)
+        _LIVE[token] = self
+        while len(_LIVE) > _MAX_LIVE:
+            _LIVE.pop(next(iter(_LIVE)))
+
+
+#: Objectives unpickled in this (worker) process, by token, oldest first.
+_LIVE: dict[str, ImageObjective] = {}
+_MAX_LIVE = 64
+
+
+if hasattr(np, "bitwise_count"):
+
+    def _popcount(packed: np.ndarray) -> int:
+        return int(np.bitwise_count(packed).sum(dtype=np.int64))
+
+else:  # numpy < 2.0
+    _BITS = np.array([bin(i).count("1") for i in range(256)], dtype=np.uint8)
+
+    def _popcount(packed: np.ndarray) -> int:
+        return int(_BITS[packed].sum(dtype=np.int64))
+
+
+class _MaskedSum:
+    """Sum of a gray image over a bool mask, exact and without BLAS.
+
+    For 8-bit images the sum is assembled from the image's bit planes, packed 8 pixels
+    a byte: sum = sum_b 2^b x popcount(mask & plane_b). That is exact integer
+    arithmetic, and several times faster than a float dot product when BLAS threads
+    compete for the cores.
+    """
+
+    def __init__(self, gray: np.ndarray):
+        flat = gray.astype(np.float64).ravel()
+        self.norm = float(np.sqrt(np.sum(flat * flat)))
+        if gray.dtype == np.uint8:
+            self._planes = [np.packbits((gray >> b) & 1 == 1) for b in range(8)]
+        else:
+            self._planes = None
+            self._flat = flat
+
+    def __call__(self, mask: np.ndarray, packed: np.ndarray) -> float:
+        if self._planes is not None:
+            total = 0
+            for bit, plane in enumerate(self._planes):
+                total += _popcount(np.bitwise_and(packed, plane)) << bit
+            return float(total)
+        return float(np.sum(self._flat, where=mask.ravel()))
+
+
+class _TileLines:
+    """The distance of every line of a block size, one value per tile and pair.
+
+    ``lines(m, n)`` gives ``horizontal`` (ceil(W / n), H - 1), the row pair (i, i + 1)
+    of each tile column, and ``vertical`` (ceil(H / m), W - 1), the column pair
+    (j, j + 1) of each tile row; pairs straddling two tiles are 0 unless ``seams``.
+    A threshold is compared with these small arrays and only the result is spread over
+    the tiles, in layouts where spreading repeats whole rows (a memory copy): the
+    vertical lines as (H, W), the horizontal ones transposed, (W, H).
+
+    For 8-bit images the squared differences are integers, so a tile's sum is the
+    difference of two int64 prefix sums, exactly, and the distance is its square root
+    in float64 rounded to float32 (equal to a correctly rounded float32 square root),
+    divided by sqrt(L) first in rms mode: the values of
+    :class:`csm.submatrix.PairDifferences`, which ``tests/test_optimize.py`` checks.
+    """
+
+    def __init__(self, gray: np.ndarray, *, threshold_mode, seams):
+        self.shape = gray.shape
+        self._mode = threshold_mode
+        self._seams = seams
+        work = gray.astype(np.int64)
+        rows_t = np.square(np.diff(work, axis=0)).T  # (W, H - 1)
+        cols = np.square(np.diff(work, axis=1))  # (H, W - 1)
+        # Prefix sums along the tile axis with a leading zero: sum over [a, b) = cs[b] - cs[a].
+        self._rows_cs = np.zeros((rows_t.shape[0] + 1, rows_t.shape[1]), dtype=np.int64)
+        np.cumsum(rows_t, axis=0, out=self._rows_cs[1:])
+        self._cols_cs = np.zeros((cols.shape[0] + 1, cols.shape[1]), dtype=np.int64)
+        np.cumsum(cols, axis=0, out=self._cols_cs[1:])
+
+    def lines(self, m: int, n: int) -> tuple[np.ndarray, np.ndarray]:
+        height, width = self.shape
+        horizontal = self._distances(self._rows_cs, n, width)
+        vertical = self._distances(self._cols_cs, m, height)
+        if not self._seams:
+            # Pair (i, i + 1) straddles two tiles when i + 1 starts a tile.
+            horizontal[:, m - 1 :: m] = 0
+            vertical[:, n - 1 :: n] = 0
+        return horizontal, vertical
+
+    def _distances(self, cs, size, length):
+        starts = np.arange(0, length, size)
+        stops = np.minimum(starts + size, length)
+        dist = np.sqrt(cs[stops] - cs[starts], dtype=np.float64)
+        if self._mode == "rms":
+            dist /= np.sqrt(stops - starts)[:, None]
+        return dist.astype(np.float32)
+
+
+def _spread(tiles: np.ndarray, size: int, length: int) -> np.ndarray:
+    """Repeat each tile row over the ``size`` rows it spans; the last tile is partial."""
+    return np.repeat(tiles, size, axis=0)[:length] if size > 1 else tiles
