@@ -33,6 +33,9 @@ _APPLIES_TO = {
 }
 
 
+_MAX_SIGMA = 1000.0
+
+
 def _is_real(value) -> bool:
     return isinstance(value, numbers.Real) and not isinstance(value, bool) and math.isfinite(value)
 
@@ -90,9 +93,9 @@ class CannyDetector(Detector):
         Spread of the median rule, in [0, 1] (default 0.33). Only for ``"median"``.
     blur_sigma : float, optional
         Standard deviation in pixels of a Gaussian blur applied before ``cv2.Canny``
-        (default 0: none). Only for ``"median"`` and fixed thresholds.
+        (default 0: none), at most 1000. Only for ``"median"`` and fixed thresholds.
     gaussian_sigma : float, optional
-        MATLAB's smoothing sigma, > 0 (default sqrt(2)). Only for ``"matlab"``.
+        MATLAB's smoothing sigma, in (0, 1000] (default sqrt(2)). Only for ``"matlab"``.
     percent_not_edges : float, optional
         MATLAB's PercentOfPixelsNotEdges, in (0, 1) (default 0.7). Only for ``"matlab"``.
     threshold_ratio : float, optional
@@ -175,14 +178,20 @@ class CannyDetector(Detector):
         threshold_ratio=_DEFAULTS["threshold_ratio"],
     ):
         thresholds = _check_thresholds(thresholds)
-        inf = math.inf
+        # Smoothing beyond _MAX_SIGMA px flattens any image, while its kernel (8 sigma
+        # taps) would take unbounded time and memory: such values are rejected.
         options = {
             "sigma": _check_option("sigma", sigma, low=0, high=1, open_low=False, open_high=False),
             "blur_sigma": _check_option(
-                "blur_sigma", blur_sigma, low=0, high=inf, open_low=False, open_high=True
+                "blur_sigma", blur_sigma, low=0, high=math.inf, open_low=False, open_high=True
             ),
             "gaussian_sigma": _check_option(
-                "gaussian_sigma", gaussian_sigma, low=0, high=inf, open_low=True, open_high=True
+                "gaussian_sigma",
+                gaussian_sigma,
+                low=0,
+                high=math.inf,
+                open_low=True,
+                open_high=True,
             ),
             "percent_not_edges": _check_option(
                 "percent_not_edges", percent_not_edges, low=0, high=1, open_low=True, open_high=True
@@ -191,6 +200,12 @@ class CannyDetector(Detector):
                 "threshold_ratio", threshold_ratio, low=0, high=1, open_low=True, open_high=True
             ),
         }
+        for name in ("blur_sigma", "gaussian_sigma"):
+            if options[name] > _MAX_SIGMA:
+                raise ValueError(
+                    f"Invalid {name}. Should be at most {_MAX_SIGMA:g} pixels. "
+                    f"Got: {options[name]!r}"
+                )
         mode = thresholds if isinstance(thresholds, str) else "fixed"
         for name, value in options.items():
             if mode not in _APPLIES_TO[name] and value != _DEFAULTS[name]:

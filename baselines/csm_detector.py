@@ -15,7 +15,7 @@ from pathlib import Path
 import numpy as np
 
 import csm
-from csm.submatrix import check_block, check_threshold
+from csm.submatrix import check_block, check_threshold, float32_threshold
 
 from .registry import Detector, register, unknown_name_error
 
@@ -95,6 +95,10 @@ class CombinedSubmatrix(Detector):
         threshold_scale=1.0,
     ):
         base = load_preset(preset) if configs is None else {"configs": None}
+        if configs is not None and not isinstance(configs, (list, tuple)):
+            raise ValueError(
+                f"Invalid configs. Should be a list of (m, n, threshold). Got: {configs!r}"
+            )
         configs = base["configs"] if configs is None else [csm.Config.coerce(c) for c in configs]
         if not configs:
             raise ValueError(f"Invalid configs. Should hold at least one. Got: {configs!r}")
@@ -108,9 +112,11 @@ class CombinedSubmatrix(Detector):
         seams = base.get("seams", False) if seams is None else seams
         if not isinstance(seams, bool):
             raise ValueError(f"Invalid seams. Should be True or False. Got: {seams!r}")
-        threshold_scale = check_threshold(threshold_scale)
-        if threshold_scale == 0:
-            raise ValueError(f"Invalid threshold_scale. Should be > 0. Got: {threshold_scale!r}")
+        threshold_scale = check_threshold(threshold_scale, name="threshold_scale")
+        if threshold_scale == 0 or not np.isfinite(threshold_scale):
+            raise ValueError(
+                f"Invalid threshold_scale. Should be a finite number > 0. Got: {threshold_scale!r}"
+            )
         super().__init__(
             configs=[c.to_dict() for c in configs],
             threshold_mode=threshold_mode,
@@ -133,7 +139,7 @@ class CombinedSubmatrix(Detector):
         # strength > v / scale: one strength map serves the whole sweep.
         strength = self.strength(image)
         scale = self.params["threshold_scale"]
-        return [strength > np.float32(v / scale) for v in values]
+        return [strength > float32_threshold(check_threshold(v) / scale) for v in values]
 
     def strength(self, image):
         return csm.combined_strength(
@@ -152,6 +158,10 @@ class Submatrix(Detector):
     ``strength > threshold`` is :meth:`detect`.
     """
 
+    # The tuned protocol sweeps the distance threshold (gray levels, raw mode's scale).
+    tune_param = "threshold"
+    tune_grid = tuple(float(v) for v in np.round(np.geomspace(4.0, 512.0, 29), 3))
+
     def __init__(self, *, block=(8, 8), threshold=50.0, threshold_mode="raw", seams=False):
         block = check_block(block)
         threshold = check_threshold(threshold)
@@ -166,7 +176,12 @@ class Submatrix(Detector):
         )
 
     def detect(self, image):
-        return self.strength(image) > self.params["threshold"]
+        return self.strength(image) > float32_threshold(self.params["threshold"])
+
+    def detect_sweep(self, image, values):
+        # One strength map serves every threshold of the sweep.
+        strength = self.strength(image)
+        return [strength > float32_threshold(check_threshold(v)) for v in values]
 
     def strength(self, image):
         return csm.submatrix_strength(

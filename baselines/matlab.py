@@ -111,7 +111,11 @@ def derivative_of_gaussian_kernels(sigma: float) -> tuple[np.ndarray, np.ndarray
     """
     length = 8 * int(np.ceil(sigma))
     x = np.arange(length, dtype=np.float64) - (length - 1) / 2.0
-    gauss = np.exp(-(x**2) / (2.0 * sigma**2))
+    # Shifted so the central taps are exp(0) = 1: the normalised kernel is the same, and
+    # a tiny sigma cannot underflow every tap to 0 (a 0/0 kernel).
+    shifted = x**2 - x[length // 2] ** 2
+    with np.errstate(divide="ignore", over="ignore", invalid="ignore"):
+        gauss = np.exp(np.where(shifted == 0, 0.0, -shifted / (2.0 * sigma**2)))
     gauss /= gauss.sum()
     deriv = np.gradient(gauss)
     # The central difference of a symmetric kernel is exactly antisymmetric, so one

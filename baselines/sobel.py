@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import math
 import numbers
 
 import cv2
@@ -31,6 +32,11 @@ def sobel_gradients(image) -> tuple[np.ndarray, np.ndarray]:
     gx = cv2.Sobel(gray, cv2.CV_32F, 1, 0, ksize=3, borderType=cv2.BORDER_REPLICATE)
     gy = cv2.Sobel(gray, cv2.CV_32F, 0, 1, ksize=3, borderType=cv2.BORDER_REPLICATE)
     return gx, gy
+
+
+def _square(threshold: float) -> float:
+    """``threshold ** 2``, inf where that overflows (no magnitude exceeds it either way)."""
+    return threshold * threshold if threshold < 1e150 else math.inf
 
 
 @register(
@@ -147,7 +153,7 @@ class SobelDetector(Detector):
             # A flat magnitude has no Otsu split; skimage returns its value, which
             # no pixel exceeds, so the result is "no edges".
             return float(threshold_otsu(np.sqrt(squared))) ** 2
-        return float(policy) ** 2
+        return _square(float(policy))
 
     def _maps(self, image):
         gx, gy = sobel_gradients(image)
@@ -175,4 +181,4 @@ class SobelDetector(Detector):
     def detect_sweep(self, image, values) -> list[np.ndarray]:
         """Edge maps at fixed thresholds ``values``, from one gradient computation."""
         gx, gy, squared = self._maps(image)
-        return [self._edges(gx, gy, squared, float(v) ** 2) for v in values]
+        return [self._edges(gx, gy, squared, _square(float(v))) for v in values]

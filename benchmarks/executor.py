@@ -9,6 +9,7 @@ callers can stream results to disk, and results never depend on which worker ran
 from __future__ import annotations
 
 import os
+import signal
 from collections.abc import Callable, Iterable, Iterator
 from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
 
@@ -52,6 +53,12 @@ class Executor:
         self.close()
 
 
+def _ignore_sigint() -> None:
+    # Ctrl-C reaches the whole process group: the parent handles it (stops, reports,
+    # says how to resume); workers must not each die with a KeyboardInterrupt traceback.
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+
+
 class LocalExecutor(Executor):
     """In-process for one worker, else a ``ProcessPoolExecutor`` with ``workers`` processes.
 
@@ -72,7 +79,7 @@ class LocalExecutor(Executor):
                 yield index, fn(item)
             return
         if self._pool is None:
-            self._pool = ProcessPoolExecutor(max_workers=self.workers)
+            self._pool = ProcessPoolExecutor(max_workers=self.workers, initializer=_ignore_sigint)
         # Keep a bounded number of tasks in flight so memory does not grow with the grid.
         pending = {}
         iterator = iter(enumerate(items))

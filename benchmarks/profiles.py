@@ -163,6 +163,48 @@ def _levels(value, key: str, source: str) -> tuple[float, ...]:
     return tuple(float(v) for v in value)
 
 
+# Parameters are checked by the code that uses them, once here, so that a bad value
+# fails before any work starts, with the file and the table in the message.
+
+
+def _check_method_params(name: str, params: dict, where: str, source: str) -> None:
+    import baselines
+
+    try:
+        baselines.get(name, **params)
+    except ValueError as exc:
+        raise _fail(source, f"{where}.params: {exc}") from None
+
+
+def _check_scene_params(shapes, params, sweep, size, where: str, source: str) -> None:
+    import synthetic
+
+    values = [None] if sweep is None else list(sweep[1])
+    for shape in shapes:
+        for value in values:
+            scene_params = dict(params) if value is None else {**params, sweep[0]: value}
+            key = "params" if value is None else f"sweep.{sweep[0]} = {value!r}"
+            try:
+                synthetic.make_scene(shape, size=size, seed=0, **scene_params)
+            except ValueError as exc:
+                raise _fail(source, f"{where}.{key} (shape {shape!r}): {exc}") from None
+
+
+def _check_levels(kind: str, levels, key: str, source: str) -> None:
+    import numpy as np
+
+    import synthetic
+
+    if kind == "none":
+        return
+    probe = np.zeros((8, 8), np.uint8)
+    for level in levels:
+        try:
+            synthetic.degrade(probe, kind, level)
+        except ValueError as exc:
+            raise _fail(source, f"{key!r}: {exc}") from None
+
+
 def load_profile(profile) -> Profile:
     """Load and validate a profile by shipped name or TOML path.
 
@@ -180,7 +222,13 @@ def load_profile(profile) -> Profile:
         path = Path(profile)
         if not path.is_file():
             raise ValueError(f"Invalid profile: no such file {profile!r}")
-        source, text = str(path), path.read_text(encoding="utf-8")
+        source = str(path)
+        try:
+            text = path.read_text(encoding="utf-8")
+        except UnicodeDecodeError as exc:
+            raise _fail(
+                source, f"not UTF-8 text (TOML must be): {exc.reason} at byte {exc.start}"
+            ) from None
     else:
         names = profile_names()
         if profile not in names:
@@ -242,6 +290,7 @@ def load_profile(profile) -> Profile:
         tune = table.get("tune", False)
         if not isinstance(tune, bool):
             raise _fail(source, f"{where}: 'tune' should be true or false. Got: {tune!r}")
+        _check_method_params(mname, params, where, source)
         methods.append(MethodSpec(mname, label, params, tune))
 
     groups, group_names = [], set()
@@ -293,9 +342,11 @@ def load_profile(profile) -> Profile:
                     f"{where}: {unknown_name_error('degradation', kind, [*synthetic.DEGRADATIONS, 'none'])}",
                 )
             degs.append((kind, _levels(levels, f"{where}.degradations.{kind}", source)))
+            _check_levels(kind, degs[-1][1], f"{where}.degradations.{kind}", source)
         tune = table.get("tune", False)
         if not isinstance(tune, bool):
             raise _fail(source, f"{where}: 'tune' should be true or false. Got: {tune!r}")
+        _check_scene_params(shapes, params, sweep, (size[0], size[1]), where, source)
         groups.append(SceneGroup(group, tuple(shapes), params, sweep, tuple(degs), tune))
 
     return Profile(

@@ -21,6 +21,7 @@ from __future__ import annotations
 
 import hashlib
 import json
+import re
 import time
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -178,17 +179,35 @@ def execute_task(task: Task) -> list[dict]:
     return [{**base, **scores, "time_s": elapsed}]
 
 
-def _run_cached(tasks, *, executor: Executor, cache_dir: Path, force: bool, desc: str, progress):
-    """Rows of every task, in task order, computing only those not cached."""
+def _write_entry(path: Path, rows: list[dict]) -> None:
+    # JSON objects are written with sorted keys: the column order is kept beside them,
+    # so that a table assembled from cached rows has the columns of a fresh one.
+    columns = list(rows[0]) if rows else []
+    atomic_write_json(path, {"columns": columns, "rows": rows})
+
+
+def _read_entry(path: Path) -> list[dict]:
+    entry = json.loads(path.read_text())
+    columns = entry["columns"]
+    return [{name: row[name] for name in columns} for row in entry["rows"]]
+
+
+def _run_cached(
+    tasks, *, executor: Executor, cache_dir: Path, force: bool, desc: str, progress, counts: dict
+):
+    """Rows of every task, in task order, computing only those not cached.
+
+    Adds the number of tasks, cached and computed to ``counts``.
+    """
     results: list[list[dict] | None] = [None] * len(tasks)
-    todo = []
+    todo: list[int] = []
     for i, task in enumerate(tasks):
         path = cache_dir / f"{task.key()}.json"
         if not force and path.is_file():
             try:
-                results[i] = json.loads(path.read_text())["rows"]
+                results[i] = _read_entry(path)
                 continue
-            except (ValueError, KeyError):
+            except (ValueError, KeyError, TypeError):
                 pass  # unreadable entry: recompute it
         todo.append(i)
     bar = tqdm(
@@ -202,7 +221,7 @@ def _run_cached(tasks, *, executor: Executor, cache_dir: Path, force: bool, desc
     try:
         for j, rows in executor.imap_unordered(execute_task, [tasks[i] for i in todo]):
             i = todo[j]
-            atomic_write_json(cache_dir / f"{tasks[i].key()}.json", {"rows": rows})
+            _write_entry(cache_dir / f"{tasks[i].key()}.json", rows)
             results[i] = rows
             bar.update(1)
     except KeyboardInterrupt:
@@ -210,7 +229,26 @@ def _run_cached(tasks, *, executor: Executor, cache_dir: Path, force: bool, desc
         bar.close()
         raise RunInterrupted(done, len(tasks)) from None
     bar.close()
+    counts["total"] += len(tasks)
+    counts["computed"] += len(todo)
+    counts["cached"] += len(tasks) - len(todo)
     return [row for rows in results for row in rows]
+
+
+# A temporary file of ``atomic_path``: "." + final name + "." + mkstemp's 8 random
+# characters + the final name's suffix.
+_TEMPORARY = re.compile(r"^\.(?P<name>.+(?P<suffix>\.[^.]+))\.[A-Za-z0-9_]{8}(?P=suffix)$")
+
+
+def _remove_stale_temporaries(out: Path) -> None:
+    """Delete the temporary files a killed run left in ``out`` (cache, tables, maps).
+
+    They are never read as results (their names differ from the final ones), but
+    would pile up over crashes. A user's own dotfiles do not match the pattern.
+    """
+    for path in out.rglob(".*"):
+        if path.is_file() and _TEMPORARY.match(path.name):
+            path.unlink(missing_ok=True)
 
 
 class RunInterrupted(KeyboardInterrupt):
@@ -296,6 +334,8 @@ def run_profile(
     out.mkdir(parents=True, exist_ok=True)
     cache_dir = out / "cache"
     cache_dir.mkdir(exist_ok=True)
+    _remove_stale_temporaries(out)
+    counts = {"total": 0, "cached": 0, "computed": 0}
     maps_dir = str(out / "maps") if save_maps else None
     own_executor = executor is None
     executor = executor or LocalExecutor()
@@ -334,6 +374,7 @@ def run_profile(
             force=force,
             desc=f"{profile.name}: default + tuning",
             progress=progress,
+            counts=counts,
         )
         n_default = sum(1 for _ in tasks)
         default_rows = rows[:n_default]
@@ -363,6 +404,7 @@ def run_profile(
             force=force,
             desc=f"{profile.name}: tuned",
             progress=progress,
+            counts=counts,
         )
     finally:
         if own_executor:
@@ -404,6 +446,8 @@ def run_profile(
             "description": "wall time of one detect() call, single-threaded",
         },
         "rows": len(table),
+        # Tasks of this invocation: those found in the cache were not recomputed.
+        "tasks": counts,
         "elapsed_s": round(time.perf_counter() - started, 3),
     }
     write_results(out, table, tuning, metadata)

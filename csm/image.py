@@ -20,15 +20,15 @@ def check_image(image, *, name: str = "image") -> np.ndarray:
     """Validate an image array and return it as an ndarray (no copy, no conversion).
 
     Accepted: a 2-D array (grayscale), or a 3-D array with 1, 3 or 4 channels last
-    (grayscale, RGB, RGBA), of dtype bool, uint8, uint16 or floating point, with no
-    NaN or inf.
+    (grayscale, RGB, RGBA), of dtype bool, uint8, uint16 or floating point in [0, 1]
+    (no NaN or inf).
 
     Raises
     ------
     ValueError
         If the array is empty, has the wrong number of dimensions or channels, an
-        unsupported dtype, or non-finite values. The message names ``name`` and the
-        value received.
+        unsupported dtype, or float values that are non-finite or outside [0, 1]. The
+        message names ``name`` and the value received.
     """
     arr = np.asarray(image)
     if arr.dtype == object:
@@ -55,8 +55,18 @@ def check_image(image, *, name: str = "image") -> np.ndarray:
             f"Invalid {name} dtype. Should be bool, uint8, uint16 or float (in [0, 1]). "
             f"Got: {arr.dtype}"
         )
-    if np.issubdtype(arr.dtype, np.floating) and not np.isfinite(arr).all():
-        raise ValueError(f"Invalid {name}: it contains NaN or inf values.")
+    if np.issubdtype(arr.dtype, np.floating):
+        if not np.isfinite(arr).all():
+            raise ValueError(f"Invalid {name}: it contains NaN or inf values.")
+        # Float images are gray levels in [0, 1]; anything else is a different scale
+        # (e.g. 0-255 stored as float) whose distances would be off by a factor, or
+        # would overflow the float32 strength maps.
+        low, high = float(arr.min()), float(arr.max())
+        if low < 0 or high > 1:
+            raise ValueError(
+                f"Invalid {name}: a float image should hold values in [0, 1] (divide 0-255 "
+                f"data by 255, or pass uint8). Got: values in [{low:g}, {high:g}]"
+            )
     return arr
 
 

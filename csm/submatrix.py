@@ -26,6 +26,7 @@ __all__ = [
     "Config",
     "check_block",
     "check_threshold",
+    "float32_threshold",
     "PairDifferences",
     "combined_edges",
     "combined_strength",
@@ -55,12 +56,27 @@ def check_block(block) -> tuple[int, int]:
     return int(m), int(n)
 
 
-def check_threshold(threshold) -> float:
-    if isinstance(threshold, (bool, np.bool_)) or not isinstance(threshold, numbers.Real):
-        raise ValueError(f"Invalid threshold. Should be a real number >= 0. Got: {threshold!r}")
-    if np.isnan(threshold) or threshold < 0:
-        raise ValueError(f"Invalid threshold. Should be a real number >= 0. Got: {threshold!r}")
+def check_threshold(threshold, *, name: str = "threshold") -> float:
+    if (
+        isinstance(threshold, (bool, np.bool_))
+        or not isinstance(threshold, numbers.Real)
+        or np.isnan(threshold)
+        or threshold < 0
+    ):
+        raise ValueError(f"Invalid {name}. Should be a real number >= 0. Got: {threshold!r}")
     return float(threshold)
+
+
+_FLOAT32_MAX = float(np.finfo(np.float32).max)
+
+
+def float32_threshold(threshold: float) -> np.float32:
+    """``threshold`` as float32 for comparing with float32 strengths, saturated (no overflow).
+
+    A threshold above the largest float32 becomes that value: no finite strength exceeds
+    either, so ``strength > float32_threshold(t)`` equals ``strength > t``.
+    """
+    return np.float32(min(float(threshold), _FLOAT32_MAX))
 
 
 def _check_mode(threshold_mode) -> str:
@@ -299,7 +315,7 @@ class PairDifferences:
             horizontal, vertical = self.tile_distances(
                 cfg.block, threshold_mode=threshold_mode, seams=seams
             )
-            threshold = np.float32(cfg.threshold)
+            threshold = float32_threshold(cfg.threshold)
             out[:, :-1] |= self._spread(vertical > threshold, cfg.m, height)
             outT[:, :-1] |= self._spread(horizontal > threshold, cfg.n, width)
         out |= _transpose(outT.view(np.uint8)).view(bool)
@@ -342,9 +358,9 @@ def submatrix_strength(image, *, block, threshold_mode="raw", seams=False) -> np
 
     References
     ----------
-    .. [1] Poliarus, O. and Poliakov, Y. (2026). Combined submatrix method of contour
-       detection for navigation of blind and visually impaired people. Smart Wearable
-       Technology.
+    .. [1] Poliarus, O. and Poliakov, Y. (2026). A method for determining obstacle contours using
+       wearable video cameras for orienting blind and visually impaired people in urban
+       environment. Smart Wearable Technology.
 
     Examples
     --------
@@ -379,7 +395,7 @@ def submatrix_edges(image, *, block, threshold, threshold_mode="raw", seams=Fals
     """
     threshold = check_threshold(threshold)
     strength = submatrix_strength(image, block=block, threshold_mode=threshold_mode, seams=seams)
-    return strength > threshold
+    return strength > float32_threshold(threshold)
 
 
 def _coerce_configs(configs) -> list[Config]:
@@ -402,8 +418,9 @@ def combined_strength(
 ) -> np.ndarray:
     """Normalised strength of CSM: the largest ``strength / threshold`` over configs.
 
-    ``combined_strength(img, cfgs) > 1`` equals ``combined_edges(img, cfgs)`` except
-    for configurations with threshold 0, whose lines get strength ``inf``.
+    ``combined_strength(img, cfgs) > 1`` equals ``combined_edges(img, cfgs)``. Ratios
+    too large for float32 (a threshold of 0 or nearly 0) saturate at the largest float32,
+    so the map is always finite.
 
     Returns
     -------
@@ -415,8 +432,8 @@ def combined_strength(
     with np.errstate(divide="ignore", invalid="ignore"):
         for cfg in configs:
             s = diffs.strength(cfg.block, threshold_mode=threshold_mode, seams=seams)
-            ratio = np.where(s > 0, s / np.float32(cfg.threshold), np.float32(0))
-            np.maximum(out, ratio, out=out)
+            ratio = np.where(s > 0, s / float32_threshold(cfg.threshold), np.float32(0))
+            np.maximum(out, np.minimum(ratio, np.float32(_FLOAT32_MAX)), out=out)
     return out
 
 

@@ -66,12 +66,24 @@ class Scene:
         return tuple(int(n) for n in self.image.shape)
 
 
+MAX_ANTIALIAS = 16
+
+
+# 8192 x 8192: the image, mask, contour and label maps then take about 1 GB; beyond,
+# a scene would fail with MemoryError partway through instead of a clear error.
+MAX_PIXELS = 2**26
+
+
 def _check_size(size) -> tuple[int, int]:
     ok = isinstance(size, tuple | list) and len(size) == 2
     ok = ok and all(is_integer(n) and n >= MIN_SIZE for n in size)
     if not ok:
         raise ValueError(
             f"Invalid size. Should be (height, width), integers >= {MIN_SIZE}. Got: {size!r}"
+        )
+    if int(size[0]) * int(size[1]) > MAX_PIXELS:
+        raise ValueError(
+            f"Invalid size. Should have at most {MAX_PIXELS} pixels (8192 x 8192). Got: {size!r}"
         )
     return int(size[0]), int(size[1])
 
@@ -88,8 +100,8 @@ def make_scene(shape, *, size=(256, 256), seed=0, antialias=1, **params) -> Scen
     seed : int, optional
         Seed of ``np.random.default_rng``, which draws every parameter not given.
     antialias : int, optional
-        Samples per axis for supersampled anti-aliasing of ``image`` (1, the default,
-        is none). ``mask`` and ``contour`` do not depend on it.
+        Samples per axis for supersampled anti-aliasing of ``image``, in [1, 16] (1, the
+        default, is none). ``mask`` and ``contour`` do not depend on it.
     **params
         Shape parameters (position, size, rotation, gray levels); see Notes.
 
@@ -126,8 +138,13 @@ def make_scene(shape, *, size=(256, 256), seed=0, antialias=1, **params) -> Scen
         raise unknown_name_error("shape", shape, SHAPES)
     size = _check_size(size)
     seed = check_seed(seed)
-    if not is_integer(antialias) or antialias < 1:
-        raise ValueError(f"Invalid antialias. Should be an integer >= 1. Got: {antialias!r}")
+    # More samples than MAX_ANTIALIAS per axis change a gray level by well under one
+    # step, and the supersampled canvas grows with its square: a typo like 10**6 would
+    # exhaust memory instead of failing.
+    if not is_integer(antialias) or not 1 <= antialias <= MAX_ANTIALIAS:
+        raise ValueError(
+            f"Invalid antialias. Should be an integer in [1, {MAX_ANTIALIAS}]. Got: {antialias!r}"
+        )
     built, used = build_shape(shape, size, np.random.default_rng(seed), params)
     labels = label_map(built.regions, size)
     image = render(

@@ -422,7 +422,9 @@ class TestCanny:
         _, _, b = reference_sobel(image)
         peak = math.sqrt(int(b.max()))  # exact float64 magnitude of the strongest pixel
         assert not CannyDetector(thresholds=(0, peak)).detect(image).any()
-        assert CannyDetector(thresholds=(0, peak - 1e-6)).detect(image).any()
+        # 1e-3 below, not 1e-6: with cv2.setNumThreads(1) OpenCV squares the threshold
+        # in float32, which rounds (peak - 1e-6)**2 up to peak**2.
+        assert CannyDetector(thresholds=(0, peak - 1e-3)).detect(image).any()
 
     def test_cv_strength_is_sobel_l2_magnitude(self):
         image = smooth_random()

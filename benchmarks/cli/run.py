@@ -50,7 +50,11 @@ def run(args) -> int:
     finally:
         executor.close()
     meta = result.metadata
-    print(f"{meta['rows']} rows in {meta['elapsed_s']:.1f} s -> {args.out / 'results.csv'}")
+    tasks = meta["tasks"]
+    print(
+        f"{meta['rows']} rows in {meta['elapsed_s']:.1f} s ({tasks['total']} tasks: "
+        f"{tasks['computed']} computed, {tasks['cached']} cached) -> {args.out / 'results.csv'}"
+    )
     if not args.no_report:
         from reports import build_report
 

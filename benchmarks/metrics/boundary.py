@@ -51,7 +51,10 @@ def bsds_max_dist(shape) -> float:
     >>> bsds_max_dist((480, 640))
     6.0
     """
-    dims = tuple(shape)
+    try:
+        dims = tuple(shape)
+    except TypeError:
+        dims = ()
     if len(dims) < 2 or any(
         isinstance(d, bool) or not isinstance(d, (int, np.integer)) or d < 1 for d in dims[:2]
     ):

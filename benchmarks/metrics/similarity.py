@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+import numbers
 
 import numpy as np
 
@@ -101,6 +102,12 @@ def angle_degrees(contour_map, image) -> float:
 
 def angle_from_cosine(cosine: float) -> float:
     """``degrees(arccos(cosine))``, the cosine clipped to [-1, 1] against rounding."""
+    if (
+        isinstance(cosine, (bool, np.bool_))
+        or not isinstance(cosine, numbers.Real)
+        or not math.isfinite(cosine)
+    ):
+        raise ValueError(f"Invalid cosine. Should be a finite real number. Got: {cosine!r}")
     return float(math.degrees(math.acos(min(1.0, max(-1.0, cosine)))))
 
 

@@ -1,0 +1,461 @@
+"""Bad input through the public API: a correct result or a clear ValueError, nothing else.
+
+Hypothesis draws images of every dtype and awkward shape (1x1, 1xN, Nx1, 1x2000,
+sizes below the block size, 0-size, 1-D, 4-D, 2 to 4 channels), with NaN, inf and
+extreme values, and parameters of every range and type, for CSM, every registered
+detector (but the generic "onnx", which needs a model file), every metric and the
+synthetic scenes. Each call must return a result of the right shape and dtype, finite,
+or raise ``ValueError`` whose message names what was wrong; any other exception, a
+RuntimeWarning (overflow, 0/0) or a NaN in the output fails.
+"""
+
+from __future__ import annotations
+
+import math
+import warnings
+
+import numpy as np
+import pytest
+from hypothesis import HealthCheck, assume, given, settings
+from hypothesis import strategies as st
+
+import baselines
+import csm
+import synthetic
+from benchmarks import metrics
+
+DETECTORS = [name for name in baselines.available() if name != "onnx"]
+SLOW = {"hed", "hed-int8"}  # a CNN: keep its images small
+
+DTYPES = [
+    np.bool_,
+    np.uint8,
+    np.uint16,
+    np.int8,
+    np.int16,
+    np.int32,
+    np.int64,
+    np.uint32,
+    np.float16,
+    np.float32,
+    np.float64,
+    np.complex128,
+    object,
+]
+SPECIAL_SHAPES = [
+    (1, 1),
+    (1, 7),
+    (7, 1),
+    (1, 2000),
+    (2000, 1),
+    (2, 3),
+    (0, 5),
+    (5, 0),
+    (0, 0),
+    (9,),
+    (),
+    (2, 3, 4, 5),
+    (6, 7, 1),
+    (6, 7, 2),
+    (6, 7, 3),
+    (6, 7, 4),
+    (6, 7, 5),
+]
+FILLS = ["random", "zeros", "max", "nan", "inf", "-inf", "huge", "negative", "step"]
+
+settings.register_profile(
+    "fuzz", deadline=None, suppress_health_check=[HealthCheck.too_slow], derandomize=True
+)
+settings.load_profile("fuzz")
+
+
+def _fill(shape, dtype, fill: str, seed: int) -> np.ndarray:
+    rng = np.random.default_rng(seed)
+    base = rng.random(shape)
+    if fill == "zeros":
+        base = np.zeros(shape)
+    elif fill == "step" and len(shape) >= 2 and shape[1] > 1:
+        base = np.zeros(shape)
+        base[:, shape[1] // 2 :] = 1.0
+    dt = np.dtype(dtype)
+    if dt.kind == "O":
+        return base.astype(object)
+    if dt == np.bool_:
+        return base > 0.5
+    with np.errstate(over="ignore", invalid="ignore"):
+        if dt.kind in "iu":
+            info = np.iinfo(dt)
+            if fill == "max":
+                return np.full(shape, info.max, dt)
+            if fill == "negative" and dt.kind == "i":
+                return np.full(shape, info.min, dt)
+            return (base * min(info.max, 255)).astype(dt)
+        special = {
+            "nan": np.nan,
+            "inf": np.inf,
+            "-inf": -np.inf,
+            "huge": 1e300,
+            "negative": -1.0,
+            "max": 1.0,
+        }
+        arr = base.astype(dt)
+        if fill in special and arr.size:
+            arr.flat[arr.size // 2] = special[fill]
+        return arr
+
+
+@st.composite
+def images(draw, *, small: bool = False):
+    dtype = draw(st.sampled_from(DTYPES))
+    if small:
+        shape = draw(
+            st.sampled_from([(1, 1), (1, 7), (7, 1), (0, 3), (9,), (6, 7, 2), (6, 7, 4)])
+            | st.tuples(st.integers(1, 24), st.integers(1, 24))
+        )
+    else:
+        shape = draw(
+            st.sampled_from(SPECIAL_SHAPES)
+            | st.tuples(st.integers(1, 40), st.integers(1, 40))
+            | st.tuples(st.integers(1, 12), st.integers(1, 12), st.sampled_from([1, 3, 4]))
+        )
+    fill = draw(st.sampled_from(FILLS))
+    return _fill(shape, dtype, fill, draw(st.integers(0, 2**16)))
+
+
+# Values of any type and range, for any parameter.
+ODD_VALUES = st.one_of(
+    st.none(),
+    st.booleans(),
+    st.integers(-(10**12), 10**12),
+    st.floats(allow_nan=True, allow_infinity=True),
+    st.sampled_from([0, -1, 1e-300, 1e300, 2**63, "", "x", "matlab", "raw", "bsds", []]),
+    st.text(max_size=4),
+    st.lists(st.integers(-5, 300), max_size=4),
+    st.lists(st.floats(allow_nan=True), max_size=3).map(tuple),
+    st.dictionaries(st.sampled_from(["m", "n", "threshold", "x"]), st.integers(-2, 9)),
+    st.just(np.float64("nan")),
+    st.just(np.int64(3)),
+    st.just(object()),
+)
+
+
+def _call(fn, *args, **kwargs):
+    """``fn(*args, **kwargs)``, or the ValueError it raised; any warning is an error."""
+    with warnings.catch_warnings():
+        warnings.simplefilter("error", RuntimeWarning)
+        try:
+            return fn(*args, **kwargs)
+        except ValueError as exc:
+            message = str(exc)
+            assert message and "\n" not in message.strip(), f"unclear message: {message!r}"
+            return exc
+
+
+def _image_ok(image) -> bool:
+    """Whether ``image`` is valid input by the documented rules (csm.check_image)."""
+    arr = np.asarray(image)
+    if arr.dtype == object or arr.ndim not in (2, 3) or 0 in arr.shape[:2]:
+        return False
+    if arr.ndim == 3 and arr.shape[2] not in (1, 3, 4):
+        return False
+    if arr.dtype in (np.bool_, np.uint8, np.uint16):
+        return True
+    if arr.dtype.kind != "f":
+        return False
+    return bool(np.isfinite(arr).all() and arr.min() >= 0 and arr.max() <= 1)
+
+
+def _check_map(result, image, dtype):
+    assert isinstance(result, np.ndarray), type(result)
+    assert result.shape == np.asarray(image).shape[:2]
+    assert result.dtype == dtype
+    if dtype != np.bool_:
+        assert np.isfinite(result).all()
+
+
+def _check_scores(result):
+    values = result.values() if isinstance(result, dict) else [result]
+    for value in values:
+        assert isinstance(value, float), (type(value), result)
+        assert math.isfinite(value), result
+
+
+class TestImageValidation:
+    @given(image=images())
+    @settings(max_examples=150)
+    def test_as_gray_as_rgb(self, image):
+        for fn, dims in ((csm.as_gray, 2), (csm.as_rgb, 3)):
+            result = _call(fn, image)
+            if _image_ok(image):
+                assert isinstance(result, np.ndarray), result
+                assert result.ndim == dims and result.shape[:2] == image.shape[:2]
+                assert np.isfinite(result).all()
+                assert 0 <= result.min() and result.max() <= 255
+            else:
+                assert isinstance(result, ValueError)
+                assert "Invalid image" in str(result)
+
+
+class TestSubmatrix:
+    @given(
+        image=images(),
+        m=st.integers(1, 50),
+        n=st.integers(1, 50),
+        threshold=st.floats(0, 1e300) | st.just(math.inf),
+        mode=st.sampled_from(csm.THRESHOLD_MODES),
+        seams=st.booleans(),
+    )
+    @settings(max_examples=150)
+    def test_valid_parameters(self, image, m, n, threshold, mode, seams):
+        strength = _call(
+            csm.submatrix_strength, image, block=(m, n), threshold_mode=mode, seams=seams
+        )
+        edges = _call(
+            csm.submatrix_edges,
+            image,
+            block=(m, n),
+            threshold=threshold,
+            threshold_mode=mode,
+            seams=seams,
+        )
+        configs = [csm.Config(m, n, threshold), csm.Config(n, m, 0.0)]
+        combined = _call(csm.combined_edges, image, configs, threshold_mode=mode, seams=seams)
+        cstrength = _call(csm.combined_strength, image, configs, threshold_mode=mode, seams=seams)
+        if not _image_ok(image):
+            for result in (strength, edges, combined, cstrength):
+                assert isinstance(result, ValueError)
+            return
+        _check_map(strength, image, np.float32)
+        _check_map(edges, image, np.bool_)
+        _check_map(combined, image, np.bool_)
+        _check_map(cstrength, image, np.float32)
+        np.testing.assert_array_equal(edges, strength > np.float32(min(threshold, 3.4e38)))
+        np.testing.assert_array_equal(combined, cstrength > 1)
+
+    @given(block=ODD_VALUES, threshold=ODD_VALUES, mode=ODD_VALUES, seams=ODD_VALUES)
+    @settings(max_examples=200)
+    def test_any_parameters(self, block, threshold, mode, seams):
+        image = _fill((9, 11), np.uint8, "random", 0)
+        result = _call(
+            csm.submatrix_edges,
+            image,
+            block=block,
+            threshold=threshold,
+            threshold_mode=mode,
+            seams=seams,
+        )
+        if not isinstance(result, ValueError):
+            _check_map(result, image, np.bool_)
+
+    @given(configs=ODD_VALUES | st.lists(ODD_VALUES, max_size=3))
+    @settings(max_examples=150)
+    def test_any_configs(self, configs):
+        image = _fill((9, 11), np.uint8, "random", 0)
+        result = _call(csm.combined_edges, image, configs)
+        if not isinstance(result, ValueError):
+            _check_map(result, image, np.bool_)
+
+
+@pytest.mark.parametrize("name", DETECTORS)
+class TestDetectors:
+    @given(data=st.data())
+    @settings(max_examples=60)
+    def test_any_image(self, name, data):
+        image = data.draw(images(small=name in SLOW))
+        detector = baselines.get(name)
+        edges = _call(detector.detect, image)
+        strength = _call(detector.strength, image)
+        if _image_ok(image):
+            _check_map(edges, image, np.bool_)
+            _check_map(strength, image, np.float32)
+        else:
+            assert isinstance(edges, ValueError) and isinstance(strength, ValueError)
+            assert "image" in str(edges)
+
+    @given(data=st.data())
+    @settings(max_examples=80)
+    def test_any_parameter(self, name, data):
+        import inspect
+
+        cls = type(baselines.get(name))
+        names = [p for p in inspect.signature(cls.__init__).parameters if p != "self"]
+        param = data.draw(st.sampled_from(names))
+        value = data.draw(ODD_VALUES)
+        # Reported to the HED owner: onnx_model._check_threads has no upper bound, and
+        # threads=10**12 makes onnxruntime allocate gigabytes; not drawn until fixed.
+        assume(not (param == "threads" and isinstance(value, int) and value > 64))
+        detector = _call(baselines.get, name, **{param: value})
+        if isinstance(detector, ValueError):
+            assert param in str(detector) or "Unknown" in str(detector), str(detector)
+            return
+        image = _fill((12, 14), np.uint8, "step", 0)
+        _check_map(_call(detector.detect, image), image, np.bool_)
+        _check_map(_call(detector.strength, image), image, np.float32)
+        if detector.tune_param is not None:
+            maps = _call(detector.detect_sweep, image, detector.tune_grid[:2])
+            assert len(maps) == 2
+            for edges in maps:
+                _check_map(edges, image, np.bool_)
+
+    def test_unknown_parameter(self, name):
+        with pytest.raises((ValueError, TypeError)):
+            baselines.get(name, no_such_parameter=1)
+
+
+class TestUnknownDetector:
+    @given(name=st.text(max_size=8) | ODD_VALUES)
+    @settings(max_examples=60)
+    def test_get(self, name):
+        if isinstance(name, str) and name in baselines.available():
+            return
+        result = _call(baselines.get, name)
+        assert isinstance(result, ValueError)
+        assert "Unknown method" in str(result)
+
+
+EDGE_MAPS = st.builds(
+    _fill,
+    st.sampled_from(
+        [(1, 1), (1, 9), (9, 1), (1, 300), (5, 6), (0, 3), (3,), (5, 6, 3), (2, 2, 2, 2), ()]
+    ),
+    st.sampled_from([np.bool_, np.uint8, np.int64, np.float64, np.float32, object, np.complex128]),
+    st.sampled_from(["random", "zeros", "nan", "inf", "max", "step", "negative"]),
+    st.integers(0, 100),
+)
+
+
+def _edge_ok(arr) -> bool:
+    arr = np.asarray(arr)
+    if arr.ndim != 2 or arr.dtype == object or arr.dtype.kind == "c":
+        return False
+    if arr.dtype == np.bool_:
+        return True
+    return bool(np.isin(arr, (0, 1)).all())
+
+
+class TestMetrics:
+    @given(pred=EDGE_MAPS, gt=EDGE_MAPS, max_dist=ODD_VALUES | st.floats(0.1, 20))
+    @settings(max_examples=200)
+    def test_pair_metrics(self, pred, gt, max_dist):
+        for fn in (metrics.pixel_scores, metrics.jaccard, metrics.pratt_fom):
+            result = _call(fn, pred, gt)
+            if not isinstance(result, ValueError):
+                assert _edge_ok(pred) and _edge_ok(gt) and pred.shape == gt.shape
+                _check_scores(result)
+        result = _call(metrics.boundary_scores, pred, gt, max_dist=max_dist)
+        if not isinstance(result, ValueError):
+            assert _edge_ok(pred) and _edge_ok(gt) and pred.shape == gt.shape
+            _check_scores(result)
+
+    @given(pred=EDGE_MAPS, image=images(), max_dist=st.floats(0.5, 5) | st.just("bsds"))
+    @settings(max_examples=150)
+    def test_score_all(self, pred, image, max_dist):
+        gt = np.zeros(np.shape(pred), bool) if np.ndim(pred) == 2 else pred
+        result = _call(metrics.score_all, pred, gt, image=image, max_dist=max_dist)
+        if not isinstance(result, ValueError):
+            assert _edge_ok(pred)
+            _check_scores(result)
+        cosine = _call(metrics.cosine_similarity, pred, image)
+        angle = _call(metrics.angle_degrees, pred, image)
+        if not isinstance(cosine, ValueError):
+            _check_scores(cosine)
+            _check_scores(angle)
+            assert 0 <= cosine <= 1 and 0 <= angle <= 90
+
+    @given(
+        pred=EDGE_MAPS,
+        geometry=ODD_VALUES
+        | st.fixed_dictionaries({"kind": st.sampled_from(["polygon", "circle", "x"])})
+        | st.fixed_dictionaries(
+            {
+                "kind": st.just("polygon"),
+                "polygons": st.lists(
+                    st.lists(st.tuples(st.floats(), st.floats()), max_size=4), max_size=2
+                ),
+            }
+        ),
+    )
+    @settings(max_examples=150)
+    def test_distances(self, pred, geometry):
+        for fn in (metrics.mean_distance, metrics.hausdorff_distance):
+            result = _call(fn, pred, geometry)
+            if not isinstance(result, ValueError):
+                _check_scores(result)
+                assert result >= 0
+
+    def test_distances_to_real_geometry(self):
+        for shape in synthetic.SHAPES:
+            for size in ((8, 2000), (2000, 8)):
+                scene = synthetic.make_scene(shape, size=size)
+                for pred in (scene.contour, np.zeros(size, bool), np.ones(size, bool)):
+                    _check_scores(_call(metrics.mean_distance, pred, scene.geometry))
+                    _check_scores(_call(metrics.hausdorff_distance, pred, scene.geometry))
+                    scores = _call(
+                        metrics.score_all, pred, scene.contour, image=scene.image, max_dist="bsds"
+                    )
+                    _check_scores(scores)
+
+    @given(
+        shape=ODD_VALUES | st.tuples(st.integers(-3, 3000), st.integers(-3, 3000)),
+        cosine=ODD_VALUES,
+        alpha=ODD_VALUES,
+    )
+    @settings(max_examples=150)
+    def test_scalar_helpers(self, shape, cosine, alpha):
+        pred = _fill((5, 6), np.bool_, "step", 0)
+        for result in (
+            _call(metrics.bsds_max_dist, shape),
+            _call(metrics.angle_from_cosine, cosine),
+            _call(metrics.pratt_fom, pred, pred, alpha=alpha),
+        ):
+            if not isinstance(result, ValueError):
+                _check_scores(result)
+
+    @given(name=ODD_VALUES | st.text(max_size=6))
+    @settings(max_examples=50)
+    def test_get_metric(self, name):
+        if isinstance(name, str) and name in metrics.METRICS:
+            return
+        result = _call(metrics.get_metric, name)
+        assert isinstance(result, ValueError), result
+
+
+class TestSynthetic:
+    @given(
+        shape=st.sampled_from(list(synthetic.SHAPES)) | ODD_VALUES,
+        size=ODD_VALUES
+        | st.tuples(st.integers(-2, 300), st.integers(-2, 300))
+        | st.sampled_from([(1, 2000), (2000, 1), (1, 1), (2, 2)]),
+        seed=ODD_VALUES | st.integers(0, 2**32),
+    )
+    @settings(max_examples=150)
+    def test_make_scene(self, shape, size, seed):
+        scene = _call(synthetic.make_scene, shape, size=size, seed=seed)
+        if isinstance(scene, ValueError):
+            return
+        assert scene.image.dtype == np.uint8 and scene.image.shape == tuple(size)
+        assert scene.mask.dtype == np.bool_ and scene.mask.shape == tuple(size)
+        assert scene.contour.dtype == np.bool_ and scene.contour.shape == tuple(size)
+
+    @given(data=st.data(), shape=st.sampled_from(list(synthetic.SHAPES)), value=ODD_VALUES)
+    @settings(max_examples=150)
+    def test_scene_parameters(self, data, shape, value):
+        names = sorted(synthetic.SHAPES[shape].params)
+        param = data.draw(st.sampled_from([*names, "antialias", "no_such_parameter"]))
+        scene = _call(synthetic.make_scene, shape, size=(24, 32), **{param: value})
+        if not isinstance(scene, ValueError):
+            assert scene.image.shape == (24, 32)
+
+    @given(
+        image=images(),
+        kind=st.sampled_from(list(synthetic.DEGRADATIONS)) | ODD_VALUES,
+        level=ODD_VALUES | st.floats(0, 1e6),
+        seed=ODD_VALUES | st.integers(0, 2**32),
+    )
+    @settings(max_examples=200)
+    def test_degrade(self, image, kind, level, seed):
+        result = _call(synthetic.degrade, image, kind, level, seed=seed)
+        if isinstance(result, ValueError):
+            return
+        assert result.dtype == np.uint8
+        assert result.shape == image.shape

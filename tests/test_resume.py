@@ -1,0 +1,208 @@
+"""Interrupted sweeps: kill -9 and Ctrl-C leave no half-written file, and a rerun resumes.
+
+Each test starts ``csm-bench run`` in its own session (process group), waits until the
+cache holds some finished tasks, signals the whole group, and checks what is on disk.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import re
+import shutil
+import signal
+import subprocess
+import textwrap
+import time
+from pathlib import Path
+
+import pandas as pd
+import pytest
+
+from benchmarks.executor import LocalExecutor
+from benchmarks.profiles import load_profile
+from benchmarks.runner import run_profile
+
+# 3 shapes x 4 levels x 3 seeds x 3 methods + tuning: 156 tasks, several seconds on
+# two workers, so a signal lands mid-sweep.
+PROFILE = textwrap.dedent(
+    """
+    name = "resume"
+    size = [128, 128]
+    seeds = [0, 1, 2]
+    tuning_seeds = [100]
+
+    [[methods]]
+    name = "csm"
+    tune = true
+
+    [[methods]]
+    name = "sobel"
+    params = { threshold = "matlab", thinning = true }
+
+    [[methods]]
+    name = "canny"
+    params = { thresholds = "matlab" }
+
+    [[scenes]]
+    group = "shapes"
+    shapes = ["rectangle", "triangle", "circle"]
+    degradations = { gaussian_noise = [0, 10, 20, 40] }
+    tune = true
+    """
+)
+TOTAL_TASKS = 3 * 4 * 3 * 3 + 3 * 4 * 3 * 1 + 3 * 4 * 1 * 1  # default + tuned + sweeps
+SUMMARY = re.compile(r"(\d+) tasks: (\d+) computed, (\d+) cached")
+CACHE_NAME = re.compile(r"^[0-9a-f]{64}\.json$")
+
+
+def _csm_bench() -> str:
+    exe = shutil.which("csm-bench")
+    if exe is None:
+        pytest.fail("csm-bench is not on PATH: pip install -e .")
+    return exe
+
+
+def _command(profile: Path, out: Path, *extra: str) -> list[str]:
+    return [
+        _csm_bench(),
+        "run",
+        "--profile",
+        str(profile),
+        "--out",
+        str(out),
+        "--no-report",
+        "--no-progress",
+        "--workers",
+        "2",
+        *extra,
+    ]
+
+
+def _finished(out: Path) -> list[Path]:
+    cache = out / "cache"
+    return [p for p in cache.iterdir() if CACHE_NAME.match(p.name)] if cache.is_dir() else []
+
+
+def _start_and_wait(command: list[str], out: Path, *, entries: int = 15):
+    """Start ``command`` in a new session; return it once ``entries`` tasks are cached."""
+    proc = subprocess.Popen(
+        command, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, start_new_session=True
+    )
+    deadline = time.monotonic() + 60
+    while len(_finished(out)) < entries:
+        if proc.poll() is not None:
+            pytest.fail(f"the run ended before it could be interrupted: {proc.communicate()}")
+        if time.monotonic() > deadline:
+            os.killpg(proc.pid, signal.SIGKILL)
+            pytest.fail("no cache entries after 60 s")
+        time.sleep(0.02)
+    return proc
+
+
+def _assert_clean(out: Path) -> int:
+    """Every cache entry parses; no result table without metadata; returns the entries."""
+    entries = _finished(out)
+    for path in entries:
+        data = json.loads(path.read_text())
+        assert data["rows"], path
+        assert set(data["columns"]) == set(data["rows"][0])
+    others = [p.name for p in (out / "cache").iterdir() if not CACHE_NAME.match(p.name)]
+    # A SIGKILL mid-write can only leave a hidden temporary, never a readable entry.
+    assert all(name.startswith(".") for name in others), others
+    assert not (out / "results.csv").exists()
+    assert not (out / "metadata.json").exists()
+    return len(entries)
+
+
+def _temporaries(out: Path) -> list[str]:
+    return [p.name for p in out.rglob(".*") if p.is_file()]
+
+
+def _without_time(table: pd.DataFrame) -> pd.DataFrame:
+    return table.drop(columns=["time_s"])
+
+
+@pytest.fixture(scope="module")
+def profile_path(tmp_path_factory) -> Path:
+    path = tmp_path_factory.mktemp("profile") / "resume.toml"
+    path.write_text(PROFILE)
+    return path
+
+
+@pytest.fixture(scope="module")
+def uninterrupted(profile_path, tmp_path_factory) -> pd.DataFrame:
+    out = tmp_path_factory.mktemp("uninterrupted")
+    with LocalExecutor(workers=1) as executor:
+        result = run_profile(load_profile(profile_path), out, executor=executor, progress=False)
+    assert result.metadata["tasks"]["total"] == TOTAL_TASKS
+    return pd.read_csv(out / "results.csv")
+
+
+class TestKill:
+    def test_sigkill_then_resume(self, profile_path, uninterrupted, tmp_path):
+        out = tmp_path / "out"
+        proc = _start_and_wait(_command(profile_path, out), out)
+        os.killpg(proc.pid, signal.SIGKILL)
+        proc.communicate(timeout=30)
+        assert proc.returncode == -signal.SIGKILL
+        done = _assert_clean(out)
+        assert 0 < done < TOTAL_TASKS
+
+        rerun = subprocess.run(
+            _command(profile_path, out), capture_output=True, text=True, timeout=120
+        )
+        assert rerun.returncode == 0, rerun.stderr
+        total, computed, cached = map(int, SUMMARY.search(rerun.stdout).groups())
+        assert (total, computed, cached) == (TOTAL_TASKS, TOTAL_TASKS - done, done)
+        resumed = pd.read_csv(out / "results.csv")
+        pd.testing.assert_frame_equal(_without_time(resumed), _without_time(uninterrupted))
+        assert _temporaries(out) == []
+        assert len(_finished(out)) == TOTAL_TASKS
+
+        # --force recomputes everything, and the table stays the same.
+        forced = subprocess.run(
+            _command(profile_path, out, "--force"), capture_output=True, text=True, timeout=120
+        )
+        assert forced.returncode == 0, forced.stderr
+        assert SUMMARY.search(forced.stdout).groups() == (str(TOTAL_TASKS), str(TOTAL_TASKS), "0")
+        again = pd.read_csv(out / "results.csv")
+        pd.testing.assert_frame_equal(_without_time(again), _without_time(uninterrupted))
+
+
+class TestCtrlC:
+    def test_sigint_stops_with_one_line(self, profile_path, uninterrupted, tmp_path):
+        out = tmp_path / "out"
+        proc = _start_and_wait(_command(profile_path, out), out)
+        # Ctrl-C in a terminal signals the whole foreground group: parent and workers.
+        os.killpg(proc.pid, signal.SIGINT)
+        stdout, stderr = proc.communicate(timeout=60)
+        assert proc.returncode == 130, stderr
+        assert "Traceback" not in stderr
+        lines = stderr.strip().splitlines()
+        assert len(lines) == 1, stderr
+        match = re.fullmatch(
+            r"csm-bench run: interrupted: (\d+)/(\d+) tasks finished and cached in (.+); "
+            r"run the same command again to resume\.",
+            lines[0],
+        )
+        assert match, lines[0]
+        done, total = int(match[1]), int(match[2])
+        assert Path(match[3]) == out / "cache"
+        assert 0 < done < TOTAL_TASKS
+        # The first stage holds the default and sweep tasks; its count is what is cached.
+        assert total == TOTAL_TASKS - 3 * 4 * 3
+        assert _assert_clean(out) == done
+        assert _temporaries(out) == []  # Ctrl-C lets every write finish or clean up
+
+        rerun = subprocess.run(
+            _command(profile_path, out), capture_output=True, text=True, timeout=120
+        )
+        assert rerun.returncode == 0, rerun.stderr
+        assert SUMMARY.search(rerun.stdout).groups() == (
+            str(TOTAL_TASKS),
+            str(TOTAL_TASKS - done),
+            str(done),
+        )
+        resumed = pd.read_csv(out / "results.csv")
+        pd.testing.assert_frame_equal(_without_time(resumed), _without_time(uninterrupted))
