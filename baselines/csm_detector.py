@@ -99,7 +99,13 @@ class CombinedSubmatrix(Detector):
             raise ValueError(
                 f"Invalid configs. Should be a list of (m, n, threshold). Got: {configs!r}"
             )
-        configs = base["configs"] if configs is None else [csm.Config.coerce(c) for c in configs]
+        if configs is None:
+            configs = base["configs"]
+        else:
+            try:
+                configs = [csm.Config.coerce(c) for c in configs]
+            except ValueError as exc:
+                raise ValueError(f"Invalid configs {configs!r}: {exc}") from None
         if not configs:
             raise ValueError(f"Invalid configs. Should hold at least one. Got: {configs!r}")
         threshold_mode = (

@@ -420,9 +420,20 @@ def _check_threshold(threshold) -> None:
         raise ValueError(f"Invalid threshold. Should be finite. Got: {threshold!r}")
 
 
+#: More intra-op threads than this is a typo, not a machine: onnxruntime would try to
+#: start them all.
+MAX_THREADS = 256
+
+
 def _check_threads(threads) -> int:
-    if isinstance(threads, bool) or not isinstance(threads, (int, np.integer)) or threads < 1:
-        raise ValueError(f"Invalid threads. Should be an integer >= 1. Got: {threads!r}")
+    if (
+        isinstance(threads, bool)
+        or not isinstance(threads, (int, np.integer))
+        or not 1 <= threads <= MAX_THREADS
+    ):
+        raise ValueError(
+            f"Invalid threads. Should be an integer in [1, {MAX_THREADS}]. Got: {threads!r}"
+        )
     return int(threads)
 
 

@@ -3,8 +3,8 @@
 Everything that does not depend on the candidate is computed once per image: prefix
 sums of the adjacent-pair squared differences, the image's bit planes and norm, the
 reference packed to bits, the true contour's dilation and index. Each block size's line
-distances (one value per tile and pair, see :class:`_TileLines`) are computed once and
-cached, so a candidate costs, per configuration, a comparison of those small arrays
+distances (one value per tile and pair, :meth:`csm.PairDifferences.tile_distances`, from
+exact prefix sums) are computed once and cached, so a candidate costs, per configuration, a comparison of those small arrays
 with its threshold and a spread of the result over the tiles; then an OR and a few
 popcounts on bit-packed maps. No BLAS call is involved, so the kernels don't slow down
 when other processes compete for the cores.
@@ -22,7 +22,7 @@ from collections import OrderedDict
 import numpy as np
 
 from .image import as_gray
-from .submatrix import PairDifferences
+from .submatrix import PairDifferences, float32_threshold
 
 __all__ = [
     "ImageObjective",
@@ -155,9 +155,6 @@ class ImageObjective:
         self._init(image, kind, target, threshold_mode, seams, cache_bytes)
 
     def _init(self, image, kind, target, threshold_mode, seams, cache_bytes):
-        import cv2  # imported here so that ``import csm`` stays light
-
-        self._transpose = cv2.transpose
         self._image = image
         self._cache_bytes = int(cache_bytes)
         gray = as_gray(image)
@@ -166,13 +163,9 @@ class ImageObjective:
         self.target = target
         self.threshold_mode = threshold_mode
         self.seams = seams
-        # 8-bit images (the usual case) take the exact per-tile path; others threshold
-        # full strength maps of PairDifferences.
-        if gray.dtype == np.uint8:
-            self._tiles = _TileLines(gray, threshold_mode=threshold_mode, seams=seams)
-        else:
-            self._tiles = None
-            self._diffs = PairDifferences(image)
+        # Prefix sums make each new block size a gather rather than a pass over the
+        # image: the population visits hundreds of block sizes.
+        self._diffs = PairDifferences(image, prefix_sums=True)
         self._cache: OrderedDict[tuple[int, int], tuple] = OrderedDict()
         self._cached_bytes = 0
         self._edges = np.empty(self.shape, dtype=bool)
@@ -186,18 +179,13 @@ class ImageObjective:
             self._packed_target = np.packbits(target)
 
     def _block(self, m: int, n: int) -> tuple:
-        """Per-block data, computed once: tile lines, or the full strength map."""
+        """A block size's tile line distances, computed once (least recently used cache)."""
         key = (m, n)
         cached = self._cache.get(key)
         if cached is not None:
             self._cache.move_to_end(key)
             return cached
-        if self._tiles is not None:
-            data = self._tiles.lines(m, n)
-        else:
-            data = (
-                self._diffs.strength(key, threshold_mode=self.threshold_mode, seams=self.seams),
-            )
+        data = self._diffs.tile_distances(key, threshold_mode=self.threshold_mode, seams=self.seams)
         self._cache[key] = data
         self._cached_bytes += sum(a.nbytes for a in data)
         while self._cached_bytes > self._cache_bytes and len(self._cache) > 1:
@@ -210,24 +198,12 @@ class ImageObjective:
 
         Equal to ``combined_edges(image, configs, threshold_mode=..., seams=...)``.
         """
-        edges = self._edges
-        edges.fill(False)
-        height, width = self.shape
-        if self._tiles is None:
-            for m, n, threshold in configs:
-                (strength,) = self._block(m, n)
-                edges |= strength > np.float32(threshold)
-            return edges
-        edges_t = self._edges_t
-        edges_t.fill(False)
+        lines = []
         for m, n, threshold in configs:
             horizontal, vertical = self._block(m, n)
-            threshold = np.float32(threshold)
-            edges[:, :-1] |= _spread(vertical > threshold, m, height)
-            edges_t[:, :-1] |= _spread(horizontal > threshold, n, width)
-        # OpenCV transposes bytes with SIMD, ten times faster than a strided numpy OR.
-        np.logical_or(edges, self._transpose(edges_t.view(np.uint8)).view(bool), out=edges)
-        return edges
+            threshold = float32_threshold(threshold)
+            lines.append((m, n, horizontal > threshold, vertical > threshold))
+        return self._diffs.lines_to_edges(lines, out=self._edges, work=self._edges_t)
 
     def __call__(self, configs) -> float:
         edges = self.edges(configs)
@@ -311,57 +287,3 @@ class _MaskedSum:
                 total += _popcount(np.bitwise_and(packed, plane)) << bit
             return float(total)
         return float(np.sum(self._flat, where=mask.ravel()))
-
-
-class _TileLines:
-    """The distance of every line of a block size, one value per tile and pair.
-
-    ``lines(m, n)`` gives ``horizontal`` (ceil(W / n), H - 1), the row pair (i, i + 1)
-    of each tile column, and ``vertical`` (ceil(H / m), W - 1), the column pair
-    (j, j + 1) of each tile row; pairs straddling two tiles are 0 unless ``seams``.
-    A threshold is compared with these small arrays and only the result is spread over
-    the tiles, in layouts where spreading repeats whole rows (a memory copy): the
-    vertical lines as (H, W), the horizontal ones transposed, (W, H).
-
-    For 8-bit images the squared differences are integers, so a tile's sum is the
-    difference of two int64 prefix sums, exactly, and the distance is its square root
-    in float64 rounded to float32 (equal to a correctly rounded float32 square root),
-    divided by sqrt(L) first in rms mode: the values of
-    :class:`csm.submatrix.PairDifferences`, which ``tests/test_optimize.py`` checks.
-    """
-
-    def __init__(self, gray: np.ndarray, *, threshold_mode, seams):
-        self.shape = gray.shape
-        self._mode = threshold_mode
-        self._seams = seams
-        work = gray.astype(np.int64)
-        rows_t = np.square(np.diff(work, axis=0)).T  # (W, H - 1)
-        cols = np.square(np.diff(work, axis=1))  # (H, W - 1)
-        # Prefix sums along the tile axis with a leading zero: sum over [a, b) = cs[b] - cs[a].
-        self._rows_cs = np.zeros((rows_t.shape[0] + 1, rows_t.shape[1]), dtype=np.int64)
-        np.cumsum(rows_t, axis=0, out=self._rows_cs[1:])
-        self._cols_cs = np.zeros((cols.shape[0] + 1, cols.shape[1]), dtype=np.int64)
-        np.cumsum(cols, axis=0, out=self._cols_cs[1:])
-
-    def lines(self, m: int, n: int) -> tuple[np.ndarray, np.ndarray]:
-        height, width = self.shape
-        horizontal = self._distances(self._rows_cs, n, width)
-        vertical = self._distances(self._cols_cs, m, height)
-        if not self._seams:
-            # Pair (i, i + 1) straddles two tiles when i + 1 starts a tile.
-            horizontal[:, m - 1 :: m] = 0
-            vertical[:, n - 1 :: n] = 0
-        return horizontal, vertical
-
-    def _distances(self, cs, size, length):
-        starts = np.arange(0, length, size)
-        stops = np.minimum(starts + size, length)
-        dist = np.sqrt(cs[stops] - cs[starts], dtype=np.float64)
-        if self._mode == "rms":
-            dist /= np.sqrt(stops - starts)[:, None]
-        return dist.astype(np.float32)
-
-
-def _spread(tiles: np.ndarray, size: int, length: int) -> np.ndarray:
-    """Repeat each tile row over the ``size`` rows it spans; the last tile is partial."""
-    return np.repeat(tiles, size, axis=0)[:length] if size > 1 else tiles

@@ -13,6 +13,7 @@ depend on the block size, so they are computed once per image
 
 from __future__ import annotations
 
+import math
 import numbers
 from collections.abc import Iterable, Sequence
 from dataclasses import dataclass
@@ -174,6 +175,29 @@ def _transpose(array: np.ndarray) -> np.ndarray:
     return cv2.transpose(array)
 
 
+#: Tiles of at most this many pixels sum uint8 squared differences exactly in float32:
+#: 258 * 255**2 < 2**24, below which float32 holds every integer.
+_EXACT_FLOAT32_TILE = 258
+
+
+def _squared_cutoff(threshold: np.float32) -> int:
+    """The largest integer s whose float32 square root is <= ``threshold``.
+
+    For integer tile sums S, ``float32(sqrt(S)) > threshold`` is exactly
+    ``S > cutoff``: the float32 square root is correctly rounded and monotone, so
+    comparing the sums themselves skips the square roots without changing a decision.
+    """
+    t = float(threshold)
+    if t * t > 2.0**62:  # beyond any sum of squares of 8-bit steps
+        return 2**63
+    # Square roots below the midpoint to the next float32 round down to <= threshold.
+    upper = (t + float(np.nextafter(threshold, np.float32(np.inf)))) / 2
+    guess = math.floor(upper * upper)
+    candidates = np.arange(max(0, guess - 2), guess + 3, dtype=np.float64)
+    ok = np.sqrt(candidates).astype(np.float32) <= threshold
+    return int(candidates[ok].max()) if ok.any() else -1
+
+
 class PairDifferences:
     """Squared differences of adjacent rows and columns of one gray image.
 
@@ -185,6 +209,11 @@ class PairDifferences:
     ----------
     image : array_like
         Any image accepted by :func:`csm.image.as_gray`.
+    prefix_sums : bool, optional
+        Also keep prefix sums along the tile axes (uint8 images only), so that a block
+        size's tile sums cost a gather of ``H x W / size`` values instead of a pass
+        over the image: worth it when many block sizes are evaluated on one image
+        (the optimiser), not for one frame and a few configurations.
 
     Attributes
     ----------
@@ -204,10 +233,13 @@ class PairDifferences:
 
     For uint8 input the squares are exact integers held in float32 (differences are
     at most 255, so a sum of up to 258 squares stays below 2**24, where float32 is
-    exact); longer tiles and other inputs are summed in float64.
+    exact); longer tiles and other inputs are summed in float64. Exact sums let
+    :meth:`edges` compare squared sums with a squared threshold, and build a block's
+    sums from those of a block that divides it, with decisions identical to
+    ``strength > threshold``.
     """
 
-    def __init__(self, image):
+    def __init__(self, image, *, prefix_sums: bool = False):
         gray = as_gray(image)
         self.shape = gray.shape
         self._exact_uint8 = gray.dtype == np.uint8
@@ -234,6 +266,9 @@ class PairDifferences:
             work = gray.astype(np.float64)
             self._rowsT = np.ascontiguousarray(np.square(np.diff(work, axis=0)).T)
             self._cols = np.square(np.diff(work, axis=1))
+        self._prefix = None
+        if prefix_sums and self._exact_uint8:
+            self._prefix = tuple(_prefix_sums(sq) for sq in (self._rowsT, self._cols))
 
     @property
     def rows(self) -> np.ndarray:
@@ -243,29 +278,43 @@ class PairDifferences:
     def cols(self) -> np.ndarray:
         return self._cols
 
-    def _tile_lines(self, sq, pair_size, seg_size, mode, seams):
-        """Distances of the pair lines in ``sq`` (segment axis first), one per tile.
+    def _sums(self, axis: int, size: int, reuse: dict | None = None) -> np.ndarray:
+        """Tile sums of the row (``axis=0``) or column (``axis=1``) differences.
 
-        ``sq`` is (L, P): P pairs along the axis the tile has ``pair_size`` pixels,
-        summed over segments of ``seg_size`` along axis 0. Returns (segments, P) float32.
+        ``reuse`` maps sizes to sums already computed in this call (exact path only):
+        a size's sums are built from those of the largest cached size dividing it.
         """
-        if sq.shape[1] == 0:
-            return np.zeros((-(-sq.shape[0] // seg_size), 0), np.float32)
-        if self._exact_uint8 and seg_size > 258:
-            sq = sq.astype(np.float64)
-        sums = _segment_sums(sq, seg_size)
+        sq = (self._rowsT, self._cols)[axis]
+        if self._prefix is not None:
+            cs = self._prefix[axis]
+            starts = np.arange(0, sq.shape[0], size)
+            return cs[np.minimum(starts + size, sq.shape[0])] - cs[starts]
+        exact = self._exact_uint8 and size <= _EXACT_FLOAT32_TILE
+        if not exact:
+            return _segment_sums(sq.astype(np.float64, copy=False), size)
+        if reuse is None:
+            return _segment_sums(sq, size)
+        key = (axis, size)
+        if key not in reuse:
+            divisors = [k for (a, k) in reuse if a == axis and size % k == 0]
+            if divisors:
+                base = max(divisors)
+                reuse[key] = _segment_sums(reuse[(axis, base)], size // base)
+            else:
+                reuse[key] = _segment_sums(sq, size)
+        return reuse[key]
+
+    @staticmethod
+    def _distances(sums, size, length, mode):
+        """Float32 distances from tile sums (``sqrt``, divided by sqrt(L) in rms mode)."""
         if mode == "rms":
             dist = np.sqrt(sums.astype(np.float64))
-            dist /= np.sqrt(_segment_lengths(sq.shape[0], seg_size))[:, None]
-            dist = dist.astype(np.float32)
-        elif sums.dtype == np.float32:
-            dist = np.sqrt(sums)  # exact integer sums: float32 sqrt is correctly rounded
-        else:
-            dist = np.sqrt(sums).astype(np.float32)
-        if not seams:
-            # Pair (i, i + 1) straddles two tiles when i + 1 is the first index of a tile.
-            dist[:, pair_size - 1 :: pair_size] = 0.0
-        return dist
+            dist /= np.sqrt(_segment_lengths(length, size))[:, None]
+            return dist.astype(np.float32)
+        if sums.dtype == np.float32:
+            return np.sqrt(sums)  # exact integer sums: float32 sqrt is correctly rounded
+        # float64 sqrt rounded to float32 is the correctly rounded float32 sqrt
+        return np.sqrt(sums, dtype=np.float64).astype(np.float32)
 
     def tile_distances(self, block, *, threshold_mode: str = "raw", seams: bool = False):
         """The distance of every line, one value per tile and pair.
@@ -279,12 +328,38 @@ class PairDifferences:
         """
         m, n = check_block(block)
         mode = _check_mode(threshold_mode)
-        horizontal = self._tile_lines(self._rowsT, m, n, mode, seams)
-        vertical = self._tile_lines(self._cols, n, m, mode, seams)
+        height, width = self.shape
+        horizontal = self._distances(self._sums(0, n), n, width, mode)
+        vertical = self._distances(self._sums(1, m), m, height, mode)
+        if not seams:
+            _drop_straddling(horizontal, m)
+            _drop_straddling(vertical, n)
+        return horizontal, vertical
+
+    def _tile_hits(self, config, mode, seams, reuse):
+        """``tile_distances(config.block) > config.threshold``, both directions."""
+        threshold = float32_threshold(config.threshold)
+        height, width = self.shape
+        hits = []
+        for axis, size, length in ((0, config.n, width), (1, config.m, height)):
+            sums = self._sums(axis, size, reuse)
+            if mode == "raw" and sums.dtype == np.float32:  # exact sums below 2**24
+                hit = sums > np.float32(min(_squared_cutoff(threshold), 2**24))
+            elif mode == "raw" and sums.dtype == np.int64:  # exact prefix-sum differences
+                hit = sums > min(_squared_cutoff(threshold), 2**62)
+            else:
+                hit = self._distances(sums, size, length, mode) > threshold
+            hits.append(hit)
+        horizontal, vertical = hits
+        if not seams:
+            _drop_straddling(horizontal, config.m)
+            _drop_straddling(vertical, config.n)
         return horizontal, vertical
 
     def _spread(self, tiles, size, length):
         """Repeat each tile's values over the ``size`` rows it spans (last partial)."""
+        if size == 1:
+            return tiles
         if length % size == 0:
             return np.repeat(tiles, size, axis=0)
         return np.repeat(tiles, _segment_lengths(length, size), axis=0)
@@ -302,24 +377,61 @@ class PairDifferences:
         outT[:, :-1] = self._spread(horizontal, n, width)
         return np.maximum(out, _transpose(outT), out=out)
 
+    def lines_to_edges(self, lines, *, out=None, work=None) -> np.ndarray:
+        """Spread per-tile line decisions over their tiles and OR them together.
+
+        Parameters
+        ----------
+        lines : iterable of (m, n, horizontal, vertical)
+            Block size and boolean tile arrays shaped as :meth:`tile_distances`'s.
+        out, work : ndarray of bool, optional
+            Buffers of shape (H, W) and (W, H) to reuse (overwritten).
+
+        Returns
+        -------
+        ndarray of bool, shape (H, W)
+        """
+        height, width = self.shape
+        out = np.zeros((height, width), dtype=bool) if out is None else out
+        work = np.zeros((width, height), dtype=bool) if work is None else work
+        out.fill(False)
+        work.fill(False)
+        for m, n, horizontal, vertical in lines:
+            out[:, :-1] |= self._spread(vertical, m, height)
+            work[:, :-1] |= self._spread(horizontal, n, width)
+        out |= _transpose(work.view(np.uint8)).view(bool)
+        return out
+
     def edges(self, configs, *, threshold_mode: str = "raw", seams: bool = False) -> np.ndarray:
         """The union of ``strength(block) > threshold`` over ``configs``.
 
         Thresholds are compared per tile, before lines are spread over their tiles, so
-        each configuration costs a few passes over small arrays.
+        each configuration costs a pass over the differences and a few over small
+        arrays.
         """
-        height, width = self.shape
-        out = np.zeros((height, width), dtype=bool)
-        outT = np.zeros((width, height), dtype=bool)
+        mode = _check_mode(threshold_mode)
+        configs = list(configs)
+        reuse: dict = {}
+        # Sums of the smallest tiles first, so larger tiles they divide can reuse them.
+        for axis, size in sorted({(a, s) for c in configs for a, s in ((0, c.n), (1, c.m))}):
+            self._sums(axis, size, reuse)
+        lines = []
         for cfg in configs:
-            horizontal, vertical = self.tile_distances(
-                cfg.block, threshold_mode=threshold_mode, seams=seams
-            )
-            threshold = float32_threshold(cfg.threshold)
-            out[:, :-1] |= self._spread(vertical > threshold, cfg.m, height)
-            outT[:, :-1] |= self._spread(horizontal > threshold, cfg.n, width)
-        out |= _transpose(outT.view(np.uint8)).view(bool)
-        return out
+            horizontal, vertical = self._tile_hits(cfg, mode, seams, reuse)
+            lines.append((cfg.m, cfg.n, horizontal, vertical))
+        return self.lines_to_edges(lines)
+
+
+def _prefix_sums(sq: np.ndarray) -> np.ndarray:
+    """Exact int64 prefix sums along axis 0 with a leading zero row."""
+    cs = np.zeros((sq.shape[0] + 1, sq.shape[1]), dtype=np.int64)
+    np.cumsum(sq, axis=0, dtype=np.int64, out=cs[1:])
+    return cs
+
+
+def _drop_straddling(tiles: np.ndarray, size: int) -> None:
+    """Zero the pairs that straddle two tiles: pair (i, i + 1) with i + 1 a tile start."""
+    tiles[:, size - 1 :: size] = 0
 
 
 def submatrix_strength(image, *, block, threshold_mode="raw", seams=False) -> np.ndarray:

@@ -281,9 +281,9 @@ class TestDetectors:
         names = [p for p in inspect.signature(cls.__init__).parameters if p != "self"]
         param = data.draw(st.sampled_from(names))
         value = data.draw(ODD_VALUES)
-        # Reported to the HED owner: onnx_model._check_threads has no upper bound, and
-        # threads=10**12 makes onnxruntime allocate gigabytes; not drawn until fixed.
-        assume(not (param == "threads" and isinstance(value, int) and value > 64))
+        # Valid but slow: dozens of onnxruntime threads for a 12x14 image. Above
+        # MAX_THREADS (256) the value must be rejected, and is drawn.
+        assume(not (param == "threads" and isinstance(value, int) and 64 < value <= 256))
         detector = _call(baselines.get, name, **{param: value})
         if isinstance(detector, ValueError):
             assert param in str(detector) or "Unknown" in str(detector), str(detector)

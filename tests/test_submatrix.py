@@ -150,6 +150,63 @@ class TestAgainstBruteForce:
         assert edges.dtype == bool and edges.shape == img.shape
         np.testing.assert_array_equal(edges, submatrix_strength(img, block=(m, n)) > threshold)
 
+    @settings(max_examples=150, deadline=None)
+    @given(
+        img=arrays(np.uint8, st.tuples(st.integers(1, 14), st.integers(1, 14))),
+        blocks=st.lists(st.tuples(st.integers(1, 16), st.integers(1, 16)), min_size=1, max_size=4),
+        threshold=st.one_of(st.floats(0, 600), st.integers(0, 600).map(float)),
+        mode=st.sampled_from(["raw", "rms"]),
+        seams=st.booleans(),
+    )
+    def test_uint8_combined_edges_equal_strength_above_threshold(
+        self, img, blocks, threshold, mode, seams
+    ):
+        # The uint8 path compares squared sums and reuses sums of dividing tiles: its
+        # decisions must be those of the strength maps, threshold exactly on a distance
+        # included (integer thresholds hit sqrt of integer sums, e.g. 5 = sqrt(25)).
+        configs = [Config(m, n, threshold) for m, n in blocks]
+        want = np.zeros(img.shape, bool)
+        for m, n in blocks:
+            strength = submatrix_strength(img, block=(m, n), threshold_mode=mode, seams=seams)
+            want |= strength > threshold
+        got = combined_edges(img, configs, threshold_mode=mode, seams=seams)
+        np.testing.assert_array_equal(got, want)
+
+    @settings(max_examples=60, deadline=None)
+    @given(
+        img=arrays(np.uint8, st.tuples(st.integers(2, 12), st.integers(2, 12))),
+        m=st.integers(1, 13),
+        n=st.integers(1, 13),
+        mode=st.sampled_from(["raw", "rms"]),
+        seams=st.booleans(),
+    )
+    def test_prefix_sums_give_the_same_distances(self, img, m, n, mode, seams):
+        plain = PairDifferences(img).tile_distances((m, n), threshold_mode=mode, seams=seams)
+        prefix = PairDifferences(img, prefix_sums=True).tile_distances(
+            (m, n), threshold_mode=mode, seams=seams
+        )
+        for a, b in zip(plain, prefix):
+            np.testing.assert_array_equal(a, b)
+
+
+class TestSquaredCutoff:
+    def test_matches_square_roots_of_every_integer(self):
+        from csm.submatrix import _squared_cutoff
+
+        sums = np.arange(0, 300_000, dtype=np.float64)
+        roots = np.sqrt(sums).astype(np.float32)
+        rng = np.random.default_rng(0)
+        thresholds = [0.0, 1.0, 5.0, 20.0, math.sqrt(2), 1e-30, 547.7]
+        thresholds += list(rng.uniform(0, 547, 500))
+        for t in thresholds:
+            t32 = np.float32(t)
+            np.testing.assert_array_equal(sums > _squared_cutoff(t32), roots > t32, err_msg=str(t))
+
+    def test_huge_threshold(self):
+        from csm.submatrix import _squared_cutoff, float32_threshold
+
+        assert _squared_cutoff(float32_threshold(1e300)) > 2**62
+
 
 class TestInputs:
     def test_uint16_is_scaled_to_255(self):
