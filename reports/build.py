@@ -596,8 +596,8 @@ def _timing(ctx: _Context) -> list:
             "IQR (ms)": [
                 f"{a * 1e3:.3f}-{b * 1e3:.3f}" for a, b in zip(frame["p25_s"], frame["p75_s"])
             ],
-            "ratio to Canny": frame["ratio_to_canny"],
-            "ratio to Sobel": frame["ratio_to_sobel"],
+            "ratio to canny": frame["ratio_to_canny"],
+            "ratio to sobel": frame["ratio_to_sobel"],
         }
     )
     blocks += [
@@ -606,7 +606,10 @@ def _timing(ctx: _Context) -> list:
             f"single-threaded (OpenCV threads = 1), median over every default-protocol case, "
             f"on {prov.get('cpu', 'an unknown CPU')} ({prov.get('cpu_count', '?')} logical "
             f"CPUs, {prov.get('platform', '?')}); {prov.get('workers', '?')} worker processes "
-            "ran side by side, so absolute times are noisy: compare ratios."
+            "ran side by side, so absolute times are noisy: compare ratios. The ratios are "
+            "to the suite's `canny` and `sobel` detectors, MATLAB-parity re-implementations "
+            "in numpy that are far slower than OpenCV's; the timing benchmarks compare "
+            "every method with OpenCV's own `cv2.Canny`."
         ),
         ctx.add_table("timing", frame, display, "Time per image from the run"),
     ]

@@ -350,7 +350,8 @@ class TestSubprocess:
     """What a user sees in a terminal: exit code and stderr of the real executable."""
 
     @pytest.fixture(scope="class")
-    def exe(self):
+    @classmethod
+    def exe(cls):
         exe = shutil.which("csm-bench")
         if exe is None:
             pytest.fail("csm-bench is not on PATH: pip install -e .")

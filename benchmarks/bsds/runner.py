@@ -1,0 +1,282 @@
+"""Evaluating a method or a folder of prediction maps on a BSDS split, with a cache.
+
+Each image is one task (run by a :mod:`benchmarks.executor`); its counts are stored as
+JSON under ``cache_dir`` keyed by a hash of everything that determines them: the
+protocol (version, thresholds, tolerance, thinning), the csm-bench version, the
+ground-truth file's bytes, the image file's bytes and the method's spec (or the
+prediction file's bytes). A rerun
+reads them back instead of recomputing; ``force=True`` recomputes.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+import time
+from dataclasses import dataclass
+from pathlib import Path
+
+import cv2
+import numpy as np
+from tqdm import tqdm
+
+from benchmarks.atomic import atomic_write_json
+from benchmarks.executor import make_executor
+
+from .evaluate import (
+    PROTOCOL_VERSION,
+    ImageCounts,
+    evaluate_image,
+    normalise_strength,
+    summarize,
+)
+from .loader import BsdsItem, list_bsds, read_boundaries, read_image
+
+__all__ = ["BsdsRun", "evaluate_split", "read_prediction"]
+
+
+@dataclass(frozen=True)
+class _Task:
+    item: BsdsItem
+    method: dict | None  # {"method": name, "params": {...}} or None
+    prediction: Path | None
+    protocol: dict
+    cache_file: Path | None
+    force: bool
+
+
+@dataclass
+class BsdsRun:
+    """Result of :func:`evaluate_split`."""
+
+    per_image: list[dict]  # image_id, counts (ImageCounts), seconds, cached
+    summary: object  # benchmarks.bsds.evaluate.Summary
+    protocol: dict
+    source: dict
+
+
+def _sha256(path) -> str:
+    h = hashlib.sha256()
+    with open(path, "rb") as fh:
+        for block in iter(lambda: fh.read(1 << 20), b""):
+            h.update(block)
+    return h.hexdigest()
+
+
+def read_prediction(path, shape) -> np.ndarray:
+    """A prediction PNG as a soft map in [0, 1]: 8-bit values / 255 (16-bit / 65535).
+
+    Grey images are used as they are; colour images only if all channels are equal.
+
+    Raises
+    ------
+    ValueError
+        For an unreadable file, unequal colour channels or a size other than ``shape``.
+    """
+    raw = cv2.imread(str(path), cv2.IMREAD_UNCHANGED)
+    if raw is None:
+        raise ValueError(f"Could not read the prediction {str(path)!r}")
+    if raw.ndim == 3:
+        if not all(np.array_equal(raw[..., 0], raw[..., c]) for c in range(1, raw.shape[2])):
+            raise ValueError(
+                f"Invalid prediction {str(path)!r}: should be a grey image (0-255); "
+                "its colour channels differ"
+            )
+        raw = raw[..., 0]
+    if raw.shape != tuple(shape):
+        raise ValueError(
+            f"Invalid prediction {str(path)!r}: size {raw.shape[1]}x{raw.shape[0]}, "
+            f"the image is {shape[1]}x{shape[0]}"
+        )
+    scale = 65535.0 if raw.dtype == np.uint16 else 255.0
+    if raw.dtype not in (np.uint8, np.uint16):
+        raise ValueError(f"Invalid prediction {str(path)!r}: 8- or 16-bit PNG expected")
+    return raw.astype(np.float64) / scale
+
+
+def _code_version() -> str:
+    # Detector code lives in the package: a new release must not reuse old counts.
+    from importlib.metadata import PackageNotFoundError, version
+
+    try:
+        return version("csm-bench")
+    except PackageNotFoundError:  # running from a source tree
+        return "unknown"
+
+
+def _cache_key(task: _Task) -> str:
+    source = (
+        {"method": task.method, "image_sha256": _sha256(task.item.image_path)}
+        if task.method is not None
+        else {"prediction_sha256": _sha256(task.prediction)}
+    )
+    payload = {
+        "code_version": _code_version(),
+        "image_id": task.item.image_id,
+        "gt_sha256": _sha256(task.item.gt_path),
+        "protocol": task.protocol,
+        "source": source,
+    }
+    text = json.dumps(payload, sort_keys=True, default=str)
+    return hashlib.sha256(text.encode("utf-8")).hexdigest()
+
+
+def _run_task(task: _Task) -> dict:
+    # Module-level so that process pools can pickle it.
+    key = cache_file = None
+    if task.cache_file is not None:
+        key = _cache_key(task)
+        cache_file = task.cache_file.with_name(f"{task.cache_file.name}-{key[:20]}.json")
+        if not task.force and cache_file.is_file():
+            try:
+                data = json.loads(cache_file.read_text(encoding="utf-8"))
+                if data.get("key") == key:
+                    return {
+                        "image_id": task.item.image_id,
+                        "counts": data["counts"],
+                        "seconds": data["seconds"],
+                        "cached": True,
+                    }
+            except (OSError, ValueError, KeyError):
+                pass  # a damaged cache entry is recomputed
+    start = time.process_time()
+    boundaries = read_boundaries(task.item.gt_path)
+    if task.method is not None:
+        import baselines
+
+        detector = baselines.get(task.method["method"], **task.method["params"])
+        image = read_image(task.item.image_path)
+        pb = normalise_strength(
+            detector.strength(image), strength_range=getattr(detector, "strength_range", None)
+        )
+    else:
+        pb = read_prediction(task.prediction, boundaries[0].shape)
+    counts = evaluate_image(
+        pb,
+        boundaries,
+        n_thresholds=task.protocol["n_thresholds"],
+        max_dist=task.protocol["max_dist"],
+        thin=task.protocol["thin"],
+    )
+    seconds = time.process_time() - start
+    result = {
+        "image_id": task.item.image_id,
+        "counts": counts.to_dict(),
+        "seconds": seconds,
+        "cached": False,
+    }
+    if cache_file is not None:
+        atomic_write_json(cache_file, {"key": key, **result})
+    return result
+
+
+def evaluate_split(
+    root,
+    split: str,
+    *,
+    method: str | None = None,
+    params: dict | None = None,
+    predictions=None,
+    cache_dir=None,
+    workers: int | None = 1,
+    executor: str = "local",
+    scheduler: str | None = None,
+    limit: int | None = None,
+    force: bool = False,
+    n_thresholds: int = 99,
+    max_dist: float = 0.0075,
+    thin: bool = True,
+    progress: bool = True,
+) -> BsdsRun:
+    """Evaluate a registered method or a folder of PNG maps on a BSDS split.
+
+    Parameters
+    ----------
+    root, split
+        The data set, see :func:`benchmarks.bsds.loader.list_bsds`.
+    method : str, optional
+        A registered detector (``baselines.get(method, **params)``); its
+        ``strength`` is scaled to [0, 1] by
+        :func:`~benchmarks.bsds.evaluate.normalise_strength`.
+    params : dict, optional
+        The detector's parameters.
+    predictions : str or Path, optional
+        Instead of ``method``: a folder of ``<image_id>.png`` maps, 0-255.
+    cache_dir : str or Path, optional
+        Where per-image counts are cached; None disables the cache.
+    workers : int, optional
+        Processes (1: in this process; None: all cores).
+    executor, scheduler : str, optional
+        Where images run, see :func:`benchmarks.executor.make_executor`.
+    limit : int, optional
+        Evaluate only the first ``limit`` images (sorted by id).
+    force : bool, optional
+        Recompute even when a cached result exists.
+    n_thresholds, max_dist, thin
+        The protocol, see :func:`~benchmarks.bsds.evaluate.evaluate_image`.
+    progress : bool, optional
+        Show a tqdm progress bar on stderr.
+
+    Returns
+    -------
+    BsdsRun
+    """
+    if (method is None) == (predictions is None):
+        raise ValueError("Give exactly one of method or predictions.")
+    if limit is not None and (isinstance(limit, bool) or not isinstance(limit, int) or limit < 1):
+        raise ValueError(f"Invalid limit. Should be an integer >= 1. Got: {limit!r}")
+    items = list_bsds(root, split)
+    if limit is not None:
+        items = items[:limit]
+    protocol = {
+        "version": PROTOCOL_VERSION,
+        "n_thresholds": int(n_thresholds),
+        "max_dist": float(max_dist),
+        "thin": bool(thin),
+    }
+    spec = None
+    prediction_dir = None
+    if method is not None:
+        import baselines
+
+        spec = baselines.get(method, **(params or {})).spec()  # validates name and params
+        source = {"kind": "method", **spec}
+    else:
+        prediction_dir = Path(predictions)
+        if not prediction_dir.is_dir():
+            raise ValueError(
+                f"Invalid predictions. Should be a folder of PNG maps. No such folder: "
+                f"{str(prediction_dir)!r}"
+            )
+        missing = [
+            i.image_id for i in items if not (prediction_dir / f"{i.image_id}.png").is_file()
+        ]
+        if missing:
+            raise ValueError(
+                f"Missing predictions in {str(prediction_dir)!r} for {len(missing)} "
+                f"image(s): {', '.join(missing[:5])}{' ...' if len(missing) > 5 else ''}"
+            )
+        source = {"kind": "predictions", "folder": str(prediction_dir)}
+    cache = Path(cache_dir) if cache_dir is not None else None
+    tasks = [
+        _Task(
+            item=item,
+            method=spec,
+            prediction=None if prediction_dir is None else prediction_dir / f"{item.image_id}.png",
+            protocol=protocol,
+            cache_file=None if cache is None else cache / item.image_id,
+            force=force,
+        )
+        for item in items
+    ]
+    results: list[dict | None] = [None] * len(tasks)
+    with make_executor(executor, workers=workers, scheduler=scheduler) as pool:
+        bar = tqdm(total=len(tasks), desc="BSDS images", unit="img", disable=not progress)
+        with bar:
+            for index, result in pool.imap_unordered(_run_task, tasks):
+                results[index] = result
+                bar.update(1)
+    for r in results:
+        r["counts"] = ImageCounts.from_dict(r["counts"])
+    summary = summarize([r["counts"] for r in results])
+    return BsdsRun(per_image=results, summary=summary, protocol=protocol, source=source)

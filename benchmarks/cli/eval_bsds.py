@@ -1,0 +1,165 @@
+"""``csm-bench eval-bsds``: the BSDS500 boundary benchmark for a method or PNG maps."""
+
+from __future__ import annotations
+
+import csv
+import io
+import platform
+from datetime import datetime, timezone
+from importlib.metadata import PackageNotFoundError, version
+from pathlib import Path
+
+from . import CliError
+from .common import add_executor_args
+from .detect import parse_params
+
+HELP = "Evaluate a method (or a folder of PNG maps) on BSDS500: ODS, OIS, AP, R50."
+
+
+def add_parser(subparsers) -> None:
+    p = subparsers.add_parser(
+        "eval-bsds",
+        help=HELP,
+        description=HELP + " The last line printed is 'ODS=... OIS=... AP=... R50=...'.",
+    )
+    p.add_argument(
+        "--root", required=True, type=Path, help="BSDS500 folder (images/, groundTruth/)"
+    )
+    p.add_argument("--split", default="val", help="split folder name (default: val)")
+    source = p.add_mutually_exclusive_group(required=True)
+    source.add_argument("--method", help="registered detector, see `csm-bench methods`")
+    source.add_argument(
+        "--predictions",
+        type=Path,
+        help="folder of <image_id>.png soft maps, 0-255 (255 = surest boundary)",
+    )
+    p.add_argument(
+        "--param",
+        action="append",
+        default=[],
+        metavar="KEY=VALUE",
+        help="detector parameter; VALUE is parsed as JSON when it can be",
+    )
+    p.add_argument("--out", required=True, type=Path, help="output directory")
+    add_executor_args(p)
+    p.add_argument("--limit", type=int, default=None, help="evaluate only the first N images")
+    p.add_argument("--force", action="store_true", help="recompute cached images")
+    p.add_argument("--thresholds", type=int, default=99, help="number of thresholds (default: 99)")
+    p.add_argument(
+        "--max-dist",
+        type=float,
+        default=0.0075,
+        help="matching tolerance, fraction of the image diagonal (default: 0.0075)",
+    )
+    p.add_argument("--no-progress", action="store_true", help="hide the progress bar")
+    p.set_defaults(func=run)
+
+
+def _versions() -> dict:
+    out = {"python": platform.python_version()}
+    for dist in ("csm-bench", "numpy", "scipy", "scikit-image", "opencv-python-headless"):
+        try:
+            out[dist] = version(dist)
+        except PackageNotFoundError:
+            out[dist] = None
+    return out
+
+
+def _csv(rows: list[dict]) -> str:
+    buf = io.StringIO()
+    writer = csv.DictWriter(buf, fieldnames=list(rows[0]), lineterminator="\n")
+    writer.writeheader()
+    writer.writerows(rows)
+    return buf.getvalue()
+
+
+def run(args) -> int:
+    from benchmarks.atomic import atomic_write_json, atomic_write_text
+    from benchmarks.bsds.evaluate import image_best
+    from benchmarks.bsds.plots import plot_pr_curves
+    from benchmarks.bsds.runner import evaluate_split
+
+    if args.param and args.predictions is not None:
+        raise CliError("--param applies to --method, not to --predictions")
+    if args.limit is not None and args.limit < 1:
+        raise CliError(f"Invalid --limit. Should be >= 1. Got: {args.limit}")
+    if args.thresholds < 1:
+        raise CliError(f"Invalid --thresholds. Should be >= 1. Got: {args.thresholds}")
+    params = parse_params(args.param, [args.method])[args.method] if args.method else None
+    out: Path = args.out
+    result = evaluate_split(
+        args.root,
+        args.split,
+        method=args.method,
+        params=params,
+        predictions=args.predictions,
+        cache_dir=out / "cache",
+        workers=args.workers,
+        executor=args.executor,
+        scheduler=args.scheduler,
+        limit=args.limit,
+        force=args.force,
+        n_thresholds=args.thresholds,
+        max_dist=args.max_dist,
+        progress=not args.no_progress,
+    )
+    s = result.summary
+    label = args.method or args.predictions.name
+    per_image = []
+    for r in result.per_image:
+        best = image_best(r["counts"])
+        per_image.append(
+            {
+                "image_id": r["image_id"],
+                "threshold": round(best["threshold"], 6),
+                "recall": round(best["recall"], 6),
+                "precision": round(best["precision"], 6),
+                "f": round(best["f"], 6),
+                "cpu_seconds": round(r["seconds"], 3),
+                "cached": r["cached"],
+            }
+        )
+    atomic_write_text(out / "per_image.csv", _csv(per_image))
+    atomic_write_json(
+        out / "per_image.json",
+        [{**row, "counts": r["counts"].to_dict()} for row, r in zip(per_image, result.per_image)],
+    )
+    thr_rows = [
+        {"threshold": round(float(t), 6), "recall": float(r), "precision": float(p), "f": float(f)}
+        for t, r, p, f in zip(s.thresholds, s.recall, s.precision, s.f)
+    ]
+    atomic_write_text(out / "thresholds.csv", _csv(thr_rows))
+    scores = s.scores()
+    summary = {
+        "label": label,
+        "source": result.source,
+        "split": args.split,
+        "root": str(args.root),
+        **scores,
+        "protocol": {
+            **result.protocol,
+            "thresholds": "k/(n+1), k=1..n, bmap = pb >= t",
+            "thinning": "skimage.morphology.thin",
+            "matching": "min-cost max-cardinality one-to-one within max_dist * diagonal",
+            "ods": "collect_eval_bdry.m maxF: 100-step linear interpolation between thresholds",
+            "ois": "per-image first argmax F over thresholds (no interpolation), counts summed",
+            "ap": "collect_eval_bdry.m Area_PR: interp1 at recall 0:0.01:1, NaN->0, sum*0.01",
+            "r50": "edgesEvalDir.m: recall interpolated at precision max(min P, 0.5)",
+            "normalisation": "strength_range if the detector has one, else / image max; PNG / 255",
+        },
+        "provenance": {
+            "date": datetime.now(timezone.utc).isoformat(timespec="seconds"),
+            "arguments": {k: str(v) for k, v in vars(args).items() if k != "func"},
+            "platform": platform.platform(),
+            "versions": _versions(),
+            "cpu_seconds_total": round(sum(r["seconds"] for r in result.per_image), 3),
+            "images_from_cache": sum(bool(r["cached"]) for r in result.per_image),
+        },
+    }
+    atomic_write_json(out / "summary.json", summary)
+    flat = {"label": label, "split": args.split, **scores}
+    atomic_write_text(out / "summary.csv", _csv([flat]))
+    plot_pr_curves({label: s}, out / "pr_curve.png", title=f"BSDS500 {args.split}")
+    print(f"{s.n_images} images; results in {out}")
+    print(s.line())
+    return 0

@@ -1,0 +1,97 @@
+"""``csm-bench stream``: contour detection on a video or camera, timed per method."""
+
+from __future__ import annotations
+
+import csv
+import io
+from pathlib import Path
+
+from . import CliError
+from .detect import parse_params
+
+HELP = "Run methods on each frame of a video or camera; report fps and write an annotated video."
+
+
+def add_parser(subparsers) -> None:
+    p = subparsers.add_parser("stream", help=HELP, description=HELP)
+    p.add_argument("source", metavar="VIDEO_OR_CAMERA_INDEX", help="video file or camera index")
+    p.add_argument(
+        "--method",
+        action="append",
+        default=None,
+        help="detector name (repeatable; default: csm). See `csm-bench methods`.",
+    )
+    p.add_argument(
+        "--param",
+        action="append",
+        default=[],
+        metavar="[METHOD.]KEY=VALUE",
+        help="detector parameter; VALUE is parsed as JSON when it can be",
+    )
+    p.add_argument(
+        "--out",
+        type=Path,
+        default=None,
+        help="annotated video (.mp4, .avi, .mkv); the speed table is saved beside it "
+        "as <name>_stats.json and <name>_stats.csv",
+    )
+    p.add_argument(
+        "--max-frames",
+        type=int,
+        default=None,
+        help="stop after N frames (default: whole video; 300 for a camera)",
+    )
+    p.add_argument("--size", default=None, metavar="WxH", help="resize frames, e.g. 640x480")
+    p.add_argument("--no-progress", action="store_true", help="hide the progress bar")
+    p.set_defaults(func=run)
+
+
+def format_table(stats) -> str:
+    """The speed table as aligned text."""
+    header = f"{'method':<12} {'frames':>7} {'fps':>9} {'mean ms':>9} {'p95 ms':>9}"
+    lines = [header, "-" * len(header)]
+    for s in stats:
+        lines.append(
+            f"{s.method:<12} {s.frames:>7d} {s.fps:>9.1f} {s.mean_ms:>9.2f} {s.p95_ms:>9.2f}"
+        )
+    return "\n".join(lines)
+
+
+def run(args) -> int:
+    import baselines
+    from benchmarks.atomic import atomic_write_json, atomic_write_text
+    from benchmarks.video import parse_size, stream
+
+    methods = list(dict.fromkeys(args.method or ["csm"]))
+    if args.max_frames is not None and args.max_frames < 1:
+        raise CliError(f"Invalid --max-frames. Should be >= 1. Got: {args.max_frames}")
+    size = parse_size(args.size) if args.size is not None else None
+    params = parse_params(args.param, methods)
+    detectors = {m: baselines.get(m, **params[m]) for m in methods}
+    stats = stream(
+        args.source,
+        detectors,
+        out=args.out,
+        max_frames=args.max_frames,
+        size=size,
+        progress=not args.no_progress,
+    )
+    print(format_table(stats))
+    if args.out is not None:
+        rows = [s.to_dict() for s in stats]
+        base = args.out.with_name(args.out.stem + "_stats")
+        meta = {
+            "source": args.source,
+            "size": args.size,
+            "threads": 1,
+            "methods": {m: d.spec() for m, d in detectors.items()},
+            "stats": rows,
+        }
+        atomic_write_json(base.with_suffix(".json"), meta)
+        buf = io.StringIO()
+        writer = csv.DictWriter(buf, fieldnames=list(rows[0]), lineterminator="\n")
+        writer.writeheader()
+        writer.writerows(rows)
+        atomic_write_text(base.with_suffix(".csv"), buf.getvalue())
+        print(f"annotated video: {args.out}; stats: {base.with_suffix('.json')}")
+    return 0

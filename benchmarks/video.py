@@ -1,0 +1,232 @@
+"""Contour detection on a video or a camera: per-method speed and an annotated video.
+
+Frames are read with ``cv2.VideoCapture``, optionally resized, converted to RGB and
+given to each detector's :meth:`~baselines.registry.Detector.detect`. Only that call
+is timed (``time.perf_counter``), with OpenCV limited to one thread so that the
+numbers are one-core numbers. The annotated video shows one panel per method: the
+frame with the detected contours drawn over it, the method's name and its running
+frames per second.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import re
+import time
+from dataclasses import asdict, dataclass
+from pathlib import Path
+
+import cv2
+import numpy as np
+from tqdm import tqdm
+
+from benchmarks.atomic import atomic_path
+
+__all__ = ["MethodStats", "annotate", "open_source", "parse_size", "stream"]
+
+#: Container -> FourCC of the annotated video.
+FOURCC = {".mp4": "mp4v", ".avi": "MJPG", ".mkv": "MJPG"}
+#: Frames read from a camera when no limit is given.
+CAMERA_FRAMES = 300
+
+
+@dataclass
+class MethodStats:
+    """Speed of one method over a stream."""
+
+    method: str
+    frames: int
+    fps: float
+    mean_ms: float
+    p95_ms: float
+
+    def to_dict(self) -> dict:
+        return asdict(self)
+
+
+def parse_size(text) -> tuple[int, int]:
+    """``"640x480"`` -> ``(640, 480)`` (width, height).
+
+    Examples
+    --------
+    >>> parse_size("640x480")
+    (640, 480)
+    """
+    match = re.fullmatch(r"\s*(\d+)\s*[xX]\s*(\d+)\s*", str(text))
+    if not match or int(match[1]) < 1 or int(match[2]) < 1:
+        raise ValueError(f"Invalid size. Should be WIDTHxHEIGHT like 640x480. Got: {text!r}")
+    return int(match[1]), int(match[2])
+
+
+def open_source(source) -> tuple[cv2.VideoCapture, bool]:
+    """Open a video file or a camera (an integer index, or a string of digits).
+
+    Returns
+    -------
+    capture : cv2.VideoCapture
+    is_camera : bool
+
+    Raises
+    ------
+    ValueError
+        If the file does not exist or the video or camera can't be opened.
+    """
+    is_camera = isinstance(source, int) or (isinstance(source, str) and source.isdigit())
+    if is_camera:
+        capture = cv2.VideoCapture(int(source))
+        if not capture.isOpened():
+            raise ValueError(f"Could not open camera {int(source)}")
+        return capture, True
+    path = Path(source)
+    if not path.is_file():
+        raise ValueError(f"Invalid video. No such file: {str(path)!r}")
+    capture = cv2.VideoCapture(str(path))
+    if not capture.isOpened():
+        raise ValueError(f"Could not open the video {str(path)!r} (unknown format or damaged)")
+    return capture, False
+
+
+def annotate(frame_bgr, edges, *, label: str) -> np.ndarray:
+    """The frame with ``edges`` drawn in green and ``label`` written top left.
+
+    Parameters
+    ----------
+    frame_bgr : ndarray of uint8, shape (H, W, 3)
+    edges : ndarray of bool, shape (H, W)
+    label : str
+
+    Returns
+    -------
+    ndarray of uint8, shape (H, W, 3)
+    """
+    panel = frame_bgr.copy()
+    panel[np.asarray(edges, dtype=bool)] = (0, 255, 0)
+    scale = max(0.4, frame_bgr.shape[0] / 600)
+    thickness = max(1, round(scale * 2))
+    origin = (8, int(24 * scale) + 4)
+    # Dark outline under the text keeps it readable on any background.
+    cv2.putText(panel, label, origin, cv2.FONT_HERSHEY_SIMPLEX, scale, (0, 0, 0), thickness + 2)
+    cv2.putText(panel, label, origin, cv2.FONT_HERSHEY_SIMPLEX, scale, (255, 255, 255), thickness)
+    return panel
+
+
+@contextlib.contextmanager
+def _one_thread():
+    before = cv2.getNumThreads()
+    cv2.setNumThreads(1)
+    try:
+        yield
+    finally:
+        cv2.setNumThreads(before)
+
+
+def stream(
+    source,
+    detectors: dict,
+    *,
+    out=None,
+    max_frames: int | None = None,
+    size: tuple[int, int] | None = None,
+    progress: bool = True,
+) -> list[MethodStats]:
+    """Run detectors on every frame of a video or camera and time them.
+
+    Parameters
+    ----------
+    source : str, Path or int
+        Video file, or camera index.
+    detectors : dict
+        Name -> :class:`~baselines.registry.Detector`.
+    out : str or Path, optional
+        Annotated video to write (``.mp4``, ``.avi`` or ``.mkv``), atomically.
+    max_frames : int, optional
+        Stop after this many frames (default: the whole video; 300 for a camera).
+    size : (int, int), optional
+        Resize frames to (width, height) before detection.
+    progress : bool, optional
+        Show a tqdm progress bar on stderr.
+
+    Returns
+    -------
+    list of MethodStats
+        One per detector, in the order given: frames, frames per second
+        (``frames / total detection time``), mean and 95th-percentile latency in ms.
+
+    Raises
+    ------
+    ValueError
+        For a source that can't be opened, a video without frames, bad options.
+    """
+    if not detectors:
+        raise ValueError("Invalid detectors. Should name at least one method. Got: {}")
+    if max_frames is not None and (
+        isinstance(max_frames, bool) or not isinstance(max_frames, int) or max_frames < 1
+    ):
+        raise ValueError(f"Invalid max_frames. Should be an integer >= 1. Got: {max_frames!r}")
+    out = None if out is None else Path(out)
+    if out is not None and out.suffix.lower() not in FOURCC:
+        raise ValueError(f"Invalid out. Should end in {', '.join(FOURCC)}. Got: {str(out)!r}")
+    capture, is_camera = open_source(source)
+    if max_frames is None and is_camera:
+        max_frames = CAMERA_FRAMES
+    latencies = {name: [] for name in detectors}
+    try:
+        total = max_frames
+        if total is None:
+            count = int(capture.get(cv2.CAP_PROP_FRAME_COUNT))
+            total = count if count > 0 else None
+        fps_in = capture.get(cv2.CAP_PROP_FPS)
+        fps_in = fps_in if fps_in and np.isfinite(fps_in) and fps_in > 0 else 25.0
+        with contextlib.ExitStack() as stack:
+            stack.enter_context(_one_thread())
+            bar = stack.enter_context(
+                tqdm(total=total, desc="frames", unit="frame", disable=not progress)
+            )
+            tmp = stack.enter_context(atomic_path(out)) if out is not None else None
+            writer = None
+            frames = 0
+            while max_frames is None or frames < max_frames:
+                ok, frame = capture.read()
+                if not ok:
+                    break
+                if size is not None:
+                    frame = cv2.resize(frame, size, interpolation=cv2.INTER_AREA)
+                rgb = cv2.cvtColor(frame, cv2.COLOR_BGR2RGB)
+                panels = []
+                for name, detector in detectors.items():
+                    start = time.perf_counter()
+                    edges = detector.detect(rgb)
+                    latencies[name].append(time.perf_counter() - start)
+                    if tmp is not None:
+                        fps = len(latencies[name]) / sum(latencies[name])
+                        panels.append(annotate(frame, edges, label=f"{name} {fps:.1f} fps"))
+                if tmp is not None:
+                    canvas = np.hstack(panels)
+                    if writer is None:
+                        fourcc = cv2.VideoWriter_fourcc(*FOURCC[out.suffix.lower()])
+                        height, width = canvas.shape[:2]
+                        writer = cv2.VideoWriter(str(tmp), fourcc, fps_in, (width, height))
+                        if not writer.isOpened():
+                            raise ValueError(f"Could not write the video {str(out)!r}")
+                    writer.write(canvas)
+                frames += 1
+                bar.update(1)
+            if writer is not None:
+                writer.release()
+            if frames == 0:
+                raise ValueError(f"No frames could be read from {source!r}")
+    finally:
+        capture.release()
+    stats = []
+    for name, lat in latencies.items():
+        ms = np.asarray(lat) * 1000.0
+        stats.append(
+            MethodStats(
+                method=name,
+                frames=int(ms.size),
+                fps=float(ms.size / max(ms.sum() / 1000.0, 1e-9)),
+                mean_ms=float(ms.mean()),
+                p95_ms=float(np.percentile(ms, 95)),
+            )
+        )
+    return stats

@@ -1,0 +1,572 @@
+"""Tests of the BSDS500 boundary benchmark: matching, counts, summary, loader, CLI."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import cv2
+import numpy as np
+import pytest
+import scipy.io
+
+from benchmarks.bsds import (
+    ImageCounts,
+    average_precision,
+    best_f_interpolated,
+    correspond_pixels,
+    evaluate_image,
+    evaluate_split,
+    list_bsds,
+    load_bsds,
+    match_radius,
+    normalise_strength,
+    recall_at_50,
+    summarize,
+    thresholds,
+)
+from benchmarks.bsds.correspond import CandidatePairs
+from benchmarks.cli import main
+
+BSDS = Path(__file__).resolve().parents[2] / "shared" / "data" / "bsds500"
+
+
+def need_bsds():
+    if not (BSDS / "images" / "val").is_dir():
+        pytest.fail(f"The shared BSDS500 val split is missing: {BSDS}")
+
+
+def line_map(shape, row, cols):
+    m = np.zeros(shape, dtype=bool)
+    m[row, cols[0] : cols[1]] = True
+    return m
+
+
+# 200 x 200: diagonal 282.8, radius 0.0075 * 282.8 = 2.12 pixels.
+SHAPE = (200, 200)
+
+
+class TestMatchRadius:
+    def test_bsds_size(self):
+        assert match_radius((321, 481)) == pytest.approx(0.0075 * np.hypot(321, 481))
+
+    def test_invalid(self):
+        with pytest.raises(ValueError, match="Invalid max_dist"):
+            match_radius((10, 10), max_dist=0)
+
+
+class TestCorrespondPixels:
+    def test_identical_maps_match_fully(self):
+        gt = line_map(SHAPE, 100, (20, 180))
+        mp, mg = correspond_pixels(gt, gt)
+        assert mp.dtype == bool and mp.shape == SHAPE
+        assert mp.sum() == 160 and mg.sum() == 160
+
+    def test_shift_inside_radius(self):
+        gt = line_map(SHAPE, 100, (20, 180))
+        pred = np.roll(gt, 2, axis=0)  # 2 <= 2.12
+        mp, mg = correspond_pixels(pred, gt)
+        assert mp.sum() == 160 and mg.sum() == 160
+
+    def test_shift_outside_radius(self):
+        gt = line_map(SHAPE, 100, (20, 180))
+        pred = np.roll(gt, 3, axis=0)  # 3 > 2.12
+        mp, mg = correspond_pixels(pred, gt)
+        assert mp.sum() == 0 and mg.sum() == 0
+
+    def test_diagonal_shift_boundary(self):
+        # (1, 2) offset: distance sqrt(5) = 2.236 > 2.12 -> no match; (1, 1): 1.41 -> match.
+        gt = np.zeros(SHAPE, bool)
+        gt[50, 50] = True
+        far = np.zeros(SHAPE, bool)
+        far[51, 52] = True
+        near = np.zeros(SHAPE, bool)
+        near[51, 51] = True
+        assert correspond_pixels(far, gt)[0].sum() == 0
+        assert correspond_pixels(near, gt)[0].sum() == 1
+
+    def test_empty_maps(self):
+        empty = np.zeros(SHAPE, bool)
+        gt = line_map(SHAPE, 100, (20, 180))
+        for a, b in [(empty, gt), (gt, empty), (empty, empty)]:
+            mp, mg = correspond_pixels(a, b)
+            assert mp.sum() == 0 and mg.sum() == 0
+
+    def test_one_to_one(self):
+        # Two predicted pixels near one annotator pixel: only one can be matched.
+        gt = np.zeros(SHAPE, bool)
+        gt[50, 50] = True
+        pred = np.zeros(SHAPE, bool)
+        pred[50, 49] = pred[50, 51] = True
+        mp, mg = correspond_pixels(pred, gt)
+        assert mp.sum() == 1 and mg.sum() == 1
+
+    def test_maximum_cardinality_beats_nearest(self):
+        # p1 sits on g1, but g2 is only reachable from p1; p2 reaches only g1.
+        # Greedy nearest pairing gives 1 match; the benchmark's assignment gives 2.
+        gt = np.zeros(SHAPE, bool)
+        pred = np.zeros(SHAPE, bool)
+        gt[50, 50] = True  # g1
+        gt[50, 52] = True  # g2, 2 from p1, 4 from p2
+        pred[50, 50] = True  # p1
+        pred[50, 48] = True  # p2, 2 from g1
+        mp, mg = correspond_pixels(pred, gt)
+        assert mp.sum() == 2 and mg.sum() == 2
+
+    def test_minimum_cost_choice(self):
+        # One annotator pixel, predicted pixels at distances 1 and 2 (both allowed,
+        # each with no other partner): the nearer one must be matched.
+        gt = np.zeros(SHAPE, bool)
+        gt[50, 50] = True
+        pred = np.zeros(SHAPE, bool)
+        pred[50, 51] = True
+        pred[50, 48] = True
+        mp, _ = correspond_pixels(pred, gt)
+        assert mp[50, 51] and not mp[50, 48]
+
+    def test_minimum_total_cost_among_maximum_matchings(self):
+        # Two annotator pixels g1=(50,50), g2=(50,53); predictions a=(50,51), b=(50,52).
+        # Both maximum matchings have 2 pairs: a-g1,b-g2 costs 2; a-g2,b-g1 costs 4.
+        # Only the first is minimum-cost; check via CandidatePairs on a memo-free call.
+        gt = np.zeros(SHAPE, bool)
+        gt[50, 50] = gt[50, 53] = True
+        pred = np.zeros(SHAPE, bool)
+        pred[50, 51] = pred[50, 52] = True
+        from benchmarks.bsds.correspond import _solve
+
+        pairs = CandidatePairs(gt, radius=match_radius(SHAPE), support=pred)
+        rows, cols = _solve(pairs.pred, pairs.gt, pairs.dist)
+        got = {(int(r), int(c)) for r, c in zip(rows, cols)}
+        a, b = 50 * 200 + 51, 50 * 200 + 52
+        assert got == {(a, 0), (b, 1)}
+
+    @pytest.mark.parametrize("seed", range(12))
+    def test_matches_dense_assignment(self, seed):
+        # Random sparse maps: cardinality and total distance equal those of a dense
+        # Hungarian solve (scipy.optimize.linear_sum_assignment) with outlier columns.
+        from scipy.optimize import linear_sum_assignment
+
+        from benchmarks.bsds.correspond import _min_cost_matching, _solve
+
+        rng = np.random.default_rng(seed)
+        shape = (30, 30)
+        radius = 2.5
+        gt = rng.random(shape) < 0.08
+        pred = rng.random(shape) < 0.08
+        pairs = CandidatePairs(gt, radius=radius, support=pred)
+        rows, cols = _solve(pairs.pred, pairs.gt, pairs.dist)
+        assert len(set(rows.tolist())) == rows.size and len(set(cols.tolist())) == cols.size
+        pp = np.flatnonzero(pred.ravel())
+        gy, gx = np.nonzero(gt)
+        py, px = np.divmod(pp, shape[1])
+        d = np.hypot(py[:, None] - gy[None], px[:, None] - gx[None])
+        big = 1e6
+        cost = np.where(d <= radius, d, big)
+        n_p, n_g = cost.shape
+        dense = np.full((n_p, n_g + n_p), big)
+        dense[:, :n_g] = cost
+        dense[np.arange(n_p), n_g + np.arange(n_p)] = 1e3  # outlier
+        r, c = linear_sum_assignment(dense)
+        real = c < n_g
+        assert real.sum() == rows.size
+        lookup = {(int(a), int(b)): float(x) for a, b, x in zip(pairs.pred, pairs.gt, pairs.dist)}
+        ours = sum(lookup[(int(a), int(b))] for a, b in zip(rows, cols))
+        assert ours == pytest.approx(dense[r[real], c[real]].sum(), abs=1e-9)
+        # The threshold-sweep path (components, closed forms, memo) agrees.
+        memo = {}
+        for _ in range(2):
+            got, n = _min_cost_matching(pairs.pred, pairs.gt, pairs.dist, memo)
+            assert n == rows.size and np.unique(got).size == got.size == n
+
+    def test_shape_mismatch(self):
+        with pytest.raises(ValueError, match="Invalid pred"):
+            correspond_pixels(np.zeros((5, 5), bool), np.zeros((6, 6), bool))
+
+
+class TestThresholds:
+    def test_standard(self):
+        t = thresholds(99)
+        assert t.shape == (99,)
+        assert t[0] == pytest.approx(0.01) and t[-1] == pytest.approx(0.99)
+        assert np.allclose(np.diff(t), 0.01)
+
+    def test_single(self):
+        assert thresholds(1).tolist() == [0.5]
+
+    @pytest.mark.parametrize("bad", [0, -1, 2.5, True, "9"])
+    def test_invalid(self, bad):
+        with pytest.raises(ValueError, match="Invalid n"):
+            thresholds(bad)
+
+
+class TestNormaliseStrength:
+    def test_by_max(self):
+        out = normalise_strength(np.array([[0.0, 2.0], [1.0, 4.0]]))
+        assert out.dtype == np.float64
+        assert out.tolist() == [[0.0, 0.5], [0.25, 1.0]]
+
+    def test_by_range(self):
+        out = normalise_strength(np.array([[-1.0, 0.0], [1.0, 3.0]]), strength_range=(-1, 1))
+        assert out.tolist() == [[0.0, 0.5], [1.0, 1.0]]
+
+    def test_zero_map(self):
+        assert normalise_strength(np.zeros((3, 3))).sum() == 0
+
+    def test_invalid(self):
+        with pytest.raises(ValueError, match="Invalid strength"):
+            normalise_strength(np.full((2, 2), np.nan))
+        with pytest.raises(ValueError, match="Invalid strength_range"):
+            normalise_strength(np.zeros((2, 2)), strength_range=(1, 1))
+
+
+class TestEvaluateImage:
+    def test_prediction_equal_to_one_annotator(self):
+        gt = line_map(SHAPE, 100, (20, 180))
+        c = evaluate_image(gt.astype(float), [gt], n_thresholds=5)
+        assert isinstance(c, ImageCounts)
+        assert c.cnt_r.tolist() == [160] * 5 and c.sum_r.tolist() == [160] * 5
+        assert c.cnt_p.tolist() == [160] * 5 and c.sum_p.tolist() == [160] * 5
+
+    def test_recall_accumulates_over_annotators(self):
+        # Annotator A = the prediction; annotator B draws a far-away line.
+        a = line_map(SHAPE, 100, (20, 180))
+        b = line_map(SHAPE, 40, (20, 120))
+        c = evaluate_image(a.astype(float), [a, b], n_thresholds=3)
+        assert c.cnt_r.tolist() == [160] * 3  # all of A, none of B
+        assert c.sum_r.tolist() == [260] * 3  # 160 + 100
+        assert c.cnt_p.tolist() == [160] * 3 and c.sum_p.tolist() == [160] * 3
+
+    def test_precision_counts_a_match_in_any_annotator(self):
+        # The prediction is the union of two annotators' lines: each predicted pixel
+        # matches exactly one of them, so precision is 1 while each recall is 1 too.
+        a = line_map(SHAPE, 100, (20, 100))
+        b = line_map(SHAPE, 40, (100, 180))
+        pred = (a | b).astype(float)
+        c = evaluate_image(pred, [a, b], n_thresholds=1)
+        assert c.cnt_p.tolist() == [160] and c.sum_p.tolist() == [160]
+        assert c.cnt_r.tolist() == [160] and c.sum_r.tolist() == [160]
+
+    def test_threshold_is_inclusive_and_soft_levels(self):
+        # Strong segment 0.8 (cols 20-99), weak segment 0.3 (cols 100-179), on one row.
+        gt = line_map(SHAPE, 100, (20, 180))
+        pb = np.zeros(SHAPE)
+        pb[100, 20:100] = 0.8
+        pb[100, 100:180] = 0.3
+        c = evaluate_image(pb, [gt], n_thresholds=9)  # 0.1 ... 0.9
+        # t = 0.1, 0.2, 0.3 keep both (pb >= t includes 0.3); 0.4..0.8 keep the strong
+        # part; 0.9 keeps nothing.
+        assert c.sum_p.tolist() == [160, 160, 160, 80, 80, 80, 80, 80, 0]
+        assert c.cnt_r.tolist() == [160, 160, 160, 80, 80, 80, 80, 80, 0]
+        assert c.cnt_p.tolist() == c.sum_p.tolist()
+
+    def test_pb_exactly_at_threshold(self):
+        gt = line_map(SHAPE, 100, (20, 180))
+        c = evaluate_image(gt * 0.5, [gt], n_thresholds=1)  # threshold 0.5
+        assert c.sum_p.tolist() == [160]
+
+    def test_thinning(self):
+        gt = line_map(SHAPE, 100, (20, 180))
+        thick = np.zeros(SHAPE)
+        thick[99:102, 20:180] = 1.0
+        thin_c = evaluate_image(thick, [gt], n_thresholds=1)
+        raw_c = evaluate_image(thick, [gt], n_thresholds=1, thin=False)
+        assert raw_c.sum_p[0] == 480
+        assert thin_c.sum_p[0] < 200
+        assert thin_c.cnt_r[0] > 150
+
+    def test_empty_prediction_and_empty_annotator(self):
+        gt = line_map(SHAPE, 100, (20, 180))
+        c = evaluate_image(np.zeros(SHAPE), [gt, np.zeros(SHAPE, bool)], n_thresholds=3)
+        assert c.cnt_r.tolist() == [0] * 3 and c.sum_r.tolist() == [160] * 3
+        assert c.sum_p.tolist() == [0] * 3 and c.cnt_p.tolist() == [0] * 3
+
+    def test_invalid(self):
+        gt = np.zeros(SHAPE, bool)
+        with pytest.raises(ValueError, match="Invalid pb"):
+            evaluate_image(np.full(SHAPE, 2.0), [gt])
+        with pytest.raises(ValueError, match="Invalid boundaries"):
+            evaluate_image(np.zeros(SHAPE), [])
+        with pytest.raises(ValueError, match="Invalid boundaries"):
+            evaluate_image(np.zeros(SHAPE), [np.zeros((3, 3), bool)])
+
+
+def counts(ts, cnt_r, sum_r, cnt_p, sum_p):
+    return ImageCounts(
+        np.asarray(ts, float), *(np.asarray(x) for x in (cnt_r, sum_r, cnt_p, sum_p))
+    )
+
+
+class TestSummaryWorkedExample:
+    """Two images, three thresholds 0.25, 0.5, 0.75, computed by hand.
+
+    Image A: R = 8/10, 6/10, 2/10; P = 4/8, 6/8, 2/2.
+    Image B: R = 10/10, 5/10, 0/10; P = 5/10, 5/5, 0/0.
+    Summed: R = 18/20, 11/20, 2/20 = .9, .55, .1; P = 9/18, 11/13, 2/2 = .5, .84615, 1.
+    F at thresholds: .642857, .666667, .181818.
+    """
+
+    A = counts([0.25, 0.5, 0.75], [8, 6, 2], [10, 10, 10], [4, 6, 2], [8, 8, 2])
+    B = counts([0.25, 0.5, 0.75], [10, 5, 0], [10, 10, 10], [5, 5, 0], [10, 5, 0])
+
+    def test_ods_interpolates(self):
+        s = summarize([self.A, self.B])
+        # Maximise F over (1-d)(.9,.5) + d(.55,.846154) by hand/fine grid: the benchmark's
+        # 100-step grid lands within 1e-4 of the continuous maximum.
+        d = np.linspace(0, 1, 100001)
+        r = 0.9 * (1 - d) + 0.55 * d
+        p = 0.5 * (1 - d) + (11 / 13) * d
+        best = np.max(2 * p * r / (p + r))
+        assert s.ods == pytest.approx(best, abs=1e-4)
+        assert s.ods > 0.666667  # better than any threshold on its own
+        assert 0.25 < s.ods_threshold < 0.5
+
+    def test_ois_per_image_argmax(self):
+        s = summarize([self.A, self.B])
+        # A: F = .615, .667, .333 -> t2; B: F = .667, .667, 0 -> first max t1.
+        # Sums: cnt_r 6+10, sum_r 20, cnt_p 6+5, sum_p 8+10 -> R .8, P 11/18.
+        r, p = 0.8, 11 / 18
+        assert s.ois_recall == pytest.approx(r)
+        assert s.ois_precision == pytest.approx(p)
+        assert s.ois == pytest.approx(2 * p * r / (p + r))
+
+    def test_curve(self):
+        s = summarize([self.A, self.B])
+        assert s.recall.tolist() == pytest.approx([0.9, 0.55, 0.1])
+        assert s.precision.tolist() == pytest.approx([0.5, 11 / 13, 1.0])
+        assert s.n_images == 2
+        assert s.line().startswith("ODS=0.")
+
+    def test_zero_sums_are_zero_not_nan(self):
+        z = counts([0.5], [0], [0], [0], [0])
+        s = summarize([z])
+        assert s.ods == 0 and s.ois == 0 and s.ap == 0 and s.r50 == 0
+
+    def test_invalid(self):
+        with pytest.raises(ValueError, match="at least one image"):
+            summarize([])
+        other = counts([0.5], [0], [0], [0], [0])
+        with pytest.raises(ValueError, match="same thresholds"):
+            summarize([self.A, other])
+
+
+class TestBestF:
+    def test_first_point_when_flat(self):
+        t, r, p, f = best_f_interpolated([0.1, 0.2], [0.0, 0.0], [0.0, 0.0])
+        assert (t, f) == (0.1, 0.0)
+
+    def test_exact_grid_point(self):
+        # F is maximal at the second threshold itself.
+        t, r, p, f = best_f_interpolated([0.1, 0.2, 0.3], [0.9, 0.8, 0.1], [0.1, 0.8, 0.9])
+        assert (t, r, p) == pytest.approx((0.2, 0.8, 0.8))
+        assert f == pytest.approx(0.8)
+
+
+class TestAveragePrecision:
+    def test_triangle(self):
+        # P = 1 - R on [0, 1]: sum over 101 points of (1 - k/100) times 0.01 = 0.505.
+        assert average_precision([1.0, 0.5, 0.0], [0.0, 0.5, 1.0]) == pytest.approx(0.505)
+
+    def test_outside_recall_range_is_zero(self):
+        # Curve on R in [0.2, 0.6] with P = 1: 41 grid points inside -> 0.41.
+        assert average_precision([0.6, 0.2], [1.0, 1.0]) == pytest.approx(0.41)
+
+    def test_duplicate_recall_keeps_first(self):
+        # R = 0.5 twice: the first (P = 0.2) is kept; curve (0, 1) -> (0.5, 0.2).
+        ap = average_precision([0.5, 0.5, 0.0], [0.2, 0.9, 1.0])
+        grid = np.linspace(0, 0.5, 51)
+        assert ap == pytest.approx(np.sum(1.0 - 1.6 * grid) * 0.01)
+
+    def test_single_point(self):
+        assert average_precision([0.3, 0.3], [0.5, 0.6]) == 0.0
+
+
+class TestRecallAt50:
+    def test_interpolated(self):
+        assert recall_at_50([0.2, 0.6, 0.9], [0.9, 0.6, 0.4]) == pytest.approx(0.75)
+
+    def test_all_above_half(self):
+        # Lowest precision 0.7 > 0.5: the recall of that point.
+        assert recall_at_50([0.2, 0.5], [0.9, 0.7]) == pytest.approx(0.5)
+
+    def test_never_reaches_half(self):
+        assert recall_at_50([0.2, 0.5], [0.3, 0.1]) == 0.0
+
+
+class TestLoader:
+    def test_val_split(self):
+        need_bsds()
+        items = list_bsds(BSDS, "val")
+        assert len(items) == 100
+        image_id, image, boundaries = next(iter(load_bsds(BSDS, "val")))
+        assert image_id == items[0].image_id
+        assert image.dtype == np.uint8 and image.ndim == 3 and image.shape[2] == 3
+        assert image.shape[:2] in ((321, 481), (481, 321))
+        assert len(boundaries) >= 3
+        assert all(b.dtype == bool and b.shape == image.shape[:2] for b in boundaries)
+        assert all(b.any() for b in boundaries)
+
+    def test_missing_root(self, tmp_path):
+        with pytest.raises(ValueError, match="Invalid root"):
+            list_bsds(tmp_path / "nope", "val")
+
+    def test_missing_split(self, tmp_path):
+        (tmp_path / "images" / "val").mkdir(parents=True)
+        (tmp_path / "groundTruth" / "val").mkdir(parents=True)
+        with pytest.raises(ValueError, match="Invalid split 'test'.*splits present: val"):
+            list_bsds(tmp_path, "test")
+
+    def test_mismatched_files(self, tmp_path):
+        root = fake_bsds(tmp_path, ["1", "2"])
+        (root / "groundTruth" / "val" / "2.mat").unlink()
+        with pytest.raises(ValueError, match="images without groundTruth: 2"):
+            list_bsds(root, "val")
+
+    def test_bad_mat(self, tmp_path):
+        root = fake_bsds(tmp_path, ["1"])
+        (root / "groundTruth" / "val" / "1.mat").write_bytes(b"not a mat file")
+        with pytest.raises(ValueError, match="Invalid ground-truth file"):
+            list(load_bsds(root, "val"))
+
+
+def fake_bsds(tmp_path, ids, shape=(60, 80)):
+    """A tiny BSDS layout: a bright square per image, annotated by two annotators."""
+    root = tmp_path / "bsds"
+    (root / "images" / "val").mkdir(parents=True)
+    (root / "groundTruth" / "val").mkdir(parents=True)
+    for k, image_id in enumerate(ids):
+        image = np.zeros((*shape, 3), np.uint8)
+        image[15 + k : 45, 20:60] = 200
+        cv2.imwrite(str(root / "images" / "val" / f"{image_id}.jpg"), image)
+        b = np.zeros(shape, np.uint8)
+        b[15 + k, 20:60] = b[44, 20:60] = 1
+        b[15 + k : 45, 20] = b[15 + k : 45, 59] = 1
+        cell = np.empty((1, 2), dtype=object)
+        for a in range(2):
+            cell[0, a] = {"Segmentation": b.astype(np.uint16), "Boundaries": b}
+        scipy.io.savemat(
+            str(root / "groundTruth" / "val" / f"{image_id}.mat"), {"groundTruth": cell}
+        )
+    return root
+
+
+class TestEvaluateSplit:
+    def test_predictions_folder_and_cache(self, tmp_path):
+        root = fake_bsds(tmp_path, ["1", "2"])
+        preds = tmp_path / "preds"
+        preds.mkdir()
+        for image_id, item in zip(["1", "2"], list_bsds(root, "val")):
+            from benchmarks.bsds import read_boundaries
+
+            b = read_boundaries(item.gt_path)[0]
+            cv2.imwrite(str(preds / f"{image_id}.png"), (b * 255).astype(np.uint8))
+        run = evaluate_split(
+            root, "val", predictions=preds, cache_dir=tmp_path / "cache", progress=False
+        )
+        assert run.summary.ods > 0.97
+        # A binary map is one point on the PR curve: the benchmark's AP is then 0.
+        assert run.summary.ap == 0.0
+        assert run.summary.ods_precision == 1.0
+        assert [r["cached"] for r in run.per_image] == [False, False]
+        again = evaluate_split(
+            root, "val", predictions=preds, cache_dir=tmp_path / "cache", progress=False
+        )
+        assert [r["cached"] for r in again.per_image] == [True, True]
+        assert again.summary.ods == run.summary.ods
+        forced = evaluate_split(
+            root,
+            "val",
+            predictions=preds,
+            cache_dir=tmp_path / "cache",
+            force=True,
+            progress=False,
+        )
+        assert [r["cached"] for r in forced.per_image] == [False, False]
+
+    def test_changed_prediction_misses_cache(self, tmp_path):
+        root = fake_bsds(tmp_path, ["1"])
+        preds = tmp_path / "preds"
+        preds.mkdir()
+        cv2.imwrite(str(preds / "1.png"), np.zeros((60, 80), np.uint8))
+        first = evaluate_split(
+            root, "val", predictions=preds, cache_dir=tmp_path / "c", progress=False
+        )
+        assert first.summary.ods == 0
+        img = np.zeros((60, 80), np.uint8)
+        img[44, 20:60] = 255
+        cv2.imwrite(str(preds / "1.png"), img)
+        second = evaluate_split(
+            root, "val", predictions=preds, cache_dir=tmp_path / "c", progress=False
+        )
+        assert second.per_image[0]["cached"] is False
+        assert second.summary.ods > 0
+
+    def test_missing_prediction(self, tmp_path):
+        root = fake_bsds(tmp_path, ["1"])
+        (tmp_path / "preds").mkdir()
+        with pytest.raises(ValueError, match="Missing predictions"):
+            evaluate_split(root, "val", predictions=tmp_path / "preds", progress=False)
+
+    def test_needs_one_source(self, tmp_path):
+        with pytest.raises(ValueError, match="exactly one"):
+            evaluate_split(tmp_path, "val", progress=False)
+
+
+class TestCli:
+    def test_method_on_val_images(self, tmp_path, capsys):
+        need_bsds()
+        out = tmp_path / "out"
+        code = main(
+            ["eval-bsds", "--root", str(BSDS), "--split", "val", "--method", "canny",
+             "--out", str(out), "--limit", "2", "--workers", "1", "--thresholds", "9",
+             "--no-progress"]
+        )  # fmt: skip
+        assert code == 0
+        last = capsys.readouterr().out.strip().splitlines()[-1]
+        assert last.startswith("ODS=0.") and " OIS=0." in last and " R50=" in last
+        for name in ("per_image.csv", "per_image.json", "summary.csv", "summary.json",
+                     "thresholds.csv", "pr_curve.png"):  # fmt: skip
+            assert (out / name).is_file(), name
+        summary = json.loads((out / "summary.json").read_text())
+        assert summary["n_images"] == 2
+        assert summary["protocol"]["n_thresholds"] == 9
+        assert summary["provenance"]["versions"]["numpy"]
+        assert 0.3 < summary["ods"] < 0.9
+        assert len((out / "per_image.csv").read_text().strip().splitlines()) == 3
+        # Rerun: read from the cache, same last line.
+        assert main(["eval-bsds", "--root", str(BSDS), "--method", "canny", "--out", str(out),
+                     "--limit", "2", "--workers", "1", "--thresholds", "9", "--no-progress"]) == 0  # fmt: skip
+        assert capsys.readouterr().out.strip().splitlines()[-1] == last
+        assert (
+            json.loads((out / "summary.json").read_text())["provenance"]["images_from_cache"] == 2
+        )
+
+    def test_predictions_pngs(self, tmp_path, capsys):
+        need_bsds()
+        items = list_bsds(BSDS, "val")[:2]
+        preds = tmp_path / "preds"
+        preds.mkdir()
+        from benchmarks.bsds import read_boundaries
+
+        for item in items:
+            cv2.imwrite(str(preds / f"{item.image_id}.png"),
+                        read_boundaries(item.gt_path)[0].astype(np.uint8) * 255)  # fmt: skip
+        code = main(["eval-bsds", "--root", str(BSDS), "--predictions", str(preds),
+                     "--out", str(tmp_path / "o"), "--limit", "2", "--workers", "1",
+                     "--thresholds", "5", "--no-progress"])  # fmt: skip
+        assert code == 0
+        last = capsys.readouterr().out.strip().splitlines()[-1]
+        ods = float(last.split()[0].split("=")[1])
+        # One annotator's map: its precision is 1, recall over all annotators < 1.
+        assert 0.6 < ods < 1.0
+
+    def test_errors_exit_2(self, tmp_path, capsys):
+        code = main(["eval-bsds", "--root", str(tmp_path / "none"), "--method", "canny",
+                     "--out", str(tmp_path / "o")])  # fmt: skip
+        assert code == 2
+        err = capsys.readouterr().err.strip()
+        assert err.startswith("csm-bench eval-bsds: error: Invalid root") and "\n" not in err
+        need_bsds()
+        code = main(["eval-bsds", "--root", str(BSDS), "--method", "nosuch",
+                     "--out", str(tmp_path / "o")])  # fmt: skip
+        assert code == 2
+        assert "Unknown method 'nosuch'" in capsys.readouterr().err
