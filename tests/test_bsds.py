@@ -511,6 +511,40 @@ class TestEvaluateSplit:
             evaluate_split(tmp_path, "val", progress=False)
 
 
+class TestNms:
+    def test_crests_of_a_one_sided_ridge_are_kept(self, tmp_path):
+        # A soft map brightest on the true boundary and fading over 4 px inwards:
+        # thresholded low, its band thins to a line 2 px inside (outside the 0.75 px
+        # radius of a 60 x 80 image); suppressing non-maxima keeps the crest.
+        root = fake_bsds(tmp_path, ["1"])
+        (item,) = list_bsds(root, "val")
+        from scipy import ndimage
+
+        from benchmarks.bsds import read_boundaries
+
+        boundary = read_boundaries(item.gt_path)[0]
+        square = ndimage.binary_fill_holes(boundary)
+        inward = ndimage.distance_transform_cdt(square, metric="taxicab")  # 1 on the boundary
+        soft = np.where(square & (inward <= 5), 255 - 50 * (inward - 1), 0).astype(np.uint8)
+        preds = tmp_path / "preds"
+        preds.mkdir()
+        cv2.imwrite(str(preds / "1.png"), soft)
+        kwargs = dict(predictions=preds, n_thresholds=9, progress=False)
+        raw = evaluate_split(root, "val", **kwargs)
+        nms = evaluate_split(root, "val", nms=True, **kwargs)
+        assert raw.protocol["nms"] is False and nms.protocol["nms"] is True
+
+        def precision_at_lowest_threshold(run):
+            c = run.per_image[0]["counts"]
+            return c.cnt_p[0] / c.sum_p[0]
+
+        # At threshold 0.1 the whole band is kept: its skeleton misses the boundary,
+        # the crest does not.
+        assert precision_at_lowest_threshold(nms) > 0.9
+        assert precision_at_lowest_threshold(raw) < 0.5
+        assert nms.summary.ods > 0.9
+
+
 class TestCli:
     def test_method_on_val_images(self, tmp_path, capsys):
         need_bsds()

@@ -151,6 +151,11 @@ def _run_task(task: _Task) -> dict:
         )
     else:
         pb = read_prediction(task.prediction, boundaries[0].shape)
+    if task.protocol.get("nms"):
+        from baselines.thinning import non_maximum_suppression
+
+        # Keep the map's values on its crests only, as learned edge maps are evaluated.
+        pb = np.where(non_maximum_suppression(pb), pb, 0.0)
     counts = evaluate_image(
         pb,
         boundaries,
@@ -186,6 +191,7 @@ def evaluate_split(
     n_thresholds: int = 99,
     max_dist: float = 0.0075,
     thin: bool = True,
+    nms: bool = False,
     progress: bool = True,
 ) -> BsdsRun:
     """Evaluate a registered method or a folder of PNG maps on a BSDS split.
@@ -214,6 +220,10 @@ def evaluate_split(
         Recompute even when a cached result exists.
     n_thresholds, max_dist, thin
         The protocol, see :func:`~benchmarks.bsds.evaluate.evaluate_image`.
+    nms : bool, optional
+        Suppress the soft map's non-maxima across its ridges first
+        (:func:`baselines.thinning.non_maximum_suppression`), as learned edge maps
+        (HED and its successors) are evaluated; off by default.
     progress : bool, optional
         Show a tqdm progress bar on stderr.
 
@@ -233,6 +243,7 @@ def evaluate_split(
         "n_thresholds": int(n_thresholds),
         "max_dist": float(max_dist),
         "thin": bool(thin),
+        "nms": bool(nms),
     }
     spec = None
     prediction_dir = None

@@ -51,6 +51,12 @@ def add_parser(subparsers) -> None:
         default=0.0075,
         help="matching tolerance, fraction of the image diagonal (default: 0.0075)",
     )
+    p.add_argument(
+        "--nms",
+        action="store_true",
+        help="suppress non-maxima of the soft maps before thresholding, as learned edge "
+        "models such as HED are evaluated",
+    )
     p.add_argument("--no-progress", action="store_true", help="hide the progress bar")
     p.set_defaults(func=run)
 
@@ -101,6 +107,7 @@ def run(args) -> int:
         force=args.force,
         n_thresholds=args.thresholds,
         max_dist=args.max_dist,
+        nms=args.nms,
         progress=not args.no_progress,
     )
     s = result.summary
