@@ -623,7 +623,11 @@ def _optimizers(ctx: _Context) -> list:
         return blocks + [
             _missing("`optimizers.json` (GA vs random search vs differential evolution, issue 5)")
         ]
-    runs = pd.DataFrame(json.loads(path.read_text()))
+    # Written by `csm-bench optimize --compare`: {"records": csm.convergence_records(...),
+    # "final": {...}}, one record per (optimizer, evaluations) with the best fitness so far.
+    data = json.loads(path.read_text())
+    records = data.get("records", []) if isinstance(data, dict) else []
+    runs = pd.DataFrame(records).rename(columns={"best": "best_fitness"})
     need = {"optimizer", "evaluations", "best_fitness"}
     if not need <= set(runs.columns):
         return blocks + [_missing(f"columns {sorted(need - set(runs.columns))} in optimizers.json")]

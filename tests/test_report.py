@@ -469,14 +469,17 @@ class TestBuildReport:
                 [{"method": "csm", "size": "640x480", "time_s": 0.001, "ratio_to_canny": 0.4}]
             )
         )
+        # The format `csm-bench optimize --compare` writes.
+        import csm
+
+        image = np.zeros((24, 24), np.uint8)
+        image[6:18, 6:18] = 200
+        results = [
+            csm.optimize(image, configs=1, population=6, generations=3, optimizer=o, seed=0)
+            for o in ("ga", "random")
+        ]
         (tmp_path / "optimizers.json").write_text(
-            json.dumps(
-                [
-                    {"optimizer": o, "evaluations": e, "best_fitness": f}
-                    for o in ("ga", "random")
-                    for e, f in ((10, 0.2), (20, 0.5))
-                ]
-            )
+            json.dumps({"records": csm.convergence_records(*results), "final": {}})
         )
         paths = build_report(tmp_path)
         md = paths["markdown"].read_text()
