@@ -36,6 +36,7 @@ import pandas as pd
 
 from .atomic import atomic_write_text
 from .metrics import METRICS, get_metric
+from .runner import CASE_COLUMNS
 
 __all__ = [
     "BASELINE_FORMAT",
@@ -59,16 +60,7 @@ DEFAULT_TOLERANCE = 1e-9
 
 #: Columns that identify a case (with ``label``, the method); everything else but
 #: :data:`EXCLUDED_COLUMNS` is a metric.
-KEY_COLUMNS = (
-    "protocol",
-    "group",
-    "shape",
-    "sweep",
-    "sweep_value",
-    "degradation",
-    "level",
-    "seed",
-)
+KEY_COLUMNS = tuple(c for c in CASE_COLUMNS if c not in ("method", "label"))
 
 #: Columns never compared: ``time_s`` is wall time, ``method`` is implied by the label.
 EXCLUDED_COLUMNS = ("time_s", "method", "label")

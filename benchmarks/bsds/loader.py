@@ -11,9 +11,10 @@ from collections.abc import Iterator
 from dataclasses import dataclass
 from pathlib import Path
 
-import cv2
 import numpy as np
 import scipy.io
+
+from benchmarks import imageio
 
 __all__ = ["BsdsItem", "list_bsds", "load_bsds", "read_boundaries", "read_image"]
 
@@ -85,17 +86,19 @@ def _some(ids, limit=5) -> str:
 
 
 def read_image(path) -> np.ndarray:
-    """An image file as RGB uint8 of shape (H, W, 3).
+    """An image file as RGB uint8 of shape (H, W, 3) (gray images are replicated).
 
     Raises
     ------
     ValueError
         If the file can't be read as an image.
     """
-    image = cv2.imread(str(path), cv2.IMREAD_COLOR)
-    if image is None:
-        raise ValueError(f"Could not read the image {str(path)!r}")
-    return cv2.cvtColor(image, cv2.COLOR_BGR2RGB)
+    image = imageio.read_image(path)
+    if image.ndim == 2:
+        image = np.repeat(image[:, :, None], 3, axis=2)
+    if image.dtype != np.uint8:
+        image = (image // 257).astype(np.uint8)
+    return image
 
 
 def read_boundaries(path) -> list[np.ndarray]:

@@ -20,6 +20,7 @@ import cv2
 import numpy as np
 from tqdm import tqdm
 
+from baselines.model_cache import sha256_file
 from benchmarks.atomic import atomic_write_json
 from benchmarks.executor import make_executor
 
@@ -53,14 +54,6 @@ class BsdsRun:
     summary: object  # benchmarks.bsds.evaluate.Summary
     protocol: dict
     source: dict
-
-
-def _sha256(path) -> str:
-    h = hashlib.sha256()
-    with open(path, "rb") as fh:
-        for block in iter(lambda: fh.read(1 << 20), b""):
-            h.update(block)
-    return h.hexdigest()
 
 
 def read_prediction(path, shape) -> np.ndarray:
@@ -106,14 +99,14 @@ def _code_version() -> str:
 
 def _cache_key(task: _Task) -> str:
     source = (
-        {"method": task.method, "image_sha256": _sha256(task.item.image_path)}
+        {"method": task.method, "image_sha256": sha256_file(task.item.image_path)}
         if task.method is not None
-        else {"prediction_sha256": _sha256(task.prediction)}
+        else {"prediction_sha256": sha256_file(task.prediction)}
     )
     payload = {
         "code_version": _code_version(),
         "image_id": task.item.image_id,
-        "gt_sha256": _sha256(task.item.gt_path),
+        "gt_sha256": sha256_file(task.item.gt_path),
         "protocol": task.protocol,
         "source": source,
     }

@@ -26,3 +26,21 @@ def executor_from_args(args):
     from ..executor import make_executor
 
     return make_executor(args.executor, workers=args.workers, scheduler=args.scheduler)
+
+
+def add_method_args(parser) -> None:
+    """``--method`` (repeatable, default csm) and ``--param [METHOD.]KEY=VALUE``."""
+    parser.add_argument(
+        "--method",
+        action="append",
+        default=None,
+        help="detector name (repeatable; default: csm). See `csm-bench methods`.",
+    )
+    parser.add_argument(
+        "--param",
+        action="append",
+        default=[],
+        metavar="[METHOD.]KEY=VALUE",
+        help="detector parameter; VALUE is parsed as JSON when it can be "
+        "(e.g. --param canny.thresholds=[50,150])",
+    )

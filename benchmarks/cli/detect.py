@@ -8,6 +8,7 @@ from pathlib import Path
 import numpy as np
 
 from . import CliError
+from .common import add_method_args
 
 HELP = "Detect contours in an image or a folder of images and write maps, overlays and a contact sheet."
 
@@ -15,20 +16,7 @@ HELP = "Detect contours in an image or a folder of images and write maps, overla
 def add_parser(subparsers) -> None:
     p = subparsers.add_parser("detect", help=HELP, description=HELP)
     p.add_argument("input", type=Path, help="an image file or a folder of images")
-    p.add_argument(
-        "--method",
-        action="append",
-        default=None,
-        help="detector name (repeatable; default: csm). See `csm-bench methods`.",
-    )
-    p.add_argument(
-        "--param",
-        action="append",
-        default=[],
-        metavar="[METHOD.]KEY=VALUE",
-        help="detector parameter; VALUE is parsed as JSON when it can be "
-        "(e.g. --param canny.thresholds=[50,150])",
-    )
+    add_method_args(p)
     p.add_argument("--out", required=True, type=Path, help="output directory")
     p.set_defaults(func=run)
 

@@ -7,6 +7,7 @@ import io
 from pathlib import Path
 
 from . import CliError
+from .common import add_method_args
 from .detect import parse_params
 
 HELP = "Run methods on each frame of a video or camera; report fps and write an annotated video."
@@ -15,19 +16,7 @@ HELP = "Run methods on each frame of a video or camera; report fps and write an 
 def add_parser(subparsers) -> None:
     p = subparsers.add_parser("stream", help=HELP, description=HELP)
     p.add_argument("source", metavar="VIDEO_OR_CAMERA_INDEX", help="video file or camera index")
-    p.add_argument(
-        "--method",
-        action="append",
-        default=None,
-        help="detector name (repeatable; default: csm). See `csm-bench methods`.",
-    )
-    p.add_argument(
-        "--param",
-        action="append",
-        default=[],
-        metavar="[METHOD.]KEY=VALUE",
-        help="detector parameter; VALUE is parsed as JSON when it can be",
-    )
+    add_method_args(p)
     p.add_argument(
         "--out",
         type=Path,
