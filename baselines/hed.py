@@ -315,6 +315,7 @@ def build_hed(*, force: bool = False, quantize: bool = False, directory=None) ->
             source_sha256=HED_WEIGHTS_SHA256,
             onnx_version=onnx.__version__,
             opset=OPSET,
+            builder=builder_version(),
         )
     if quantize:
         _quantize(fp32, target)
@@ -323,11 +324,12 @@ def build_hed(*, force: bool = False, quantize: bool = False, directory=None) ->
 
 
 def _verified(path: Path) -> bool:
+    """True when ``path`` is intact and was built by the current recipe."""
     try:
         check_recorded_hash(path, fix="")
     except ValueError:
         return False
-    return True
+    return read_record(path).get("builder") == builder_version()
 
 
 def _quantize(fp32: Path, target: Path) -> None:
@@ -384,6 +386,7 @@ def _quantize(fp32: Path, target: Path) -> None:
         source_sha256=read_record(fp32)["sha256"],
         quantization="onnxruntime quantize_static QOperator, per-channel int8 weights, "
         "uint8 activations, MinMax calibration on calibration_images()",
+        builder=builder_version(),
     )
 
 
@@ -415,8 +418,22 @@ def calibration_images(*, seed: int = 0) -> list[np.ndarray]:
     return [np.clip(np.round(im), 0, 255).astype(np.uint8) for im in images]
 
 
+def builder_version() -> str:
+    """The recipe of a cached model: this module's source and the onnx and onnxruntime
+    versions. A model in the cache built by another recipe is rebuilt, so that a
+    cache left by an older version of the suite never feeds results silently.
+    """
+    import hashlib
+
+    onnx = require("onnx")
+    ort = require("onnxruntime")
+    digest = hashlib.sha256(Path(__file__).read_bytes())
+    digest.update(f"onnx {onnx.__version__} onnxruntime {ort.__version__}".encode())
+    return digest.hexdigest()
+
+
 def hed_model_path(*, quantized: bool = False) -> Path:
-    """The verified cached HED model, built on first use.
+    """The verified cached HED model, built on first use (and rebuilt when stale).
 
     Raises
     ------
@@ -428,6 +445,9 @@ def hed_model_path(*, quantized: bool = False) -> Path:
     if not path.exists():
         return Path(build_hed(quantize=quantized)["path"])
     check_recorded_hash(path, fix=_rebuild_hint(quantized))
+    if read_record(path).get("builder") != builder_version():
+        # Intact but built by another recipe (an older csm-bench, another onnx).
+        return Path(build_hed(quantize=quantized, force=True)["path"])
     return path
 
 

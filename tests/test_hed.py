@@ -193,6 +193,18 @@ class TestCache:
         with pytest.raises(ValueError, match=r"corrupt.*build-hed --force"):
             hed.hed_model_path()
 
+    def test_model_of_another_recipe_is_rebuilt(self, cache, monkeypatch, tmp_path):
+        # An intact model left in the cache by an older recipe (here: its record says
+        # so) is rebuilt, so a stale cache never feeds results silently.
+        _, record = cache
+        stale = tmp_path / "hed_bsds500.onnx"
+        stale.write_bytes(b"an older model")
+        model_cache.write_record(stale, builder="an older csm-bench")
+        monkeypatch.setenv(model_cache.CACHE_ENV, str(tmp_path))
+        path = hed.hed_model_path()
+        assert model_cache.sha256_file(path) == record["sha256"]
+        assert model_cache.read_record(path)["builder"] == hed.builder_version()
+
     def test_missing_record_is_refused(self, tmp_path, monkeypatch):
         (tmp_path / "hed_bsds500.onnx").write_bytes(b"x")
         monkeypatch.setenv(model_cache.CACHE_ENV, str(tmp_path))
