@@ -613,6 +613,20 @@ def _timing(ctx: _Context) -> list:
         ),
         ctx.add_table("timing", frame, display, "Time per image from the run"),
     ]
+    tradeoff = T.quantization_tradeoff(ctx.table)
+    if tradeoff is not None:
+        verdict = (
+            "kept: faster at a small accuracy cost"
+            if tradeoff["keep"]
+            else "not worth keeping (the rule: at least 1.5x faster, at most 0.02 F1 lost)"
+        )
+        blocks.append(
+            Paragraph(
+                f"HED quantised to int8 against fp32, on the {tradeoff['cases']} cases both ran: "
+                f"{tradeoff['speedup']:.2f}x faster (median detect time), mean tolerance F1 "
+                f"{tradeoff['delta_tol_f1']:+.4f}; {verdict}."
+            )
+        )
     return blocks
 
 

@@ -296,3 +296,31 @@ def timing_from_results(table: pd.DataFrame, labels: list[str]) -> pd.DataFrame:
     return out.sort_values(
         "label", key=lambda s: s.map(rank).fillna(999), kind="stable"
     ).reset_index(drop=True)
+
+
+def quantization_tradeoff(
+    table: pd.DataFrame, *, fp32: str = "hed", int8: str = "hed-int8"
+) -> dict | None:
+    """Speed and accuracy of the int8 model against fp32 on the same cases.
+
+    Compares the default-protocol rows both labels share: the ratio of median
+    ``time_s`` and the mean difference of ``tol_f1`` (int8 minus fp32). The model is
+    worth keeping when it is at least 1.5 times faster and loses at most 0.02 F1.
+    None when either label or either column is missing.
+    """
+    if not {"tol_f1", "time_s"} <= set(table.columns):
+        return None
+    rows = table[(table["protocol"] == "default") & table["label"].isin([fp32, int8])]
+    keys = ["group", "shape", "sweep", "sweep_value", "degradation", "level", "seed"]
+    wide = rows.pivot_table(index=keys, columns="label", values=["tol_f1", "time_s"])
+    if wide.empty or fp32 not in wide["tol_f1"] or int8 not in wide["tol_f1"]:
+        return None
+    wide = wide.dropna()
+    speedup = float(wide["time_s"][fp32].median() / wide["time_s"][int8].median())
+    delta = float((wide["tol_f1"][int8] - wide["tol_f1"][fp32]).mean())
+    return {
+        "cases": int(len(wide)),
+        "speedup": speedup,
+        "delta_tol_f1": delta,
+        "keep": speedup >= 1.5 and delta >= -0.02,
+    }

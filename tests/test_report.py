@@ -531,3 +531,36 @@ class TestCli:
         target.write_text("x")
         assert main(["report", str(results_dir), "--out", str(target)]) == 2
         assert "not a directory" in capsys.readouterr().err
+
+
+class TestQuantizationTradeoff:
+    @staticmethod
+    def _rows(int8_time, int8_f1):
+        rows = []
+        for seed in (0, 1, 2):
+            for label, time_s, f1 in (("hed", 1.0, 0.9), ("hed-int8", int8_time, int8_f1)):
+                rows.append(
+                    {"protocol": "default", "group": "shapes", "shape": "circle",
+                     "sweep": "none", "sweep_value": 0.0, "degradation": "none", "level": 0.0,
+                     "seed": seed, "label": label, "time_s": time_s, "tol_f1": f1}
+                )  # fmt: skip
+        return pd.DataFrame(rows)
+
+    def test_kept_when_faster_at_small_cost(self):
+        from reports.tables import quantization_tradeoff
+
+        got = quantization_tradeoff(self._rows(0.25, 0.89))
+        assert got["cases"] == 3 and got["speedup"] == pytest.approx(4.0)
+        assert got["delta_tol_f1"] == pytest.approx(-0.01) and got["keep"] is True
+
+    def test_dropped_when_too_inaccurate_or_slow(self):
+        from reports.tables import quantization_tradeoff
+
+        assert quantization_tradeoff(self._rows(0.25, 0.80))["keep"] is False
+        assert quantization_tradeoff(self._rows(0.9, 0.9))["keep"] is False
+
+    def test_none_without_both_models(self):
+        from reports.tables import quantization_tradeoff
+
+        rows = self._rows(0.25, 0.89)
+        assert quantization_tradeoff(rows[rows["label"] == "hed"]) is None
