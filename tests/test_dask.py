@@ -8,14 +8,14 @@ import subprocess
 import sys
 import textwrap
 
+# dask is a test requirement (tox installs the [dask] extra): a missing install fails.
+import dask.distributed as distributed
 import pandas as pd
 import pytest
 
 from benchmarks.executor import DaskExecutor, LocalExecutor, make_executor
 from benchmarks.profiles import load_profile
 from benchmarks.runner import read_results, run_profile
-
-distributed = pytest.importorskip("dask.distributed")
 
 # Small but complete: three methods, two tuned, two shapes, two noise levels, a tuned
 # group (so the tuning sweep and the tuned protocol run too).
