@@ -23,7 +23,7 @@ DEFAULT_SHAPES = "rectangle,triangle,circle"
 def add_parser(subparsers) -> argparse.ArgumentParser:
     parser = subparsers.add_parser(
         "generate",
-        help="write synthetic scenes (image, mask, contour, JSON sidecar)",
+        help="Write synthetic scenes (image, mask, contour, JSON sidecar).",
         description="Write synthetic scenes with exact ground truth: for each shape and "
         "each of COUNT seeds (SEED, SEED+1, ...), an image PNG, a contour PNG, a mask PNG "
         "(0/255) and a JSON sidecar with every parameter.",

@@ -19,7 +19,7 @@ __all__ = ["add_parser", "run"]
 def add_parser(subparsers) -> None:
     parser = subparsers.add_parser(
         "models",
-        help="build, list and inspect the ONNX edge models (HED)",
+        help="Build, list and inspect the ONNX edge models (HED).",
         description="Build, list and inspect the ONNX edge models kept in the model cache "
         "($CSM_BENCH_CACHE, else $XDG_CACHE_HOME/csm-bench, else ~/.cache/csm-bench).",
     )
