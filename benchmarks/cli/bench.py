@@ -19,7 +19,7 @@ import sys
 from pathlib import Path
 
 from . import CliError
-from .common import add_executor_args, executor_from_args
+from .common import add_executor_args, run_profile_from_args
 
 HELP = "Check the metrics against the committed baseline and run the timing benchmarks."
 
@@ -68,7 +68,6 @@ def _check(args) -> int:
     """Run the profile and compare (or update the baseline); the exit code."""
     from .. import regression
     from ..profiles import load_profile
-    from ..runner import run_profile
 
     profile = load_profile(args.profile)
     if args.out.exists() and not args.out.is_dir():
@@ -76,11 +75,7 @@ def _check(args) -> int:
     path = args.baseline or regression.baseline_path(profile.name)
     if not args.update_baseline:
         baseline = regression.load_baseline(path)  # fail before the run, not after
-    executor = executor_from_args(args)
-    try:
-        result = run_profile(profile, args.out, executor=executor, progress=not args.no_progress)
-    finally:
-        executor.close()
+    result = run_profile_from_args(args, profile)
     print(f"{result.metadata['rows']} rows -> {args.out / 'results.csv'}")
 
     if args.update_baseline:

@@ -28,6 +28,35 @@ def executor_from_args(args):
     return make_executor(args.executor, workers=args.workers, scheduler=args.scheduler)
 
 
+def run_profile_from_args(args, profile, *, force: bool = False):
+    """Run ``profile`` into ``args.out`` with the executor options of ``args``.
+
+    On Ctrl-C, prints one line saying how much finished (it is cached) and how to
+    resume, and exits with status 130.
+    """
+    import sys
+
+    from ..runner import RunInterrupted, run_profile
+    from . import CliError
+
+    if args.out.exists() and not args.out.is_dir():
+        raise CliError(f"--out exists and is not a directory: {str(args.out)!r}")
+    executor = executor_from_args(args)
+    try:
+        return run_profile(
+            profile, args.out, executor=executor, force=force, progress=not args.no_progress
+        )
+    except RunInterrupted as exc:
+        print(
+            f"csm-bench {args.command}: interrupted: {exc.done}/{exc.total} tasks finished and "
+            f"cached in {args.out / 'cache'}; run the same command again to resume.",
+            file=sys.stderr,
+        )
+        raise SystemExit(130) from None
+    finally:
+        executor.close()
+
+
 def add_method_args(parser) -> None:
     """``--method`` (repeatable, default csm) and ``--param [METHOD.]KEY=VALUE``."""
     parser.add_argument(

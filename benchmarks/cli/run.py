@@ -2,11 +2,9 @@
 
 from __future__ import annotations
 
-import sys
 from pathlib import Path
 
-from . import CliError
-from .common import add_executor_args, executor_from_args
+from .common import add_executor_args, run_profile_from_args
 
 HELP = "Run a benchmark profile and write its results table, provenance and report."
 
@@ -30,25 +28,8 @@ def add_parser(subparsers) -> None:
 
 def run(args) -> int:
     from ..profiles import load_profile
-    from ..runner import RunInterrupted, run_profile
 
-    profile = load_profile(args.profile)
-    if args.out.exists() and not args.out.is_dir():
-        raise CliError(f"--out exists and is not a directory: {str(args.out)!r}")
-    executor = executor_from_args(args)
-    try:
-        result = run_profile(
-            profile, args.out, executor=executor, force=args.force, progress=not args.no_progress
-        )
-    except RunInterrupted as exc:
-        print(
-            f"csm-bench run: interrupted: {exc.done}/{exc.total} tasks finished and cached in "
-            f"{args.out / 'cache'}; run the same command again to resume.",
-            file=sys.stderr,
-        )
-        return 130
-    finally:
-        executor.close()
+    result = run_profile_from_args(args, load_profile(args.profile), force=args.force)
     meta = result.metadata
     tasks = meta["tasks"]
     print(
