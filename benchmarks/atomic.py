@@ -13,7 +13,13 @@ import os
 import tempfile
 from pathlib import Path
 
-__all__ = ["atomic_write_bytes", "atomic_write_json", "atomic_write_text", "atomic_path"]
+__all__ = [
+    "atomic_path",
+    "atomic_save_figure",
+    "atomic_write_bytes",
+    "atomic_write_json",
+    "atomic_write_text",
+]
 
 
 @contextlib.contextmanager
@@ -66,6 +72,19 @@ def atomic_write_json(path, obj, *, indent: int = 2) -> Path:
     """Write ``obj`` as JSON (sorted keys, trailing newline) atomically."""
     text = json.dumps(obj, indent=indent, sort_keys=True, allow_nan=False, default=_default)
     return atomic_write_text(path, text + "\n")
+
+
+def atomic_save_figure(fig, path, *, dpi: int = 120) -> Path:
+    """Save a matplotlib figure as PNG atomically, then close it (frees its memory)."""
+    import matplotlib.pyplot as plt
+
+    path = Path(path)
+    try:
+        with atomic_path(path, suffix=".png") as tmp:
+            fig.savefig(tmp, dpi=dpi, format="png")
+    finally:
+        plt.close(fig)
+    return path
 
 
 def _default(value):

@@ -9,7 +9,7 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
-from benchmarks.atomic import atomic_path  # noqa: E402
+from benchmarks.atomic import atomic_save_figure  # noqa: E402
 
 __all__ = ["plot_pr_curves"]
 
@@ -45,6 +45,4 @@ def plot_pr_curves(curves: dict, path, *, title: str = "BSDS500 boundaries") -> 
     ax.grid(True, alpha=0.3)
     ax.legend(loc="lower left", fontsize=8)
     fig.tight_layout()
-    with atomic_path(path, suffix=".png") as tmp:
-        fig.savefig(tmp, format="png")
-    plt.close(fig)
+    atomic_save_figure(fig, path, dpi=fig.dpi)

@@ -21,6 +21,8 @@ from pathlib import Path
 
 import numpy as np
 
+from benchmarks.atomic import atomic_save_figure
+
 from . import CliError
 
 HELP = "Tune CSM's block sizes and thresholds on an image with the paper's genetic algorithm."
@@ -99,13 +101,18 @@ def _read_edge_map(path: Path, shape, what: str) -> np.ndarray:
     return edges
 
 
-def _plot_convergence(history, path) -> None:
+def _pyplot():
+    """matplotlib's pyplot on the Agg backend (no display), imported on first use."""
     import matplotlib
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    from benchmarks.atomic import atomic_path
+    return plt
+
+
+def _plot_convergence(history, path) -> None:
+    plt = _pyplot()
 
     gens = [h["generation"] for h in history]
     fig, ax = plt.subplots(figsize=(6, 4))
@@ -122,9 +129,7 @@ def _plot_convergence(history, path) -> None:
     ax.legend(loc="center right")
     ax.set_title("Convergence of the optimiser (cf. Figure 8)")
     fig.tight_layout()
-    with atomic_path(path) as tmp:
-        fig.savefig(tmp, dpi=120, format="png")
-    plt.close(fig)
+    atomic_save_figure(fig, path)
 
 
 def _plot_contours(gray, reference, ref_title, configs, options, path) -> None:
@@ -134,7 +139,7 @@ def _plot_contours(gray, reference, ref_title, configs, options, path) -> None:
     import matplotlib.pyplot as plt
 
     import csm
-    from benchmarks.atomic import atomic_path
+    from benchmarks.atomic import atomic_save_figure
 
     panels = [(gray, "image"), (reference, ref_title)]
     diffs = csm.PairDifferences(gray)
@@ -152,18 +157,11 @@ def _plot_contours(gray, reference, ref_title, configs, options, path) -> None:
         ax.set_title(title, fontsize=9)
     fig.suptitle("Contours at the optimum (cf. Figure 7)")
     fig.tight_layout()
-    with atomic_path(path) as tmp:
-        fig.savefig(tmp, dpi=120, format="png")
-    plt.close(fig)
+    atomic_save_figure(fig, path)
 
 
 def _plot_scores(scores, path) -> None:
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    from benchmarks.atomic import atomic_path
+    plt = _pyplot()
 
     names = ["precision", "recall", "f1", "accuracy"]
     fig, ax = plt.subplots(figsize=(6, 4))
@@ -176,18 +174,11 @@ def _plot_scores(scores, path) -> None:
     ax.legend()
     ax.set_title("Scores at the optimum (cf. Figure 9)")
     fig.tight_layout()
-    with atomic_path(path) as tmp:
-        fig.savefig(tmp, dpi=120, format="png")
-    plt.close(fig)
+    atomic_save_figure(fig, path)
 
 
 def _plot_optimizers(records, path) -> None:
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    from benchmarks.atomic import atomic_path
+    plt = _pyplot()
 
     fig, ax = plt.subplots(figsize=(6, 4))
     for name in dict.fromkeys(r["optimizer"] for r in records):
@@ -200,9 +191,7 @@ def _plot_optimizers(records, path) -> None:
     ax.legend()
     ax.set_title("Optimisers on the same budget and fitness")
     fig.tight_layout()
-    with atomic_path(path) as tmp:
-        fig.savefig(tmp, dpi=120, format="png")
-    plt.close(fig)
+    atomic_save_figure(fig, path)
 
 
 def run(args) -> int:
