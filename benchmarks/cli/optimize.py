@@ -133,13 +133,9 @@ def _plot_convergence(history, path) -> None:
 
 
 def _plot_contours(gray, reference, ref_title, configs, options, path) -> None:
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
     import csm
-    from benchmarks.atomic import atomic_save_figure
+
+    plt = _pyplot()
 
     panels = [(gray, "image"), (reference, ref_title)]
     diffs = csm.PairDifferences(gray)
