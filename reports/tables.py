@@ -18,6 +18,8 @@ import numpy as np
 import pandas as pd
 from scipy import special
 
+from benchmarks.metrics import METRICS
+
 from .paper import PAPER_METHOD, PAPER_SHAPES
 
 __all__ = [
@@ -38,23 +40,10 @@ __all__ = [
 SCENE_KEYS = ["protocol", "group", "shape", "sweep", "sweep_value", "degradation", "level", "seed"]
 
 #: Range of each bounded metric, for clipping intervals; unbounded metrics are absent.
+#: Derived from the registry: every "fraction" lies in [0, 1]; the angle between two
+#: non-negative matrices lies in [0, 90] degrees.
 BOUNDS = {
-    **dict.fromkeys(
-        [
-            "precision",
-            "recall",
-            "f1",
-            "iou",
-            "accuracy",
-            "tol_precision",
-            "tol_recall",
-            "tol_f1",
-            "cosine",
-            "jaccard",
-            "pratt_fom",
-        ],
-        (0.0, 1.0),
-    ),
+    **{name: (0.0, 1.0) for name, metric in METRICS.items() if metric.unit == "fraction"},
     "angle_deg": (0.0, 90.0),
 }
 
