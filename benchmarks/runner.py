@@ -200,9 +200,9 @@ def _run_cached(
     Adds the number of tasks, cached and computed to ``counts``.
     """
     results: list[list[dict] | None] = [None] * len(tasks)
+    paths = [cache_dir / f"{task.key()}.json" for task in tasks]  # one hash per task
     todo: list[int] = []
-    for i, task in enumerate(tasks):
-        path = cache_dir / f"{task.key()}.json"
+    for i, path in enumerate(paths):
         if not force and path.is_file():
             try:
                 results[i] = _read_entry(path)
@@ -221,7 +221,7 @@ def _run_cached(
     try:
         for j, rows in executor.imap_unordered(execute_task, [tasks[i] for i in todo]):
             i = todo[j]
-            _write_entry(cache_dir / f"{tasks[i].key()}.json", rows)
+            _write_entry(paths[i], rows)
             results[i] = rows
             bar.update(1)
     except KeyboardInterrupt:
