@@ -169,7 +169,6 @@ class ImageObjective:
         self._cache: OrderedDict[tuple[int, int], tuple] = OrderedDict()
         self._cached_bytes = 0
         self._edges = np.empty(self.shape, dtype=bool)
-        self._edges_t = np.empty(self.shape[::-1], dtype=bool)
         self._image_sum = _MaskedSum(gray)
         self._norm = self._image_sum.norm
         if kind == "truth":
@@ -203,7 +202,7 @@ class ImageObjective:
             horizontal, vertical = self._block(m, n)
             threshold = float32_threshold(threshold)
             lines.append((m, n, horizontal > threshold, vertical > threshold))
-        return self._diffs.lines_to_edges(lines, out=self._edges, work=self._edges_t)
+        return self._diffs.lines_to_edges(lines, out=self._edges)
 
     def __call__(self, configs) -> float:
         edges = self.edges(configs)

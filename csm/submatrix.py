@@ -13,6 +13,7 @@ depend on the block size, so they are computed once per image
 
 from __future__ import annotations
 
+import functools
 import math
 import numbers
 from collections.abc import Iterable, Sequence
@@ -154,16 +155,63 @@ def _segment_sums(sq: np.ndarray, size: int) -> np.ndarray:
     """Sums of ``sq`` over consecutive segments of ``size`` rows (axis 0).
 
     Summing over the middle axis of a (segments, size, columns) view runs as a
-    contiguous vectorised add in numpy; the last segment may be partial.
+    contiguous vectorised add in numpy; the last segment may be partial. uint16
+    squares are summed in float32 (exact below 2**24, see ``_EXACT_FLOAT32_TILE``).
     """
+    dtype = np.float32 if sq.dtype == np.uint16 else None
     length = sq.shape[0]
     full = (length // size) * size
     parts = []
     if full:
-        parts.append(sq[:full].reshape(length // size, size, -1).sum(axis=1))
+        parts.append(sq[:full].reshape(length // size, size, -1).sum(axis=1, dtype=dtype))
     if full < length:
-        parts.append(sq[full:].sum(axis=0, keepdims=True))
+        parts.append(sq[full:].sum(axis=0, keepdims=True, dtype=dtype))
     return parts[0] if len(parts) == 1 else np.concatenate(parts)
+
+
+#: Saturating uint16 sums decide ``sum > cutoff`` exactly for every cutoff below this.
+_UINT16_MAX = 65535
+
+
+def _saturated_segment_sums(sq: np.ndarray, size: int) -> np.ndarray:
+    """uint16 sums of uint16 ``sq`` over segments of ``size`` rows, saturated at 65535.
+
+    All terms are >= 0, so a saturated sum is ``min(sum, 65535)``, and comparing it with
+    an integer cutoff below 65535 gives the decision of the exact sum. 16-bit data is half
+    the memory traffic of float32, which is what CSM's cost is made of. Even sizes halve
+    the rows (sums of pairs) and recurse; an odd size adds its rows in a chain.
+    """
+    import cv2  # cv2.add saturates uint16 (numpy wraps)
+
+    if size == 1:
+        return sq
+    if size % 2 == 0 and size > 2:
+        return _saturated_segment_sums(_saturated_segment_sums(sq, 2), size // 2)
+    length = sq.shape[0]
+    count = length // size
+    full = count * size
+    out = np.empty((-(-length // size), sq.shape[1]), dtype=np.uint16)
+    if count:
+        head = out[:count]
+        cv2.add(sq[0:full:size], sq[1:full:size], dst=head)
+        for offset in range(2, size):
+            cv2.add(head, sq[offset:full:size], dst=head)
+    if full < length:
+        out[count] = np.minimum(sq[full:].sum(axis=0, dtype=np.uint32), _UINT16_MAX)
+    return out
+
+
+def _squares(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """Exact ``(a - b) ** 2`` of two uint8 arrays as uint16 (at most 255**2 = 65025).
+
+    The int16 product wraps modulo 2**16 for |a - b| > 181, and the wrapped bits read as
+    uint16 are the true square: two passes in C, both 16-bit.
+    """
+    import cv2
+
+    d = cv2.subtract(a, b, dtype=cv2.CV_16S)
+    np.multiply(d, d, out=d)
+    return d.view(np.uint16)
 
 
 def _transpose(array: np.ndarray) -> np.ndarray:
@@ -180,6 +228,7 @@ def _transpose(array: np.ndarray) -> np.ndarray:
 _EXACT_FLOAT32_TILE = 258
 
 
+@functools.lru_cache(maxsize=1024)  # the same thresholds come back frame after frame
 def _squared_cutoff(threshold: np.float32) -> int:
     """The largest integer s whose float32 square root is <= ``threshold``.
 
@@ -220,9 +269,10 @@ class PairDifferences:
     shape : tuple of int
         (H, W) of the image.
     rows : ndarray, shape (H - 1, W)
-        ``(f[i + 1, j] - f[i, j]) ** 2`` (a transposed view of the stored array).
+        ``(f[i + 1, j] - f[i, j]) ** 2`` (a transposed view of the stored array):
+        uint16 for uint8 images (exact, at most 255**2), float64 otherwise.
     cols : ndarray, shape (H, W - 1)
-        ``(f[i, j + 1] - f[i, j]) ** 2``.
+        ``(f[i, j + 1] - f[i, j]) ** 2``, same dtype.
 
     Notes
     -----
@@ -231,12 +281,13 @@ class PairDifferences:
     Block sums are then reshapes summed over their middle axis, and lines are spread
     over a tile by repeating rows, both contiguous passes in C.
 
-    For uint8 input the squares are exact integers held in float32 (differences are
-    at most 255, so a sum of up to 258 squares stays below 2**24, where float32 is
-    exact); longer tiles and other inputs are summed in float64. Exact sums let
-    :meth:`edges` compare squared sums with a squared threshold, and build a block's
-    sums from those of a block that divides it, with decisions identical to
-    ``strength > threshold``.
+    For uint8 input the squares are exact uint16 integers (differences are at most
+    255). Tile sums are float32, exact while a tile holds at most 258 squares (below
+    2**24, where float32 holds every integer); longer tiles and other inputs are summed
+    in float64. Exact sums let :meth:`edges` compare squared sums with a squared
+    threshold, and build a block's sums from those of a block that divides it, with
+    decisions identical to ``strength > threshold``. For thresholds below 256 it sums
+    in uint16 with saturation, which decides the same and moves half the bytes.
     """
 
     def __init__(self, image, *, prefix_sums: bool = False):
@@ -255,13 +306,9 @@ class PairDifferences:
                 self._cols = np.square(np.diff(gray.astype(np.float64), axis=1))
             self._exact_uint8 = False
         elif self._exact_uint8:
-            import cv2  # OpenCV's absdiff/multiply on uint8 are single passes in C
-
-            grayT = cv2.transpose(gray)
-            dr = cv2.absdiff(grayT[:, 1:], grayT[:, :-1])  # (W, H - 1)
-            dc = cv2.absdiff(gray[:, 1:], gray[:, :-1])  # (H, W - 1)
-            self._rowsT = cv2.multiply(dr, dr, dtype=cv2.CV_32F)
-            self._cols = cv2.multiply(dc, dc, dtype=cv2.CV_32F)
+            grayT = _transpose(gray)
+            self._rowsT = _squares(grayT[:, 1:], grayT[:, :-1])  # (W, H - 1)
+            self._cols = _squares(gray[:, 1:], gray[:, :-1])  # (H, W - 1)
         else:
             work = gray.astype(np.float64)
             self._rowsT = np.ascontiguousarray(np.square(np.diff(work, axis=0)).T)
@@ -278,30 +325,34 @@ class PairDifferences:
     def cols(self) -> np.ndarray:
         return self._cols
 
-    def _sums(self, axis: int, size: int, reuse: dict | None = None) -> np.ndarray:
+    def _sums(
+        self, axis: int, size: int, reuse: dict | None = None, *, saturated: bool = False
+    ) -> np.ndarray:
         """Tile sums of the row (``axis=0``) or column (``axis=1``) differences.
 
         ``reuse`` maps sizes to sums already computed in this call (exact path only):
         a size's sums are built from those of the largest cached size dividing it.
+        ``saturated`` (uint8 images only) gives uint16 sums saturated at 65535.
         """
         sq = (self._rowsT, self._cols)[axis]
         if self._prefix is not None:
             cs = self._prefix[axis]
             starts = np.arange(0, sq.shape[0], size)
             return cs[np.minimum(starts + size, sq.shape[0])] - cs[starts]
-        exact = self._exact_uint8 and size <= _EXACT_FLOAT32_TILE
+        exact = self._exact_uint8 and (saturated or size <= _EXACT_FLOAT32_TILE)
         if not exact:
             return _segment_sums(sq.astype(np.float64, copy=False), size)
+        segment_sums = _saturated_segment_sums if saturated else _segment_sums
         if reuse is None:
-            return _segment_sums(sq, size)
+            return segment_sums(sq, size)
         key = (axis, size)
         if key not in reuse:
             divisors = [k for (a, k) in reuse if a == axis and size % k == 0]
             if divisors:
                 base = max(divisors)
-                reuse[key] = _segment_sums(reuse[(axis, base)], size // base)
+                reuse[key] = segment_sums(reuse[(axis, base)], size // base)
             else:
-                reuse[key] = _segment_sums(sq, size)
+                reuse[key] = segment_sums(sq, size)
         return reuse[key]
 
     @staticmethod
@@ -356,14 +407,6 @@ class PairDifferences:
             _drop_straddling(vertical, config.n)
         return horizontal, vertical
 
-    def _spread(self, tiles, size, length):
-        """Repeat each tile's values over the ``size`` rows it spans (last partial)."""
-        if size == 1:
-            return tiles
-        if length % size == 0:
-            return np.repeat(tiles, size, axis=0)
-        return np.repeat(tiles, _segment_lengths(length, size), axis=0)
-
     def strength(self, block, *, threshold_mode: str = "raw", seams: bool = False) -> np.ndarray:
         """The strength map of one block size; see :func:`submatrix_strength`."""
         m, n = check_block(block)
@@ -372,35 +415,40 @@ class PairDifferences:
         )
         height, width = self.shape
         out = np.zeros((height, width), dtype=np.float32)
-        out[:, :-1] = self._spread(vertical, m, height)
+        out[:, :-1] = _spread(vertical, m, height)
         outT = np.zeros((width, height), dtype=np.float32)
-        outT[:, :-1] = self._spread(horizontal, n, width)
+        outT[:, :-1] = _spread(horizontal, n, width)
         return np.maximum(out, _transpose(outT), out=out)
 
-    def lines_to_edges(self, lines, *, out=None, work=None) -> np.ndarray:
+    def lines_to_edges(self, lines, *, out=None) -> np.ndarray:
         """Spread per-tile line decisions over their tiles and OR them together.
 
         Parameters
         ----------
         lines : iterable of (m, n, horizontal, vertical)
             Block size and boolean tile arrays shaped as :meth:`tile_distances`'s.
-        out, work : ndarray of bool, optional
-            Buffers of shape (H, W) and (W, H) to reuse (overwritten).
+        out : ndarray of bool, optional
+            A C-contiguous (H, W) buffer to write the result into.
 
         Returns
         -------
         ndarray of bool, shape (H, W)
         """
         height, width = self.shape
-        out = np.zeros((height, width), dtype=bool) if out is None else out
-        work = np.zeros((width, height), dtype=bool) if work is None else work
-        out.fill(False)
-        work.fill(False)
-        for m, n, horizontal, vertical in lines:
-            out[:, :-1] |= self._spread(vertical, m, height)
-            work[:, :-1] |= self._spread(horizontal, n, width)
-        out |= _transpose(work.view(np.uint8)).view(bool)
-        return out
+        vertical: dict[int, np.ndarray] = {}
+        horizontal: dict[int, np.ndarray] = {}
+        for m, n, h, v in lines:
+            _add_lines(vertical, m, v)
+            _add_lines(horizontal, n, h)
+        return self._union(vertical, horizontal, out)
+
+    def _union(self, vertical: dict, horizontal: dict, out=None) -> np.ndarray:
+        """The edge map of the padded tile lines of each size (see :func:`_spread_lines`)."""
+        height, width = self.shape
+        rows = _spread_lines(vertical, height)
+        columns = _spread_lines(horizontal, width)  # transposed: (W, H)
+        out = np.empty((height, width), dtype=bool) if out is None else out
+        return np.bitwise_or(rows, _transpose(columns.view(np.uint8)).view(bool), out=out)
 
     def edges(self, configs, *, threshold_mode: str = "raw", seams: bool = False) -> np.ndarray:
         """The union of ``strength(block) > threshold`` over ``configs``.
@@ -411,15 +459,84 @@ class PairDifferences:
         """
         mode = _check_mode(threshold_mode)
         configs = list(configs)
+        cutoffs = None
+        if mode == "raw" and self._exact_uint8 and self._prefix is None:
+            cutoffs = [_squared_cutoff(float32_threshold(c.threshold)) for c in configs]
+        if cutoffs is None or max(cutoffs) >= _UINT16_MAX:
+            return self.lines_to_edges(self._hit_lines(configs, mode, seams))
+        # Thresholds below 256: integer squared sums saturated at 65535 decide exactly.
+        reuse = self._all_sums(configs, saturated=True)
+        vertical: dict[int, np.ndarray] = {}
+        horizontal: dict[int, np.ndarray] = {}
+        for cfg, cutoff in zip(configs, cutoffs, strict=True):
+            for lines, size, other, axis in (
+                (vertical, cfg.m, cfg.n, 1),
+                (horizontal, cfg.n, cfg.m, 0),
+            ):
+                hits = reuse[(axis, size)] > cutoff
+                if not seams:
+                    _drop_straddling(hits, other)
+                _add_lines(lines, size, hits)
+        return self._union(vertical, horizontal)
+
+    def _all_sums(self, configs, *, saturated: bool = False) -> dict:
+        """The tile sums of every block size in ``configs``, smallest tiles first, so
+        that larger tiles they divide reuse them."""
         reuse: dict = {}
-        # Sums of the smallest tiles first, so larger tiles they divide can reuse them.
         for axis, size in sorted({(a, s) for c in configs for a, s in ((0, c.n), (1, c.m))}):
-            self._sums(axis, size, reuse)
-        lines = []
-        for cfg in configs:
-            horizontal, vertical = self._tile_hits(cfg, mode, seams, reuse)
-            lines.append((cfg.m, cfg.n, horizontal, vertical))
-        return self.lines_to_edges(lines)
+            self._sums(axis, size, reuse, saturated=saturated)
+        return reuse
+
+    def _hit_lines(self, configs, mode, seams) -> list:
+        reuse = self._all_sums(configs)
+        return [(c.m, c.n, *self._tile_hits(c, mode, seams, reuse)) for c in configs]
+
+
+def _spread(tiles: np.ndarray, size: int, length: int) -> np.ndarray:
+    """Repeat each tile's row over the ``size`` rows it spans (last tile partial)."""
+    if size == 1:
+        return tiles
+    if length % size == 0:
+        return np.repeat(tiles, size, axis=0)
+    return np.repeat(tiles, _segment_lengths(length, size), axis=0)
+
+
+def _add_lines(lines: dict, size: int, tiles: np.ndarray) -> None:
+    """OR the (tiles, pairs) bool array ``tiles`` into ``lines[size]``, which has one more
+    column (always False: the last pixel of a row starts no pair)."""
+    if size in lines:
+        lines[size][:, :-1] |= tiles
+    else:
+        padded = np.empty((tiles.shape[0], tiles.shape[1] + 1), dtype=bool)
+        padded[:, :-1] = tiles
+        padded[:, -1] = False
+        lines[size] = padded
+
+
+def _spread_lines(lines: dict, length: int) -> np.ndarray:
+    """(length, columns) bool: ``[i, j]`` set when some ``lines[size][i // size, j]`` is.
+
+    Lines of a tile size are first ORed into the tiles of a smaller size that divides it
+    (each small tile lies inside one large tile), at the cost of a small array; only the
+    sizes left over are spread over the full map, usually one. ``lines`` is consumed.
+    """
+    sizes = sorted(lines, reverse=True)
+    out = None
+    for k, size in enumerate(sizes):
+        finer = [s for s in sizes[k + 1 :] if size % s == 0]
+        if finer:
+            fine = lines[max(finer)]  # C-contiguous and ours: reshaped in place
+            factor = size // max(finer)
+            count = fine.shape[0] // factor
+            if count:
+                blocks = fine[: count * factor].reshape(count, factor, -1)  # a view
+                blocks |= lines[size][:count, None, :]
+            if count * factor < fine.shape[0]:
+                fine[count * factor :] |= lines[size][count]
+            continue
+        spread = _spread(lines[size], size, length)
+        out = spread if out is None else np.bitwise_or(out, spread, out=out)
+    return out
 
 
 def _prefix_sums(sq: np.ndarray) -> np.ndarray:

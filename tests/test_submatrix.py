@@ -189,6 +189,53 @@ class TestAgainstBruteForce:
             np.testing.assert_array_equal(a, b)
 
 
+class TestSaturatedSums:
+    """uint8 images and thresholds below 256 sum squares in uint16 with saturation."""
+
+    @pytest.mark.parametrize("seams", [False, True])
+    def test_large_image_matches_strength_at_every_threshold(self, seams):
+        img = np.random.default_rng(5).integers(0, 256, (101, 94), dtype=np.uint8)
+        img[40:60, 30:] = 0  # flat areas next to noise: sums from 0 to past 2**16
+        blocks = [(16, 2), (2, 16), (6, 12), (12, 5), (7, 3), (1, 9), (4, 1)]
+        diffs = PairDifferences(img)
+        for threshold in [0.0, 1.0, 60.0, 181.5, 255.0, 255.99, 256.0, 300.0]:
+            configs = [Config(m, n, threshold) for m, n in blocks]
+            want = np.zeros(img.shape, bool)
+            for m, n in blocks:
+                want |= diffs.strength((m, n), seams=seams) > np.float32(threshold)
+            got = combined_edges(img, configs, seams=seams)
+            np.testing.assert_array_equal(got, want, err_msg=f"threshold={threshold}")
+
+    def test_sums_past_uint16_still_count(self):
+        # Two steps of 255 in one 2-pixel row vector: 2 * 65025 > 65535 saturates, and
+        # every threshold below 256 must still draw the line.
+        img = np.zeros((4, 2), np.uint8)
+        img[2:] = 255
+        for threshold in [0.0, 255.0, 255.99]:
+            edges = combined_edges(img, [(4, 2, threshold)])
+            np.testing.assert_array_equal(edges[1], [True, True])
+        # sqrt(2 * 65025) = 360.6: drawn at 360, not at 361 (the float32 path).
+        assert combined_edges(img, [(4, 2, 360.0)])[1].all()
+        assert not combined_edges(img, [(4, 2, 361.0)]).any()
+
+    def test_squares_are_exact_uint16(self):
+        img = np.array([[0, 255, 74], [255, 0, 255]], np.uint8)
+        diffs = PairDifferences(img)
+        assert diffs.rows.dtype == np.uint16 and diffs.cols.dtype == np.uint16
+        np.testing.assert_array_equal(diffs.rows, [[65025, 65025, 181**2]])
+        np.testing.assert_array_equal(diffs.cols, [[65025, 181**2], [65025, 65025]])
+
+    def test_mixed_sizes_share_lines_of_dividing_tiles(self):
+        # (8, 2) lines are merged into the (2, ...) tiles they contain before spreading:
+        # the union must equal the per-config maps ORed, with partial last tiles.
+        img = np.random.default_rng(6).integers(0, 256, (37, 29), dtype=np.uint8)
+        configs = [(8, 2, 90.0), (2, 8, 90.0), (4, 4, 150.0), (2, 2, 200.0)]
+        want = np.zeros(img.shape, bool)
+        for m, n, t in configs:
+            want |= submatrix_edges(img, block=(m, n), threshold=t)
+        np.testing.assert_array_equal(combined_edges(img, configs), want)
+
+
 class TestSquaredCutoff:
     def test_matches_square_roots_of_every_integer(self):
         from csm.submatrix import _squared_cutoff
