@@ -513,10 +513,11 @@ class TestEvaluateSplit:
 
 class TestNms:
     def test_crests_of_a_one_sided_ridge_are_kept(self, tmp_path):
-        # A soft map brightest on the true boundary and fading over 4 px inwards:
-        # thresholded low, its band thins to a line 2 px inside (outside the 0.75 px
-        # radius of a 60 x 80 image); suppressing non-maxima keeps the crest.
-        root = fake_bsds(tmp_path, ["1"])
+        # A soft map brightest on the true boundary and fading over 9 px inwards, in a
+        # 200 x 200 image (radius 0.0075 * 282.8 = 2.12 px): thresholded low, its band
+        # thins to a line about 4 px inside; the standard NMS (edgesNms, whose [1 2 1]
+        # smoothing moves the crest of a one-sided ramp 1 px inwards) keeps the crest.
+        root = fake_bsds(tmp_path, ["1"], shape=(200, 200))
         (item,) = list_bsds(root, "val")
         from scipy import ndimage
 
@@ -525,7 +526,7 @@ class TestNms:
         boundary = read_boundaries(item.gt_path)[0]
         square = ndimage.binary_fill_holes(boundary)
         inward = ndimage.distance_transform_cdt(square, metric="taxicab")  # 1 on the boundary
-        soft = np.where(square & (inward <= 5), 255 - 50 * (inward - 1), 0).astype(np.uint8)
+        soft = np.where(square & (inward <= 9), 255 - 25 * (inward - 1), 0).astype(np.uint8)
         preds = tmp_path / "preds"
         preds.mkdir()
         cv2.imwrite(str(preds / "1.png"), soft)
@@ -563,7 +564,8 @@ class TestCli:
         summary = json.loads((out / "summary.json").read_text())
         assert summary["n_images"] == 2
         assert summary["protocol"]["n_thresholds"] == 9
-        assert summary["provenance"]["versions"]["numpy"]
+        assert summary["provenance"]["packages"]["numpy"]
+        assert summary["provenance"]["git"]["commit"]
         assert 0.3 < summary["ods"] < 0.9
         assert len((out / "per_image.csv").read_text().strip().splitlines()) == 3
         # Rerun: read from the cache, same last line.

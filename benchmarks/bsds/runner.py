@@ -33,7 +33,11 @@ from .evaluate import (
 )
 from .loader import BsdsItem, list_bsds, read_boundaries, read_image
 
-__all__ = ["BsdsRun", "evaluate_split", "read_prediction"]
+__all__ = ["NMS_PARAMS", "BsdsRun", "evaluate_split", "read_prediction"]
+
+#: Parameters of :func:`baselines.thinning.edge_nms` under ``nms=True``: those of HED's
+#: ``nms_process.m`` (``edgesNmsMex(E, O, 1, 5, 1.01)``).
+NMS_PARAMS = {"radius": 1, "border": 5, "multiplier": 1.01}
 
 
 @dataclass(frozen=True)
@@ -145,10 +149,11 @@ def _run_task(task: _Task) -> dict:
     else:
         pb = read_prediction(task.prediction, boundaries[0].shape)
     if task.protocol.get("nms"):
-        from baselines.thinning import non_maximum_suppression
+        from baselines.thinning import edge_nms
 
-        # Keep the map's values on its crests only, as learned edge maps are evaluated.
-        pb = np.where(non_maximum_suppression(pb), pb, 0.0)
+        # The suppression of the HED/RCF/BDCN evaluation scripts (nms_process.m),
+        # applied to method maps and prediction PNGs alike.
+        pb = edge_nms(pb, **NMS_PARAMS)
     counts = evaluate_image(
         pb,
         boundaries,
@@ -214,9 +219,10 @@ def evaluate_split(
     n_thresholds, max_dist, thin
         The protocol, see :func:`~benchmarks.bsds.evaluate.evaluate_image`.
     nms : bool, optional
-        Suppress the soft map's non-maxima across its ridges first
-        (:func:`baselines.thinning.non_maximum_suppression`), as learned edge maps
-        (HED and its successors) are evaluated; off by default.
+        First apply the standard non-maximum suppression of learned edge maps
+        (:func:`baselines.thinning.edge_nms` with :data:`NMS_PARAMS`, Dollar's
+        ``edgesNms`` as HED, RCF and BDCN are evaluated), to method maps and
+        prediction PNGs alike; off by default.
     progress : bool, optional
         Show a tqdm progress bar on stderr.
 
@@ -238,6 +244,10 @@ def evaluate_split(
         "thin": bool(thin),
         "nms": bool(nms),
     }
+    if nms:
+        # Names the suppression in every cache key: counts cached under the former
+        # structure-tensor suppression are not reused.
+        protocol["nms_method"] = {"function": "baselines.thinning.edge_nms", **NMS_PARAMS}
     spec = None
     prediction_dir = None
     if method is not None:

@@ -4,11 +4,9 @@ from __future__ import annotations
 
 import csv
 import io
-import platform
-from datetime import datetime, timezone
-from importlib.metadata import PackageNotFoundError, version
 from pathlib import Path
 
+from .. import provenance
 from . import CliError
 from .common import add_executor_args
 from .detect import parse_params
@@ -54,21 +52,12 @@ def add_parser(subparsers) -> None:
     p.add_argument(
         "--nms",
         action="store_true",
-        help="suppress non-maxima of the soft maps before thresholding, as learned edge "
-        "models such as HED are evaluated",
+        help="apply the standard edge NMS of HED/RCF/BDCN evaluations (Dollar's edgesNms: "
+        "convTri smoothing, r=1, s=5, m=1.01) to the soft maps before thresholding; "
+        "works with --method and --predictions",
     )
     p.add_argument("--no-progress", action="store_true", help="hide the progress bar")
     p.set_defaults(func=run)
-
-
-def _versions() -> dict:
-    out = {"python": platform.python_version()}
-    for dist in ("csm-bench", "numpy", "scipy", "scikit-image", "opencv-python-headless"):
-        try:
-            out[dist] = version(dist)
-        except PackageNotFoundError:
-            out[dist] = None
-    return out
 
 
 def _csv(rows: list[dict]) -> str:
@@ -154,14 +143,11 @@ def run(args) -> int:
             "r50": "edgesEvalDir.m: recall interpolated at precision max(min P, 0.5)",
             "normalisation": "strength_range if the detector has one, else / image max; PNG / 255",
         },
-        "provenance": {
-            "date": datetime.now(timezone.utc).isoformat(timespec="seconds"),
-            "arguments": {k: str(v) for k, v in vars(args).items() if k != "func"},
-            "platform": platform.platform(),
-            "versions": _versions(),
-            "cpu_seconds_total": round(sum(r["seconds"] for r in result.per_image), 3),
-            "images_from_cache": sum(bool(r["cached"]) for r in result.per_image),
-        },
+        "provenance": provenance.collect(
+            arguments={k: str(v) for k, v in vars(args).items() if k != "func"},
+            cpu_seconds_total=round(sum(r["seconds"] for r in result.per_image), 3),
+            images_from_cache=sum(bool(r["cached"]) for r in result.per_image),
+        ),
     }
     atomic_write_json(out / "summary.json", summary)
     flat = {"label": label, "split": args.split, **scores}
