@@ -606,3 +606,62 @@ class TestCli:
                      "--out", str(tmp_path / "o")])  # fmt: skip
         assert code == 2
         assert "Unknown method 'nosuch'" in capsys.readouterr().err
+
+
+class TestBsdsTable:
+    @staticmethod
+    def _runs(tmp_path, capsys):
+        root = fake_bsds(tmp_path, ["1", "2"])
+        runs = {}
+        for method, extra in (("canny", []), ("sobel", ["--nms"]), ("sobel", [])):
+            out = tmp_path / f"{method}{len(extra)}"
+            code = main(["eval-bsds", "--root", str(root), "--method", method, "--out", str(out),
+                         "--workers", "1", "--thresholds", "9", "--no-progress", *extra])  # fmt: skip
+            assert code == 0
+            runs[(method, bool(extra))] = out
+        capsys.readouterr()
+        return runs
+
+    def test_table_and_figure_repeat_each_run(self, tmp_path, capsys):
+        runs = self._runs(tmp_path, capsys)
+        out = tmp_path / "table"
+        code = main(["bsds-table", *map(str, runs.values()), "--out", str(out)])
+        assert code == 0
+        printed = capsys.readouterr().out
+        assert "sobel + NMS" in printed and printed.strip().endswith(str(out))
+        import pandas as pd
+
+        table = pd.read_csv(out / "table.csv")
+        assert list(table["method"]) == ["canny", "sobel + NMS", "sobel"]
+        for (method, nms), run in runs.items():
+            summary = json.loads((run / "summary.json").read_text())
+            row = table[table["method"] == method + (" + NMS" if nms else "")].iloc[0]
+            assert row["ODS"] == pytest.approx(summary["ods"], abs=1e-12)
+            assert row["AP"] == pytest.approx(summary["ap"], abs=1e-12)
+            assert row["images"] == 2
+            assert row["commit"].split()[0] == summary["provenance"]["git"]["commit"]
+        markdown = (out / "table.md").read_text()
+        assert markdown.startswith("| method | split | images | ODS |")
+        assert len(markdown.strip().splitlines()) == 2 + 3
+        assert (out / "pr_curves.png").stat().st_size > 1000
+
+    def test_errors(self, tmp_path, capsys):
+        runs = self._runs(tmp_path, capsys)
+        canny = str(runs[("canny", False)])
+        code = main(["bsds-table", canny, canny, "--out", str(tmp_path / "t")])
+        assert code == 2
+        assert "Two runs are both named 'canny'" in capsys.readouterr().err
+        code = main(["bsds-table", str(tmp_path / "none"), "--out", str(tmp_path / "t")])
+        assert code == 2
+        err = capsys.readouterr().err
+        assert "Invalid run folder" in err and "none" in err
+        other = tmp_path / "other"
+        code = main(["eval-bsds", "--root", str(tmp_path / "bsds"), "--method", "canny",
+                     "--out", str(other), "--workers", "1", "--thresholds", "5",
+                     "--no-progress"])  # fmt: skip
+        assert code == 0
+        code = main(["bsds-table", str(runs[("sobel", False)]), str(other),
+                     "--out", str(tmp_path / "t")])  # fmt: skip
+        assert code == 2
+        assert "cannot share a table" in capsys.readouterr().err
+        assert not (tmp_path / "t" / "table.csv").exists()

@@ -5,6 +5,7 @@
 - :mod:`.evaluate`: per-image counts over thresholds; ODS, OIS, AP, R50.
 - :mod:`.runner`: a method or a folder of maps over a split, in parallel, cached.
 - :mod:`.plots`: the PR-curve figure.
+- :mod:`.compare`: one table and PR figure from several runs' folders.
 """
 
 from .correspond import correspond_pixels, match_radius

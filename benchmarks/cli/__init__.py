@@ -26,6 +26,7 @@ COMMANDS = [
     "optimize",
     "bench",
     "eval_bsds",
+    "bsds_table",
     "stream",
 ]
 
