@@ -639,7 +639,7 @@ class TestBsdsTable:
             assert row["ODS"] == pytest.approx(summary["ods"], abs=1e-12)
             assert row["AP"] == pytest.approx(summary["ap"], abs=1e-12)
             assert row["images"] == 2
-            assert row["commit"].split()[0] == summary["provenance"]["git"]["commit"]
+            assert summary["provenance"]["git"]["commit"].startswith(row["commit"].split()[0])
         markdown = (out / "table.md").read_text()
         assert markdown.startswith("| method | split | images | ODS |")
         assert len(markdown.strip().splitlines()) == 2 + 3

@@ -98,7 +98,7 @@ def compare_runs(directories) -> tuple[list[dict], dict[str, Summary]]:
             )
         provenance = record.get("provenance", {})
         git = provenance.get("git") or {}
-        commit = git.get("commit", "unknown")
+        commit = git.get("commit", "unknown")[:12]  # enough to name a commit
         if git.get("dirty"):
             commit += " (uncommitted changes)"
         rows.append(
