@@ -445,8 +445,8 @@ class PairDifferences:
     def _union(self, vertical: dict, horizontal: dict, out=None) -> np.ndarray:
         """The edge map of the padded tile lines of each size (see :func:`_spread_lines`)."""
         height, width = self.shape
-        rows = _spread_lines(vertical, height)
-        columns = _spread_lines(horizontal, width)  # transposed: (W, H)
+        rows = _spread_lines(vertical, height, width)
+        columns = _spread_lines(horizontal, width, height)  # transposed: (W, H)
         out = np.empty((height, width), dtype=bool) if out is None else out
         return np.bitwise_or(rows, _transpose(columns.view(np.uint8)).view(bool), out=out)
 
@@ -513,7 +513,7 @@ def _add_lines(lines: dict, size: int, tiles: np.ndarray) -> None:
         lines[size] = padded
 
 
-def _spread_lines(lines: dict, length: int) -> np.ndarray:
+def _spread_lines(lines: dict, length: int, columns: int) -> np.ndarray:
     """(length, columns) bool: ``[i, j]`` set when some ``lines[size][i // size, j]`` is.
 
     Lines of a tile size are first ORed into the tiles of a smaller size that divides it
@@ -536,7 +536,7 @@ def _spread_lines(lines: dict, length: int) -> np.ndarray:
             continue
         spread = _spread(lines[size], size, length)
         out = spread if out is None else np.bitwise_or(out, spread, out=out)
-    return out
+    return np.zeros((length, columns), dtype=bool) if out is None else out
 
 
 def _prefix_sums(sq: np.ndarray) -> np.ndarray:

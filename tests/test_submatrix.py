@@ -225,6 +225,10 @@ class TestSaturatedSums:
         np.testing.assert_array_equal(diffs.rows, [[65025, 65025, 181**2]])
         np.testing.assert_array_equal(diffs.cols, [[65025, 181**2], [65025, 65025]])
 
+    def test_no_lines_give_an_empty_map(self):
+        edges = PairDifferences(np.zeros((5, 7), np.uint8)).lines_to_edges([])
+        assert edges.shape == (5, 7) and edges.dtype == bool and not edges.any()
+
     def test_mixed_sizes_share_lines_of_dividing_tiles(self):
         # (8, 2) lines are merged into the (2, ...) tiles they contain before spreading:
         # the union must equal the per-config maps ORed, with partial last tiles.
