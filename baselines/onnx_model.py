@@ -30,7 +30,6 @@ output has shape (1, 1, H, W), (1, H, W) or (H, W) at the (padded) input size.
 
 from __future__ import annotations
 
-import math
 import sys
 from pathlib import Path
 
@@ -40,7 +39,7 @@ from csm.image import as_rgb
 
 from .model_cache import sha256_file
 from .registry import Detector, register
-from .thinning import thin_edges, thin_edges_sweep
+from .thinning import check_number, thin_edges, thin_edges_sweep
 
 __all__ = [
     "INSTALL_HINT",
@@ -220,12 +219,7 @@ class OnnxEdgeModel:
             raise ValueError(
                 f"Invalid size_multiple. Should be an integer >= 1. Got: {size_multiple!r}"
             )
-        if (
-            isinstance(scale, bool)
-            or not isinstance(scale, (int, float))
-            or not (math.isfinite(scale) and scale > 0)
-        ):
-            raise ValueError(f"Invalid scale. Should be a finite number > 0. Got: {scale!r}")
+        check_number(scale, "scale", positive=True)
         if isinstance(output, bool) or not isinstance(output, (int, np.integer, str)):
             raise ValueError(f"Invalid output. Should be an index or a name. Got: {output!r}")
         self.path = Path(path)
@@ -405,19 +399,12 @@ class OnnxDetector(SoftMapDetector):
     """
 
     def __init__(self, *, model, threshold: float = 0.5, threads: int = 1):
-        _check_threshold(threshold)
+        check_number(threshold, "threshold")
         super().__init__(model=str(model), threshold=float(threshold), threads=threads)
         self.model = OnnxEdgeModel.from_toml(model, threads=threads)
         self._sha256 = sha256_file(self.model.path)
         if self.model.activation == "sigmoid":
             self.strength_range = (0.0, 1.0)
-
-
-def _check_threshold(threshold) -> None:
-    if isinstance(threshold, bool) or not isinstance(threshold, (int, float, np.floating)):
-        raise ValueError(f"Invalid threshold. Should be a number. Got: {threshold!r}")
-    if not math.isfinite(threshold):
-        raise ValueError(f"Invalid threshold. Should be finite. Got: {threshold!r}")
 
 
 #: More intra-op threads than this is a typo, not a machine: onnxruntime would try to

@@ -19,6 +19,7 @@ from scipy import ndimage
 from skimage.morphology import thin
 
 __all__ = [
+    "check_number",
     "edge_nms",
     "edge_orientation",
     "non_maximum_suppression",
@@ -104,11 +105,15 @@ def thin_edges(strength, *, threshold: float) -> np.ndarray:
     return thin_edges_sweep(strength, [threshold])[0]
 
 
-def _check_threshold(threshold) -> None:
-    if isinstance(threshold, bool) or not isinstance(threshold, (int, float, np.number)):
-        raise ValueError(f"Invalid threshold. Should be a number. Got: {threshold!r}")
-    if not math.isfinite(threshold):
-        raise ValueError(f"Invalid threshold. Should be finite. Got: {threshold!r}")
+def check_number(value, name: str, *, positive: bool = False) -> float:
+    """``value`` as a float, or a ValueError naming ``name``: a finite real number
+    (bools refused), and > 0 when ``positive``. Shared by the soft-map detectors."""
+    if isinstance(value, (bool, np.bool_)) or not isinstance(value, (int, float, np.number)):
+        raise ValueError(f"Invalid {name}. Should be a number. Got: {value!r}")
+    if not math.isfinite(value) or (positive and not value > 0):
+        rule = "finite and > 0" if positive else "finite"
+        raise ValueError(f"Invalid {name}. Should be {rule}. Got: {value!r}")
+    return float(value)
 
 
 def _check_map(strength) -> np.ndarray:
@@ -129,7 +134,7 @@ def thin_edges_sweep(strength, thresholds) -> list[np.ndarray]:
     protocol, the BSDS benchmark) pays for the non-maximum suppression once.
     """
     for threshold in thresholds:
-        _check_threshold(threshold)
+        check_number(threshold, "threshold")
     s = _check_map(strength)
     crest = non_maximum_suppression(s)
     return [thin(crest & (s > threshold)) for threshold in thresholds]
@@ -304,18 +309,13 @@ def edge_nms(strength, *, radius: int = 1, border: int = 5, multiplier: float = 
     s = _check_map(strength).astype(np.float64)
     radius = _check_int(radius, "radius", 1)
     border = _check_int(border, "border", 0)
-    if (
-        isinstance(multiplier, bool)
-        or not isinstance(multiplier, (int, float, np.number))
-        or not (math.isfinite(multiplier) and multiplier > 0)
-    ):
-        raise ValueError(f"Invalid multiplier. Should be a finite number > 0. Got: {multiplier!r}")
+    multiplier = check_number(multiplier, "multiplier", positive=True)
     e = _conv_tri(s, _NMS_SMOOTHING)
     angle = edge_orientation(e)
     h, w = e.shape
     rows, cols = np.mgrid[0:h, 0:w].astype(np.float64)
     cos, sin = np.cos(angle), np.sin(angle)
-    scaled = e * float(multiplier)
+    scaled = e * multiplier
     suppressed = np.zeros(e.shape, dtype=bool)
     for d in (d for d in range(-radius, radius + 1) if d):
         # The clamp of edgesNmsMex (max 0 for a side of one pixel).
