@@ -185,8 +185,8 @@ def _saturated_segment_sums(sq: np.ndarray, size: int) -> np.ndarray:
 
     if size == 1:
         return sq
-    if size % 2 == 0 and size > 2:
-        return _saturated_segment_sums(_saturated_segment_sums(sq, 2), size // 2)
+    if size % 2 == 0:
+        return _saturated_segment_sums(_saturated_pair_sums(sq), size // 2)
     length = sq.shape[0]
     count = length // size
     full = count * size
@@ -201,6 +201,17 @@ def _saturated_segment_sums(sq: np.ndarray, size: int) -> np.ndarray:
     return out
 
 
+def _saturated_pair_sums(sq: np.ndarray) -> np.ndarray:
+    """Saturated uint16 sums of rows (0, 1), (2, 3), ...; an odd last row stands alone."""
+    import cv2
+
+    half = sq.shape[0] // 2
+    if half == 0:
+        return sq
+    sums = cv2.add(sq[0 : 2 * half : 2], sq[1 : 2 * half : 2])
+    return np.concatenate((sums, sq[-1:])) if sq.shape[0] % 2 else sums
+
+
 def _squares(a: np.ndarray, b: np.ndarray) -> np.ndarray:
     """Exact ``(a - b) ** 2`` of two uint8 arrays as uint16 (at most 255**2 = 65025).
 
@@ -212,6 +223,18 @@ def _squares(a: np.ndarray, b: np.ndarray) -> np.ndarray:
     d = cv2.subtract(a, b, dtype=cv2.CV_16S)
     np.multiply(d, d, out=d)
     return d.view(np.uint16)
+
+
+def _squared_differences(gray: np.ndarray, axis: int, exact_uint8: bool) -> np.ndarray:
+    """Squared differences of adjacent rows (``axis=0``, stored transposed: (W, H - 1))
+    or columns (``axis=1``: (H, W - 1)); exact uint16 for uint8 images, else float64."""
+    if exact_uint8:
+        source = _transpose(gray) if axis == 0 else gray
+        return _squares(source[:, 1:], source[:, :-1])
+    work = gray.astype(np.float64)
+    if axis == 0:
+        return np.ascontiguousarray(np.square(np.diff(work, axis=0)).T)
+    return np.square(np.diff(work, axis=1))
 
 
 def _transpose(array: np.ndarray) -> np.ndarray:
@@ -291,69 +314,82 @@ class PairDifferences:
     """
 
     def __init__(self, image, *, prefix_sums: bool = False):
-        gray = as_gray(image)
-        self.shape = gray.shape
-        self._exact_uint8 = gray.dtype == np.uint8
-        height, width = gray.shape
-        if height < 2 or width < 2:  # OpenCV drops the shape of empty arrays
-            self._rowsT = np.zeros((width, height - 1), np.float32)
-            self._cols = np.zeros((height, width - 1), np.float32)
-            if height > 1:
-                self._rowsT = np.ascontiguousarray(
-                    np.square(np.diff(gray.astype(np.float64), axis=0)).T
-                )
-            if width > 1:
-                self._cols = np.square(np.diff(gray.astype(np.float64), axis=1))
-            self._exact_uint8 = False
-        elif self._exact_uint8:
-            grayT = _transpose(gray)
-            self._rowsT = _squares(grayT[:, 1:], grayT[:, :-1])  # (W, H - 1)
-            self._cols = _squares(gray[:, 1:], gray[:, :-1])  # (H, W - 1)
-        else:
-            work = gray.astype(np.float64)
-            self._rowsT = np.ascontiguousarray(np.square(np.diff(work, axis=0)).T)
-            self._cols = np.square(np.diff(work, axis=1))
-        self._prefix = None
+        self._setup(as_gray(image))
+        for axis in (0, 1):
+            self._squared(axis)
+        self._gray = None  # both directions are kept: the image is not needed again
         if prefix_sums and self._exact_uint8:
-            self._prefix = tuple(_prefix_sums(sq) for sq in (self._rowsT, self._cols))
+            self._prefix = tuple(_prefix_sums(self._squared(axis)) for axis in (0, 1))
+
+    @classmethod
+    def _one_shot(cls, image) -> PairDifferences:
+        """Differences for a single :meth:`edges` call, computed one direction at a time.
+
+        Each direction's squares are computed when first needed and freed as soon as
+        its tile sums exist, so the second direction reuses memory that is still in
+        cache: a smaller working set, which is a good part of a one-off call's speed.
+        The image is read until the call returns, so it must not change meanwhile.
+        """
+        self = cls.__new__(cls)
+        self._setup(as_gray(image))
+        self._transient = True
+        return self
+
+    def _setup(self, gray: np.ndarray) -> None:
+        self._gray = gray
+        self.shape = gray.shape
+        # OpenCV drops the shape of empty arrays: images of 1 row or column take numpy.
+        self._exact_uint8 = gray.dtype == np.uint8 and min(gray.shape) >= 2
+        self._store = [None, None]  # squared differences by axis, see _squared
+        self._transient = False
+        self._prefix = None
+
+    def _squared(self, axis: int) -> np.ndarray:
+        """The stored squared differences: rows transposed (W, H - 1) for ``axis=0``,
+        columns (H, W - 1) for ``axis=1``."""
+        if self._store[axis] is None:
+            self._store[axis] = _squared_differences(self._gray, axis, self._exact_uint8)
+        return self._store[axis]
 
     @property
     def rows(self) -> np.ndarray:
-        return self._rowsT.T
+        return self._squared(0).T
 
     @property
     def cols(self) -> np.ndarray:
-        return self._cols
+        return self._squared(1)
 
     def _sums(
         self, axis: int, size: int, reuse: dict | None = None, *, saturated: bool = False
     ) -> np.ndarray:
         """Tile sums of the row (``axis=0``) or column (``axis=1``) differences.
 
-        ``reuse`` maps sizes to sums already computed in this call (exact path only):
-        a size's sums are built from those of the largest cached size dividing it.
-        ``saturated`` (uint8 images only) gives uint16 sums saturated at 65535.
+        ``reuse`` maps (axis, size) to sums already computed in this call: they are
+        returned as they are, and an exact size's sums are built from those of the
+        largest cached size dividing it. ``saturated`` (uint8 images only) gives uint16
+        sums saturated at 65535.
         """
-        sq = (self._rowsT, self._cols)[axis]
+        key = (axis, size)
+        if reuse is not None and key in reuse:
+            return reuse[key]
         if self._prefix is not None:
             cs = self._prefix[axis]
-            starts = np.arange(0, sq.shape[0], size)
-            return cs[np.minimum(starts + size, sq.shape[0])] - cs[starts]
-        exact = self._exact_uint8 and (saturated or size <= _EXACT_FLOAT32_TILE)
-        if not exact:
-            return _segment_sums(sq.astype(np.float64, copy=False), size)
-        segment_sums = _saturated_segment_sums if saturated else _segment_sums
-        if reuse is None:
-            return segment_sums(sq, size)
-        key = (axis, size)
-        if key not in reuse:
-            divisors = [k for (a, k) in reuse if a == axis and size % k == 0]
+            length = self.shape[1 - axis]
+            starts = np.arange(0, length, size)
+            sums = cs[np.minimum(starts + size, length)] - cs[starts]
+        elif not (self._exact_uint8 and (saturated or size <= _EXACT_FLOAT32_TILE)):
+            sums = _segment_sums(self._squared(axis).astype(np.float64, copy=False), size)
+        else:
+            segment_sums = _saturated_segment_sums if saturated else _segment_sums
+            divisors = [k for (a, k) in reuse or () if a == axis and size % k == 0]
             if divisors:
                 base = max(divisors)
-                reuse[key] = segment_sums(reuse[(axis, base)], size // base)
+                sums = segment_sums(reuse[(axis, base)], size // base)
             else:
-                reuse[key] = segment_sums(sq, size)
-        return reuse[key]
+                sums = segment_sums(self._squared(axis), size)
+        if reuse is not None:
+            reuse[key] = sums
+        return sums
 
     @staticmethod
     def _distances(sums, size, length, mode):
@@ -434,21 +470,15 @@ class PairDifferences:
         -------
         ndarray of bool, shape (H, W)
         """
-        height, width = self.shape
         vertical: dict[int, np.ndarray] = {}
         horizontal: dict[int, np.ndarray] = {}
         for m, n, h, v in lines:
             _add_lines(vertical, m, v)
             _add_lines(horizontal, n, h)
-        return self._union(vertical, horizontal, out)
-
-    def _union(self, vertical: dict, horizontal: dict, out=None) -> np.ndarray:
-        """The edge map of the padded tile lines of each size (see :func:`_spread_lines`)."""
-        height, width = self.shape
-        rows = _spread_lines(vertical, height, width)
-        columns = _spread_lines(horizontal, width, height)  # transposed: (W, H)
-        out = np.empty((height, width), dtype=bool) if out is None else out
-        return np.bitwise_or(rows, _transpose(columns.view(np.uint8)).view(bool), out=out)
+        out = np.empty(self.shape, dtype=bool) if out is None else out
+        _draw_vertical(vertical, out)
+        _draw_horizontal(horizontal, out)
+        return out
 
     def edges(self, configs, *, threshold_mode: str = "raw", seams: bool = False) -> np.ndarray:
         """The union of ``strength(block) > threshold`` over ``configs``.
@@ -465,30 +495,34 @@ class PairDifferences:
         if cutoffs is None or max(cutoffs) >= _UINT16_MAX:
             return self.lines_to_edges(self._hit_lines(configs, mode, seams))
         # Thresholds below 256: integer squared sums saturated at 65535 decide exactly.
-        reuse = self._all_sums(configs, saturated=True)
-        vertical: dict[int, np.ndarray] = {}
-        horizontal: dict[int, np.ndarray] = {}
-        for cfg, cutoff in zip(configs, cutoffs, strict=True):
-            for lines, size, other, axis in (
-                (vertical, cfg.m, cfg.n, 1),
-                (horizontal, cfg.n, cfg.m, 0),
-            ):
-                hits = reuse[(axis, size)] > cutoff
+        # One direction at a time, its sums dropped once its lines are drawn, so that
+        # the working set stays small (most of the cost is moving memory).
+        out = np.empty(self.shape, dtype=bool)
+        for axis, draw in ((1, _draw_vertical), (0, _draw_horizontal)):
+            sums = self._axis_sums(axis, configs, saturated=True)
+            lines: dict[int, np.ndarray] = {}
+            for cfg, cutoff in zip(configs, cutoffs, strict=True):
+                size, other = (cfg.m, cfg.n) if axis == 1 else (cfg.n, cfg.m)
+                hits = sums[(axis, size)] > cutoff
                 if not seams:
                     _drop_straddling(hits, other)
                 _add_lines(lines, size, hits)
-        return self._union(vertical, horizontal)
+            del sums
+            draw(lines, out)
+        return out
 
-    def _all_sums(self, configs, *, saturated: bool = False) -> dict:
-        """The tile sums of every block size in ``configs``, smallest tiles first, so
-        that larger tiles they divide reuse them."""
-        reuse: dict = {}
-        for axis, size in sorted({(a, s) for c in configs for a, s in ((0, c.n), (1, c.m))}):
-            self._sums(axis, size, reuse, saturated=saturated)
-        return reuse
+    def _axis_sums(self, axis: int, configs, *, saturated: bool = False) -> dict:
+        """The tile sums of every block size of ``configs`` along ``axis``, keyed by
+        (axis, size), smallest tiles first so that larger tiles they divide reuse them."""
+        sums: dict = {}
+        for size in sorted({(c.n, c.m)[axis] for c in configs}):
+            self._sums(axis, size, sums, saturated=saturated)
+        if self._transient:  # a one-shot object: this direction is done
+            self._store[axis] = None
+        return sums
 
     def _hit_lines(self, configs, mode, seams) -> list:
-        reuse = self._all_sums(configs)
+        reuse = {**self._axis_sums(0, configs), **self._axis_sums(1, configs)}
         return [(c.m, c.n, *self._tile_hits(c, mode, seams, reuse)) for c in configs]
 
 
@@ -502,41 +536,80 @@ def _spread(tiles: np.ndarray, size: int, length: int) -> np.ndarray:
 
 
 def _add_lines(lines: dict, size: int, tiles: np.ndarray) -> None:
-    """OR the (tiles, pairs) bool array ``tiles`` into ``lines[size]``, which has one more
-    column (always False: the last pixel of a row starts no pair)."""
-    if size in lines:
-        lines[size][:, :-1] |= tiles
-    else:
-        padded = np.empty((tiles.shape[0], tiles.shape[1] + 1), dtype=bool)
-        padded[:, :-1] = tiles
-        padded[:, -1] = False
-        lines[size] = padded
+    """OR the (tiles, pairs) bool array ``tiles`` into ``lines[size]``.
 
-
-def _spread_lines(lines: dict, length: int, columns: int) -> np.ndarray:
-    """(length, columns) bool: ``[i, j]`` set when some ``lines[size][i // size, j]`` is.
-
-    Lines of a tile size are first ORed into the tiles of a smaller size that divides it
-    (each small tile lies inside one large tile), at the cost of a small array; only the
-    sizes left over are spread over the full map, usually one. ``lines`` is consumed.
+    Never in place: ``tiles`` may be the caller's array.
     """
+    lines[size] = np.bitwise_or(lines[size], tiles) if size in lines else tiles
+
+
+def _merge_dividing(lines: dict) -> dict:
+    """``lines`` with each tile size ORed into the largest smaller size that divides it.
+
+    Each small tile lies inside one large tile, so the merged lines spread to the same
+    map at the cost of a small array; only the sizes left over (usually one) are spread
+    over the full map. A partial last tile is covered too: the tiles repeated past the
+    end are cut off.
+    """
+    lines = dict(lines)
     sizes = sorted(lines, reverse=True)
-    out = None
     for k, size in enumerate(sizes):
         finer = [s for s in sizes[k + 1 :] if size % s == 0]
         if finer:
-            fine = lines[max(finer)]  # C-contiguous and ours: reshaped in place
-            factor = size // max(finer)
-            count = fine.shape[0] // factor
-            if count:
-                blocks = fine[: count * factor].reshape(count, factor, -1)  # a view
-                blocks |= lines[size][:count, None, :]
-            if count * factor < fine.shape[0]:
-                fine[count * factor :] |= lines[size][count]
-            continue
-        spread = _spread(lines[size], size, length)
-        out = spread if out is None else np.bitwise_or(out, spread, out=out)
-    return np.zeros((length, columns), dtype=bool) if out is None else out
+            fine = max(finer)
+            coarse = np.repeat(lines.pop(size), size // fine, axis=0)
+            lines[fine] = np.bitwise_or(lines[fine], coarse[: lines[fine].shape[0]])
+    return lines
+
+
+def _draw_vertical(lines: dict, out: np.ndarray) -> None:
+    """Write the vertical lines of each tile size into the (H, W) map ``out``: every
+    tile's value repeated down the rows it spans; the last column starts no pair."""
+    height = out.shape[0]
+    out[:, -1] = False
+    pairs = out[:, :-1]
+    first = True
+    for size, tiles in _merge_dividing(lines).items():
+        if first and height % size == 0 and out.flags.c_contiguous:
+            # Broadcast straight into out (a reshape of a contiguous array is a view).
+            out.reshape(height // size, size, -1)[:, :, :-1] = tiles[:, None, :]
+        elif first:
+            pairs[...] = _spread(tiles, size, height)
+        else:
+            np.bitwise_or(pairs, _spread(tiles, size, height), out=pairs)
+        first = False
+    if first:
+        pairs[...] = False
+
+
+def _draw_horizontal(lines: dict, out: np.ndarray) -> None:
+    """OR the horizontal lines, stored transposed (tiles, H - 1), into ``out``.
+
+    They are transposed while still one value per tile and only then spread along the
+    columns, so no full-size transpose is needed.
+    """
+    width = out.shape[1]
+    for size, tiles in _merge_dividing(lines).items():
+        np.bitwise_or(out[:-1], _spread_columns(tiles, size, width), out=out[:-1])
+
+
+#: Byte-replicating integers: ``v * word`` for v in {0, 1} has every byte equal to v, so
+#: a (rows, k) uint8 array times the word of ``size``, read as uint8, is each column
+#: repeated ``size`` times, in one pass whatever the byte order.
+_REPEAT_WORDS = {2: np.uint16(0x0101), 4: np.uint32(0x01010101), 8: np.uint64(0x0101010101010101)}
+
+
+def _spread_columns(tiles: np.ndarray, size: int, width: int) -> np.ndarray:
+    """(rows, width) bool from transposed tile lines ``tiles`` (tiles, rows): each tile's
+    value repeated over the ``size`` columns it spans."""
+    if size == 1:
+        return _transpose(tiles.view(np.uint8)).view(bool)
+    if size in _REPEAT_WORDS:
+        small = _transpose(tiles.view(np.uint8))  # (rows, tiles): one value per tile
+        word = _REPEAT_WORDS[size]
+        wide = np.multiply(small, word, dtype=word.dtype).view(np.uint8)
+        return wide[:, :width].view(bool)
+    return _transpose(_spread(tiles, size, width).view(np.uint8)).view(bool)
 
 
 def _prefix_sums(sq: np.ndarray) -> np.ndarray:
@@ -696,5 +769,5 @@ def combined_edges(
     np.int64(11)
     """
     configs = _coerce_configs(configs)
-    diffs = differences if differences is not None else PairDifferences(image)
+    diffs = differences if differences is not None else PairDifferences._one_shot(image)
     return diffs.edges(configs, threshold_mode=threshold_mode, seams=seams)

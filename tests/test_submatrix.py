@@ -240,6 +240,105 @@ class TestSaturatedSums:
         np.testing.assert_array_equal(combined_edges(img, configs), want)
 
 
+class TestLineSpreading:
+    """lines_to_edges: tile lines of any sizes spread over their tiles and ORed."""
+
+    @staticmethod
+    def loop_edges(shape, lines):
+        height, width = shape
+        want = np.zeros(shape, bool)
+        for m, n, horizontal, vertical in lines:
+            for k, i in zip(*np.nonzero(horizontal)):  # row pair (i, i + 1), tile column k
+                want[i, k * n : (k + 1) * n] = True
+            for k, j in zip(*np.nonzero(vertical)):  # column pair (j, j + 1), tile row k
+                want[k * m : (k + 1) * m, j] = True
+        return want
+
+    @staticmethod
+    def random_lines(shape, blocks, seed):
+        height, width = shape
+        rng = np.random.default_rng(seed)
+        return [
+            (
+                m,
+                n,
+                rng.random((-(-width // n), height - 1)) < 0.1,
+                rng.random((-(-height // m), width - 1)) < 0.1,
+            )
+            for m, n in blocks
+        ]
+
+    @pytest.mark.parametrize("shape", [(37, 29), (32, 48), (9, 17), (2, 2)])
+    @pytest.mark.parametrize("size", [1, 2, 3, 4, 5, 6, 7, 8, 9, 16])
+    def test_one_size_matches_loops(self, shape, size):
+        # Sizes 2, 4 and 8 take the byte-replicating spread, 1 a plain transpose, the
+        # others a repeat; partial last tiles where the size does not divide the shape.
+        lines = self.random_lines(shape, [(size, size)], seed=size)
+        got = PairDifferences(np.zeros(shape, np.uint8)).lines_to_edges(lines)
+        np.testing.assert_array_equal(got, self.loop_edges(shape, lines))
+
+    @pytest.mark.parametrize("shape", [(37, 29), (32, 48), (9, 17)])
+    @pytest.mark.parametrize(
+        "blocks",
+        [
+            [(16, 2), (2, 16)],  # the bench's pair: 16 merged into 2 both ways
+            [(8, 4), (4, 8), (2, 2), (16, 16)],  # chains of divisors
+            [(3, 6), (6, 3), (9, 9), (5, 7)],  # merged and left-over sizes together
+            [(1, 2), (2, 1), (4, 4)],  # everything merged into size 1
+        ],
+    )
+    def test_mixed_sizes_match_loops(self, shape, blocks):
+        lines = self.random_lines(shape, blocks, seed=len(blocks) * shape[0])
+        got = PairDifferences(np.zeros(shape, np.uint8)).lines_to_edges(lines)
+        np.testing.assert_array_equal(got, self.loop_edges(shape, lines))
+
+    def test_leaves_the_tile_arrays_alone(self):
+        rng = np.random.default_rng(7)
+        lines = [
+            (m, n, rng.random((-(-20 // n), 14)) < 0.3, rng.random((-(-15 // m), 19)) < 0.3)
+            for m, n in [(8, 2), (4, 4), (2, 8), (2, 2)]
+        ]
+        before = [(h.copy(), v.copy()) for _, _, h, v in lines]
+        PairDifferences(np.zeros((15, 20), np.uint8)).lines_to_edges(lines)
+        for (_, _, h, v), (h0, v0) in zip(lines, before):
+            np.testing.assert_array_equal(h, h0)
+            np.testing.assert_array_equal(v, v0)
+
+    def test_writes_into_out(self):
+        img = np.random.default_rng(8).integers(0, 256, (24, 18), dtype=np.uint8)
+        diffs = PairDifferences(img)
+        lines = [(4, 2, *(d > 40 for d in diffs.tile_distances((4, 2))))]
+        for out in (np.ones((24, 18), bool), np.ones((24, 36), bool)[:, ::2]):
+            assert diffs.lines_to_edges(lines, out=out) is out  # contiguous or not
+            np.testing.assert_array_equal(out, self.loop_edges((24, 18), lines))
+
+
+class TestOneShotDifferences:
+    """combined_edges without ``differences`` computes and frees one direction at a time."""
+
+    def test_equals_kept_differences(self):
+        img = np.random.default_rng(9).integers(0, 256, (53, 61), dtype=np.uint8)
+        kept = PairDifferences(img)
+        rows, cols = kept.rows.copy(), kept.cols.copy()
+        for threshold in [30.0, 255.5, 400.0]:  # saturated and float32 sums
+            for mode in ["raw", "rms"]:
+                configs = [(16, 2, threshold), (2, 16, threshold), (8, 4, threshold), (5, 3, 9.0)]
+                one_shot = combined_edges(img, configs, threshold_mode=mode)
+                shared = combined_edges(img, configs, threshold_mode=mode, differences=kept)
+                np.testing.assert_array_equal(one_shot, shared)
+        # A PairDifferences the caller holds keeps its squares through every call.
+        np.testing.assert_array_equal(kept.rows, rows)
+        np.testing.assert_array_equal(kept.cols, cols)
+
+    def test_one_shot_frees_each_direction_and_recomputes_on_demand(self):
+        img = np.random.default_rng(10).integers(0, 256, (20, 30), dtype=np.uint8)
+        diffs = PairDifferences._one_shot(img)
+        edges = diffs.edges([Config(4, 4, 50.0)])
+        assert diffs._store == [None, None]
+        np.testing.assert_array_equal(edges, combined_edges(img, [(4, 4, 50.0)]))
+        np.testing.assert_array_equal(diffs.rows, PairDifferences(img).rows)
+
+
 class TestSquaredCutoff:
     def test_matches_square_roots_of_every_integer(self):
         from csm.submatrix import _squared_cutoff
