@@ -17,6 +17,7 @@ __all__ = [
     "atomic_path",
     "atomic_save_figure",
     "atomic_write_bytes",
+    "atomic_write_csv",
     "atomic_write_json",
     "atomic_write_text",
 ]
@@ -66,6 +67,17 @@ def atomic_write_bytes(path, data: bytes) -> Path:
 def atomic_write_text(path, text: str) -> Path:
     """Write ``text`` (UTF-8) to ``path`` atomically and return the path."""
     return atomic_write_bytes(path, text.encode("utf-8"))
+
+
+def atomic_write_csv(path, table) -> Path:
+    """Write ``table`` (a pandas DataFrame, or rows as dicts) as CSV atomically.
+
+    Every CSV of the suite goes through here, so they all share pandas' formatting.
+    """
+    import pandas as pd
+
+    frame = table if isinstance(table, pd.DataFrame) else pd.DataFrame(list(table))
+    return atomic_write_text(path, frame.to_csv(index=False))
 
 
 def atomic_write_json(path, obj, *, indent: int = 2) -> Path:

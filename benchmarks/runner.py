@@ -33,7 +33,7 @@ from tqdm.auto import tqdm
 import baselines
 
 from . import provenance
-from .atomic import atomic_path, atomic_write_json, atomic_write_text
+from .atomic import atomic_path, atomic_write_csv, atomic_write_json
 from .cases import Case, build_cases, render_case
 from .executor import Executor, LocalExecutor
 from .profiles import MethodSpec, Profile
@@ -456,8 +456,8 @@ def run_profile(
 
 def write_results(out: Path, table: pd.DataFrame, tuning: pd.DataFrame, metadata: dict) -> None:
     """Write the results files atomically (metadata last: its presence marks a complete run)."""
-    atomic_write_text(out / "results.csv", table.to_csv(index=False))
-    atomic_write_text(out / "tuning.csv", tuning.to_csv(index=False))
+    atomic_write_csv(out / "results.csv", table)
+    atomic_write_csv(out / "tuning.csv", tuning)
     try:
         import pyarrow  # noqa: F401
     except ImportError:

@@ -15,7 +15,7 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-from benchmarks.atomic import atomic_write_bytes, atomic_write_text
+from benchmarks.atomic import atomic_write_bytes, atomic_write_csv, atomic_write_text
 from benchmarks.runner import CASE_COLUMNS, read_results
 
 from . import figures as F
@@ -87,7 +87,7 @@ class _Context:
     def write_csv(self, name: str, numbers: pd.DataFrame) -> str:
         """Write ``tables/<name>.csv``; return its path relative to the report."""
         path = self.out / "tables" / f"{name}.csv"
-        atomic_write_text(path, numbers.to_csv(index=False))
+        atomic_write_csv(path, numbers)
         self.tables.append(path)
         return f"tables/{name}.csv"
 

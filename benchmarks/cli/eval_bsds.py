@@ -2,8 +2,6 @@
 
 from __future__ import annotations
 
-import csv
-import io
 from pathlib import Path
 
 from .. import provenance
@@ -60,16 +58,8 @@ def add_parser(subparsers) -> None:
     p.set_defaults(func=run)
 
 
-def _csv(rows: list[dict]) -> str:
-    buf = io.StringIO()
-    writer = csv.DictWriter(buf, fieldnames=list(rows[0]), lineterminator="\n")
-    writer.writeheader()
-    writer.writerows(rows)
-    return buf.getvalue()
-
-
 def run(args) -> int:
-    from benchmarks.atomic import atomic_write_json, atomic_write_text
+    from benchmarks.atomic import atomic_write_csv, atomic_write_json
     from benchmarks.bsds.evaluate import image_best
     from benchmarks.bsds.plots import plot_pr_curves
     from benchmarks.bsds.runner import evaluate_split
@@ -115,7 +105,7 @@ def run(args) -> int:
                 "cached": r["cached"],
             }
         )
-    atomic_write_text(out / "per_image.csv", _csv(per_image))
+    atomic_write_csv(out / "per_image.csv", per_image)
     atomic_write_json(
         out / "per_image.json",
         [{**row, "counts": r["counts"].to_dict()} for row, r in zip(per_image, result.per_image)],
@@ -124,7 +114,7 @@ def run(args) -> int:
         {"threshold": round(float(t), 6), "recall": float(r), "precision": float(p), "f": float(f)}
         for t, r, p, f in zip(s.thresholds, s.recall, s.precision, s.f)
     ]
-    atomic_write_text(out / "thresholds.csv", _csv(thr_rows))
+    atomic_write_csv(out / "thresholds.csv", thr_rows)
     scores = s.scores()
     summary = {
         "label": label,
@@ -151,7 +141,7 @@ def run(args) -> int:
     }
     atomic_write_json(out / "summary.json", summary)
     flat = {"label": label, "split": args.split, **scores}
-    atomic_write_text(out / "summary.csv", _csv([flat]))
+    atomic_write_csv(out / "summary.csv", [flat])
     plot_pr_curves({label: s}, out / "pr_curve.png", title=f"BSDS500 {args.split}")
     print(f"{s.n_images} images; results in {out}")
     print(s.line())

@@ -2,8 +2,6 @@
 
 from __future__ import annotations
 
-import csv
-import io
 from pathlib import Path
 
 from . import CliError
@@ -48,7 +46,7 @@ def format_table(stats) -> str:
 
 def run(args) -> int:
     import baselines
-    from benchmarks.atomic import atomic_write_json, atomic_write_text
+    from benchmarks.atomic import atomic_write_csv, atomic_write_json
     from benchmarks.video import parse_size, stream
 
     methods = list(dict.fromkeys(args.method or ["csm"]))
@@ -77,10 +75,6 @@ def run(args) -> int:
             "stats": rows,
         }
         atomic_write_json(base.with_suffix(".json"), meta)
-        buf = io.StringIO()
-        writer = csv.DictWriter(buf, fieldnames=list(rows[0]), lineterminator="\n")
-        writer.writeheader()
-        writer.writerows(rows)
-        atomic_write_text(base.with_suffix(".csv"), buf.getvalue())
+        atomic_write_csv(base.with_suffix(".csv"), rows)
         print(f"annotated video: {args.out}; stats: {base.with_suffix('.json')}")
     return 0
