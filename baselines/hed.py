@@ -35,7 +35,7 @@ from pathlib import Path
 
 import numpy as np
 
-from benchmarks.atomic import atomic_path, atomic_write_bytes
+from bench_common.atomic import atomic_path, atomic_write_bytes
 
 from .model_cache import cache_dir, check_recorded_hash, read_record, sha256_file, write_record
 from .onnx_model import OnnxEdgeModel, SoftMapDetector, require

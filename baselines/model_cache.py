@@ -19,7 +19,7 @@ import json
 import os
 from pathlib import Path
 
-from benchmarks.atomic import atomic_write_json
+from bench_common.atomic import atomic_write_json
 
 __all__ = [
     "CACHE_ENV",

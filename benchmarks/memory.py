@@ -151,7 +151,7 @@ def main(argv: list[str] | None = None) -> int:
         file=sys.stderr,
     )
     if args.json is not None:
-        from .atomic import atomic_write_json
+        from bench_common.atomic import atomic_write_json
 
         atomic_write_json(args.json, result)
     return 0 if result["returncode"] == 0 else int(result["returncode"] or 1)

@@ -34,7 +34,8 @@ from pathlib import Path
 
 import pandas as pd
 
-from .atomic import atomic_write_text
+from bench_common.atomic import atomic_write_text
+
 from .metrics import METRICS, get_metric
 from .runner import CASE_COLUMNS
 

@@ -31,9 +31,10 @@ import pandas as pd
 from tqdm.auto import tqdm
 
 import baselines
+import synthetic
+from bench_common.atomic import atomic_path, atomic_write_csv, atomic_write_json
 
 from . import provenance
-from .atomic import atomic_path, atomic_write_csv, atomic_write_json
 from .cases import Case, build_cases, render_case
 from .executor import Executor, LocalExecutor
 from .profiles import MethodSpec, Profile
@@ -432,6 +433,13 @@ def run_profile(
             for m in profile.methods
         },
         "tuned": chosen,
+        # What a report needs to label the degradation axes, so it never imports synthetic.
+        "degradations": {
+            kind: {"unit": synthetic.DEGRADATIONS[kind].unit}
+            for group in profile.scenes
+            for kind, _ in group.degradations
+            if kind in synthetic.DEGRADATIONS
+        },
         "metrics": {
             name: {
                 "higher_is_better": metrics.get_metric(name).higher_is_better,

@@ -23,7 +23,7 @@ from pathlib import Path
 
 import numpy as np
 
-from .atomic import atomic_write_text
+from bench_common.atomic import atomic_write_text
 
 __all__ = [
     "REFERENCE",

@@ -220,7 +220,7 @@ def main(argv=None) -> int:
     )
     parser.add_argument("--workers", type=int, default=None, help="fitness worker processes")
     args = parser.parse_args(argv)
-    from benchmarks.atomic import atomic_write_json
+    from bench_common.atomic import atomic_write_json
 
     started = time.perf_counter()
     budget = (

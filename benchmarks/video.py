@@ -20,7 +20,7 @@ import cv2
 import numpy as np
 from tqdm import tqdm
 
-from benchmarks.atomic import atomic_path
+from bench_common.atomic import atomic_path
 
 __all__ = ["MethodStats", "annotate", "open_source", "parse_size", "stream"]
 

@@ -126,7 +126,7 @@ class OptimizeResult:
         }
 
     def to_json(self, *, indent: int = 2) -> str:
-        """:meth:`to_dict` as JSON text (write it with ``benchmarks.atomic``)."""
+        """:meth:`to_dict` as JSON text (write it with ``bench_common.atomic``)."""
         return json.dumps(self.to_dict(), indent=indent, allow_nan=False) + "\n"
 
 

@@ -15,7 +15,7 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-from benchmarks.atomic import atomic_write_bytes, atomic_write_csv, atomic_write_text
+from bench_common.atomic import atomic_write_bytes, atomic_write_csv, atomic_write_text
 from benchmarks.runner import CASE_COLUMNS, read_results
 
 from . import figures as F
@@ -311,13 +311,9 @@ def _claims(ctx: _Context) -> list:
     ]
 
 
-def _degradation_unit(name: str) -> str:
-    try:
-        import synthetic
-
-        return synthetic.DEGRADATIONS[name].unit
-    except (ImportError, KeyError, AttributeError):
-        return ""
+def _degradation_unit(ctx: _Context, name: str) -> str:
+    """The unit the run recorded for degradation ``name`` ("" if it recorded none)."""
+    return ctx.metadata.get("degradations", {}).get(name, {}).get("unit", "")
 
 
 def _robustness(ctx: _Context) -> list:
@@ -336,7 +332,10 @@ def _robustness(ctx: _Context) -> list:
     blocks.append(Paragraph(f"Every point of the curves (mean, interval, n): `{csv}`."))
     for deg in dict.fromkeys(summary["degradation"]):
         fig = F.robustness_figure(
-            _named(ctx, summary), degradation=deg, unit=_degradation_unit(deg), colors=ctx.colors
+            _named(ctx, summary),
+            degradation=deg,
+            unit=_degradation_unit(ctx, deg),
+            colors=ctx.colors,
         )
         blocks.append(
             ctx.add_figure(f"robustness_{deg}", fig, f"F1 and IoU against {deg} level, per shape")
@@ -741,7 +740,7 @@ def _differences(ctx: _Context) -> list:
         "scene per evaluation seed, with exact ground truth. The paper's protocol uses the "
         "first seed only; the fair protocol every seed.",
         "Noise and degradations: the paper's Figure 14 does not state its noise model or "
-        "levels; ours (" + " | ".join(levels) + ") with units from `synthetic.DEGRADATIONS`.",
+        "levels; ours (" + " | ".join(levels) + ") with the units in the run's `metadata.json`.",
         "Parameters the paper does not state for Table 1: CSM's submatrix sizes and "
         "thresholds, Sobel's and Canny's thresholds (we assume MATLAB's automatic "
         "thresholds, `edge(I,'sobel')` / `edge(I,'canny')`), the learned model. Ours: "

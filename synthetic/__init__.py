@@ -4,9 +4,10 @@ Knows no detector and writes no file: :func:`scene_files` returns bytes for the
 caller (the ``csm-bench generate`` command) to write.
 """
 
+from bench_common.naming import unknown_name_error
+
 from .dataset import FORMAT_VERSION, degrade_scene, read_scene, scene_files
 from .degrade import DEGRADATIONS, Degradation, apply_degradations, degrade
-from .naming import unknown_name_error
 from .scene import MIN_SIZE, Scene, make_scene
 from .shapes import SHAPES, ShapeSpec
 

@@ -17,8 +17,9 @@ from dataclasses import dataclass
 import cv2
 import numpy as np
 
+from bench_common.naming import unknown_name_error
+
 from .checks import check_seed
-from .naming import unknown_name_error
 
 __all__ = ["DEGRADATIONS", "Degradation", "apply_degradations", "degrade"]
 

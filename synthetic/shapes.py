@@ -20,7 +20,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .naming import unknown_name_error
+from bench_common.naming import unknown_name_error
+
 from .raster import Circle, Polygon
 
 __all__ = ["SHAPES", "ShapeSpec", "build_shape"]

@@ -1,4 +1,4 @@
-"""benchmarks.atomic: whole files or nothing."""
+"""bench_common.atomic: whole files or nothing."""
 
 import os
 
@@ -6,7 +6,7 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from benchmarks.atomic import atomic_path, atomic_write_csv, atomic_write_json
+from bench_common.atomic import atomic_path, atomic_write_csv, atomic_write_json
 
 
 class TestAtomicWriteCsv:

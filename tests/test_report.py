@@ -192,6 +192,7 @@ def _metadata(table: pd.DataFrame) -> dict:
             m: {"method": m, "params": {"threshold": 1}, "description": m} for m in METHODS
         },
         "tuned": {m: {"param": "threshold", "value": 2.0, "mean_tol_f1": 0.5} for m in METHODS},
+        "degradations": {"gaussian_noise": {"unit": "sigma (gray levels)"}},
         "metrics": {},
         "time_s": {"higher_is_better": False, "unit": "s", "description": "time"},
         "rows": len(table),
@@ -365,6 +366,21 @@ class TestClaims:
 
 
 class TestBuildReport:
+    def test_degradation_units_come_from_the_metadata(self, results_dir, tmp_path, monkeypatch):
+        import reports.figures
+
+        units = {}
+        draw = reports.figures.robustness_figure
+
+        def spy(summary, *, degradation, unit, colors):
+            units[degradation] = unit
+            return draw(summary, degradation=degradation, unit=unit, colors=colors)
+
+        monkeypatch.setattr(reports.figures, "robustness_figure", spy)
+        build_report(results_dir, out=tmp_path / "report")
+        # salt_pepper has no recorded unit: its axis says "level", nothing is guessed.
+        assert units == {"gaussian_noise": "sigma (gray levels)", "salt_pepper": ""}
+
     def test_outputs(self, built):
         paths, out = built
         assert paths["markdown"] == out / "report.md" and paths["markdown"].is_file()

@@ -19,6 +19,7 @@ from pathlib import Path
 import pandas as pd
 import pytest
 
+import synthetic
 from benchmarks.executor import LocalExecutor
 from benchmarks.profiles import load_profile
 from benchmarks.runner import run_profile
@@ -136,6 +137,9 @@ def uninterrupted(profile_path, tmp_path_factory) -> pd.DataFrame:
     with LocalExecutor(workers=1) as executor:
         result = run_profile(load_profile(profile_path), out, executor=executor, progress=False)
     assert result.metadata["tasks"]["total"] == TOTAL_TASKS
+    # The report labels degradation axes from the metadata alone (it imports no synthetic).
+    unit = synthetic.DEGRADATIONS["gaussian_noise"].unit
+    assert unit and result.metadata["degradations"] == {"gaussian_noise": {"unit": unit}}
     return pd.read_csv(out / "results.csv")
 
 

@@ -13,7 +13,7 @@ from pathlib import Path
 
 import numpy as np
 
-from benchmarks.atomic import atomic_write_text
+from bench_common.atomic import atomic_write_text
 
 from .evaluate import Summary
 from .plots import plot_pr_curves

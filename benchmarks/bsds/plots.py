@@ -9,7 +9,7 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
-from benchmarks.atomic import atomic_save_figure  # noqa: E402
+from bench_common.atomic import atomic_save_figure  # noqa: E402
 
 __all__ = ["plot_pr_curves"]
 

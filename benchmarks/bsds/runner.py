@@ -21,7 +21,7 @@ import numpy as np
 from tqdm import tqdm
 
 from baselines.model_cache import sha256_file
-from benchmarks.atomic import atomic_write_json
+from bench_common.atomic import atomic_write_json
 from benchmarks.executor import make_executor
 
 from .evaluate import (

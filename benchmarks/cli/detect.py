@@ -76,7 +76,7 @@ def _panel(tiles: list[np.ndarray], titles: list[str]) -> np.ndarray:
 
 def run(args) -> int:
     import baselines
-    from benchmarks.atomic import atomic_write_bytes
+    from bench_common.atomic import atomic_write_bytes
     from benchmarks.imageio import encode_png, list_images, read_image
 
     methods = args.method or ["csm"]

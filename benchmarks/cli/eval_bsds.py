@@ -59,7 +59,7 @@ def add_parser(subparsers) -> None:
 
 
 def run(args) -> int:
-    from benchmarks.atomic import atomic_write_csv, atomic_write_json
+    from bench_common.atomic import atomic_write_csv, atomic_write_json
     from benchmarks.bsds.evaluate import image_best
     from benchmarks.bsds.plots import plot_pr_curves
     from benchmarks.bsds.runner import evaluate_split

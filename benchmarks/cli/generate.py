@@ -13,7 +13,7 @@ from pathlib import Path
 
 from tqdm import tqdm
 
-from benchmarks.atomic import atomic_write_bytes
+from bench_common.atomic import atomic_write_bytes
 
 from . import CliError
 

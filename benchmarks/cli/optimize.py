@@ -21,7 +21,7 @@ from pathlib import Path
 
 import numpy as np
 
-from benchmarks.atomic import atomic_save_figure
+from bench_common.atomic import atomic_save_figure
 
 from . import CliError
 
@@ -194,7 +194,7 @@ def run(args) -> int:
     from tqdm.auto import tqdm
 
     import csm
-    from benchmarks.atomic import atomic_write_json
+    from bench_common.atomic import atomic_write_json
     from benchmarks.imageio import read_image
     from benchmarks.metrics import boundary_scores, pixel_scores
     from csm._fitness import canny_reference

@@ -46,7 +46,7 @@ def format_table(stats) -> str:
 
 def run(args) -> int:
     import baselines
-    from benchmarks.atomic import atomic_write_csv, atomic_write_json
+    from bench_common.atomic import atomic_write_csv, atomic_write_json
     from benchmarks.video import parse_size, stream
 
     methods = list(dict.fromkeys(args.method or ["csm"]))

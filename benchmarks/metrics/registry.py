@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-from baselines.registry import unknown_name_error
+from bench_common.naming import unknown_name_error
 
 from ._checks import check_edge_map, check_pair, check_same_shape
 from .boundary import boundary_scores

@@ -1,7 +1,7 @@
-"""The "did you mean" error shared by every name lookup in :mod:`synthetic`.
+"""The "did you mean" error of every name lookup of the suite.
 
-The same message format as ``baselines.registry.unknown_name_error``; it lives here too
-because ``synthetic`` imports no other package of the suite.
+Shapes and degradations (``synthetic``), methods (``baselines.registry``) and metrics
+(``benchmarks.metrics``) all answer an unknown name with this one message.
 """
 
 from __future__ import annotations

@@ -1,0 +1,10 @@
+"""Building blocks every package of the suite may use, and which import none of them.
+
+- :mod:`bench_common.atomic`: atomic file writes (a reader sees the old file or the
+  whole new one);
+- :mod:`bench_common.naming`: the "Unknown x 'y'. Did you mean ...?" error of every
+  name lookup (shapes, degradations, methods, metrics).
+
+Keeping them here lets ``synthetic``, ``baselines``, ``benchmarks`` and ``reports`` share
+one implementation while data still flows one way between those packages.
+"""
