@@ -97,6 +97,10 @@ class Task:
 _DETECTORS: dict[str, baselines.Detector] = {}
 
 
+#: (detector, image shape) pairs this process has already run once, see execute_task.
+_WARMED: set[tuple[int, tuple]] = set()
+
+
 def _detector(method: str, params: dict) -> baselines.Detector:
     key = json.dumps([method, params], sort_keys=True, default=str)
     if key not in _DETECTORS:
@@ -169,6 +173,13 @@ def execute_task(task: Task) -> list[dict]:
                 }
             )
         return rows
+    warm_key = (id(detector), image.shape)  # detectors live as long as the process
+    if warm_key not in _WARMED:
+        # A detector's first call in a process pays one-time costs (lazy imports, caches,
+        # first allocations; 3-5x a later call for CSM and Sobel) that are not the
+        # method's: run it once untimed, so every timed call is a steady-state one.
+        detector.detect(image)
+        _WARMED.add(warm_key)
     start = time.perf_counter()
     edges = detector.detect(image)
     elapsed = time.perf_counter() - start
@@ -451,7 +462,7 @@ def run_profile(
         "time_s": {
             "higher_is_better": False,
             "unit": "s",
-            "description": "wall time of one detect() call, single-threaded",
+            "description": "wall time of one detect() call, single-threaded, after an untimed first call of that detector at that size in the worker",
         },
         "rows": len(table),
         # Tasks of this invocation: those found in the cache were not recomputed.

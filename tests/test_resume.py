@@ -16,6 +16,7 @@ import textwrap
 import time
 from pathlib import Path
 
+import numpy as np
 import pandas as pd
 import pytest
 
@@ -210,3 +211,32 @@ class TestCtrlC:
         )
         resumed = pd.read_csv(out / "results.csv")
         pd.testing.assert_frame_equal(_without_time(resumed), _without_time(uninterrupted))
+
+
+class TestTiming:
+    def test_first_call_of_a_detector_is_not_timed(self, monkeypatch):
+        # A detector whose first call is slow (imports, caches): the timed call must be
+        # a later one, in every task, including the first of the process.
+        import time as time_module
+
+        from benchmarks import runner
+        from benchmarks.cases import Case
+
+        class SlowStart:
+            calls = 0
+
+            def detect(self, image):
+                SlowStart.calls += 1
+                if SlowStart.calls == 1:
+                    time_module.sleep(0.2)
+                return np.zeros(image.shape, bool)
+
+        detector = SlowStart()
+        monkeypatch.setattr(runner, "_detector", lambda method, params: detector)
+        monkeypatch.setattr(runner, "_WARMED", set())
+        case = Case(group="shapes", shape="rectangle", seed=0, size=(32, 32))
+        task = runner.Task("score", case, "slow", "slow", {}, "default", 1.0, "test")
+        first = runner.execute_task(task)[0]["time_s"]
+        second = runner.execute_task(task)[0]["time_s"]
+        assert SlowStart.calls == 3  # one untimed warm-up, then one timed call per task
+        assert first < 0.1 and second < 0.1
