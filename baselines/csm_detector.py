@@ -15,9 +15,11 @@ from pathlib import Path
 import numpy as np
 
 import csm
+from bench_common.checks import check_number
+from bench_common.naming import unknown_name_error
 from csm.submatrix import check_block, check_threshold, float32_threshold
 
-from .registry import Detector, register, unknown_name_error
+from .registry import Detector, register
 
 __all__ = ["CombinedSubmatrix", "Submatrix", "load_preset", "preset_names"]
 
@@ -118,11 +120,7 @@ class CombinedSubmatrix(Detector):
         seams = base.get("seams", False) if seams is None else seams
         if not isinstance(seams, bool):
             raise ValueError(f"Invalid seams. Should be True or False. Got: {seams!r}")
-        threshold_scale = check_threshold(threshold_scale, name="threshold_scale")
-        if threshold_scale == 0 or not np.isfinite(threshold_scale):
-            raise ValueError(
-                f"Invalid threshold_scale. Should be a finite number > 0. Got: {threshold_scale!r}"
-            )
+        threshold_scale = check_number(threshold_scale, name="threshold_scale", positive=True)
         super().__init__(
             configs=[c.to_dict() for c in configs],
             threshold_mode=threshold_mode,

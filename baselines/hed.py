@@ -36,11 +36,11 @@ from pathlib import Path
 import numpy as np
 
 from bench_common.atomic import atomic_path, atomic_write_bytes
+from bench_common.checks import check_number
 
 from .model_cache import cache_dir, check_recorded_hash, read_record, sha256_file, write_record
 from .onnx_model import OnnxEdgeModel, SoftMapDetector, require
 from .registry import register
-from .thinning import check_number
 
 __all__ = [
     "BLOCKS",
@@ -474,7 +474,7 @@ class HedDetector(SoftMapDetector):
     _quantized = False
 
     def __init__(self, *, threshold: float = DEFAULT_THRESHOLD, threads: int = 1):
-        check_number(threshold, "threshold")
+        check_number(threshold, name="threshold")
         if not 0.0 <= threshold <= 1.0:
             raise ValueError(f"Invalid threshold. Should be in [0, 1]. Got: {threshold!r}")
         super().__init__(threshold=float(threshold), threads=threads)

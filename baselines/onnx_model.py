@@ -35,11 +35,12 @@ from pathlib import Path
 
 import numpy as np
 
+from bench_common.checks import check_int, check_number
 from csm.image import as_rgb
 
 from .model_cache import sha256_file
 from .registry import Detector, register
-from .thinning import check_number, thin_edges, thin_edges_sweep
+from .thinning import thin_edges, thin_edges_sweep
 
 __all__ = [
     "INSTALL_HINT",
@@ -211,15 +212,8 @@ class OnnxEdgeModel:
             raise ValueError(
                 f"Invalid pad_mode. Should be one of {', '.join(_PAD_MODES)}. Got: {pad_mode!r}"
             )
-        if (
-            isinstance(size_multiple, bool)
-            or not isinstance(size_multiple, (int, np.integer))
-            or size_multiple < 1
-        ):
-            raise ValueError(
-                f"Invalid size_multiple. Should be an integer >= 1. Got: {size_multiple!r}"
-            )
-        check_number(scale, "scale", positive=True)
+        check_int(size_multiple, name="size_multiple")
+        check_number(scale, name="scale", positive=True)
         if isinstance(output, bool) or not isinstance(output, (int, np.integer, str)):
             raise ValueError(f"Invalid output. Should be an index or a name. Got: {output!r}")
         self.path = Path(path)
@@ -399,7 +393,7 @@ class OnnxDetector(SoftMapDetector):
     """
 
     def __init__(self, *, model, threshold: float = 0.5, threads: int = 1):
-        check_number(threshold, "threshold")
+        check_number(threshold, name="threshold")
         super().__init__(model=str(model), threshold=float(threshold), threads=threads)
         self.model = OnnxEdgeModel.from_toml(model, threads=threads)
         self._sha256 = sha256_file(self.model.path)

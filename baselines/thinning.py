@@ -12,14 +12,13 @@ BSDS benchmark), which keeps the map's values on its crests.
 
 from __future__ import annotations
 
-import math
-
 import numpy as np
 from scipy import ndimage
 from skimage.morphology import thin
 
+from bench_common.checks import check_int, check_number
+
 __all__ = [
-    "check_number",
     "edge_nms",
     "edge_orientation",
     "non_maximum_suppression",
@@ -105,17 +104,6 @@ def thin_edges(strength, *, threshold: float) -> np.ndarray:
     return thin_edges_sweep(strength, [threshold])[0]
 
 
-def check_number(value, name: str, *, positive: bool = False) -> float:
-    """``value`` as a float, or a ValueError naming ``name``: a finite real number
-    (bools refused), and > 0 when ``positive``. Shared by the soft-map detectors."""
-    if isinstance(value, (bool, np.bool_)) or not isinstance(value, (int, float, np.number)):
-        raise ValueError(f"Invalid {name}. Should be a number. Got: {value!r}")
-    if not math.isfinite(value) or (positive and not value > 0):
-        rule = "finite and > 0" if positive else "finite"
-        raise ValueError(f"Invalid {name}. Should be {rule}. Got: {value!r}")
-    return float(value)
-
-
 def _check_map(strength) -> np.ndarray:
     """``strength`` as an array, checked: non-empty, 2-D, finite real numbers."""
     s = np.asarray(strength)
@@ -134,7 +122,7 @@ def thin_edges_sweep(strength, thresholds) -> list[np.ndarray]:
     protocol, the BSDS benchmark) pays for the non-maximum suppression once.
     """
     for threshold in thresholds:
-        check_number(threshold, "threshold")
+        check_number(threshold, name="threshold")
     s = _check_map(strength)
     crest = non_maximum_suppression(s)
     return [thin(crest & (s > threshold)) for threshold in thresholds]
@@ -145,12 +133,6 @@ def thin_edges_sweep(strength, thresholds) -> list[np.ndarray]:
 # that map smoothed again with radius 4.
 _NMS_SMOOTHING = 1
 _ORIENTATION_SMOOTHING = 4
-
-
-def _check_int(value, name: str, minimum: int) -> int:
-    if isinstance(value, bool) or not isinstance(value, (int, np.integer)) or value < minimum:
-        raise ValueError(f"Invalid {name}. Should be an integer >= {minimum}. Got: {value!r}")
-    return int(value)
 
 
 def _conv_tri(image: np.ndarray, radius: int) -> np.ndarray:
@@ -232,7 +214,7 @@ def edge_orientation(strength, *, smoothing: int = _ORIENTATION_SMOOTHING) -> np
     0.0
     """
     s = _check_map(strength).astype(np.float64)
-    smoothing = _check_int(smoothing, "smoothing", 0)
+    smoothing = check_int(smoothing, name="smoothing", minimum=0)
     smoothed = _conv_tri(s, smoothing) if smoothing else s
     ox, oy = _gradient2(smoothed)
     oxx, _ = _gradient2(ox)
@@ -307,9 +289,9 @@ def edge_nms(strength, *, radius: int = 1, border: int = 5, multiplier: float = 
     array([7])
     """
     s = _check_map(strength).astype(np.float64)
-    radius = _check_int(radius, "radius", 1)
-    border = _check_int(border, "border", 0)
-    multiplier = check_number(multiplier, "multiplier", positive=True)
+    radius = check_int(radius, name="radius")
+    border = check_int(border, name="border", minimum=0)
+    multiplier = check_number(multiplier, name="multiplier", positive=True)
     e = _conv_tri(s, _NMS_SMOOTHING)
     angle = edge_orientation(e)
     h, w = e.shape

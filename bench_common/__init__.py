@@ -2,6 +2,8 @@
 
 - :mod:`bench_common.atomic`: atomic file writes (a reader sees the old file or the
   whole new one);
+- :mod:`bench_common.checks`: the integer and finite-number argument checks, with the
+  suite's one error format;
 - :mod:`bench_common.naming`: the "Unknown x 'y'. Did you mean ...?" error of every
   name lookup (shapes, degradations, methods, metrics).
 

@@ -13,7 +13,8 @@ import signal
 from collections.abc import Callable, Iterable, Iterator
 from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
 
-from baselines.registry import unknown_name_error
+from bench_common.checks import check_int
+from bench_common.naming import unknown_name_error
 
 __all__ = ["EXECUTORS", "DaskExecutor", "Executor", "LocalExecutor", "make_executor"]
 
@@ -21,9 +22,7 @@ __all__ = ["EXECUTORS", "DaskExecutor", "Executor", "LocalExecutor", "make_execu
 def _check_workers(workers) -> int:
     if workers is None:
         return os.cpu_count() or 1
-    if isinstance(workers, bool) or not isinstance(workers, int) or workers < 1:
-        raise ValueError(f"Invalid workers. Should be an integer >= 1. Got: {workers!r}")
-    return workers
+    return check_int(workers, name="workers")
 
 
 class Executor:

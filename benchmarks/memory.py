@@ -32,6 +32,8 @@ import sys
 import time
 from pathlib import Path
 
+from bench_common.checks import check_number
+
 __all__ = ["measure", "main"]
 
 _PAGE = os.sysconf("SC_PAGE_SIZE")
@@ -99,8 +101,7 @@ def measure(command: list[str], *, interval: float = 0.2) -> dict:
     """
     if not command:
         raise ValueError("Invalid command. Should be a non-empty list. Got: []")
-    if isinstance(interval, bool) or not isinstance(interval, (int, float)) or not interval > 0:
-        raise ValueError(f"Invalid interval. Should be a number > 0. Got: {interval!r}")
+    check_number(interval, name="interval", positive=True)
     start = time.perf_counter()
     proc = subprocess.Popen(command)
     peak_rss = peak_pss = peak_procs = samples = 0

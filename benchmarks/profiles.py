@@ -41,7 +41,7 @@ if sys.version_info >= (3, 11):
 else:  # pragma: no cover
     import tomli as tomllib
 
-from baselines.registry import unknown_name_error
+from bench_common.naming import unknown_name_error
 
 __all__ = ["MethodSpec", "Profile", "SceneGroup", "load_profile", "profile_names"]
 

@@ -21,6 +21,7 @@ import numpy as np
 from tqdm import tqdm
 
 from bench_common.atomic import atomic_path
+from bench_common.checks import check_int
 
 __all__ = ["MethodStats", "annotate", "open_source", "parse_size", "stream"]
 
@@ -159,10 +160,8 @@ def stream(
     """
     if not detectors:
         raise ValueError("Invalid detectors. Should name at least one method. Got: {}")
-    if max_frames is not None and (
-        isinstance(max_frames, bool) or not isinstance(max_frames, int) or max_frames < 1
-    ):
-        raise ValueError(f"Invalid max_frames. Should be an integer >= 1. Got: {max_frames!r}")
+    if max_frames is not None:
+        check_int(max_frames, name="max_frames")
     out = None if out is None else Path(out)
     if out is not None and out.suffix.lower() not in FOURCC:
         raise ValueError(f"Invalid out. Should end in {', '.join(FOURCC)}. Got: {str(out)!r}")

@@ -30,6 +30,8 @@ import numpy as np
 from scipy.sparse import coo_matrix, csr_matrix
 from scipy.sparse.csgraph import connected_components, min_weight_full_bipartite_matching
 
+from bench_common.checks import check_number
+
 __all__ = ["CandidatePairs", "correspond_pixels", "match_radius"]
 
 
@@ -53,8 +55,7 @@ def match_radius(shape, *, max_dist: float = 0.0075) -> float:
     >>> round(match_radius((321, 481)), 3)
     4.337
     """
-    if not (isinstance(max_dist, (int, float)) and np.isfinite(max_dist) and max_dist > 0):
-        raise ValueError(f"Invalid max_dist. Should be a number > 0. Got: {max_dist!r}")
+    check_number(max_dist, name="max_dist", positive=True)
     return float(max_dist) * float(np.hypot(shape[0], shape[1]))
 
 

@@ -14,6 +14,8 @@ from dataclasses import dataclass, field
 import numpy as np
 from skimage.morphology import thin as _thin
 
+from bench_common.checks import check_int
+
 from .correspond import CandidatePairs, match_radius
 
 __all__ = [
@@ -44,8 +46,7 @@ def thresholds(n: int = 99) -> np.ndarray:
     >>> thresholds(3)
     array([0.25, 0.5 , 0.75])
     """
-    if isinstance(n, bool) or not isinstance(n, (int, np.integer)) or n < 1:
-        raise ValueError(f"Invalid n. Should be an integer >= 1. Got: {n!r}")
+    check_int(n, name="n")
     return np.arange(1, n + 1, dtype=np.float64) / (n + 1)
 
 

@@ -22,6 +22,7 @@ from tqdm import tqdm
 
 from baselines.model_cache import sha256_file
 from bench_common.atomic import atomic_write_json
+from bench_common.checks import check_int
 from benchmarks.executor import make_executor
 
 from .evaluate import (
@@ -232,8 +233,8 @@ def evaluate_split(
     """
     if (method is None) == (predictions is None):
         raise ValueError("Give exactly one of method or predictions.")
-    if limit is not None and (isinstance(limit, bool) or not isinstance(limit, int) or limit < 1):
-        raise ValueError(f"Invalid limit. Should be an integer >= 1. Got: {limit!r}")
+    if limit is not None:
+        check_int(limit, name="limit")
     items = list_bsds(root, split)
     if limit is not None:
         items = items[:limit]

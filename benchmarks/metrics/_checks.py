@@ -2,12 +2,9 @@
 
 from __future__ import annotations
 
-import math
-import numbers
-
 import numpy as np
 
-__all__ = ["check_edge_map", "check_pair", "check_positive", "check_same_shape"]
+__all__ = ["check_edge_map", "check_pair", "check_same_shape"]
 
 
 def check_edge_map(array, *, name: str) -> np.ndarray:
@@ -43,15 +40,3 @@ def check_pair(pred, gt, *, gt_name: str = "gt") -> tuple[np.ndarray, np.ndarray
     gt = check_edge_map(gt, name=gt_name)
     check_same_shape(gt, name=gt_name, like=pred, like_name="pred")
     return pred, gt
-
-
-def check_positive(value, *, name: str) -> float:
-    """A finite real number > 0 (bools are refused: ``True`` is not a distance)."""
-    if (
-        isinstance(value, bool)
-        or not isinstance(value, numbers.Real)
-        or not math.isfinite(value)
-        or value <= 0
-    ):
-        raise ValueError(f"Invalid {name}. Should be a finite number > 0. Got: {value!r}")
-    return float(value)

@@ -15,7 +15,9 @@ from scipy.sparse import csr_matrix
 from scipy.sparse.csgraph import maximum_bipartite_matching
 from scipy.spatial import cKDTree
 
-from ._checks import check_pair, check_positive
+from bench_common.checks import check_number
+
+from ._checks import check_pair
 from ._counts import f1_from, precision_recall
 
 __all__ = ["BSDS_FRACTION", "boundary_scores", "bsds_max_dist", "match_edges"]
@@ -69,7 +71,7 @@ def _resolve_max_dist(max_dist, shape) -> float:
                 f"Invalid max_dist. Should be a number > 0 or 'bsds'. Got: {max_dist!r}"
             )
         return bsds_max_dist(shape)
-    return check_positive(max_dist, name="max_dist")
+    return check_number(max_dist, name="max_dist", positive=True)
 
 
 def _maximum_matching(p: np.ndarray, g: np.ndarray, max_dist: float) -> tuple[np.ndarray, ...]:

@@ -14,9 +14,10 @@ from collections.abc import Mapping
 import numpy as np
 from scipy.ndimage import distance_transform_edt
 
-from baselines.registry import unknown_name_error
+from bench_common.checks import check_number
+from bench_common.naming import unknown_name_error
 
-from ._checks import check_edge_map, check_pair, check_positive, check_same_shape
+from ._checks import check_edge_map, check_pair, check_same_shape
 
 __all__ = [
     "GEOMETRY_KINDS",
@@ -105,7 +106,7 @@ def _distances_to_geometry(points: np.ndarray, geometry) -> np.ndarray:
             ) from None
         if not np.isfinite(center).all():
             raise ValueError(f"Invalid geometry['center']. Should be finite. Got: {center!r}")
-        radius = check_positive(geometry.get("radius"), name="geometry['radius']")
+        radius = check_number(geometry.get("radius"), name="geometry['radius']", positive=True)
         return np.abs(np.hypot(xy[:, 0] - center[0], xy[:, 1] - center[1]) - radius)
     return _distances_to_segments(xy, *_segments(geometry))
 
@@ -262,7 +263,7 @@ def pratt_fom(pred, gt, *, alpha=1 / 9) -> float:
     0.9
     """
     pred, gt = check_pair(pred, gt)
-    alpha = check_positive(alpha, name="alpha")
+    alpha = check_number(alpha, name="alpha", positive=True)
     return _pratt(_distances_to_pixels(np.argwhere(pred), gt), int(np.count_nonzero(gt)), alpha)
 
 
@@ -300,7 +301,7 @@ def distance_scores(pred, gt, *, geometry=None, alpha=1 / 9) -> dict[str, float]
     {'pratt_fom': 1.0, 'mean_dist': 0.0, 'hausdorff': 0.0}
     """
     pred, gt = check_pair(pred, gt)
-    alpha = check_positive(alpha, name="alpha")
+    alpha = check_number(alpha, name="alpha", positive=True)
     to_gt = _distances_to_pixels(np.argwhere(pred), gt)
     if geometry is None:
         located = (to_gt, not gt.any(), gt.shape)

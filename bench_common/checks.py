@@ -1,0 +1,59 @@
+"""Argument checks shared by every package of the suite but ``csm``.
+
+Each raises a ``ValueError`` that names the parameter and shows the value received,
+in the one format of the suite: ``Invalid <name>. Should be <rule>. Got: <value>``.
+Bools are refused everywhere: ``True`` is not a count, a seed or a distance.
+(``csm`` imports no other package, so it keeps its own ``check_block`` and
+``check_threshold``.)
+"""
+
+from __future__ import annotations
+
+import math
+import numbers
+
+import numpy as np
+
+__all__ = ["check_int", "check_number", "is_integer"]
+
+
+def is_integer(value) -> bool:
+    """True for Python and NumPy integers, False for bools and everything else."""
+    return isinstance(value, numbers.Integral) and not isinstance(value, (bool, np.bool_))
+
+
+def check_int(value, *, name: str, minimum: int = 1) -> int:
+    """``value`` as an int, or a ValueError unless it is an integer >= ``minimum``.
+
+    Examples
+    --------
+    >>> check_int(3, name="workers")
+    3
+    >>> check_int(0, name="workers")
+    Traceback (most recent call last):
+    ...
+    ValueError: Invalid workers. Should be an integer >= 1. Got: 0
+    """
+    if not is_integer(value) or value < minimum:
+        raise ValueError(f"Invalid {name}. Should be an integer >= {minimum}. Got: {value!r}")
+    return int(value)
+
+
+def check_number(value, *, name: str, positive: bool = False) -> float:
+    """``value`` as a float, or a ValueError unless it is a finite real number
+    (and > 0 when ``positive``).
+
+    Examples
+    --------
+    >>> check_number(0.5, name="threshold")
+    0.5
+    >>> check_number(float("nan"), name="alpha", positive=True)
+    Traceback (most recent call last):
+    ...
+    ValueError: Invalid alpha. Should be a finite number > 0. Got: nan
+    """
+    real = isinstance(value, numbers.Real) and not isinstance(value, (bool, np.bool_))
+    if not real or not math.isfinite(value) or (positive and not value > 0):
+        rule = "a finite number > 0" if positive else "a finite number"
+        raise ValueError(f"Invalid {name}. Should be {rule}. Got: {value!r}")
+    return float(value)
