@@ -301,8 +301,10 @@ class PairDifferences:
     -----
     Both arrays are stored so that the pixels a tile sums are consecutive rows: the
     column differences as (H, W - 1), the row differences transposed, (W, H - 1).
-    Block sums are then reshapes summed over their middle axis, and lines are spread
-    over a tile by repeating rows, both contiguous passes in C.
+    Block sums then add consecutive rows (a reshape summed over its middle axis, or
+    saturated ``cv2.add`` of row-strided views), contiguous passes in C. Vertical lines
+    are spread down their tiles by repeating rows; horizontal lines are transposed
+    while one value per tile and spread along the columns (see :meth:`lines_to_edges`).
 
     For uint8 input the squares are exact uint16 integers (differences are at most
     255). Tile sums are float32, exact while a tile holds at most 258 squares (below
@@ -464,7 +466,7 @@ class PairDifferences:
         lines : iterable of (m, n, horizontal, vertical)
             Block size and boolean tile arrays shaped as :meth:`tile_distances`'s.
         out : ndarray of bool, optional
-            A C-contiguous (H, W) buffer to write the result into.
+            An (H, W) bool buffer to write the result into (fastest when C-contiguous).
 
         Returns
         -------
