@@ -180,8 +180,10 @@ class OnnxEdgeModel:
 
     Examples
     --------
-    >>> model = OnnxEdgeModel("pidinet.onnx", scale=1 / 255)  # doctest: +SKIP
-    >>> edges = model(image)  # float32 (H, W)  # doctest: +SKIP
+    With an exported model file at hand (none ships with the package)::
+
+        model = OnnxEdgeModel("pidinet.onnx", scale=1 / 255)
+        edges = model(image)  # float32 (H, W)
     """
 
     def __init__(

@@ -160,8 +160,10 @@ def load_bsds(root, split: str) -> Iterator[tuple[str, np.ndarray, list[np.ndarr
 
     Examples
     --------
-    >>> for image_id, image, boundaries in load_bsds("BSDS500/data", "val"):  # doctest: +SKIP
-    ...     print(image_id, image.shape, len(boundaries))
+    With the data set unpacked in ``BSDS500/data``::
+
+        for image_id, image, boundaries in load_bsds("BSDS500/data", "val"):
+            print(image_id, image.shape, len(boundaries))
     """
     items = list_bsds(root, split)
     return _iterate(items)
