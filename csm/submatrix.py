@@ -139,10 +139,19 @@ class Config:
                 f"Invalid config. Should be a csm.Config or an (m, n, threshold) triple. "
                 f"Got: {config!r}"
             ) from None
-        return cls(m, n, threshold)
+        try:
+            return _config_of(m, n, threshold)
+        except TypeError:  # an unhashable value: checked (and refused) uncached
+            return cls(m, n, threshold)
 
     def to_dict(self) -> dict:
         return {"m": self.m, "n": self.n, "threshold": self.threshold}
+
+
+@functools.lru_cache(maxsize=256, typed=True)  # the same triples come back frame after frame
+def _config_of(m, n, threshold) -> Config:
+    """A checked :class:`Config`, cached by value and type (so ``True`` is not ``1``)."""
+    return Config(m, n, threshold)
 
 
 def _segment_lengths(length: int, size: int) -> np.ndarray:

@@ -474,6 +474,28 @@ class TestCombined:
         with pytest.raises(ValueError, match="at least one"):
             combined_edges(np.zeros((4, 4), np.uint8), [])
 
+    @pytest.mark.parametrize(
+        "good, bad",
+        [
+            ((1, 2, 60), (True, 2, 60)),
+            ((2, 1, 5.0), (2, np.True_, 5.0)),
+            ((2, 3, 0), (2, 3, False)),
+        ],
+    )
+    def test_triples_are_checked_by_type_not_only_value(self, good, bad):
+        # Triples are cached (Config.coerce): True == 1 must not pass as a cached 1.
+        assert Config.coerce(good) == Config(*good)
+        with pytest.raises(ValueError, match="Got: (np\\.)?(True|False)"):
+            Config.coerce(bad)
+        with pytest.raises(ValueError, match="Invalid block m"):
+            Config.coerce(([1], 2, 3))  # unhashable: checked without the cache
+
+    def test_coerced_triples_are_equal_frozen_configs(self):
+        first, again = Config.coerce((4, 2, 30)), Config.coerce((4, 2, 30))
+        assert first == again == Config(4, 2, 30.0)
+        with pytest.raises(AttributeError):
+            first.m = 8  # shared between callers, so it must stay immutable
+
     def test_single_triple_is_one_config(self):
         img = np.zeros((4, 4), np.uint8)
         img[2:] = 50
