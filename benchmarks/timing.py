@@ -4,7 +4,8 @@ The ``benchmarks/bench_*.py`` files (pytest-benchmark, run by ``csm-bench bench`
 tag every benchmark with ``extra_info["method"]`` and ``extra_info["size"]``.
 :func:`timing_table` takes each benchmark's median and divides it by the median of
 ``cv2.Canny`` on the same frame size measured in the same run: absolute times on a
-shared machine are noise, ratios within one run are not (much). The speed targets of
+shared machine are noise, ratios within one run are not (much). Each row also keeps
+the quartiles of its rounds, so the table shows how much noise there was. The speed targets of
 issue 6 are marked pass/fail in the table, never asserted.
 
 Run ``python -m benchmarks.timing BENCHMARK_JSON [--out RESULTS_DIR]`` to print the
@@ -105,18 +106,25 @@ def timing_table(benchmarks) -> list[dict]:
         One per benchmark: ``method`` (``extra_info["method"]``, else the test name
         without ``test_``),
         ``size`` (``extra_info["size"]``, else ""), ``time_s`` (median),
+        ``q1_s`` and ``q3_s`` (first and third quartiles of the rounds: the spread a
+        shared machine puts on the median), ``rounds``,
         ``ratio_to_canny`` (``time_s`` over the median of :data:`REFERENCE` at the
         same size, None without one), ``target`` (text or None) and
-        ``meets_target`` (bool, None without a target).
+        ``meets_target`` (bool, None without a target). Quartiles and rounds are
+        None when the JSON lacks them.
     """
     rows = []
     for bench in _load(benchmarks):
         info = bench.get("extra_info") or {}
+        stats = bench["stats"]
         rows.append(
             {
                 "method": str(info.get("method", bench.get("name", "?").removeprefix("test_"))),
                 "size": str(info.get("size", "")),
-                "time_s": float(bench["stats"]["median"]),
+                "time_s": float(stats["median"]),
+                "q1_s": _optional(stats.get("q1"), float),
+                "q3_s": _optional(stats.get("q3"), float),
+                "rounds": _optional(stats.get("rounds"), int),
             }
         )
     reference = {r["size"]: r["time_s"] for r in rows if r["method"] == REFERENCE}
@@ -134,6 +142,10 @@ def timing_table(benchmarks) -> list[dict]:
     return rows
 
 
+def _optional(value, kind):
+    return None if value is None else kind(value)
+
+
 def _seconds(value: float) -> str:
     if value >= 1:
         return f"{value:.2f} s"
@@ -143,19 +155,24 @@ def _seconds(value: float) -> str:
 
 
 def format_markdown(rows: list[dict]) -> str:
-    """The timing table as Markdown: method, size, median, ratio to Canny, target."""
+    """The timing table as Markdown: method, size, median, IQR, rounds, ratio to Canny,
+    target."""
     lines = [
-        f"| method | size | median | x {REFERENCE} | target |",
-        "|---|---|---:|---:|---|",
+        f"| method | size | median | IQR | rounds | x {REFERENCE} | target |",
+        "|---|---|---:|---:|---:|---:|---|",
     ]
     for r in rows:
         ratio = "" if r["ratio_to_canny"] is None else f"{r['ratio_to_canny']:.2f}"
+        q1, q3 = r.get("q1_s"), r.get("q3_s")
+        spread = "" if q1 is None or q3 is None else f"{_seconds(q1)} - {_seconds(q3)}"
+        rounds = "" if r.get("rounds") is None else str(r["rounds"])
         target = ""
         if r["target"] is not None:
             mark = {True: "PASS", False: "FAIL", None: "n/a"}[r["meets_target"]]
             target = f"{r['target']}: {mark}"
         lines.append(
-            f"| {r['method']} | {r['size']} | {_seconds(r['time_s'])} | {ratio} | {target} |"
+            f"| {r['method']} | {r['size']} | {_seconds(r['time_s'])} | {spread} | {rounds} "
+            f"| {ratio} | {target} |"
         )
     return "\n".join(lines)
 
@@ -163,7 +180,8 @@ def format_markdown(rows: list[dict]) -> str:
 def write_timing(rows: list[dict], out) -> Path:
     """Write ``timing.json`` (the rows, NaN-free) into the results directory ``out``.
 
-    Each row holds ``method, size, time_s, ratio_to_canny, target, meets_target``.
+    Each row holds ``method, size, time_s, q1_s, q3_s, rounds, ratio_to_canny, target,
+    meets_target``.
     """
     clean = [
         {k: (None if isinstance(v, float) and not math.isfinite(v) else v) for k, v in r.items()}

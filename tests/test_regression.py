@@ -371,8 +371,11 @@ class TestCommittedBaseline:
         assert set(base["values"]) == labels
 
 
-def _bench(name, median, **info):
-    return {"name": name, "stats": {"median": median}, "extra_info": info}
+def _bench(name, median, *, spread=None, **info):
+    stats = {"median": median}
+    if spread is not None:  # (q1, q3, rounds), as pytest-benchmark writes them
+        stats.update(zip(("q1", "q3", "rounds"), spread))
+    return {"name": name, "stats": stats, "extra_info": info}
 
 
 class TestTimingTable:
@@ -381,7 +384,13 @@ class TestTimingTable:
         return {
             "benchmarks": [
                 _bench("a", 0.002, method="cv2.Canny", size="640x480"),
-                _bench("b", 0.0008, method="csm.combined_edges, 2 configs", size="640x480"),
+                _bench(
+                    "b",
+                    0.0008,
+                    spread=(0.00075, 0.00090, 412),
+                    method="csm.combined_edges, 2 configs",
+                    size="640x480",
+                ),
                 _bench("c", 0.004, method="csm.combined_edges, 2 configs", size="256x256"),
                 _bench("d", 0.06, method="boundary_scores (tolerance)", size="640x480"),
                 _bench("test_ga", 1.5),
@@ -399,14 +408,20 @@ class TestTimingTable:
         assert (rows[3]["target"], rows[3]["meets_target"]) == ("< 50 ms", False)
         assert rows[4]["size"] == "" and rows[4]["ratio_to_canny"] is None
 
+    def test_spread_is_kept_when_recorded(self, data):
+        rows = timing.timing_table(data)
+        assert (rows[1]["q1_s"], rows[1]["q3_s"], rows[1]["rounds"]) == (0.00075, 0.0009, 412)
+        assert (rows[0]["q1_s"], rows[0]["q3_s"], rows[0]["rounds"]) == (None, None, None)
+
     def test_markdown(self, data):
         lines = timing.format_markdown(timing.timing_table(data)).splitlines()
-        assert lines[0] == "| method | size | median | x cv2.Canny | target |"
+        assert lines[0] == "| method | size | median | IQR | rounds | x cv2.Canny | target |"
         assert lines[3] == (
-            "| csm.combined_edges, 2 configs | 640x480 | 800.0 us | 0.40 | <= 0.5 x Canny: PASS |"
+            "| csm.combined_edges, 2 configs | 640x480 | 800.0 us | 750.0 us - 900.0 us | 412 "
+            "| 0.40 | <= 0.5 x Canny: PASS |"
         )
         assert "60.00 ms" in lines[5] and "FAIL" in lines[5]
-        assert lines[6] == "| ga |  | 1.50 s |  |  |"
+        assert lines[6] == "| ga |  | 1.50 s |  |  |  |  |"
 
     def test_file_and_timing_json(self, data, tmp_path, capsys):
         (tmp_path / "bench.json").write_text(json.dumps(data))
