@@ -10,7 +10,8 @@ issue 6 are marked pass/fail in the table, never asserted.
 
 Run ``python -m benchmarks.timing BENCHMARK_JSON [--out RESULTS_DIR]`` to print the
 table (Markdown) and write ``timing.json`` into the results directory, where the
-report picks it up.
+report picks it up. The file says where its times come from (:func:`timing_source`):
+a report built from one run may show the timings of another.
 """
 
 from __future__ import annotations
@@ -32,6 +33,8 @@ __all__ = [
     "TARGETS",
     "bench_frame",
     "format_markdown",
+    "read_timing",
+    "timing_source",
     "timing_table",
     "write_timing",
 ]
@@ -75,13 +78,18 @@ def bench_frame(size: str) -> np.ndarray:
     return image
 
 
-def _load(benchmarks) -> list[dict]:
+def _parse(benchmarks):
     if isinstance(benchmarks, (str, Path)):
         path = Path(benchmarks)
         try:
-            benchmarks = json.loads(path.read_text(encoding="utf-8"))
+            return json.loads(path.read_text(encoding="utf-8"))
         except (OSError, ValueError) as exc:
             raise ValueError(f"Invalid benchmark JSON {str(path)!r}: {exc}") from None
+    return benchmarks
+
+
+def _load(benchmarks) -> list[dict]:
+    benchmarks = _parse(benchmarks)
     if isinstance(benchmarks, dict):
         benchmarks = benchmarks.get("benchmarks")
     if not isinstance(benchmarks, list):
@@ -142,6 +150,37 @@ def timing_table(benchmarks) -> list[dict]:
     return rows
 
 
+def timing_source(benchmarks) -> dict:
+    """Where the times of a pytest-benchmark JSON come from.
+
+    Parameters
+    ----------
+    benchmarks : str, Path or dict
+        A ``--benchmark-json`` file or its parsed content.
+
+    Returns
+    -------
+    dict
+        ``datetime`` of the run, ``commit`` and ``dirty`` (uncommitted changes) of the
+        code it timed, ``cpu``, ``cpus``, ``python`` and ``pytest_benchmark`` (its
+        version); a key is None when the JSON lacks it (a bare list gives all None).
+    """
+    data = _parse(benchmarks)
+    data = data if isinstance(data, dict) else {}
+    commit = data.get("commit_info") or {}
+    machine = data.get("machine_info") or {}
+    cpu = machine.get("cpu") or {}
+    return {
+        "datetime": data.get("datetime"),
+        "commit": commit.get("id"),
+        "dirty": commit.get("dirty"),
+        "cpu": cpu.get("brand_raw"),
+        "cpus": cpu.get("count"),
+        "python": machine.get("python_version"),
+        "pytest_benchmark": data.get("version"),
+    }
+
+
 def _optional(value, kind):
     return None if value is None else kind(value)
 
@@ -177,19 +216,44 @@ def format_markdown(rows: list[dict]) -> str:
     return "\n".join(lines)
 
 
-def write_timing(rows: list[dict], out) -> Path:
-    """Write ``timing.json`` (the rows, NaN-free) into the results directory ``out``.
+def write_timing(rows: list[dict], out, *, source: dict | None = None) -> Path:
+    """Write ``timing.json`` into the results directory ``out``.
 
-    Each row holds ``method, size, time_s, q1_s, q3_s, rounds, ratio_to_canny, target,
-    meets_target``.
+    The file holds ``{"source": source, "rows": rows}``: ``source`` as given by
+    :func:`timing_source` (None if unknown), and the rows NaN-free, each with
+    ``method, size, time_s, q1_s, q3_s, rounds, ratio_to_canny, target, meets_target``.
     """
     clean = [
         {k: (None if isinstance(v, float) and not math.isfinite(v) else v) for k, v in r.items()}
         for r in rows
     ]
     # Key order kept (not sorted): the report shows the columns in this order.
-    text = json.dumps(clean, indent=2, allow_nan=False)
+    text = json.dumps({"source": source, "rows": clean}, indent=2, allow_nan=False)
     return atomic_write_text(Path(out) / "timing.json", text + "\n")
+
+
+def read_timing(path) -> tuple[list[dict], dict | None]:
+    """The rows and source of a ``timing.json``; an older file (a bare list of rows)
+    has no source (None).
+
+    Raises
+    ------
+    ValueError
+        If the file cannot be read or holds neither form.
+    """
+    path = Path(path)
+    try:
+        data = json.loads(path.read_text(encoding="utf-8"))
+    except (OSError, ValueError) as exc:
+        raise ValueError(f"Invalid timing file {str(path)!r}: {exc}") from None
+    if isinstance(data, list):
+        return data, None
+    if isinstance(data, dict) and isinstance(data.get("rows"), list):
+        return data["rows"], data.get("source")
+    raise ValueError(
+        f"Invalid timing file {str(path)!r}. Should hold {{'source': ..., 'rows': [...]}}. "
+        f"Got: {type(data).__name__}"
+    )
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -207,7 +271,7 @@ def main(argv: list[str] | None = None) -> int:
         return 2
     print(format_markdown(rows))
     if args.out is not None:
-        print(f"timing: {write_timing(rows, args.out)}")
+        print(f"timing: {write_timing(rows, args.out, source=timing_source(args.json))}")
     return 0
 
 

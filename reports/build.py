@@ -16,6 +16,7 @@ import numpy as np
 import pandas as pd
 
 from bench_common.atomic import atomic_write_bytes, atomic_write_csv, atomic_write_text
+from benchmarks import timing
 from benchmarks.runner import CASE_COLUMNS, read_results
 
 from . import figures as F
@@ -558,18 +559,37 @@ def _shine(ctx: _Context) -> list:
     return blocks
 
 
+def _timing_source_text(source: dict | None, prov: dict) -> str:
+    """Which run the timing benchmarks come from, and whether it timed this run's code."""
+    if not source or not source.get("commit"):
+        return "The file does not say which run or code it timed."
+    commit = source["commit"]
+    text = f"Timed at commit `{commit[:12]}`" + (
+        " with uncommitted changes" if source.get("dirty") else ""
+    )
+    text += (
+        f" on {source.get('datetime') or 'an unknown date'}, "
+        f"{source.get('cpu') or 'an unknown CPU'} ({source.get('cpus') or '?'} logical CPUs)"
+    )
+    results_commit = prov.get("git", {}).get("commit")
+    if results_commit and results_commit != commit:
+        text += f"; the results above come from commit `{results_commit[:12]}`"
+    return text + "."
+
+
 def _timing(ctx: _Context) -> list:
     prov, prof = ctx.provenance, ctx.profile
     size = prof.get("size", ["?", "?"])
     blocks = [Heading("Timing")]
     timing_path = ctx.results_dir / "timing.json"
     if timing_path.is_file():
-        bench = pd.DataFrame(json.loads(timing_path.read_text()))
+        rows, source = timing.read_timing(timing_path)
+        bench = pd.DataFrame(rows)
         blocks += [
             Paragraph(
                 "From the timing benchmarks (`timing.json`, pytest-benchmark, "
                 "single-threaded): each method against `cv2.Canny` on the same frame, "
-                "measured in the same run."
+                f"measured in the same run. {_timing_source_text(source, prov)}"
             ),
             ctx.add_table(
                 "timing_benchmarks",

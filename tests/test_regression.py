@@ -424,12 +424,45 @@ class TestTimingTable:
         assert lines[6] == "| ga |  | 1.50 s |  |  |  |  |"
 
     def test_file_and_timing_json(self, data, tmp_path, capsys):
+        data = {
+            **data,
+            "datetime": "2026-12-13T11:29:13+00:00",
+            "version": "5.3.1",
+            "commit_info": {"id": "d1f23f509bb85ffbdfe036834aa225976afeb4f7", "dirty": True},
+            "machine_info": {"python_version": "3.11.7", "cpu": {"brand_raw": "Xeon", "count": 2}},
+        }
         (tmp_path / "bench.json").write_text(json.dumps(data))
         assert timing.main([str(tmp_path / "bench.json"), "--out", str(tmp_path)]) == 0
         assert "| cv2.Canny | 640x480 |" in capsys.readouterr().out
-        rows = json.loads((tmp_path / "timing.json").read_text())
+        rows, source = timing.read_timing(tmp_path / "timing.json")
         assert len(rows) == 5
         assert {"method", "size", "time_s", "ratio_to_canny"} <= set(rows[0])
+        assert source == {
+            "datetime": "2026-12-13T11:29:13+00:00",
+            "commit": "d1f23f509bb85ffbdfe036834aa225976afeb4f7",
+            "dirty": True,
+            "cpu": "Xeon",
+            "cpus": 2,
+            "python": "3.11.7",
+            "pytest_benchmark": "5.3.1",
+        }
+
+    def test_source_unknown_without_metadata(self, data):
+        assert set(timing.timing_source(data["benchmarks"]).values()) == {None}
+        assert timing.timing_source(data)["commit"] is None
+
+    def test_read_timing_accepts_the_older_bare_list(self, tmp_path):
+        (tmp_path / "timing.json").write_text(json.dumps([{"method": "csm", "time_s": 1.0}]))
+        assert timing.read_timing(tmp_path / "timing.json") == (
+            [{"method": "csm", "time_s": 1.0}],
+            None,
+        )
+        (tmp_path / "timing.json").write_text(json.dumps({"rows": 3}))
+        with pytest.raises(ValueError, match="Invalid timing file .*Got: dict"):
+            timing.read_timing(tmp_path / "timing.json")
+        (tmp_path / "timing.json").write_text("{")
+        with pytest.raises(ValueError, match="Invalid timing file"):
+            timing.read_timing(tmp_path / "timing.json")
 
     def test_invalid(self, tmp_path, capsys):
         with pytest.raises(ValueError, match="Should be pytest-benchmark JSON"):

@@ -500,7 +500,29 @@ class TestBuildReport:
         paths = build_report(tmp_path)
         md = paths["markdown"].read_text()
         assert "| csm | 640x480 | 0.0010 | 0.4000 |" in md
+        assert "The file does not say which run or code it timed." in md  # a bare list
         assert any(p.name == "optimizers.png" for p in paths["figures"])
+
+    @pytest.mark.parametrize("same_commit", [True, False])
+    def test_timing_source_is_stated(self, tmp_path, same_commit):
+        from benchmarks.timing import write_timing
+
+        table = _table(groups=("shapes",))
+        metadata = _metadata(table)
+        results_commit = metadata["provenance"]["git"]["commit"]
+        commit = results_commit if same_commit else "f" * 40
+        write_results(tmp_path, table, pd.DataFrame(), metadata)
+        rows = [{"method": "csm", "size": "640x480", "time_s": 0.001, "ratio_to_canny": 0.4}]
+        source = {"datetime": "2026-12-13T11:29", "commit": commit, "dirty": True}
+        source |= {"cpu": "Xeon", "cpus": 2}
+        write_timing(rows, tmp_path, source=source)
+        md = build_report(tmp_path)["markdown"].read_text()
+        assert (
+            f"Timed at commit `{commit[:12]}` with uncommitted changes on 2026-12-13T11:29, "
+            "Xeon (2 logical CPUs)"
+        ) in md
+        other = f"the results above come from commit `{results_commit[:12]}`"
+        assert (other in md) is not same_commit
 
     def test_missing_columns(self, tmp_path):
         table = _table(groups=("shapes",)).drop(columns=["f1", "seed"])

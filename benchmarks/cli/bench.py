@@ -139,7 +139,8 @@ def _timing(args) -> int:
         return 1
     rows = timing.timing_table(json_path)
     print(timing.format_markdown(rows))
-    print(f"timing: {timing.write_timing(rows, args.out)}")
+    source = timing.timing_source(json_path)
+    print(f"timing: {timing.write_timing(rows, args.out, source=source)}")
     return 0 if code == 0 else 1
 
 
