@@ -5,8 +5,8 @@ tag every benchmark with ``extra_info["method"]`` and ``extra_info["size"]``.
 :func:`timing_table` takes each benchmark's median and divides it by the median of
 ``cv2.Canny`` on the same frame size measured in the same run: absolute times on a
 shared machine are noise, ratios within one run are not (much). Each row also keeps
-the quartiles of its rounds, so the table shows how much noise there was. The speed targets of
-issue 6 are marked pass/fail in the table, never asserted.
+the quartiles of its rounds, so the table shows how much noise there was. The speed
+targets of issue 6 are marked pass/fail in the table, never asserted.
 
 Run ``python -m benchmarks.timing BENCHMARK_JSON [--out RESULTS_DIR]`` to print the
 table (Markdown) and write ``timing.json`` into the results directory, where the
@@ -33,6 +33,7 @@ __all__ = [
     "TARGETS",
     "bench_frame",
     "format_markdown",
+    "load_benchmarks",
     "read_timing",
     "timing_source",
     "timing_table",
@@ -78,7 +79,15 @@ def bench_frame(size: str) -> np.ndarray:
     return image
 
 
-def _parse(benchmarks):
+def load_benchmarks(benchmarks):
+    """A ``--benchmark-json`` file parsed (anything else is returned as it is), so that
+    :func:`timing_table` and :func:`timing_source` can share one read of the file.
+
+    Raises
+    ------
+    ValueError
+        If the file cannot be read or is not JSON.
+    """
     if isinstance(benchmarks, (str, Path)):
         path = Path(benchmarks)
         try:
@@ -88,8 +97,8 @@ def _parse(benchmarks):
     return benchmarks
 
 
-def _load(benchmarks) -> list[dict]:
-    benchmarks = _parse(benchmarks)
+def _benchmark_list(benchmarks) -> list[dict]:
+    benchmarks = load_benchmarks(benchmarks)
     if isinstance(benchmarks, dict):
         benchmarks = benchmarks.get("benchmarks")
     if not isinstance(benchmarks, list):
@@ -122,7 +131,7 @@ def timing_table(benchmarks) -> list[dict]:
         None when the JSON lacks them.
     """
     rows = []
-    for bench in _load(benchmarks):
+    for bench in _benchmark_list(benchmarks):
         info = bench.get("extra_info") or {}
         stats = bench["stats"]
         rows.append(
@@ -165,7 +174,7 @@ def timing_source(benchmarks) -> dict:
         code it timed, ``cpu``, ``cpus``, ``python`` and ``pytest_benchmark`` (its
         version); a key is None when the JSON lacks it (a bare list gives all None).
     """
-    data = _parse(benchmarks)
+    data = load_benchmarks(benchmarks)
     data = data if isinstance(data, dict) else {}
     commit = data.get("commit_info") or {}
     machine = data.get("machine_info") or {}
@@ -265,13 +274,14 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--out", type=Path, help="results directory to write timing.json into")
     args = parser.parse_args(argv)
     try:
-        rows = timing_table(args.json)
+        data = load_benchmarks(args.json)
+        rows = timing_table(data)
     except ValueError as exc:
         print(f"benchmarks.timing: error: {exc}", file=sys.stderr)
         return 2
     print(format_markdown(rows))
     if args.out is not None:
-        print(f"timing: {write_timing(rows, args.out, source=timing_source(args.json))}")
+        print(f"timing: {write_timing(rows, args.out, source=timing_source(data))}")
     return 0
 
 

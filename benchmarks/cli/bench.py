@@ -137,10 +137,10 @@ def _timing(args) -> int:
         print(f"timing benchmarks FAILED (pytest exit code {code}).")
     if not json_path.is_file():
         return 1
-    rows = timing.timing_table(json_path)
+    data = timing.load_benchmarks(json_path)
+    rows = timing.timing_table(data)
     print(timing.format_markdown(rows))
-    source = timing.timing_source(json_path)
-    print(f"timing: {timing.write_timing(rows, args.out, source=source)}")
+    print(f"timing: {timing.write_timing(rows, args.out, source=timing.timing_source(data))}")
     return 0 if code == 0 else 1
 
 
