@@ -2,7 +2,9 @@
 
 Every output of the suite (tables, JSON, images, reports, caches) goes through here:
 the bytes are written to a temporary file in the destination's folder, flushed to
-disk, then renamed over the destination, which POSIX makes atomic.
+disk, then renamed over the destination, which POSIX makes atomic. Ctrl-C never leaves
+the temporary file behind: it is held while the file is created and while it is
+renamed, and a Ctrl-C in between removes it.
 """
 
 from __future__ import annotations
@@ -10,7 +12,9 @@ from __future__ import annotations
 import contextlib
 import json
 import os
+import signal
 import tempfile
+import threading
 from pathlib import Path
 
 __all__ = [
@@ -23,31 +27,82 @@ __all__ = [
 ]
 
 
-@contextlib.contextmanager
-def atomic_path(path, *, suffix: str | None = None):
+class _HeldInterrupt:
+    """Hold Ctrl-C (SIGINT) until the block ends, then deliver it.
+
+    Python raises KeyboardInterrupt between any two bytecodes of the main thread, so
+    without this a Ctrl-C can land after a temporary file exists and before the code that
+    would remove it runs. Only the main thread is ever interrupted, and a process that
+    ignores SIGINT (a worker) has nothing to hold.
+    """
+
+    def __enter__(self):
+        self._previous = None
+        if threading.current_thread() is threading.main_thread() and signal.getsignal(
+            signal.SIGINT
+        ) not in (signal.SIG_IGN, None):
+            self._received = False
+            self._previous = signal.signal(signal.SIGINT, self._hold)
+        return self
+
+    def _hold(self, signum, frame):
+        self._received = True
+
+    def __exit__(self, *exc):
+        if self._previous is not None:
+            signal.signal(signal.SIGINT, self._previous)
+            if self._received:
+                signal.raise_signal(signal.SIGINT)  # the restored handler acts on it now
+        return False
+
+
+class atomic_path:  # lower case like contextlib.suppress: it is used as ``with atomic_path(p)``
     """Yield a temporary path beside ``path``; rename it onto ``path`` on success.
 
     For writers that insist on a file name (``DataFrame.to_parquet``,
-    ``Figure.savefig``, ``cv2.VideoWriter``). On an exception the temporary file is
-    removed and ``path`` is left untouched.
+    ``Figure.savefig``, ``cv2.VideoWriter``). On an exception, Ctrl-C included, the
+    temporary file is removed and ``path`` is left untouched. A Ctrl-C while the file is
+    renamed waits until ``path`` is complete. The writing itself is never held, so a long
+    write (a video) still stops at once.
     """
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(
-        dir=path.parent, prefix=f".{path.name}.", suffix=suffix or path.suffix or ".tmp"
-    )
-    os.close(fd)
-    try:
-        yield Path(tmp)
-        with open(tmp, "rb+") as fh:
-            os.fsync(fh.fileno())
-        # mkstemp creates 0600; give the file the mode a plain open() would have.
-        os.chmod(tmp, 0o666 & ~_umask())
-        os.replace(tmp, path)
-    except BaseException:
-        with contextlib.suppress(FileNotFoundError):
-            os.unlink(tmp)
-        raise
+
+    def __init__(self, path, *, suffix: str | None = None):
+        self.path = Path(path)
+        self.suffix = suffix or self.path.suffix or ".tmp"
+        self._tmp = None
+
+    def __enter__(self) -> Path:
+        self.path.parent.mkdir(parents=True, exist_ok=True)
+        try:
+            with _HeldInterrupt():
+                fd, name = tempfile.mkstemp(
+                    dir=self.path.parent, prefix=f".{self.path.name}.", suffix=self.suffix
+                )
+                self._tmp = Path(name)
+                os.close(fd)
+        except BaseException:  # a Ctrl-C held above is raised as the block ends
+            self._discard()
+            raise
+        return self._tmp
+
+    def __exit__(self, exc_type, exc, tb):
+        try:
+            if exc_type is None:
+                with _HeldInterrupt():
+                    with open(self._tmp, "rb+") as fh:
+                        os.fsync(fh.fileno())
+                    # mkstemp creates 0600; give the file the mode a plain open() would have.
+                    os.chmod(self._tmp, 0o666 & ~_umask())
+                    os.replace(self._tmp, self.path)
+                    self._tmp = None
+        finally:
+            self._discard()  # after a failure, or a Ctrl-C held during the rename
+        return False
+
+    def _discard(self) -> None:
+        if self._tmp is not None:
+            with contextlib.suppress(FileNotFoundError):
+                os.unlink(self._tmp)
 
 
 def _umask() -> int:

@@ -1,6 +1,8 @@
 """bench_common.atomic: whole files or nothing."""
 
 import os
+import signal
+import tempfile
 
 import numpy as np
 import pandas as pd
@@ -42,3 +44,53 @@ class TestAtomicPath:
         with pytest.raises(ValueError):
             atomic_write_json(tmp_path / "x.json", {"f1": float("nan")})
         assert not (tmp_path / "x.json").exists()
+
+
+def _ctrl_c_at(monkeypatch, module, name, *, after: bool):
+    """Make ``module.name`` send this process a SIGINT (a Ctrl-C) before or after its work."""
+    real = getattr(module, name)
+
+    def interrupted(*args, **kwargs):
+        if not after:
+            os.kill(os.getpid(), signal.SIGINT)
+        result = real(*args, **kwargs)
+        if after:
+            os.kill(os.getpid(), signal.SIGINT)
+        return result
+
+    monkeypatch.setattr(module, name, interrupted)
+
+
+class TestCtrlC:
+    """A Ctrl-C never leaves a temporary file, and never cuts the rename short."""
+
+    def test_while_the_temporary_is_created(self, tmp_path, monkeypatch):
+        path = tmp_path / "entry.json"
+        atomic_write_json(path, {"rows": 1})
+        # Just after the file exists: before the write could even learn its name.
+        _ctrl_c_at(monkeypatch, tempfile, "mkstemp", after=True)
+        with pytest.raises(KeyboardInterrupt):
+            atomic_write_json(path, {"rows": 2})
+        assert os.listdir(tmp_path) == ["entry.json"]
+        assert path.read_text() == '{\n  "rows": 1\n}\n'
+
+    def test_while_renaming_waits_for_the_whole_file(self, tmp_path, monkeypatch):
+        path = tmp_path / "entry.json"
+        _ctrl_c_at(monkeypatch, os, "replace", after=False)
+        with pytest.raises(KeyboardInterrupt):
+            atomic_write_json(path, {"rows": 2})
+        assert os.listdir(tmp_path) == ["entry.json"]
+        assert path.read_text() == '{\n  "rows": 2\n}\n'
+
+    def test_while_writing_stops_at_once_and_cleans_up(self, tmp_path):
+        with pytest.raises(KeyboardInterrupt):
+            with atomic_path(tmp_path / "video.avi") as tmp:
+                tmp.write_bytes(b"frame")
+                os.kill(os.getpid(), signal.SIGINT)
+                tmp.write_bytes(b"never reached")  # the write itself is not held
+        assert os.listdir(tmp_path) == []
+
+    def test_handler_is_restored(self, tmp_path):
+        before = signal.getsignal(signal.SIGINT)
+        atomic_write_json(tmp_path / "x.json", {})
+        assert signal.getsignal(signal.SIGINT) is before
