@@ -237,7 +237,9 @@ def _run_cached(
             results[i] = rows
             bar.update(1)
     except KeyboardInterrupt:
-        done = sum(r is not None for r in results)
+        # Counted on disk: an entry whose rename the Ctrl-C waited for is cached even
+        # though the interrupt came before its rows were counted here.
+        done = sum(path.is_file() for path in paths)
         bar.close()
         raise RunInterrupted(done, len(tasks)) from None
     bar.close()

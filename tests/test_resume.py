@@ -21,9 +21,10 @@ import pandas as pd
 import pytest
 
 import synthetic
+from benchmarks import runner
 from benchmarks.executor import LocalExecutor
 from benchmarks.profiles import load_profile
-from benchmarks.runner import run_profile
+from benchmarks.runner import RunInterrupted, run_profile
 
 # 3 shapes x 4 levels x 3 seeds x 3 methods + tuning: 156 tasks, several seconds on
 # two workers, so a signal lands mid-sweep.
@@ -240,3 +241,26 @@ class TestTiming:
         second = runner.execute_task(task)[0]["time_s"]
         assert SlowStart.calls == 3  # one untimed warm-up, then one timed call per task
         assert first < 0.1 and second < 0.1
+
+
+class TestInterruptCount:
+    def test_an_entry_written_just_before_ctrl_c_is_counted(
+        self, profile_path, tmp_path, monkeypatch
+    ):
+        # A Ctrl-C held during an entry's rename is raised just after it: the entry is
+        # on disk, so the message must count it (it is what a rerun will reuse).
+        out = tmp_path / "out"
+        written = []
+        real = runner._write_entry
+
+        def write_then_ctrl_c(path, rows):
+            real(path, rows)
+            written.append(path)
+            if len(written) == 3:
+                raise KeyboardInterrupt
+
+        monkeypatch.setattr(runner, "_write_entry", write_then_ctrl_c)
+        with LocalExecutor(workers=1) as executor, pytest.raises(RunInterrupted) as info:
+            run_profile(load_profile(profile_path), out, executor=executor, progress=False)
+        assert info.value.done == len(_finished(out)) == 3
+        assert info.value.total == TOTAL_TASKS - 3 * 4 * 3
