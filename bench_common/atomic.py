@@ -57,7 +57,8 @@ class _HeldInterrupt:
 
 
 class atomic_path:  # lower case like contextlib.suppress: it is used as ``with atomic_path(p)``
-    """Yield a temporary path beside ``path``; rename it onto ``path`` on success.
+    """``with atomic_path(path) as tmp``: write ``tmp`` (beside ``path``), and it is
+    renamed onto ``path`` when the block succeeds.
 
     For writers that insist on a file name (``DataFrame.to_parquet``,
     ``Figure.savefig``, ``cv2.VideoWriter``). On an exception, Ctrl-C included, the
