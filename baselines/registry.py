@@ -12,11 +12,9 @@ from collections.abc import Callable
 
 import numpy as np
 
-# One "did you mean" message for every name lookup in the suite; it lives in synthetic
-# because synthetic imports no other package of the suite.
 from bench_common.naming import unknown_name_error
 
-__all__ = ["Detector", "available", "describe", "get", "register", "unknown_name_error"]
+__all__ = ["Detector", "available", "describe", "get", "register"]
 
 _REGISTRY: dict[str, type[Detector]] = {}
 

@@ -4,8 +4,6 @@ Knows no detector and writes no file: :func:`scene_files` returns bytes for the
 caller (the ``csm-bench generate`` command) to write.
 """
 
-from bench_common.naming import unknown_name_error
-
 from .dataset import FORMAT_VERSION, degrade_scene, read_scene, scene_files
 from .degrade import DEGRADATIONS, Degradation, apply_degradations, degrade
 from .scene import MIN_SIZE, Scene, make_scene
@@ -25,5 +23,4 @@ __all__ = [
     "make_scene",
     "read_scene",
     "scene_files",
-    "unknown_name_error",
 ]

@@ -2,9 +2,9 @@
 
 from __future__ import annotations
 
-from bench_common.checks import check_int, is_integer
+from bench_common.checks import check_int
 
-__all__ = ["check_seed", "is_integer"]
+__all__ = ["check_seed"]
 
 
 def check_seed(seed, *, name: str = "seed") -> int:

@@ -6,9 +6,10 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from bench_common.checks import is_integer
 from bench_common.naming import unknown_name_error
 
-from .checks import check_seed, is_integer
+from .checks import check_seed
 from .raster import label_map, region_contour, render
 from .shapes import SHAPES, build_shape
 

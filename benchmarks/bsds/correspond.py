@@ -55,8 +55,8 @@ def match_radius(shape, *, max_dist: float = 0.0075) -> float:
     >>> round(match_radius((321, 481)), 3)
     4.337
     """
-    check_number(max_dist, name="max_dist", positive=True)
-    return float(max_dist) * float(np.hypot(shape[0], shape[1]))
+    max_dist = check_number(max_dist, name="max_dist", positive=True)
+    return max_dist * float(np.hypot(shape[0], shape[1]))
 
 
 def _disc(radius: float):

@@ -14,6 +14,7 @@ from pathlib import Path
 from tqdm import tqdm
 
 from bench_common.atomic import atomic_write_bytes
+from bench_common.naming import unknown_name_error
 
 from . import CliError
 
@@ -112,7 +113,7 @@ def run(args) -> int:
         raise CliError(f"Invalid --shapes. Should name at least one shape. Got: {args.shapes!r}")
     for shape in shapes:
         if shape not in synthetic.SHAPES:
-            raise synthetic.unknown_name_error("shape", shape, synthetic.SHAPES)
+            raise unknown_name_error("shape", shape, synthetic.SHAPES)
     count = _integer(args.count, "--count", minimum=1)
     seed = _integer(args.seed, "--seed", minimum=0)
     antialias = _integer(args.antialias, "--antialias", minimum=1)
