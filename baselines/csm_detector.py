@@ -76,6 +76,9 @@ class CombinedSubmatrix(Detector):
     threshold_scale : float, optional
         Factor applied to every configuration's threshold (default 1), the
         parameter the tuned protocol sweeps.
+    backend : {"auto", "numba", "numpy"}, optional
+        The implementation (see :func:`csm.combined_edges`). Not one of :attr:`params`:
+        every backend gives the same maps.
 
     Notes
     -----
@@ -95,7 +98,11 @@ class CombinedSubmatrix(Detector):
         threshold_mode=None,
         seams=None,
         threshold_scale=1.0,
+        backend="auto",
     ):
+        if backend not in csm.BACKENDS:
+            raise ValueError(f"Invalid backend. Should be one of {csm.BACKENDS}. Got: {backend!r}")
+        self._backend = backend
         base = load_preset(preset) if configs is None else {"configs": None}
         if configs is not None and not isinstance(configs, (list, tuple)):
             raise ValueError(
@@ -136,6 +143,7 @@ class CombinedSubmatrix(Detector):
             self._configs,
             threshold_mode=self.params["threshold_mode"],
             seams=self.params["seams"],
+            backend=self._backend,
         )
 
     def detect_sweep(self, image, values):
@@ -151,6 +159,7 @@ class CombinedSubmatrix(Detector):
             self._configs,
             threshold_mode=self.params["threshold_mode"],
             seams=self.params["seams"],
+            backend=self._backend,
         )
 
 

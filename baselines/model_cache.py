@@ -2,8 +2,9 @@
 
 Models converted by the suite (the HED graph, its int8 variant) are written once to a
 per-user cache directory and reused by later runs. Every cached file has a sidecar
-``<file>.json`` recording its SHA-256 (and how it was made); loading a cached model
-re-hashes it once per process and refuses a file that no longer matches.
+``<file>.json`` recording its SHA-256 (and how it was made; the int8 model's also holds
+its self-check against fp32, see :func:`baselines.hed.int8_self_check`); loading a
+cached model re-hashes it once per process and refuses a file that no longer matches.
 
 The directory is, in order of precedence:
 

@@ -30,6 +30,7 @@ output has shape (1, 1, H, W), (1, H, W) or (H, W) at the (padded) input size.
 
 from __future__ import annotations
 
+import os
 import sys
 from pathlib import Path
 
@@ -44,12 +45,16 @@ from .thinning import thin_edges, thin_edges_sweep
 
 __all__ = [
     "INSTALL_HINT",
+    "OPTIMIZATION_LEVELS",
+    "OPTIMIZATION_VARIABLE",
     "MissingDependencyError",
     "OnnxDetector",
     "OnnxEdgeModel",
     "get_session",
+    "open_session",
     "read_description",
     "require",
+    "session_optimization",
 ]
 
 #: What to run when an optional dependency of ONNX models is missing.
@@ -70,10 +75,22 @@ _TOML_KEYS = (
     "activation",
 )
 
-# One onnxruntime session per (model file, thread count) per process: creating one
-# costs far more than running a small image. The file's size and mtime are part of
-# the key so that a rebuilt model is not served from a stale session.
-_SESSIONS: dict[tuple[str, int, int, int], object] = {}
+#: onnxruntime's graph optimisation levels by the names :func:`session_optimization` takes.
+#: Below "all" there is no NCHWc layout (whose block size MLAS picks by CPU), so float
+#: convolutions sum in another order: what benchmarks.regression measures the spread with.
+OPTIMIZATION_LEVELS = {
+    "all": "ORT_ENABLE_ALL",
+    "extended": "ORT_ENABLE_EXTENDED",
+    "basic": "ORT_ENABLE_BASIC",
+    "disable_all": "ORT_DISABLE_ALL",
+}
+#: Environment variable that sets the level of every session built after it is set.
+OPTIMIZATION_VARIABLE = "CSM_BENCH_ORT_OPTIMIZATION"
+
+# One onnxruntime session per (model file, thread count, optimisation level) per
+# process: creating one costs far more than running a small image. The file's size and
+# mtime are part of the key so that a rebuilt model is not served from a stale session.
+_SESSIONS: dict[tuple[str, int, int, int, str], object] = {}
 
 
 class MissingDependencyError(ImportError, ValueError):
@@ -103,8 +120,34 @@ def require(module: str):
         ) from exc
 
 
-def get_session(path, *, threads: int = 1):
-    """The process-wide onnxruntime ``InferenceSession`` for ``path`` and ``threads``.
+def session_optimization(optimization: str | None = None) -> str:
+    """onnxruntime's graph optimisation level: ``optimization``, else the environment's.
+
+    The environment variable :data:`OPTIMIZATION_VARIABLE` sets the level of every
+    session built after it is set (a run's worker processes inherit it); unset, "all".
+
+    Raises
+    ------
+    ValueError
+        When the level (given or from the environment) is not one of
+        :data:`OPTIMIZATION_LEVELS`.
+    """
+    where = "optimization"
+    if optimization is None:
+        optimization = os.environ.get(OPTIMIZATION_VARIABLE) or "all"
+        where = OPTIMIZATION_VARIABLE
+    if optimization not in OPTIMIZATION_LEVELS:
+        raise ValueError(
+            f"Invalid {where}. Should be one of {', '.join(OPTIMIZATION_LEVELS)}. "
+            f"Got: {optimization!r}"
+        )
+    return optimization
+
+
+def get_session(path, *, threads: int = 1, optimization: str | None = None):
+    """The process-wide onnxruntime ``InferenceSession`` for ``path``, ``threads`` and level.
+
+    Built by :func:`open_session` on first use, then shared.
 
     Parameters
     ----------
@@ -113,6 +156,8 @@ def get_session(path, *, threads: int = 1):
     threads : int, optional
         Intra-op threads. 1 (the default) gives run-to-run identical results and fair
         single-core timings.
+    optimization : str, optional
+        Graph optimisation level, see :func:`session_optimization`.
 
     Returns
     -------
@@ -124,31 +169,53 @@ def get_session(path, *, threads: int = 1):
         When the file is missing or onnxruntime cannot load it.
     """
     threads = _check_threads(threads)
+    optimization = session_optimization(optimization)
     path = Path(path)
     if not path.is_file():
         raise ValueError(f"ONNX model file not found: {path}")
     st = path.stat()
-    key = (str(path.resolve()), st.st_size, st.st_mtime_ns, threads)
+    key = (str(path.resolve()), st.st_size, st.st_mtime_ns, threads, optimization)
     session = _SESSIONS.get(key)
     if session is None:
-        ort = require("onnxruntime")
-        options = ort.SessionOptions()
-        options.intra_op_num_threads = threads
-        options.inter_op_num_threads = 1
-        options.execution_mode = ort.ExecutionMode.ORT_SEQUENTIAL
-        options.log_severity_level = 3  # errors only: no warnings on stderr per session
-        try:
-            session = ort.InferenceSession(
-                str(path), sess_options=options, providers=["CPUExecutionProvider"]
-            )
-        except Exception as exc:  # onnxruntime raises its own exception types
-            raise ValueError(
-                f"Cannot load ONNX model {path}: the file is corrupt or not an ONNX model "
-                f"({type(exc).__name__}: {str(exc).strip().splitlines()[0][:200]}). "
-                "Re-export or rebuild it."
-            ) from None
-        _SESSIONS[key] = session
+        session = _SESSIONS[key] = open_session(path, threads=threads, optimization=optimization)
     return session
+
+
+def open_session(path, *, threads: int = 1, optimization: str | None = None):
+    """A new onnxruntime ``InferenceSession`` for ``path``, not shared.
+
+    For a file that is about to be renamed or deleted (a model checked before it is
+    cached), whose session :func:`get_session` would keep for nothing. The options are
+    those of :func:`get_session`: CPU, sequential, ``threads`` intra-op threads.
+
+    Raises
+    ------
+    ValueError
+        When the file is missing or onnxruntime cannot load it, or an argument is invalid.
+    """
+    threads = _check_threads(threads)
+    optimization = session_optimization(optimization)
+    path = Path(path)
+    if not path.is_file():
+        raise ValueError(f"ONNX model file not found: {path}")
+    ort = require("onnxruntime")
+    options = ort.SessionOptions()
+    options.intra_op_num_threads = threads
+    options.inter_op_num_threads = 1
+    options.execution_mode = ort.ExecutionMode.ORT_SEQUENTIAL
+    level = OPTIMIZATION_LEVELS[optimization]
+    options.graph_optimization_level = getattr(ort.GraphOptimizationLevel, level)
+    options.log_severity_level = 3  # errors only: no warnings on stderr per session
+    try:
+        return ort.InferenceSession(
+            str(path), sess_options=options, providers=["CPUExecutionProvider"]
+        )
+    except Exception as exc:  # onnxruntime raises its own exception types
+        raise ValueError(
+            f"Cannot load ONNX model {path}: the file is corrupt or not an ONNX model "
+            f"({type(exc).__name__}: {str(exc).strip().splitlines()[0][:200]}). "
+            "Re-export or rebuild it."
+        ) from None
 
 
 class OnnxEdgeModel:
@@ -177,6 +244,8 @@ class OnnxEdgeModel:
         (``numpy.pad`` "reflect", no artificial edge at the seam) or by repeating it.
     threads : int, optional
         onnxruntime intra-op threads (1 = deterministic, single core).
+    optimization : str, optional
+        onnxruntime graph optimisation level, see :func:`session_optimization`.
 
     Examples
     --------
@@ -199,6 +268,7 @@ class OnnxEdgeModel:
         activation: str = "none",
         pad_mode: str = "reflect",
         threads: int = 1,
+        optimization: str | None = None,
     ):
         if channel_order not in _CHANNEL_ORDERS:
             raise ValueError(
@@ -229,7 +299,8 @@ class OnnxEdgeModel:
         self.activation = activation
         self.pad_mode = pad_mode
         self.threads = _check_threads(threads)
-        self.session = get_session(self.path, threads=self.threads)
+        self.optimization = session_optimization(optimization)
+        self.session = get_session(self.path, threads=self.threads, optimization=self.optimization)
         self._input = self.session.get_inputs()[0].name
         self.output = output
         self._output = self._output_name(output)
@@ -310,7 +381,7 @@ class OnnxEdgeModel:
             f"mean={self.mean.tolist()}, std={self.std.tolist()}, scale={self.scale}, "
             f"size_multiple={self.size_multiple}, output={self.output!r}, "
             f"activation={self.activation!r}, pad_mode={self.pad_mode!r}, "
-            f"threads={self.threads})"
+            f"threads={self.threads}, optimization={self.optimization!r})"
         )
 
 
@@ -363,6 +434,7 @@ class SoftMapDetector(Detector):
 
     tune_param = "threshold"
     tune_grid = tuple(float(v) for v in np.round(np.linspace(0.05, 0.95, 19), 2))
+    deterministic_across_cpus = False  # MLAS picks float and int8 kernels by CPU
     model: OnnxEdgeModel
     _sha256 = ""
 
@@ -377,7 +449,9 @@ class SoftMapDetector(Detector):
         return thin_edges_sweep(self.strength(image), values)
 
     def fingerprint(self) -> str:
-        return self._sha256
+        # Another optimisation level sums in another order: results must not share a key.
+        level = self.model.optimization
+        return self._sha256 if level == "all" else f"{self._sha256};ort-optimization={level}"
 
 
 @register("onnx", description="Any ONNX edge model described by a TOML file, thinned")
@@ -399,8 +473,13 @@ class OnnxDetector(SoftMapDetector):
         super().__init__(model=str(model), threshold=float(threshold), threads=threads)
         self.model = OnnxEdgeModel.from_toml(model, threads=threads)
         self._sha256 = sha256_file(self.model.path)
+        self._description_sha256 = sha256_file(model)
         if self.model.activation == "sigmoid":
             self.strength_range = (0.0, 1.0)
+
+    def fingerprint(self) -> str:
+        # The description's preprocessing decides the maps as much as the weights do.
+        return f"{super().fingerprint()};description={self._description_sha256}"
 
 
 #: More intra-op threads than this is a typo, not a machine: onnxruntime would try to

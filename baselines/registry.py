@@ -14,7 +14,7 @@ import numpy as np
 
 from bench_common.naming import unknown_name_error
 
-__all__ = ["Detector", "available", "describe", "get", "register"]
+__all__ = ["Detector", "available", "describe", "detector_class", "get", "register"]
 
 _REGISTRY: dict[str, type[Detector]] = {}
 
@@ -37,11 +37,16 @@ class Detector(ABC):
     strength_range : tuple of float or None
         The range of :meth:`strength` values when it is fixed (e.g. (0, 1) for
         probabilities), else None.
+    deterministic_across_cpus : bool
+        True when the maps are the same bits on every x86-64 CPU (integer or float64
+        arithmetic): the regression check then allows 1e-9. False for ONNX models,
+        whose kernels onnxruntime picks by instruction set.
     """
 
     name: str = ""
     description: str = ""
     strength_range: tuple[float, float] | None = None
+    deterministic_across_cpus: bool = True
     #: The parameter the tuned protocol sweeps (None: not tunable), and its grid.
     tune_param: str | None = None
     tune_grid: tuple = ()
@@ -124,6 +129,21 @@ def describe() -> dict[str, str]:
     return {name: _REGISTRY[name].description for name in sorted(_REGISTRY)}
 
 
+def detector_class(name: str) -> type[Detector]:
+    """The class registered as ``name``, without building a detector (no model is loaded).
+
+    Raises
+    ------
+    ValueError
+        For an unknown name, with close matches and the list of names.
+    """
+    _load_plugins()
+    try:
+        return _REGISTRY[name]
+    except (KeyError, TypeError):
+        raise unknown_name_error("method", name, _REGISTRY) from None
+
+
 def get(name: str, **params) -> Detector:
     """Instantiate the detector registered as ``name`` with ``params``.
 
@@ -139,11 +159,7 @@ def get(name: str, **params) -> Detector:
     >>> baselines.get("canny").name
     'canny'
     """
-    _load_plugins()
-    try:
-        cls = _REGISTRY[name]
-    except (KeyError, TypeError):
-        raise unknown_name_error("method", name, _REGISTRY) from None
+    cls = detector_class(name)
     try:
         return cls(**params)
     except TypeError as exc:

@@ -14,12 +14,30 @@ import numbers
 
 import numpy as np
 
-__all__ = ["check_int", "check_number", "is_integer"]
+__all__ = ["check_int", "check_number", "is_finite_real", "is_integer"]
 
 
 def is_integer(value) -> bool:
     """True for Python and NumPy integers, False for bools and everything else."""
     return isinstance(value, numbers.Integral) and not isinstance(value, (bool, np.bool_))
+
+
+def is_finite_real(value) -> bool:
+    """True for a real number (not a bool) that is finite as a float.
+
+    An int too large for a float (``10**400``) is not: arithmetic on it would overflow.
+
+    Examples
+    --------
+    >>> is_finite_real(2.5), is_finite_real(10**400), is_finite_real(True)
+    (True, False, False)
+    """
+    if not isinstance(value, numbers.Real) or isinstance(value, (bool, np.bool_)):
+        return False
+    try:
+        return math.isfinite(value)
+    except OverflowError:
+        return False
 
 
 def check_int(value, *, name: str, minimum: int = 1) -> int:
@@ -52,8 +70,7 @@ def check_number(value, *, name: str, positive: bool = False) -> float:
     ...
     ValueError: Invalid alpha. Should be a finite number > 0. Got: nan
     """
-    real = isinstance(value, numbers.Real) and not isinstance(value, (bool, np.bool_))
-    if not real or not math.isfinite(value) or (positive and not value > 0):
+    if not is_finite_real(value) or (positive and not value > 0):
         rule = "a finite number > 0" if positive else "a finite number"
         raise ValueError(f"Invalid {name}. Should be {rule}. Got: {value!r}")
     return float(value)

@@ -1,9 +1,10 @@
-"""Timing: every registered detector, raw ``cv2.Canny`` and CSM with 1, 2, 4 configurations.
+"""Timing: every registered detector, raw ``cv2.Canny``, ``cv2.Sobel`` dx+dy and CSM
+with 1, 2, 4 configurations.
 
 Run by ``csm-bench bench`` (pytest-benchmark; not part of the test suite). Everything
-is single-threaded: OpenCV here, onnxruntime by HED's ``threads=1``, BLAS by the
-``*_NUM_THREADS=1`` variables the bench sets. Every method sees the same frame
-(:func:`benchmarks.timing.bench_frame`) at each size.
+is single-threaded: OpenCV here, numba's kernel (no parallel loops), onnxruntime by
+HED's ``threads=1``, BLAS by the ``*_NUM_THREADS=1`` variables the bench sets. Every
+method sees the same three frames (:func:`benchmarks.timing.bench_frame`) at each size.
 """
 
 from __future__ import annotations
@@ -14,7 +15,7 @@ import pytest
 import baselines
 import csm
 from benchmarks.profiles import load_profile
-from benchmarks.timing import REFERENCE, SIZES, bench_frame
+from benchmarks.timing import FRAMES, REFERENCE, SIZES, SOBEL, bench_frame
 
 cv2.setNumThreads(1)
 
@@ -32,33 +33,43 @@ CSM_CONFIGS = {
 }
 
 
-@pytest.mark.parametrize("size", list(SIZES))
-def test_cv2_canny(benchmark, size):
-    image = bench_frame(size)
-    benchmark.extra_info.update(method=REFERENCE, size=size)
-    edges = benchmark(cv2.Canny, image, 100, 200)
+def _sobel_dx_dy(image):
+    return cv2.Sobel(image, cv2.CV_16S, 1, 0), cv2.Sobel(image, cv2.CV_16S, 0, 1)
+
+
+@pytest.fixture(params=[(size, frame) for size in SIZES for frame in FRAMES], ids="-".join)
+def frame(request, benchmark):
+    """(image, size, frame): each size and frame, recorded in the benchmark's extra_info."""
+    size, kind = request.param
+    benchmark.extra_info.update(size=size, frame=kind)
+    return bench_frame(size, kind)
+
+
+def test_cv2_canny(benchmark, frame):
+    benchmark.extra_info["method"] = REFERENCE
+    edges = benchmark(cv2.Canny, frame, 100, 200)
     benchmark.extra_info["edge_pixels"] = int((edges > 0).sum())
 
 
-@pytest.mark.parametrize("size", list(SIZES))
+def test_cv2_sobel(benchmark, frame):
+    benchmark.extra_info["method"] = SOBEL
+    benchmark(_sobel_dx_dy, frame)
+
+
 @pytest.mark.parametrize("name", METHODS)
-def test_detect(benchmark, name, size):
-    image = bench_frame(size)
+def test_detect(benchmark, name, frame):
     detector = baselines.get(name, **PARAMS.get(name, {}))
-    detector.detect(image)  # warm up: ONNX session, lazy tables
-    benchmark.extra_info.update(method=name, size=size, params=detector.params)
-    edges = benchmark(detector.detect, image)
+    detector.detect(frame)  # warm up: ONNX session, the kernel's cache, lazy tables
+    benchmark.extra_info.update(method=name, params=detector.params)
+    edges = benchmark(detector.detect, frame)
     benchmark.extra_info["edge_pixels"] = int(edges.sum())
 
 
-@pytest.mark.parametrize("size", list(SIZES))
 @pytest.mark.parametrize("count", list(CSM_CONFIGS))
-def test_csm_configs(benchmark, count, size):
-    image = bench_frame(size)
+def test_csm_configs(benchmark, count, frame):
     configs = CSM_CONFIGS[count]
     plural = "config" if count == 1 else "configs"
-    benchmark.extra_info.update(
-        method=f"csm.combined_edges, {count} {plural}", size=size, configs=configs
-    )
-    edges = benchmark(csm.combined_edges, image, configs)
+    benchmark.extra_info.update(method=f"csm.combined_edges, {count} {plural}", configs=configs)
+    csm.combined_edges(frame, configs)  # warm up: the kernel's cache
+    edges = benchmark(csm.combined_edges, frame, configs)
     benchmark.extra_info["edge_pixels"] = int(edges.sum())

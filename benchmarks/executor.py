@@ -8,8 +8,12 @@ callers can stream results to disk, and results never depend on which worker ran
 
 from __future__ import annotations
 
+import multiprocessing
 import os
 import signal
+import sys
+import threading
+import time
 from collections.abc import Callable, Iterable, Iterator
 from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
 
@@ -52,14 +56,78 @@ class Executor:
         self.close()
 
 
-def _ignore_sigint() -> None:
-    # Ctrl-C reaches the whole process group: the parent handles it (stops, reports,
-    # says how to resume); workers must not each die with a KeyboardInterrupt traceback.
+#: How often a worker without PR_SET_PDEATHSIG checks that its parent is alive, seconds.
+PARENT_POLL_S = 1.0
+
+_PR_SET_PDEATHSIG = 1  # from <linux/prctl.h>
+
+
+def _init_worker(creator: int, start_method: str) -> None:
+    """Initialiser of a pool worker: leave signals to the parent, and die with it.
+
+    Ctrl-C and SIGTERM often reach the whole process group (a terminal, ``timeout``,
+    systemd): the parent handles them (stops, reports, shuts the pool down once the
+    running tasks end); workers must not each die with a traceback or mid-write. A
+    parent that cannot handle anything (kill -9) must not leave its workers behind:
+    each holds a detector and its model, hundreds of MiB.
+    """
     signal.signal(signal.SIGINT, signal.SIG_IGN)
+    signal.signal(signal.SIGTERM, signal.SIG_IGN)
+    # The process that forked this one: the pool's creator, unless a fork server did.
+    parent = os.getppid()
+    if not _die_with_parent():
+        threading.Thread(
+            target=_exit_when_orphaned, args=(parent,), daemon=True, name="parent-watch"
+        ).start()
+    # A parent killed before the above was armed is caught here, since nothing would
+    # tell this worker later.
+    if os.getppid() != parent or (start_method != "forkserver" and parent != creator):
+        os._exit(1)
+
+
+def _die_with_parent() -> bool:
+    """Ask Linux to SIGKILL this process when its parent ends; False elsewhere.
+
+    The kernel delivers it at once, even to a worker deep in a C call; SIGKILL, since
+    workers ignore SIGTERM. Linux sends it when the *thread* that forked the worker
+    ends: the pool forks from the thread that first submits, so a pool must be used
+    from a thread that outlives it (the main thread, in the CLI).
+    """
+    if not sys.platform.startswith("linux"):
+        return False
+    import ctypes
+
+    try:
+        libc = ctypes.CDLL(None, use_errno=True)
+        return libc.prctl(_PR_SET_PDEATHSIG, signal.SIGKILL, 0, 0, 0) == 0
+    except (OSError, AttributeError):
+        return False
+
+
+def _exit_when_orphaned(parent: int, *, interval: float = PARENT_POLL_S) -> None:
+    """Poll until the parent is gone, then exit: the fallback where prctl is missing.
+
+    POSIX hands an orphan to another parent, which ``os.getppid`` shows; Windows does
+    not, but the parent's process handle says when it ended.
+    """
+    if os.name == "nt":
+        alive = multiprocessing.parent_process().is_alive
+    else:
+
+        def alive() -> bool:
+            return os.getppid() == parent
+
+    while alive():
+        time.sleep(interval)
+    os._exit(1)
 
 
 class LocalExecutor(Executor):
     """In-process for one worker, else a ``ProcessPoolExecutor`` with ``workers`` processes.
+
+    Workers ignore SIGINT and SIGTERM (the parent handles them) and exit when the
+    parent dies, however it dies: at once on Linux, within :data:`PARENT_POLL_S`
+    elsewhere.
 
     Parameters
     ----------
@@ -78,7 +146,13 @@ class LocalExecutor(Executor):
                 yield index, fn(item)
             return
         if self._pool is None:
-            self._pool = ProcessPoolExecutor(max_workers=self.workers, initializer=_ignore_sigint)
+            context = multiprocessing.get_context()
+            self._pool = ProcessPoolExecutor(
+                max_workers=self.workers,
+                mp_context=context,
+                initializer=_init_worker,
+                initargs=(os.getpid(), context.get_start_method()),
+            )
         # Keep a bounded number of tasks in flight so memory does not grow with the grid.
         pending = {}
         iterator = iter(enumerate(items))
@@ -173,15 +247,23 @@ class DaskExecutor(Executor):
 EXECUTORS = {"local": LocalExecutor, "dask": DaskExecutor}
 
 
-def make_executor(kind: str = "local", *, workers: int | None = None, scheduler: str | None = None):
+def make_executor(
+    kind: str | None = None, *, workers: int | None = None, scheduler: str | None = None
+):
     """An executor by name: ``"local"`` or ``"dask"``.
 
-    ``scheduler`` implies ``"dask"``.
+    Without ``kind``, ``"dask"`` if a ``scheduler`` is given, else ``"local"``. A
+    ``scheduler`` with ``kind="local"`` is an error, not a silent switch to dask.
     """
-    if scheduler is not None:
-        kind = "dask"
+    if kind is None:
+        kind = "local" if scheduler is None else "dask"
     if kind not in EXECUTORS:
         raise unknown_name_error("executor", kind, EXECUTORS)
+    if scheduler is not None and kind != "dask":
+        raise ValueError(
+            f"Invalid scheduler. Should be given only with the dask executor. "
+            f"Got: {scheduler!r} with executor {kind!r}"
+        )
     if kind == "dask":
         return DaskExecutor(scheduler=scheduler, workers=workers)
     return LocalExecutor(workers=workers)

@@ -41,6 +41,7 @@ if sys.version_info >= (3, 11):
 else:  # pragma: no cover
     import tomli as tomllib
 
+from bench_common.checks import check_number
 from bench_common.naming import unknown_name_error
 
 __all__ = ["MethodSpec", "Profile", "SceneGroup", "load_profile", "profile_names"]
@@ -167,13 +168,15 @@ def _levels(value, key: str, source: str) -> tuple[float, ...]:
 # fails before any work starts, with the file and the table in the message.
 
 
-def _check_method_params(name: str, params: dict, where: str, source: str) -> None:
+def _check_method_params(name: str, params: dict, tune: bool, where: str, source: str) -> None:
     import baselines
 
     try:
-        baselines.get(name, **params)
+        detector = baselines.get(name, **params)
     except ValueError as exc:
         raise _fail(source, f"{where}.params: {exc}") from None
+    if tune and detector.tune_param is None:
+        raise _fail(source, f"{where}: 'tune' is true, but method {name!r} has nothing to tune")
 
 
 def _check_scene_params(shapes, params, sweep, size, where: str, source: str) -> None:
@@ -263,8 +266,12 @@ def load_profile(profile) -> Profile:
             f"Got: {sorted(set(seeds) & set(tuning_seeds))}",
         )
     max_dist = data.get("max_dist", 1.0)
-    if isinstance(max_dist, bool) or not isinstance(max_dist, (int, float)) or max_dist <= 0:
-        raise _fail(source, f"'max_dist' should be a number > 0. Got: {max_dist!r}")
+    try:  # TOML has nan and inf
+        max_dist = check_number(max_dist, name="max_dist", positive=True)
+    except ValueError:
+        raise _fail(
+            source, f"'max_dist' should be a finite number > 0. Got: {max_dist!r}"
+        ) from None
 
     registered = available()
     methods, labels = [], set()
@@ -290,7 +297,7 @@ def load_profile(profile) -> Profile:
         tune = table.get("tune", False)
         if not isinstance(tune, bool):
             raise _fail(source, f"{where}: 'tune' should be true or false. Got: {tune!r}")
-        _check_method_params(mname, params, where, source)
+        _check_method_params(mname, params, tune, where, source)
         methods.append(MethodSpec(mname, label, params, tune))
 
     groups, group_names = [], set()
@@ -355,7 +362,7 @@ def load_profile(profile) -> Profile:
         size=(size[0], size[1]),
         seeds=seeds,
         tuning_seeds=tuning_seeds,
-        max_dist=float(max_dist),
+        max_dist=max_dist,
         methods=tuple(methods),
         scenes=tuple(groups),
         source=source,

@@ -3,7 +3,8 @@
 One runner serves every grid. Each (case, method) task is a pure function of its
 description, so it can run in any process of any executor; its result is stored in a
 cache under a key derived from everything that determines it (case, method and
-parameters, protocol, metric settings, code and model version), written atomically.
+parameters, protocol, metric settings, code, model fingerprint and, for methods whose
+results depend on it, the CPU class: :mod:`benchmarks.cache_key`), written atomically.
 A rerun skips cached tasks, so an interrupted sweep resumes where it stopped and ends
 with the same table as an uninterrupted one.
 
@@ -20,9 +21,11 @@ Two protocols share the machinery:
 from __future__ import annotations
 
 import hashlib
+import io
 import json
 import re
 import time
+import warnings
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -33,8 +36,10 @@ from tqdm.auto import tqdm
 import baselines
 import synthetic
 from bench_common.atomic import atomic_path, atomic_write_csv, atomic_write_json
+from bench_common.lock import lock_directory
 
 from . import provenance
+from .cache_key import cache_key, check_worker, code_hash, cpu_class
 from .cases import Case, build_cases, render_case
 from .executor import Executor, LocalExecutor
 from .profiles import MethodSpec, Profile
@@ -71,26 +76,27 @@ class Task:
     maps_dir: str | None = None
     fingerprint: str = ""
     grid: tuple = field(default_factory=tuple)
+    cpu: str = ""  # benchmarks.cache_key.cpu_class of the detector
 
     def key(self) -> str:
-        blob = json.dumps(
-            {
+        """The cache key: :func:`benchmarks.cache_key.cache_key` of this task."""
+        return cache_key(
+            code=self.code_version,
+            params={
                 "format": RESULTS_FORMAT,
                 "kind": self.kind,
-                "case": self.case.to_dict(),
                 "method": self.method,
+                "label": self.label,  # the rows carry it
                 "params": self.params,
                 "protocol": self.protocol,
                 "max_dist": self.max_dist,
-                "code": self.code_version,
-                "model": self.fingerprint,
                 "grid": list(self.grid),
                 "maps": self.maps_dir is not None,
             },
-            sort_keys=True,
-            default=str,
+            model=self.fingerprint,
+            inputs=self.case.to_dict(),
+            cpu=self.cpu,
         )
-        return hashlib.sha256(blob.encode()).hexdigest()
 
 
 # Per-process caches: a detector is built (and an ONNX session opened) once per process.
@@ -101,11 +107,25 @@ _DETECTORS: dict[str, baselines.Detector] = {}
 _WARMED: set[tuple[int, tuple]] = set()
 
 
-def _detector(method: str, params: dict) -> baselines.Detector:
+def _detector(method: str, params: dict, *, fingerprint: str | None = None) -> baselines.Detector:
+    """This process's detector for ``method`` and ``params``.
+
+    One whose fingerprint is not ``fingerprint`` (a task's) is built anew: its model
+    file changed since this process built it.
+    """
     key = json.dumps([method, params], sort_keys=True, default=str)
-    if key not in _DETECTORS:
-        _DETECTORS[key] = baselines.get(method, **params)
-    return _DETECTORS[key]
+    detector = _DETECTORS.get(key)
+    if detector is None or fingerprint not in (None, detector.fingerprint()):
+        if detector is not None:
+            _WARMED.difference_update({w for w in _WARMED if w[0] == id(detector)})
+        detector = _DETECTORS[key] = baselines.get(method, **params)
+    return detector
+
+
+def _forget_detectors() -> None:
+    """Drop this process's detectors, so that a run keys its tasks on fresh fingerprints."""
+    _DETECTORS.clear()
+    _WARMED.clear()
 
 
 def _case_fields(task: Task) -> dict:
@@ -124,24 +144,46 @@ def _case_fields(task: Task) -> dict:
     }
 
 
-def _save_maps(task: Task, scene, image, edges) -> None:
-    import cv2
-
+def _map_paths(task: Task) -> dict[str, Path]:
+    """The example maps of a task with maps: its case's image and truth (shared by the
+    case's methods) and its method's contours, by name."""
     c = task.case
     folder = (
         Path(task.maps_dir)
         / c.group
         / (f"{c.shape}_{c.sweep}{c.sweep_value:g}_{c.degradation}{c.level:g}")
     )
-    for name, array in (
-        ("image", image),
-        ("truth", scene.contour.astype(np.uint8) * 255),
-        (task.label, edges.astype(np.uint8) * 255),
-    ):
-        path = folder / f"{name}.png"
-        if name != task.label and path.exists():
-            continue
-        ok, buf = cv2.imencode(".png", np.ascontiguousarray(array))
+    return {name: folder / f"{name}.png" for name in ("image", "truth", task.label)}
+
+
+def _map_readable(path: Path) -> bool:
+    from .imageio import decode_image
+
+    try:
+        decode_image(path)
+    except ValueError:  # missing, truncated or not a PNG
+        return False
+    return True
+
+
+def _maps_intact(task: Task) -> bool:
+    """Whether every map a task writes decodes (always true for a task without maps): a
+    cached task whose map is damaged or missing is run again, which rewrites it."""
+    return task.maps_dir is None or all(map(_map_readable, _map_paths(task).values()))
+
+
+def _save_maps(task: Task, scene, image, edges) -> None:
+    import cv2
+
+    arrays = {
+        "image": image,
+        "truth": scene.contour.astype(np.uint8) * 255,
+        task.label: edges.astype(np.uint8) * 255,
+    }
+    for name, path in _map_paths(task).items():
+        if name != task.label and _map_readable(path):
+            continue  # written by another method of the case
+        ok, buf = cv2.imencode(".png", np.ascontiguousarray(arrays[name]))
         if ok:
             with atomic_path(path) as tmp:
                 tmp.write_bytes(buf.tobytes())
@@ -155,7 +197,8 @@ def execute_task(task: Task) -> list[dict]:
 
     cv2.setNumThreads(1)  # timings are single-threaded, whatever the executor
     scene, image = render_case(task.case)
-    detector = _detector(task.method, task.params)
+    detector = _detector(task.method, task.params, fingerprint=task.fingerprint)
+    check_worker(detector, model=task.fingerprint, cpu=task.cpu)
     base = _case_fields(task)
     if task.kind == "sweep":
         maps = detector.detect_sweep(image, task.grid)
@@ -215,7 +258,7 @@ def _run_cached(
     paths = [cache_dir / f"{task.key()}.json" for task in tasks]  # one hash per task
     todo: list[int] = []
     for i, path in enumerate(paths):
-        if not force and path.is_file():
+        if not force and path.is_file() and _maps_intact(tasks[i]):
             try:
                 results[i] = _read_entry(path)
                 continue
@@ -320,6 +363,7 @@ def _tasks(profile: Profile, cases, methods, *, protocol, kind, code, maps_dir, 
                     else None,
                     fingerprint=detector.fingerprint(),
                     grid=tuple(detector.tune_grid) if kind == "sweep" else (),
+                    cpu=cpu_class(detector),
                 )
             )
     return tasks
@@ -341,27 +385,43 @@ def run_profile(
     values) and example contour maps under ``maps/``, each atomically. The rows are
     in grid order and identical whatever the executor and worker count, except the
     ``time_s`` column (wall time of ``detect``).
-    """
-    from . import metrics
 
+    Raises
+    ------
+    ValueError
+        A method marked ``tune`` has nothing to tune (before anything is created), or
+        another process is running into ``out`` (:func:`bench_common.lock.lock_directory`:
+        refused at once, rather than both runs computing every task).
+    """
+    for spec in profile.methods:
+        if spec.tune and _detector(spec.name, dict(spec.params)).tune_param is None:
+            raise ValueError(f"Method {spec.label!r} has tune = true but nothing to tune.")
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
+    with lock_directory(out, name="out"):
+        # Only under the lock: another run's temporaries are not stale, they are in use.
+        _remove_stale_temporaries(out)
+        return _run_locked(
+            profile, out, executor=executor, force=force, progress=progress, save_maps=save_maps
+        )
+
+
+def _run_locked(profile: Profile, out: Path, *, executor, force, progress, save_maps) -> RunResult:
+    from . import metrics
+
     cache_dir = out / "cache"
     cache_dir.mkdir(exist_ok=True)
-    _remove_stale_temporaries(out)
     counts = {"total": 0, "cached": 0, "computed": 0}
     maps_dir = str(out / "maps") if save_maps else None
     own_executor = executor is None
     executor = executor or LocalExecutor()
-    code = provenance.code_version()
+    code = code_hash()
+    _forget_detectors()  # a model file may have changed since this process built them
     started = time.perf_counter()
     try:
         eval_cases = build_cases(profile, role="eval")
         tune_cases = build_cases(profile, role="tune")
         tuned_methods = [m for m in profile.methods if m.tune]
-        for spec in tuned_methods:
-            if _detector(spec.name, dict(spec.params)).tune_param is None:
-                raise ValueError(f"Method {spec.label!r} has tune = true but nothing to tune.")
 
         tasks = _tasks(
             profile,
@@ -466,37 +526,162 @@ def run_profile(
             "unit": "s",
             "description": "wall time of one detect() call, single-threaded, after an untimed first call of that detector at that size in the worker",
         },
-        "rows": len(table),
         # Tasks of this invocation: those found in the cache were not recomputed.
         "tasks": counts,
         "elapsed_s": round(time.perf_counter() - started, 3),
     }
-    write_results(out, table, tuning, metadata)
+    metadata = write_results(out, table, tuning, metadata)
     return RunResult(table=table, tuning=tuning, metadata=metadata, out=out)
 
 
-def write_results(out: Path, table: pd.DataFrame, tuning: pd.DataFrame, metadata: dict) -> None:
-    """Write the results files atomically (metadata last: its presence marks a complete run)."""
-    atomic_write_csv(out / "results.csv", table)
+def write_results(out: Path, table: pd.DataFrame, tuning: pd.DataFrame, metadata: dict) -> dict:
+    """Write the results files atomically (metadata last: its presence marks a complete run).
+
+    Returns the metadata written: ``metadata`` with ``rows`` and ``results_sha256``,
+    the row count and SHA-256 of ``results.csv`` by which :func:`read_results` knows
+    the table is the one the run wrote, whole.
+    """
+    results = atomic_write_csv(out / "results.csv", table)
+    metadata = {
+        **metadata,
+        "rows": len(table),
+        "results_sha256": hashlib.sha256(results.read_bytes()).hexdigest(),
+    }
     atomic_write_csv(out / "tuning.csv", tuning)
     try:
         import pyarrow  # noqa: F401
     except ImportError:
         pass
     else:
-        with atomic_path(out / "results.parquet") as tmp:
-            table.to_parquet(tmp, index=False)
+        # Through a file object: pyarrow refuses a file name that is not valid UTF-8.
+        with atomic_path(out / "results.parquet") as tmp, open(tmp, "wb") as fh:
+            table.to_parquet(fh, index=False)
     atomic_write_json(out / "metadata.json", metadata)
+    return metadata
+
+
+# The keys of metadata.json a report reads, with the types it needs: a dict is an object
+# whose listed keys are checked when present ("*": every value), [t] an array of t,
+# (t, t) an array of exactly two; float is any number. Other keys are not checked.
+_METADATA_TYPES = {
+    "rows": int,
+    "results_sha256": str,
+    "elapsed_s": float,
+    "profile": {
+        "size": (int, int),
+        "max_dist": float,
+        "methods": [{"name": str, "label": str}],
+        "scenes": [{"shapes": [str], "degradations": {"*": list}}],
+    },
+    "provenance": {"git": {"commit": str}, "models": dict, "packages": dict},
+    "methods": {"*": {"method": str, "params": dict}},
+    "tuned": {"*": {"param": str, "value": float}},
+    "degradations": {"*": {"unit": str}},
+}
+_TYPE_NAMES = {int: "an integer", float: "a number", str: "a string", list: "an array"}
+
+
+def _check_types(value, spec, key: str, path: Path) -> None:
+    """A ValueError naming ``path`` and ``key`` unless ``value`` has the type of ``spec``."""
+    if isinstance(spec, dict) or spec is dict:
+        expected, ok = "an object", isinstance(value, dict)
+    elif isinstance(spec, list):
+        expected, ok = "an array", isinstance(value, list)
+    elif isinstance(spec, tuple):
+        expected = f"an array of {len(spec)}"
+        ok = isinstance(value, list) and len(value) == len(spec)
+    else:
+        expected = _TYPE_NAMES[spec]
+        kinds = (int, float) if spec is float else spec
+        ok = isinstance(value, kinds) and not isinstance(value, bool)
+    if not ok:
+        where = f"key {key!r}" if key else "the top level"
+        raise ValueError(
+            f"Invalid metadata.json {str(path)!r}: {where} should be {expected}. Got: {value!r}"
+        )
+    if isinstance(spec, dict):
+        for name, sub in spec.items():
+            for child in value if name == "*" else [name] if name in value else []:
+                _check_types(value[child], sub, f"{key}.{child}" if key else child, path)
+    elif isinstance(spec, (list, tuple)):
+        for i, item in enumerate(value):
+            sub = spec[0] if isinstance(spec, list) else spec[i]
+            _check_types(item, sub, f"{key}[{i}]", path)
+
+
+def _read_metadata(path: Path) -> dict:
+    try:
+        metadata = json.loads(path.read_text(encoding="utf-8"))
+    except UnicodeDecodeError as exc:
+        raise ValueError(
+            f"Invalid metadata.json {str(path)!r}: not UTF-8 text: {exc.reason} at byte {exc.start}"
+        ) from None
+    except json.JSONDecodeError as exc:
+        raise ValueError(
+            f"Invalid metadata.json {str(path)!r}: not valid JSON: {exc.msg} at line "
+            f"{exc.lineno}, column {exc.colno}"
+        ) from None
+    _check_types(metadata, _METADATA_TYPES, "", path)
+    if "rows" not in metadata:
+        raise ValueError(
+            f"Invalid metadata.json {str(path)!r}: missing key 'rows' (the row count of "
+            "results.csv, which every csm-bench run records)"
+        )
+    return metadata
+
+
+def _read_csv(path: Path, data: bytes) -> pd.DataFrame:
+    try:
+        return pd.read_csv(io.BytesIO(data))
+    except (pd.errors.ParserError, UnicodeDecodeError) as exc:
+        raise ValueError(
+            f"Invalid {path.name} {str(path)!r}: not a readable CSV table: {exc}"
+        ) from None
 
 
 def read_results(out) -> tuple[pd.DataFrame, pd.DataFrame, dict]:
-    """Load ``results.csv``, ``tuning.csv`` and ``metadata.json`` from a results directory."""
+    """Load ``results.csv``, ``tuning.csv`` and ``metadata.json`` from a results directory.
+
+    ``results.csv`` must have the row count and the SHA-256 that ``metadata.json``
+    records. A directory written before the hash was recorded is read with a
+    ``UserWarning``, its table checked by the row count alone.
+
+    Raises
+    ------
+    ValueError
+        No ``metadata.json``; ``metadata.json`` not JSON, or a key of the wrong type
+        (the message names the file and the key); ``results.csv`` not a CSV table, or
+        not the table the run wrote (truncated, edited or from another run).
+    """
     out = Path(out)
     meta_path = out / "metadata.json"
     if not meta_path.is_file():
         raise ValueError(f"Not a results directory (no metadata.json): {str(out)!r}")
-    metadata = json.loads(meta_path.read_text())
-    table = pd.read_csv(out / "results.csv")
+    metadata = _read_metadata(meta_path)
+    results_path = out / "results.csv"
+    data = results_path.read_bytes()  # hashed and parsed once: both see the same bytes
+    table = _read_csv(results_path, data)
+    if len(table) != metadata["rows"]:
+        raise ValueError(
+            f"Invalid results.csv {str(results_path)!r}: {len(table)} rows, but metadata.json "
+            f"records {metadata['rows']}: the table is truncated or was edited; rerun "
+            "`csm-bench run` into this directory to rewrite it from its cache"
+        )
+    recorded = metadata.get("results_sha256")
+    if recorded is None:
+        warnings.warn(
+            f"{str(meta_path)!r} records no results_sha256 (written by an older csm-bench): "
+            "results.csv is checked by its row count only",
+            UserWarning,
+            stacklevel=2,
+        )
+    elif hashlib.sha256(data).hexdigest() != recorded:
+        raise ValueError(
+            f"Invalid results.csv {str(results_path)!r}: its SHA-256 differs from the one "
+            "metadata.json records: it was changed after the run; rerun `csm-bench run` into "
+            "this directory to rewrite it from its cache"
+        )
     tuning_path = out / "tuning.csv"
-    tuning = pd.read_csv(tuning_path) if tuning_path.stat().st_size > 1 else pd.DataFrame()
+    tuning_data = tuning_path.read_bytes()
+    tuning = _read_csv(tuning_path, tuning_data) if len(tuning_data) > 1 else pd.DataFrame()
     return table, tuning, metadata

@@ -1,12 +1,15 @@
-"""Timing benchmarks: the shared frame, and pytest-benchmark JSON -> the table of ratios.
+"""Timing benchmarks: the shared frames, and pytest-benchmark JSON -> the table of ratios.
 
 The ``benchmarks/bench_*.py`` files (pytest-benchmark, run by ``csm-bench bench``)
-tag every benchmark with ``extra_info["method"]`` and ``extra_info["size"]``.
-:func:`timing_table` takes each benchmark's median and divides it by the median of
-``cv2.Canny`` on the same frame size measured in the same run: absolute times on a
-shared machine are noise, ratios within one run are not (much). Each row also keeps
-the quartiles of its rounds, so the table shows how much noise there was. The speed
-targets of issue 6 are marked pass/fail in the table, never asserted.
+tag every benchmark with ``extra_info["method"]``, ``extra_info["size"]`` and
+``extra_info["frame"]`` (one of :data:`FRAMES`: Canny's cost depends on what the frame
+holds, so every method is timed on all three). :func:`timing_table` takes each
+benchmark's median and divides it by the medians of ``cv2.Canny`` and of ``cv2.Sobel``
+dx plus dy on the same frame measured in the same run: absolute times on a shared
+machine are noise, ratios within one run are not (much). Both references are OpenCV's
+compiled, single-threaded code, so the ratios compare compiled code with compiled code.
+Each row also keeps the quartiles of its rounds, so the table shows how much noise
+there was. The speed targets (:data:`TARGETS`) are marked pass/fail, never asserted.
 
 Run ``python -m benchmarks.timing BENCHMARK_JSON [--out RESULTS_DIR]`` to print the
 table (Markdown) and write ``timing.json`` into the results directory, where the
@@ -28,8 +31,10 @@ import numpy as np
 from bench_common.atomic import atomic_write_text
 
 __all__ = [
+    "FRAMES",
     "REFERENCE",
     "SIZES",
+    "SOBEL",
     "TARGETS",
     "bench_frame",
     "format_markdown",
@@ -40,41 +45,75 @@ __all__ = [
     "write_timing",
 ]
 
-#: The reference every time is divided by: single-threaded ``cv2.Canny``.
+#: The references every time is divided by: single-threaded ``cv2.Canny`` (thresholds
+#: 100, 200) and ``cv2.Sobel`` dx plus dy (two CV_16S calls, 3x3) on the same frame.
 REFERENCE = "cv2.Canny"
+SOBEL = "cv2.Sobel dx+dy"
 
 #: Frame sizes of the detector benchmarks: label -> (rows, columns).
 SIZES = {"256x256": (256, 256), "640x480": (480, 640)}
 
-#: Speed targets: (method, size) -> (quantity, bound, text); a row passes if quantity <= bound.
-TARGETS = {
-    ("csm.combined_edges, 2 configs", "640x480"): ("ratio_to_canny", 0.5, "<= 0.5 x Canny"),
-    ("boundary_scores (tolerance)", "640x480"): ("time_s", 0.05, "< 50 ms"),
-    ("quick profile end to end", ""): ("time_s", 180.0, "< 3 min"),
+#: The frames every method is timed on: label -> what it is (see :func:`bench_frame`).
+FRAMES = {
+    "clean": "synthetic staircase scene, seed 0",
+    "noise10": "the clean frame with Gaussian noise of sigma 10",
+    "photo": "skimage.data.coffee, gray, resized",
 }
+
+_CSM_2 = "csm.combined_edges, 2 configs"
+_CSM_4 = "csm.combined_edges, 4 configs"
+
+#: Speed targets: (method, size, frame or None for every frame, quantity, bound, text);
+#: a target holds if quantity <= bound. ``extra_config_to_sobel_pass`` is what each of
+#: the two configurations that 4 adds to 2 costs, over one Sobel pass (half of dx+dy).
+TARGETS = [
+    (_CSM_2, "640x480", None, "ratio_to_sobel", 2.0, "<= 2 x Sobel"),
+    (_CSM_2, "640x480", "clean", "ratio_to_canny", 0.3, "<= 0.3 x Canny"),
+    (_CSM_4, "640x480", None, "extra_config_to_sobel_pass", 0.5, "+<= 0.5 Sobel pass/config"),
+    ("csm", "640x480", "clean", "ratio_to_canny", 0.35, "<= 0.35 x Canny"),
+    ("boundary_scores (tolerance)", "640x480", None, "time_s", 0.05, "< 50 ms"),
+    ("quick profile end to end", "", None, "time_s", 180.0, "< 3 min"),
+]
 
 
 @cache
-def bench_frame(size: str) -> np.ndarray:
-    """The frame every detector is timed on: a noisy staircase scene, uint8.
+def bench_frame(size: str, frame: str = "clean") -> np.ndarray:
+    """A frame every detector is timed on, uint8 gray.
 
     Parameters
     ----------
     size : {"256x256", "640x480"}
         A key of :data:`SIZES` (width x height).
+    frame : {"clean", "noise10", "photo"}, optional
+        ``"clean"``: ``synthetic.make_scene("staircase", seed=0)``; ``"noise10"``: the
+        same with Gaussian noise of sigma 10 (seed 0); ``"photo"``: the photograph
+        ``skimage.data.coffee()`` (in scikit-image's wheel), gray (BT.601) and resized
+        with ``cv2.INTER_AREA``.
 
     Returns
     -------
     ndarray of uint8, shape (rows, columns)
-        ``synthetic.make_scene("staircase", seed=0)`` with Gaussian noise of level 8;
-        the same array for every call (do not modify it).
+        The same read-only array for every call.
     """
     import synthetic
 
     if size not in SIZES:
         raise ValueError(f"Invalid size. Should be one of {list(SIZES)}. Got: {size!r}")
-    scene = synthetic.make_scene("staircase", size=SIZES[size], seed=0)
-    image = synthetic.degrade(scene.image, "gaussian_noise", 8, seed=0)
+    if frame not in FRAMES:
+        raise ValueError(f"Invalid frame. Should be one of {list(FRAMES)}. Got: {frame!r}")
+    shape = SIZES[size]
+    if frame == "photo":
+        import cv2
+        import skimage.data
+
+        from csm import as_gray
+
+        gray = np.round(as_gray(skimage.data.coffee())).astype(np.uint8)
+        image = cv2.resize(gray, shape[::-1], interpolation=cv2.INTER_AREA)
+    else:
+        image = synthetic.make_scene("staircase", size=shape, seed=0).image
+        if frame == "noise10":
+            image = synthetic.degrade(image, "gaussian_noise", 10, seed=0)
     image.setflags(write=False)
     return image
 
@@ -121,14 +160,16 @@ def timing_table(benchmarks) -> list[dict]:
     -------
     list of dict
         One per benchmark: ``method`` (``extra_info["method"]``, else the test name
-        without ``test_``),
-        ``size`` (``extra_info["size"]``, else ""), ``time_s`` (median),
-        ``q1_s`` and ``q3_s`` (first and third quartiles of the rounds: the spread a
-        shared machine puts on the median), ``rounds``,
-        ``ratio_to_canny`` (``time_s`` over the median of :data:`REFERENCE` at the
-        same size, None without one), ``target`` (text or None) and
-        ``meets_target`` (bool, None without a target). Quartiles and rounds are
-        None when the JSON lacks them.
+        without ``test_``), ``size`` and ``frame`` (``extra_info``'s, else ""),
+        ``time_s`` (median), ``q1_s`` and ``q3_s`` (first and third quartiles of the
+        rounds: the spread a shared machine puts on the median), ``rounds``,
+        ``ratio_to_canny`` and ``ratio_to_sobel`` (``time_s`` over the median of
+        :data:`REFERENCE`, of :data:`SOBEL`, on the same size and frame; None without
+        one), ``extra_config_to_sobel_pass`` (4-config rows: the time each of the
+        configurations 4 adds to 2 costs, over half of Sobel dx+dy; else None),
+        ``target`` (the row's targets, each with PASS, FAIL or n/a, or None) and
+        ``meets_target`` (all targets met; None without targets or values). Quartiles
+        and rounds are None when the JSON lacks them.
     """
     rows = []
     for bench in _benchmark_list(benchmarks):
@@ -138,25 +179,41 @@ def timing_table(benchmarks) -> list[dict]:
             {
                 "method": str(info.get("method", bench.get("name", "?").removeprefix("test_"))),
                 "size": str(info.get("size", "")),
+                "frame": str(info.get("frame", "")),
                 "time_s": float(stats["median"]),
                 "q1_s": _optional(stats.get("q1"), float),
                 "q3_s": _optional(stats.get("q3"), float),
                 "rounds": _optional(stats.get("rounds"), int),
             }
         )
-    reference = {r["size"]: r["time_s"] for r in rows if r["method"] == REFERENCE}
+    times = {(r["method"], r["size"], r["frame"]): r["time_s"] for r in rows}
     for row in rows:
-        ref = reference.get(row["size"])
-        row["ratio_to_canny"] = row["time_s"] / ref if ref else None
-        target = TARGETS.get((row["method"], row["size"]))
-        if target is None:
-            row["target"], row["meets_target"] = None, None
-        else:
-            quantity, bound, text = target
-            value = row[quantity]
-            row["target"] = text
-            row["meets_target"] = None if value is None else bool(value <= bound)
+        key = (row["size"], row["frame"])
+        canny, sobel = times.get((REFERENCE, *key)), times.get((SOBEL, *key))
+        row["ratio_to_canny"] = row["time_s"] / canny if canny else None
+        row["ratio_to_sobel"] = row["time_s"] / sobel if sobel else None
+        two = times.get((_CSM_2, *key))
+        row["extra_config_to_sobel_pass"] = (
+            (row["time_s"] - two) / 2 / (sobel / 2)
+            if row["method"] == _CSM_4 and two and sobel
+            else None
+        )
+        _mark_targets(row)
     return rows
+
+
+def _mark_targets(row: dict) -> None:
+    marks, verdicts = [], []
+    for method, size, frame, quantity, bound, text in TARGETS:
+        if (method, size) != (row["method"], row["size"]) or frame not in (None, row["frame"]):
+            continue
+        value = row[quantity]
+        verdict = None if value is None else bool(value <= bound)
+        marks.append(f"{text}: {({True: 'PASS', False: 'FAIL', None: 'n/a'})[verdict]}")
+        verdicts.append(verdict)
+    row["target"] = "; ".join(marks) if marks else None
+    known = [v for v in verdicts if v is not None]
+    row["meets_target"] = all(known) if known else None
 
 
 def timing_source(benchmarks) -> dict:
@@ -171,8 +228,11 @@ def timing_source(benchmarks) -> dict:
     -------
     dict
         ``datetime`` of the run, ``commit`` and ``dirty`` (uncommitted changes) of the
-        code it timed, ``cpu``, ``cpus``, ``python`` and ``pytest_benchmark`` (its
-        version); a key is None when the JSON lacks it (a bare list gives all None).
+        code it timed, ``cpu``, ``cpus``, ``cpu_flags`` (the instruction sets, as
+        :func:`bench_common.cpu.cpu_flags`, which ``benchmarks/conftest.py`` adds to
+        ``machine_info`` on the machine that runs the benchmarks), ``python`` and
+        ``pytest_benchmark`` (its version); a key is None when the JSON lacks it (a bare
+        list gives all None).
     """
     data = load_benchmarks(benchmarks)
     data = data if isinstance(data, dict) else {}
@@ -185,6 +245,7 @@ def timing_source(benchmarks) -> dict:
         "dirty": commit.get("dirty"),
         "cpu": cpu.get("brand_raw"),
         "cpus": cpu.get("count"),
+        "cpu_flags": machine.get("cpu_flags"),
         "python": machine.get("python_version"),
         "pytest_benchmark": data.get("version"),
     }
@@ -203,24 +264,23 @@ def _seconds(value: float) -> str:
 
 
 def format_markdown(rows: list[dict]) -> str:
-    """The timing table as Markdown: method, size, median, IQR, rounds, ratio to Canny,
-    target."""
+    """The timing table as Markdown: method, size, frame, median, IQR, rounds, ratios to
+    Canny and to Sobel dx+dy, targets."""
     lines = [
-        f"| method | size | median | IQR | rounds | x {REFERENCE} | target |",
-        "|---|---|---:|---:|---:|---:|---|",
+        f"| method | size | frame | median | IQR | rounds | x {REFERENCE} | x {SOBEL} | target |",
+        "|---|---|---|---:|---:|---:|---:|---:|---|",
     ]
     for r in rows:
-        ratio = "" if r["ratio_to_canny"] is None else f"{r['ratio_to_canny']:.2f}"
+        canny, sobel = (
+            "" if r.get(key) is None else f"{r[key]:.2f}"
+            for key in ("ratio_to_canny", "ratio_to_sobel")
+        )
         q1, q3 = r.get("q1_s"), r.get("q3_s")
         spread = "" if q1 is None or q3 is None else f"{_seconds(q1)} - {_seconds(q3)}"
         rounds = "" if r.get("rounds") is None else str(r["rounds"])
-        target = ""
-        if r["target"] is not None:
-            mark = {True: "PASS", False: "FAIL", None: "n/a"}[r["meets_target"]]
-            target = f"{r['target']}: {mark}"
         lines.append(
-            f"| {r['method']} | {r['size']} | {_seconds(r['time_s'])} | {spread} | {rounds} "
-            f"| {ratio} | {target} |"
+            f"| {r['method']} | {r['size']} | {r.get('frame', '')} | {_seconds(r['time_s'])} "
+            f"| {spread} | {rounds} | {canny} | {sobel} | {r['target'] or ''} |"
         )
     return "\n".join(lines)
 
@@ -230,7 +290,7 @@ def write_timing(rows: list[dict], out, *, source: dict | None = None) -> Path:
 
     The file holds ``{"source": source, "rows": rows}``: ``source`` as given by
     :func:`timing_source` (None if unknown), and the rows NaN-free, each with
-    ``method, size, time_s, q1_s, q3_s, rounds, ratio_to_canny, target, meets_target``.
+    those of :func:`timing_table`.
     """
     clean = [
         {k: (None if isinstance(v, float) and not math.isfinite(v) else v) for k, v in r.items()}
@@ -268,7 +328,8 @@ def read_timing(path) -> tuple[list[dict], dict | None]:
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(
         prog="python -m benchmarks.timing",
-        description="Turn pytest-benchmark JSON into the table of times and ratios to cv2.Canny.",
+        description="Turn pytest-benchmark JSON into the table of times and ratios to "
+        "cv2.Canny and cv2.Sobel.",
     )
     parser.add_argument("json", type=Path, help="the --benchmark-json file")
     parser.add_argument("--out", type=Path, help="results directory to write timing.json into")

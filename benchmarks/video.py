@@ -23,6 +23,9 @@ from tqdm import tqdm
 from bench_common.atomic import atomic_path
 from bench_common.checks import check_int
 
+from .imageio import ascii_text, opencv_path
+from .limits import MAX_FRAME_SIDE, MAX_MODEL_PIXELS
+
 __all__ = ["MethodStats", "annotate", "open_source", "parse_size", "stream"]
 
 #: Container -> FourCC of the annotated video.
@@ -46,7 +49,7 @@ class MethodStats:
 
 
 def parse_size(text) -> tuple[int, int]:
-    """``"640x480"`` -> ``(640, 480)`` (width, height).
+    """``"640x480"`` -> ``(640, 480)`` (width, height), each side in [1, MAX_FRAME_SIDE].
 
     Examples
     --------
@@ -54,8 +57,11 @@ def parse_size(text) -> tuple[int, int]:
     (640, 480)
     """
     match = re.fullmatch(r"\s*(\d+)\s*[xX]\s*(\d+)\s*", str(text))
-    if not match or int(match[1]) < 1 or int(match[2]) < 1:
-        raise ValueError(f"Invalid size. Should be WIDTHxHEIGHT like 640x480. Got: {text!r}")
+    if not match or not all(1 <= int(side) <= MAX_FRAME_SIDE for side in match.groups()):
+        raise ValueError(
+            f"Invalid size. Should be WIDTHxHEIGHT like 640x480, each side in "
+            f"[1, {MAX_FRAME_SIDE}]. Got: {text!r}"
+        )
     return int(match[1]), int(match[2])
 
 
@@ -81,7 +87,8 @@ def open_source(source) -> tuple[cv2.VideoCapture, bool]:
     path = Path(source)
     if not path.is_file():
         raise ValueError(f"Invalid video. No such file: {str(path)!r}")
-    capture = cv2.VideoCapture(str(path))
+    with opencv_path(path) as name:
+        capture = cv2.VideoCapture(name)
     if not capture.isOpened():
         raise ValueError(f"Could not open the video {str(path)!r} (unknown format or damaged)")
     return capture, False
@@ -105,10 +112,29 @@ def annotate(frame_bgr, edges, *, label: str) -> np.ndarray:
     scale = max(0.4, frame_bgr.shape[0] / 600)
     thickness = max(1, round(scale * 2))
     origin = (8, int(24 * scale) + 4)
+    label = ascii_text(label)  # Hershey fonts draw ASCII only
     # Dark outline under the text keeps it readable on any background.
     cv2.putText(panel, label, origin, cv2.FONT_HERSHEY_SIMPLEX, scale, (0, 0, 0), thickness + 2)
     cv2.putText(panel, label, origin, cv2.FONT_HERSHEY_SIMPLEX, scale, (255, 255, 255), thickness)
     return panel
+
+
+def _check_model_frames(capture, detectors: dict, size) -> None:
+    """Refuse frames too large for a learned model (its memory grows with the pixels):
+    unlike ``csm-bench detect``, which scales a photo down, a stream is timed as given."""
+    from baselines.onnx_model import SoftMapDetector
+
+    width, height = size or (
+        int(capture.get(cv2.CAP_PROP_FRAME_WIDTH)),
+        int(capture.get(cv2.CAP_PROP_FRAME_HEIGHT)),
+    )
+    for name, detector in detectors.items():
+        if isinstance(detector, SoftMapDetector) and width * height > MAX_MODEL_PIXELS:
+            raise ValueError(
+                f"Invalid size for {name}. Should have at most {MAX_MODEL_PIXELS} pixels "
+                f"(a learned model; resize the frames with size, --size at the command "
+                f"line). Got: {width}x{height}"
+            )
 
 
 @contextlib.contextmanager
@@ -143,7 +169,9 @@ def stream(
     max_frames : int, optional
         Stop after this many frames (default: the whole video; 300 for a camera).
     size : (int, int), optional
-        Resize frames to (width, height) before detection.
+        Resize frames to (width, height) before detection. A learned model
+        (``hed``, ``hed-int8``, ``onnx``) takes frames of at most
+        :data:`~benchmarks.limits.MAX_MODEL_PIXELS` pixels (2**21: 1920 x 1080 fits).
     progress : bool, optional
         Show a tqdm progress bar on stderr.
 
@@ -156,7 +184,8 @@ def stream(
     Raises
     ------
     ValueError
-        For a source that can't be opened, a video without frames, bad options.
+        For a source that can't be opened, a video without frames, frames too large
+        for a learned model, bad options.
     """
     if not detectors:
         raise ValueError("Invalid detectors. Should name at least one method. Got: {}")
@@ -170,6 +199,7 @@ def stream(
         max_frames = CAMERA_FRAMES
     latencies = {name: [] for name in detectors}
     try:
+        _check_model_frames(capture, detectors, size)
         total = max_frames
         if total is None:
             count = int(capture.get(cv2.CAP_PROP_FRAME_COUNT))
@@ -204,7 +234,8 @@ def stream(
                     if writer is None:
                         fourcc = cv2.VideoWriter_fourcc(*FOURCC[out.suffix.lower()])
                         height, width = canvas.shape[:2]
-                        writer = cv2.VideoWriter(str(tmp), fourcc, fps_in, (width, height))
+                        with opencv_path(tmp) as name:
+                            writer = cv2.VideoWriter(name, fourcc, fps_in, (width, height))
                         if not writer.isOpened():
                             raise ValueError(f"Could not write the video {str(out)!r}")
                     writer.write(canvas)

@@ -7,6 +7,7 @@ how it is evaluated: it imports no other package of csm-bench.
 from .image import as_gray, as_rgb, check_image
 from .optimize import OptimizeResult, convergence_records, load_configs, optimize
 from .submatrix import (
+    BACKENDS,
     THRESHOLD_MODES,
     Config,
     PairDifferences,
@@ -17,6 +18,7 @@ from .submatrix import (
 )
 
 __all__ = [
+    "BACKENDS",
     "THRESHOLD_MODES",
     "Config",
     "OptimizeResult",

@@ -16,6 +16,8 @@ checks them against it.
 
 from __future__ import annotations
 
+import math
+import numbers
 import uuid
 from collections import OrderedDict
 
@@ -207,7 +209,7 @@ class ImageObjective:
     def __call__(self, configs) -> float:
         edges = self.edges(configs)
         if callable(self.kind):
-            return float(self.kind(edges.copy()))
+            return _checked_fitness(self.kind(edges.copy()))
         if self.kind == "truth":
             return self._matcher.f1(edges)
         packed = np.packbits(edges)
@@ -242,6 +244,16 @@ class ImageObjective:
         _LIVE[token] = self
         while len(_LIVE) > _MAX_LIVE:
             _LIVE.pop(next(iter(_LIVE)))
+
+
+def _checked_fitness(value) -> float:
+    """A user fitness's value as a float: NaN or a non-number would break the ranking."""
+    real = isinstance(value, numbers.Real) and not isinstance(value, (bool, np.bool_))
+    if not real or math.isnan(value):
+        raise ValueError(
+            f"Invalid fitness. The callable should return a real number (not NaN). Got: {value!r}"
+        )
+    return float(value)
 
 
 #: Objectives unpickled in this (worker) process, by token, oldest first.

@@ -17,7 +17,8 @@ _MAX_UINT16 = 65535.0
 
 
 def check_image(image, *, name: str = "image") -> np.ndarray:
-    """Validate an image array and return it as an ndarray (no copy, no conversion).
+    """Validate an image array and return it as an ndarray (no copy, no conversion but
+    from a non-native byte order, e.g. big-endian uint16, to the machine's).
 
     Accepted: a 2-D array (grayscale), or a 3-D array with 1, 3 or 4 channels last
     (grayscale, RGB, RGBA), of dtype bool, uint8, uint16 or floating point in [0, 1]
@@ -31,6 +32,8 @@ def check_image(image, *, name: str = "image") -> np.ndarray:
         message names ``name`` and the value received.
     """
     arr = np.asarray(image)
+    if not arr.dtype.isnative:  # ">u2" is not np.uint16 to the dtype rules below
+        arr = arr.astype(arr.dtype.newbyteorder("="))
     if arr.dtype == object:
         raise ValueError(f"Invalid {name}: expected a numeric array, got dtype object.")
     if arr.ndim not in (2, 3):

@@ -31,11 +31,12 @@ import numpy as np
 from . import _operators as ops
 from ._fitness import ImageObjective, canny_reference
 from .image import as_gray, check_image
-from .submatrix import Config, _check_mode
+from .submatrix import _FLOAT32_MAX, MAX_BLOCK, Config, _check_mode
 
 __all__ = [
     "DEFAULT_BOUNDS",
     "FITNESSES",
+    "LIMITS",
     "OPTIMIZERS",
     "OptimizeResult",
     "convergence_records",
@@ -61,6 +62,17 @@ _PATIENCE = 6  # ... before the best is memorised as a local maximum and immigra
 _DIVERSITY_FLOOR = 0.02  # below this relative gene spread the population has collapsed
 _MEMORY = 5  # local maxima kept
 _DE_PENALTY = 1e12  # energy of candidates the constraint rejects
+
+#: Largest values of the integer options: far above any useful search, low enough that
+#: a typo (10**9) fails at once rather than exhausting memory or forking thousands of
+#: processes, and that numpy and multiprocessing never get an integer they can't convert.
+LIMITS = {
+    "configs": 100,
+    "population": 100_000,
+    "generations": 1_000_000,
+    "tournament": 1000,
+    "workers": 1024,
+}
 
 
 # --------------------------------------------------------------------------- results
@@ -199,9 +211,10 @@ def _is_int(value) -> bool:
     return isinstance(value, numbers.Integral) and not isinstance(value, (bool, np.bool_))
 
 
-def _check_int(name, value, minimum):
-    if not _is_int(value) or value < minimum:
-        raise ValueError(f"Invalid {name}. Should be an integer >= {minimum}. Got: {value!r}")
+def _check_int(name, value, minimum, maximum=None):
+    if not _is_int(value) or value < minimum or (maximum is not None and value > maximum):
+        rule = f">= {minimum}" if maximum is None else f"in [{minimum}, {maximum}]"
+        raise ValueError(f"Invalid {name}. Should be an integer {rule}. Got: {value!r}")
     return int(value)
 
 
@@ -222,16 +235,16 @@ def _check_range(key, value, *, integer):
         raise ValueError(
             f"Invalid bounds[{key!r}]. Should be a (min, max) pair. Got: {value!r}"
         ) from None
-    kind = "integers >= 1" if integer else "finite numbers >= 0"
+    # Thresholds above the largest float32 all decide alike (they saturate there).
+    kind = f"integers in [1, {MAX_BLOCK}]" if integer else f"numbers in [0, {_FLOAT32_MAX:.7g}]"
     for v in (low, high):
         ok = (
-            _is_int(v) and v >= 1
+            _is_int(v) and 1 <= v <= MAX_BLOCK
             if integer
             else (
                 isinstance(v, numbers.Real)
                 and not isinstance(v, (bool, np.bool_))
-                and math.isfinite(v)
-                and v >= 0
+                and 0 <= v <= _FLOAT32_MAX  # NaN, inf and ints beyond float fail it
             )
         )
         if not ok:
@@ -282,26 +295,55 @@ def _check_mutation(mutation):
         rate = _check_probability("mutation", mutation)
         return (rate, rate, rate)
     try:
-        initial, low, high = (_check_probability("mutation", v) for v in mutation)
+        rates = list(mutation)
     except TypeError:
+        rates = None
+    if rates is None or len(rates) != 3:
         raise ValueError(
             "Invalid mutation. Should be 'adaptive', a rate in [0, 1] or an "
             f"(initial, min, max) triple. Got: {mutation!r}"
-        ) from None
+        )
+    initial, low, high = (_check_probability("mutation", v) for v in rates)
     if not low <= initial <= high:
         raise ValueError(f"Invalid mutation. Should have min <= initial <= max. Got: {mutation!r}")
     return (initial, low, high)
 
 
 def _check_target(name, target, shape, index=None):
+    """A contour map as bool: bool, or numbers that are all 0 or 1 (the metrics' rule)."""
     where = name if index is None else f"{name}[{index}]"
-    arr = np.asarray(target)
+    try:
+        arr = np.asarray(target)
+    except ValueError:  # a ragged nested list
+        raise ValueError(f"Invalid {where}. Should be a 2-D contour map. Got: {target!r}") from None
     if arr.ndim != 2 or arr.shape != shape:
         raise ValueError(
             f"Invalid {where}. Should be a 2-D contour map of the image's shape {shape}. "
             f"Got: shape {arr.shape}"
         )
-    return arr.astype(bool)
+    if arr.dtype == np.bool_:
+        return arr
+    if arr.dtype.kind not in "iuf":
+        raise ValueError(f"Invalid {where} dtype. Should be bool or numeric 0/1. Got: {arr.dtype}")
+    # Anything else (255 for an edge, NaN) would silently count as an edge under astype(bool).
+    bad = ~((arr == 0) | (arr == 1))
+    if bad.any():
+        row, col = np.argwhere(bad)[0]
+        raise ValueError(
+            f"Invalid {where}. Should hold only 0 and 1 (or be bool). "
+            f"Got: {arr[row, col].item()!r} at row {row}, column {col}"
+        )
+    return arr == 1
+
+
+def _check_targets(name, value, shapes) -> list:
+    """One checked contour map (or None) per image, of the image's shape."""
+    maps = _as_list(value, len(shapes), name)
+    index = range(len(shapes)) if len(shapes) > 1 else [None]
+    return [
+        None if t is None else _check_target(name, t, shape, i)
+        for t, shape, i in zip(maps, shapes, index, strict=True)
+    ]
 
 
 def _as_list(value, count, name):
@@ -546,16 +588,20 @@ def optimize(
     reference : array_like of bool, optional
         Reference contour map for ``fitness="paper"``; by default the Canny edges of
         the image with MATLAB's automatic thresholds, as in the paper (see
-        :func:`csm._fitness.canny_reference`). A list with a list of images.
+        :func:`csm._fitness.canny_reference`). A list with a list of images. Contour
+        maps are bool, or numbers that are all 0 or 1 (as for ``benchmarks.metrics``),
+        of the image's (H, W).
     truth : array_like of bool, optional
         Ground-truth contour, required by ``fitness="truth"``. A list with a list of
         images.
     configs : int, optional
-        Number of configurations optimised together (3-4 in the paper).
+        Number of configurations optimised together (3-4 in the paper). This and the
+        other integer options have the upper bounds of :data:`LIMITS`.
     bounds : mapping, optional
         ``{"m": (min, max), "n": (min, max), "threshold": (min, max)}``, or ``"size"``
         for both m and n; missing keys keep :data:`DEFAULT_BOUNDS` for the mode.
-        Sizes are integers >= 1, thresholds finite numbers >= 0.
+        Sizes are integers in [1, 2**31 - 1], thresholds numbers in [0, 3.4e38] (the
+        largest float32: larger thresholds decide alike).
     population, generations : int, optional
         Budget: ``population * generations`` candidates are evaluated, whatever the
         optimiser. ``generations`` counts the initial population.
@@ -583,7 +629,7 @@ def optimize(
         Pair every configuration (m, n, t) with (n, m, t), the paper's structure; the
         result then holds ``2 * configs`` configurations.
     seed : int, optional
-        Seed of the single generator behind every random draw.
+        Seed (>= 0) of the single generator behind every random draw.
     workers : int, optional
         Processes evaluating fitness. None or 1 evaluates in this process; more
         starts a ``ProcessPoolExecutor`` (unless ``executor`` is given).
@@ -642,29 +688,29 @@ def optimize(
         raise ValueError(f"Invalid seams. Should be True or False. Got: {seams!r}")
     if not isinstance(symmetric, bool):
         raise ValueError(f"Invalid symmetric. Should be True or False. Got: {symmetric!r}")
-    if optimizer not in OPTIMIZERS:
+    if not isinstance(optimizer, str) or optimizer not in OPTIMIZERS:
         raise ValueError(f"Invalid optimizer. Should be one of {OPTIMIZERS}. Got: {optimizer!r}")
-    if not callable(fitness) and fitness not in FITNESSES:
+    if not callable(fitness) and not (isinstance(fitness, str) and fitness in FITNESSES):
         raise ValueError(
             f"Invalid fitness. Should be one of {FITNESSES} or a callable. Got: {fitness!r}"
         )
-    n_configs = _check_int("configs", configs, 1)
-    population = _check_int("population", population, 2)
-    generations = _check_int("generations", generations, 1)
+    n_configs = _check_int("configs", configs, 1, LIMITS["configs"])
+    population = _check_int("population", population, 2, LIMITS["population"])
+    generations = _check_int("generations", generations, 1, LIMITS["generations"])
     if optimizer == "de" and population < 5:
         raise ValueError(f"Invalid population. Should be >= 5 for 'de'. Got: {population!r}")
     elite = _check_int("elite", elite, 0)
     if elite >= population:
         raise ValueError(f"Invalid elite. Should be < population ({population}). Got: {elite!r}")
-    tsize = _check_int("tournament", tournament, 1)
+    tsize = _check_int("tournament", tournament, 1, LIMITS["tournament"])
     crossover = _check_probability("crossover", crossover)
     mutation = _check_mutation(mutation)
-    if not _is_int(seed):
-        raise ValueError(f"Invalid seed. Should be an integer. Got: {seed!r}")
+    seed = _check_int("seed", seed, 0)
     if workers is not None:
-        workers = _check_int("workers", workers, 1)
-    if constraint is not None and not callable(constraint):
-        raise ValueError(f"Invalid constraint. Should be a callable. Got: {constraint!r}")
+        workers = _check_int("workers", workers, 1, LIMITS["workers"])
+    for name, value in (("constraint", constraint), ("callback", callback)):
+        if value is not None and not callable(value):
+            raise ValueError(f"Invalid {name}. Should be a callable. Got: {value!r}")
     if executor is not None and not callable(getattr(executor, "map", None)):
         raise ValueError(
             f"Invalid executor. Should have a map(fn, iterable) method. Got: {executor!r}"
@@ -679,21 +725,17 @@ def optimize(
         for i, img in enumerate(images)
     ]
     shapes = [as_gray(img).shape for img in images]
+    # Both maps are checked whenever given, even if the fitness does not read them.
+    truths = _check_targets("truth", truth, shapes)
+    refs = _check_targets("reference", reference, shapes)
     if fitness == "truth":
-        if truth is None:
+        if any(t is None for t in truths):
             raise ValueError("Invalid truth. fitness='truth' needs a ground-truth contour map.")
-        targets = _as_list(truth, len(images), "truth")
-        targets = [
-            _check_target("truth", t, s, i if len(images) > 1 else None)
-            for i, (t, s) in enumerate(zip(targets, shapes, strict=True))
-        ]
+        targets = truths
     elif fitness == "paper":
-        refs = _as_list(reference, len(images), "reference")
         targets = [
-            canny_reference(img)
-            if ref is None
-            else _check_target("reference", ref, s, i if len(images) > 1 else None)
-            for i, (img, ref, s) in enumerate(zip(images, refs, shapes, strict=True))
+            canny_reference(img) if ref is None else ref
+            for img, ref in zip(images, refs, strict=True)
         ]
     else:
         targets = [None] * len(images)

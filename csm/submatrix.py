@@ -16,14 +16,16 @@ from __future__ import annotations
 import functools
 import math
 import numbers
+import weakref
 from collections.abc import Iterable, Sequence
 from dataclasses import dataclass
 
 import numpy as np
 
-from .image import as_gray
+from .image import as_gray, check_image
 
 __all__ = [
+    "BACKENDS",
     "THRESHOLD_MODES",
     "Config",
     "check_block",
@@ -38,35 +40,45 @@ __all__ = [
 
 THRESHOLD_MODES = ("raw", "rms")
 
+#: Implementations of :func:`combined_edges` and :func:`combined_strength`: ``"numba"``
+#: the compiled kernel (:mod:`csm._kernel`, uint8 frames), ``"numpy"`` the reference,
+#: ``"auto"`` the kernel wherever it applies and numpy elsewhere. Their outputs are equal.
+BACKENDS = ("auto", "numba", "numpy")
+
+
+#: Largest tile side. A tile at least as long as the image covers all of it, so larger
+#: sizes mean nothing more; the bound (OpenCV's largest image side) keeps tile arithmetic
+#: far from int64 overflow, where numpy fails with its own wording.
+MAX_BLOCK = 2**31 - 1
+
 
 def check_block(block) -> tuple[int, int]:
     try:
         m, n = block
     except (TypeError, ValueError):
         raise ValueError(
-            f"Invalid block. Should be a pair (m, n) of integers >= 1. Got: {block!r}"
+            f"Invalid block. Should be a pair (m, n) of integers in [1, {MAX_BLOCK}]. "
+            f"Got: {block!r}"
         ) from None
     for name, value in (("m", m), ("n", n)):
-        if isinstance(value, (bool, np.bool_)) or not isinstance(value, numbers.Integral):
+        integer = isinstance(value, numbers.Integral) and not isinstance(value, (bool, np.bool_))
+        if not integer or not 1 <= value <= MAX_BLOCK:
             raise ValueError(
-                f"Invalid block {name}. Should be an integer >= 1. Got: {value!r} in block={block!r}"
-            )
-        if value < 1:
-            raise ValueError(
-                f"Invalid block {name}. Should be an integer >= 1. Got: {value!r} in block={block!r}"
+                f"Invalid block {name}. Should be an integer in [1, {MAX_BLOCK}]. "
+                f"Got: {value!r} in block={block!r}"
             )
     return int(m), int(n)
 
 
 def check_threshold(threshold, *, name: str = "threshold") -> float:
-    if (
-        isinstance(threshold, (bool, np.bool_))
-        or not isinstance(threshold, numbers.Real)
-        or np.isnan(threshold)
-        or threshold < 0
-    ):
+    # A comparison, not np.isnan: it takes any real (a Fraction, an int beyond float).
+    real = isinstance(threshold, numbers.Real) and not isinstance(threshold, (bool, np.bool_))
+    if not real or not threshold >= 0:  # NaN fails it too
         raise ValueError(f"Invalid {name}. Should be a real number >= 0. Got: {threshold!r}")
-    return float(threshold)
+    try:
+        return float(threshold)
+    except OverflowError:  # an int beyond any float: above every distance, as inf is
+        return math.inf
 
 
 _FLOAT32_MAX = float(np.finfo(np.float32).max)
@@ -82,11 +94,17 @@ def float32_threshold(threshold: float) -> np.float32:
 
 
 def _check_mode(threshold_mode) -> str:
-    if threshold_mode not in THRESHOLD_MODES:
+    if not isinstance(threshold_mode, str) or threshold_mode not in THRESHOLD_MODES:
         raise ValueError(
             f"Invalid threshold_mode. Should be one of {THRESHOLD_MODES}. Got: {threshold_mode!r}"
         )
     return threshold_mode
+
+
+def _check_seams(seams) -> bool:
+    if not isinstance(seams, (bool, np.bool_)):
+        raise ValueError(f"Invalid seams. Should be True or False. Got: {seams!r}")
+    return bool(seams)
 
 
 @dataclass(frozen=True)
@@ -269,7 +287,10 @@ def _squared_cutoff(threshold: np.float32) -> int:
     comparing the sums themselves skips the square roots without changing a decision.
     """
     t = float(threshold)
-    if t * t > 2.0**62:  # beyond any sum of squares of 8-bit steps
+    # Beyond any sum of squares of 8-bit steps (255**2 x 2**31 < 2**47). Above 2**53 the
+    # float64 candidates below would skip integers: a threshold of 1.6e8 (t * t = 2.4e16)
+    # found none and returned -1, a line everywhere.
+    if t * t > 2.0**52:
         return 2**63
     # Square roots below the midpoint to the next float32 round down to <= threshold.
     upper = (t + float(np.nextafter(threshold, np.float32(np.inf)))) / 2
@@ -325,7 +346,10 @@ class PairDifferences:
     """
 
     def __init__(self, image, *, prefix_sums: bool = False):
+        if not isinstance(prefix_sums, (bool, np.bool_)):
+            raise ValueError(f"Invalid prefix_sums. Should be True or False. Got: {prefix_sums!r}")
         self._setup(as_gray(image))
+        self._remember_source(image)
         for axis in (0, 1):
             self._squared(axis)
         self._gray = None  # both directions are kept: the image is not needed again
@@ -343,8 +367,37 @@ class PairDifferences:
         """
         self = cls.__new__(cls)
         self._setup(as_gray(image))
+        self._remember_source(image)
         self._transient = True
         return self
+
+    def _remember_source(self, image) -> None:
+        # A weak reference: the differences must not keep a large frame alive.
+        try:
+            self._source = weakref.ref(image)
+        except TypeError:  # a list or another object without weak references
+            self._source = None
+        arr = np.asarray(image)
+        self._source_shape, self._source_dtype = arr.shape, arr.dtype
+
+    def _check_source(self, image) -> None:
+        """Raise ValueError unless ``image`` can be what these differences come from.
+
+        The very array they were computed from passes at once. Another array passes if
+        it has the source's shape and dtype: its pixels are not compared, which would
+        cost a pass over the image on every call, so a different frame of the same
+        size is not detected (nor an array changed in place since).
+        """
+        if self._source is not None and self._source() is image:
+            return
+        arr = np.asarray(image)
+        check_image(arr)
+        if arr.shape != self._source_shape or arr.dtype != self._source_dtype:
+            raise ValueError(
+                f"Invalid differences. Should be the PairDifferences of image (shape "
+                f"{arr.shape}, dtype {arr.dtype}). Got: differences of an image of shape "
+                f"{self._source_shape}, dtype {self._source_dtype}"
+            )
 
     def _setup(self, gray: np.ndarray) -> None:
         self._gray = gray
@@ -426,6 +479,7 @@ class PairDifferences:
         """
         m, n = check_block(block)
         mode = _check_mode(threshold_mode)
+        seams = _check_seams(seams)
         height, width = self.shape
         horizontal = self._distances(self._sums(0, n), n, width, mode)
         vertical = self._distances(self._sums(1, m), m, height, mode)
@@ -499,7 +553,8 @@ class PairDifferences:
         arrays.
         """
         mode = _check_mode(threshold_mode)
-        configs = list(configs)
+        seams = _check_seams(seams)
+        configs = _coerce_configs(configs)
         cutoffs = None
         if mode == "raw" and self._exact_uint8 and self._prefix is None:
             cutoffs = [_squared_cutoff(float32_threshold(c.threshold)) for c in configs]
@@ -568,8 +623,11 @@ def _merge_dividing(lines: dict) -> dict:
         finer = [s for s in sizes[k + 1 :] if size % s == 0]
         if finer:
             fine = max(finer)
-            coarse = np.repeat(lines.pop(size), size // fine, axis=0)
-            lines[fine] = np.bitwise_or(lines[fine], coarse[: lines[fine].shape[0]])
+            count = lines[fine].shape[0]
+            # A ratio above count means one coarse tile covering the image: repeating it
+            # count times is enough (a block of 2**30 rows would otherwise take GBs).
+            coarse = np.repeat(lines.pop(size), min(size // fine, count), axis=0)
+            lines[fine] = np.bitwise_or(lines[fine], coarse[:count])
     return lines
 
 
@@ -711,6 +769,41 @@ def submatrix_edges(image, *, block, threshold, threshold_mode="raw", seams=Fals
     return strength > float32_threshold(threshold)
 
 
+def _kernel_call(image, backend, differences):
+    """``(kernel, gray)``: the compiled kernel module and the gray frame if the kernel
+    computes this call, else ``(None, None)`` (numpy's path).
+
+    The kernel takes uint8 gray frames (2-D, or one channel) without precomputed
+    ``differences``; ``backend="numba"`` refuses anything else. RGB frames become float
+    gray levels (:func:`csm.image.as_gray`), so they take numpy's path.
+    """
+    if backend not in BACKENDS:
+        raise ValueError(f"Invalid backend. Should be one of {BACKENDS}. Got: {backend!r}")
+    if backend == "numpy":
+        return None, None
+    arr = np.asarray(image)
+    fits = (
+        differences is None
+        and arr.dtype == np.uint8
+        and (arr.ndim == 2 or (arr.ndim == 3 and arr.shape[2] == 1))
+    )
+    if backend == "numba" and not fits:
+        raise ValueError(
+            "Invalid backend 'numba': it computes uint8 gray frames without precomputed "
+            f"differences. Got: dtype {arr.dtype}, shape {arr.shape}, "
+            f"differences={'given' if differences is not None else None}"
+        )
+    return (_load_kernel(), as_gray(arr)) if fits else (None, None)
+
+
+@functools.cache
+def _load_kernel():
+    """:mod:`csm._kernel`, imported on first use (numba takes a while to import)."""
+    from . import _kernel
+
+    return _kernel
+
+
 def _coerce_configs(configs) -> list[Config]:
     if isinstance(configs, (Config, dict)) or (
         isinstance(configs, Sequence)
@@ -726,23 +819,55 @@ def _coerce_configs(configs) -> list[Config]:
     return out
 
 
+def _check_options(image, threshold_mode, seams, differences) -> None:
+    """The checks of :func:`combined_edges` and :func:`combined_strength`, whichever
+    backend computes the call."""
+    _check_mode(threshold_mode)
+    _check_seams(seams)
+    if differences is None:
+        return
+    if not isinstance(differences, PairDifferences):
+        raise ValueError(
+            "Invalid differences. Should be a csm.PairDifferences of image, or None. "
+            f"Got: {type(differences).__name__}"
+        )
+    differences._check_source(image)
+
+
 def combined_strength(
-    image, configs, *, threshold_mode="raw", seams=False, differences: PairDifferences | None = None
+    image,
+    configs,
+    *,
+    threshold_mode="raw",
+    seams=False,
+    differences: PairDifferences | None = None,
+    backend="auto",
 ) -> np.ndarray:
     """Normalised strength of CSM: the largest ``strength / threshold`` over configs.
 
     ``combined_strength(img, cfgs) > 1`` equals ``combined_edges(img, cfgs)``. Ratios
     too large for float32 (a threshold of 0 or nearly 0) saturate at the largest float32,
-    so the map is always finite.
+    so the map is always finite. Parameters are those of :func:`combined_edges`.
 
     Returns
     -------
     ndarray of float32, shape (H, W)
     """
     configs = _coerce_configs(configs)
+    _check_options(image, threshold_mode, seams, differences)
+    kernel, gray = _kernel_call(image, backend, differences)
+    if kernel is not None:
+        return kernel.combined_strength(
+            gray,
+            tuple(configs),
+            threshold_mode=_check_mode(threshold_mode),
+            seams=bool(seams),
+            float32_threshold=float32_threshold,
+        )
     diffs = differences if differences is not None else PairDifferences(image)
     out = np.zeros(diffs.shape, dtype=np.float32)
-    with np.errstate(divide="ignore", invalid="ignore"):
+    # A ratio overflowing to inf (a subnormal threshold) saturates at the largest float32.
+    with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
         for cfg in configs:
             s = diffs.strength(cfg.block, threshold_mode=threshold_mode, seams=seams)
             ratio = np.where(s > 0, s / float32_threshold(cfg.threshold), np.float32(0))
@@ -751,7 +876,13 @@ def combined_strength(
 
 
 def combined_edges(
-    image, configs, *, threshold_mode="raw", seams=False, differences: PairDifferences | None = None
+    image,
+    configs,
+    *,
+    threshold_mode="raw",
+    seams=False,
+    differences: PairDifferences | None = None,
+    backend="auto",
 ) -> np.ndarray:
     """Contour map of the combined submatrix method (CSM).
 
@@ -765,7 +896,14 @@ def combined_edges(
     threshold_mode, seams
         As in :func:`submatrix_strength`, shared by every configuration.
     differences : PairDifferences, optional
-        Precomputed differences of ``image``, to reuse them across calls.
+        Precomputed differences of ``image``, to reuse them across calls (numpy's path).
+        Differences of an image of another shape or dtype are refused; those of another
+        array of the same shape and dtype are not detected (pixels are not compared).
+    backend : {"auto", "numba", "numpy"}, optional
+        ``"numba"``: the compiled kernel (:mod:`csm._kernel`), for uint8 gray frames
+        without ``differences``; ``"numpy"``: the vectorised numpy reference;
+        ``"auto"`` (default): the kernel wherever it applies, numpy elsewhere. Both give
+        the same map, bit for bit.
 
     Returns
     -------
@@ -780,5 +918,16 @@ def combined_edges(
     np.int64(11)
     """
     configs = _coerce_configs(configs)
+    _check_options(image, threshold_mode, seams, differences)
+    kernel, gray = _kernel_call(image, backend, differences)
+    if kernel is not None:
+        return kernel.combined_edges(
+            gray,
+            tuple(configs),
+            threshold_mode=_check_mode(threshold_mode),
+            seams=bool(seams),
+            squared_cutoff=_squared_cutoff,
+            float32_threshold=float32_threshold,
+        )
     diffs = differences if differences is not None else PairDifferences._one_shot(image)
     return diffs.edges(configs, threshold_mode=threshold_mode, seams=seams)

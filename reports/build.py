@@ -45,7 +45,9 @@ def load_results(results_dir) -> tuple[pd.DataFrame, pd.DataFrame, dict]:
     Raises
     ------
     ValueError
-        Not a results directory, an empty ``results.csv``, or required columns missing.
+        Not a results directory, an empty ``results.csv``, or required columns missing;
+        a ``results.csv`` that is not the table ``metadata.json`` records, or a
+        ``metadata.json`` a report cannot read (see :func:`benchmarks.runner.read_results`).
     """
     path = Path(results_dir)
     if not path.is_dir():
@@ -407,11 +409,21 @@ def _prf(ctx: _Context) -> list:
 
 
 def _read_map(path: Path):
+    """A map PNG as gray uint8, None when it is missing (a grey tile); a damaged one is
+    an error naming it, not a grey tile."""
     if not path.is_file():
         return None
     import cv2
 
-    return cv2.imread(str(path), cv2.IMREAD_GRAYSCALE)
+    from benchmarks.imageio import read_image
+
+    try:
+        image = read_image(path)  # through bytes: OpenCV crashes on undecodable names
+    except ValueError as exc:
+        raise ValueError(
+            f"{exc}; `csm-bench run` with the same --profile and --out rewrites it"
+        ) from None
+    return image if image.ndim == 2 else cv2.cvtColor(image, cv2.COLOR_RGB2GRAY)
 
 
 def _spread(values, k=3):
@@ -559,6 +571,14 @@ def _shine(ctx: _Context) -> list:
     return blocks
 
 
+def _isa_text(cpu_flags: dict | None) -> str:
+    """``"; x86-avx2: avx avx2 ..."``: the instruction sets of a record's ``cpu_flags``
+    (bench_common.cpu.cpu_flags), which decide onnxruntime's kernels; "" when not recorded."""
+    if not isinstance(cpu_flags, dict):
+        return ""
+    return f"; {cpu_flags.get('class', '?')}: {' '.join(cpu_flags.get('flags', [])) or 'none'}"
+
+
 def _timing_source_text(source: dict | None, prov: dict) -> str:
     """Which run the timing benchmarks come from, and whether it timed this run's code."""
     if not source or not source.get("commit"):
@@ -569,7 +589,8 @@ def _timing_source_text(source: dict | None, prov: dict) -> str:
     )
     text += (
         f" on {source.get('datetime') or 'an unknown date'}, "
-        f"{source.get('cpu') or 'an unknown CPU'} ({source.get('cpus') or '?'} logical CPUs)"
+        f"{source.get('cpu') or 'an unknown CPU'} ({source.get('cpus') or '?'} logical CPUs"
+        f"{_isa_text(source.get('cpu_flags'))})"
     )
     results_commit = prov.get("git", {}).get("commit")
     if results_commit and results_commit != commit:
@@ -588,8 +609,13 @@ def _timing(ctx: _Context) -> list:
         blocks += [
             Paragraph(
                 "From the timing benchmarks (`timing.json`, pytest-benchmark, "
-                "single-threaded): each method against `cv2.Canny` on the same frame, "
-                f"measured in the same run. {_timing_source_text(source, prov)}"
+                "single-threaded): each method against `cv2.Canny` and against "
+                "`cv2.Sobel` dx plus dy (two CV_16S calls) on the same frame, measured in "
+                "the same run, on three frames (clean synthetic, the same with noise of "
+                "sigma 10, a photograph), since Canny's cost depends on what a frame holds. "
+                "The ratios compare compiled code with compiled code: CSM's numba kernel "
+                "(uint8 frames) against OpenCV's SIMD C++. "
+                f"{_timing_source_text(source, prov)}"
             ),
             ctx.add_table(
                 "timing_benchmarks",
@@ -624,7 +650,8 @@ def _timing(ctx: _Context) -> list:
             f"Wall time of one `detect` call per image at {size[0]}x{size[1]}, "
             f"single-threaded (OpenCV threads = 1), median over every default-protocol case, "
             f"on {prov.get('cpu', 'an unknown CPU')} ({prov.get('cpu_count', '?')} logical "
-            f"CPUs, {prov.get('platform', '?')}); {prov.get('workers', '?')} worker processes "
+            f"CPUs{_isa_text(prov.get('cpu_flags'))}, {prov.get('platform', '?')}); "
+            f"{prov.get('workers', '?')} worker processes "
             "ran side by side, so absolute times are noisy: compare ratios. The ratios are "
             "to the suite's `canny` and `sobel` detectors, MATLAB-parity re-implementations "
             "in numpy that are far slower than OpenCV's; the timing benchmarks compare "
@@ -639,11 +666,15 @@ def _timing(ctx: _Context) -> list:
             if tradeoff["keep"]
             else "not worth keeping (the rule: at least 1.5x faster, at most 0.02 F1 lost)"
         )
+        isa = (prov.get("cpu_flags") or {}).get("class", "instruction sets not recorded")
         blocks.append(
             Paragraph(
-                f"HED quantised to int8 against fp32, on the {tradeoff['cases']} cases both ran: "
+                f"HED quantised to int8 against fp32, on the {tradeoff['cases']} cases both ran, "
+                f"measured on {prov.get('cpu', 'an unknown CPU')} ({isa}): "
                 f"{tradeoff['speedup']:.2f}x faster (median detect time), mean tolerance F1 "
-                f"{tradeoff['delta_tol_f1']:+.4f}; {verdict}."
+                f"{tradeoff['delta_tol_f1']:+.4f}; {verdict}. onnxruntime picks its int8 "
+                "kernels by instruction set (VNNI or not), so the speed-up holds for this "
+                "class of CPU."
             )
         )
     return blocks
@@ -683,7 +714,12 @@ def _optimizers(ctx: _Context) -> list:
 
 
 def _kv(pairs) -> pd.DataFrame:
-    return pd.DataFrame({"item": [k for k, _ in pairs], "value": [str(v) for _, v in pairs]})
+    from benchmarks.imageio import display_name
+
+    # display_name: a path or command with bytes that are not UTF-8 (a folder's name) fits
+    # a pandas string column, the Markdown and the HTML.
+    values = [display_name(str(v)) for _, v in pairs]
+    return pd.DataFrame({"item": [k for k, _ in pairs], "value": values})
 
 
 def _provenance(ctx: _Context) -> list:
@@ -701,7 +737,11 @@ def _provenance(ctx: _Context) -> list:
         ("date", prov.get("date", "")),
         ("command", prov.get("command", "")),
         ("executor", f"{prov.get('executor', '')}, {prov.get('workers', '?')} workers"),
-        ("cpu", f"{prov.get('cpu', '')} ({prov.get('cpu_count', '?')} logical CPUs)"),
+        (
+            "cpu",
+            f"{prov.get('cpu', '')} ({prov.get('cpu_count', '?')} logical CPUs"
+            f"{_isa_text(prov.get('cpu_flags'))})",
+        ),
         ("platform", prov.get("platform", "")),
         ("rows", meta.get("rows", len(ctx.table))),
         ("run time (s)", meta.get("elapsed_s", "")),

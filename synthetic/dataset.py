@@ -12,7 +12,7 @@ from pathlib import Path
 import cv2
 import numpy as np
 
-from .degrade import apply_degradations
+from .degrade import _check_steps, apply_degradations
 from .scene import Scene
 
 __all__ = ["FORMAT", "FORMAT_VERSION", "degrade_scene", "read_scene", "scene_files"]
@@ -28,12 +28,14 @@ def degrade_scene(scene: Scene, steps, *, seed=0) -> Scene:
     Ground truth, geometry and params are unchanged; the steps and seed are recorded
     in ``degradations`` and ``degradation_seed``. A scene is degraded once, from clean.
     """
+    _check_scene(scene)
     if scene.degradations:
         raise ValueError(
             f"Invalid scene. Should be clean (not yet degraded). Got: {scene.degradations!r}"
         )
-    steps = tuple((str(kind), float(level)) for kind, level in steps)
+    steps = _check_steps(steps)  # a list: an iterator is read once, here
     image = apply_degradations(scene.image, steps, seed=seed)
+    steps = tuple((kind, float(level)) for kind, level in steps)
     return Scene(
         scene.shape,
         image,
@@ -44,6 +46,11 @@ def degrade_scene(scene: Scene, steps, *, seed=0) -> Scene:
         degradations=steps,
         degradation_seed=int(seed),
     )
+
+
+def _check_scene(scene) -> None:
+    if not isinstance(scene, Scene):
+        raise ValueError(f"Invalid scene. Should be a synthetic.Scene. Got: {type(scene).__name__}")
 
 
 def _png(array: np.ndarray) -> bytes:
@@ -79,6 +86,7 @@ def scene_files(scene: Scene, stem: str) -> dict[str, bytes]:
     >>> sorted(scene_files(make_scene("circle", size=(16, 16)), "c0"))
     ['c0.json', 'c0.png', 'c0_contour.png', 'c0_mask.png']
     """
+    _check_scene(scene)
     if not isinstance(stem, str) or not stem or "/" in stem or "\\" in stem or stem in {".", ".."}:
         raise ValueError(f"Invalid stem. Should be a file name without directory. Got: {stem!r}")
     names = {role: stem + suffix for role, suffix in _SUFFIXES.items()}
@@ -180,14 +188,24 @@ def read_scene(path_or_stem) -> Scene:
             f"Unsupported scene format version in {str(sidecar_path)!r}. "
             f"Should be {FORMAT_VERSION}. Got: {meta.get('version')!r}"
         )
-    folder, names, size = sidecar_path.parent, meta["files"], tuple(meta["size"])
+    try:
+        folder, names, size = sidecar_path.parent, meta["files"], tuple(meta["size"])
+        paths = {role: folder / names[role] for role in _SUFFIXES}
+        fields = {
+            "shape": meta["shape"],
+            "geometry": _geometry(meta["geometry"]),
+            "params": meta["params"],
+            "degradations": tuple((d["kind"], float(d["level"])) for d in meta["degradations"]),
+            "degradation_seed": meta["degradation_seed"],
+        }
+    except (KeyError, TypeError, ValueError) as exc:
+        raise ValueError(
+            f"Invalid scene sidecar {str(sidecar_path)!r}: a field is missing or malformed "
+            f"({exc!r})."
+        ) from None
     return Scene(
-        shape=meta["shape"],
-        image=_read_png(folder / names["image"], size, binary=False),
-        mask=_read_png(folder / names["mask"], size, binary=True),
-        contour=_read_png(folder / names["contour"], size, binary=True),
-        geometry=_geometry(meta["geometry"]),
-        params=meta["params"],
-        degradations=tuple((d["kind"], float(d["level"])) for d in meta["degradations"]),
-        degradation_seed=meta["degradation_seed"],
+        image=_read_png(paths["image"], size, binary=False),
+        mask=_read_png(paths["mask"], size, binary=True),
+        contour=_read_png(paths["contour"], size, binary=True),
+        **fields,
     )

@@ -8,8 +8,6 @@ child of ``np.random.SeedSequence(seed)``, so adding a step leaves earlier ones 
 
 from __future__ import annotations
 
-import math
-import numbers
 import types
 from collections.abc import Callable
 from dataclasses import dataclass
@@ -17,6 +15,7 @@ from dataclasses import dataclass
 import cv2
 import numpy as np
 
+from bench_common.checks import is_finite_real
 from bench_common.naming import unknown_name_error
 
 from .checks import check_seed
@@ -51,6 +50,13 @@ def _salt_pepper(image, density, rng):
     out = image.copy()
     out[hit] = np.where(salt[hit], 255.0, 0.0)
     return out
+
+
+#: Largest blur sigma in pixels. OpenCV's kernel spans about 8 sigma, so time grows with
+#: sigma and kernels of huge sigmas do not fit in memory (1e300). Sigma 100 flattens any
+#: scene of the suite; it takes 0.04 s on 256 x 256 pixels and 211 s on 8192 x 8192 (one
+#: core); sigma 1e5 took 110 s on 256 x 256.
+MAX_BLUR = 100.0
 
 
 def _blur(image, sigma, rng):
@@ -111,7 +117,7 @@ DEGRADATIONS = types.MappingProxyType(
                 "pixels (sigma)",
                 (0, 0.5, 1, 1.5, 2, 3),
                 "Gaussian blur (OpenCV) of standard deviation sigma, mirrored borders.",
-                None,
+                MAX_BLUR,
                 False,
                 _blur,
             ),
@@ -151,8 +157,7 @@ def _check_image(image) -> np.ndarray:
 
 
 def _check_level(spec: Degradation, level) -> float:
-    ok = isinstance(level, numbers.Real) and not isinstance(level, bool | np.bool_)
-    ok = ok and math.isfinite(level) and level >= 0
+    ok = is_finite_real(level) and level >= 0
     ok = ok and (spec.maximum is None or level <= spec.maximum)
     ok = ok and (not spec.integer or float(level).is_integer())
     if not ok:
@@ -181,9 +186,9 @@ def degrade(image, kind, level, *, seed=0) -> np.ndarray:
         Gray image.
     kind : str
         A key of :data:`DEGRADATIONS`: ``gaussian_noise`` (sigma, gray levels),
-        ``salt_pepper`` (density in [0, 1]), ``blur`` (sigma, pixels),
-        ``illumination`` (ramp amplitude, gray levels) or ``jpeg`` (100 - quality,
-        integer in [0, 99]).
+        ``salt_pepper`` (density in [0, 1]), ``blur`` (sigma in pixels, at most
+        :data:`MAX_BLUR`), ``illumination`` (ramp amplitude, gray levels) or ``jpeg``
+        (100 - quality, integer in [0, 99]).
     level : float
         Strength in the kind's unit; 0 is the clean image.
     seed : int or numpy.random.SeedSequence, optional

@@ -10,7 +10,7 @@ from bench_common.checks import is_integer
 from bench_common.naming import unknown_name_error
 
 from .checks import check_seed
-from .raster import label_map, region_contour, render
+from .raster import region_contour, render
 from .shapes import SHAPES, build_shape
 
 __all__ = ["MIN_SIZE", "Scene", "make_scene"]
@@ -125,7 +125,12 @@ def make_scene(shape, *, size=(256, 256), seed=0, antialias=1, **params) -> Scen
     Defaults: ground 50, object 200 (contrast 150); risers and door frames 120.
     Adjacent regions must differ in gray level, so every contour pixel lies on a step.
     Drawn shapes lie inside ``[1, W - 2] x [1, H - 2]``; drawn rotations are uniform
-    in ``[0, 90)`` degrees for rectangles and ``[0, 120)`` for triangles.
+    in ``[0, 90)`` degrees for rectangles and ``[0, 120)`` for triangles. Given
+    geometry may cross the image border, but the centre ``(cx, cy)`` must lie in
+    ``[0, W - 1] x [0, H - 1]``, sizes in ``(0, 10**6]`` pixels, and the scene must show an
+    edge: a shape covering no pixel centre (an empty contour, which every metric would
+    score as perfect for a detector that finds nothing) or the whole image is refused
+    with a ValueError naming the geometry.
 
     Examples
     --------
@@ -147,8 +152,7 @@ def make_scene(shape, *, size=(256, 256), seed=0, antialias=1, **params) -> Scen
         raise ValueError(
             f"Invalid antialias. Should be an integer in [1, {MAX_ANTIALIAS}]. Got: {antialias!r}"
         )
-    built, used = build_shape(shape, size, np.random.default_rng(seed), params)
-    labels = label_map(built.regions, size)
+    built, used, labels = build_shape(shape, size, np.random.default_rng(seed), params)
     image = render(
         built.regions, built.intensities, built.background, size, antialias=int(antialias)
     )

@@ -7,22 +7,24 @@ same order whether or not a parameter is given, so giving one parameter (say
 
 Drawn shapes fit inside the image with a margin of one pixel: every vertex (or the
 whole circle) lies in ``[1, W - 2] x [1, H - 2]``. Given sizes are used as given; when
-they leave no room, a drawn centre falls back to the image centre.
+they leave no room, a drawn centre falls back to the image centre. A given centre must
+lie in the image, and a scene whose shape shows no edge (it covers no pixel centre, or
+the whole image) is refused, so that no scene has an empty contour.
 """
 
 from __future__ import annotations
 
 import math
-import numbers
 import types
 from collections.abc import Callable
 from dataclasses import dataclass
 
 import numpy as np
 
+from bench_common.checks import is_finite_real
 from bench_common.naming import unknown_name_error
 
-from .raster import Circle, Polygon
+from .raster import Circle, Polygon, label_map
 
 __all__ = ["SHAPES", "ShapeSpec", "build_shape"]
 
@@ -31,6 +33,12 @@ BACKGROUND = 50
 FOREGROUND = 200
 #: The darker middle tone of two-tone scenes (staircase risers, door frames).
 MIDTONE = 120
+#: Largest size (side, radius, frame) in pixels. A shape this large covers any image (at
+#: most 8192 a side) wholly or across it, so more changes no pixel, and the squares of
+#: its coordinates stay far from float overflow.
+MAX_LENGTH = 10**6
+#: Most steps a staircase may have (the drawn ones have 3 to 8).
+MAX_STEPS = 256
 
 
 @dataclass(frozen=True)
@@ -60,13 +68,22 @@ class _Params:
         self.shape = shape
         self.given = given
         self.used: dict = {}
+        self.levels: set = set()  # the gray-level parameters
 
     def number(
-        self, name, default, *, low=None, high=None, low_open=False, high_open=False, integer=False
+        self,
+        name,
+        default,
+        *,
+        low=None,
+        high=None,
+        low_open=False,
+        high_open=False,
+        integer=False,
+        why="",
     ):
         value = self.given.get(name, default)
-        ok = isinstance(value, numbers.Real) and not isinstance(value, bool | np.bool_)
-        ok = ok and math.isfinite(value)
+        ok = is_finite_real(value)
         if ok and integer:
             ok = float(value).is_integer()
         if ok and low is not None:
@@ -80,7 +97,7 @@ class _Params:
                 bounds.append(f"{'>' if low_open else '>='} {low}")
             if high is not None:
                 bounds.append(f"{'<' if high_open else '<='} {high}")
-            rule = f"{kind} {' and '.join(bounds)}".strip()
+            rule = f"{kind} {' and '.join(bounds)}".strip() + (f" ({why})" if why else "")
             raise ValueError(
                 f"Invalid {name} for shape {self.shape!r}. Should be {rule}. Got: {value!r}"
             )
@@ -88,8 +105,26 @@ class _Params:
         self.used[name] = value
         return value
 
+    def length(self, name, default, *, zero=False):
+        """A size in pixels: > 0 (>= 0 with ``zero``) and at most :data:`MAX_LENGTH`."""
+        return self.number(name, default, low=0, low_open=not zero, high=MAX_LENGTH)
+
     def intensity(self, name, default):
+        self.levels.add(name)
         return self.number(name, default, low=0, high=255)
+
+    def centre(self, default, size) -> tuple[float, float]:
+        """``(cx, cy)``, in the image: a shape centred outside it shows half of itself at
+        most (the shapes are centrally symmetric; the triangle nearly so)."""
+        h, w = size
+        why = "the shape's centre lies in the image"
+        cx = self.number("cx", default[0], low=0, high=w - 1, why=why)
+        cy = self.number("cy", default[1], low=0, high=h - 1, why=why)
+        return cx, cy
+
+    def geometry(self) -> str:
+        """The parameters that place and size the shape, as ``name=value, ...``."""
+        return ", ".join(f"{k}={v!r}" for k, v in self.used.items() if k not in self.levels)
 
     def given_any(self, *names) -> bool:
         return any(name in self.given for name in names)
@@ -144,13 +179,12 @@ def _room(size) -> float:
 def _rectangle(rng, size, p: _Params) -> Built:
     h, w = size
     u = rng.random(5)
-    width = p.number("width", (0.3 + 0.4 * u[0]) * _room(size), low=0, low_open=True)
-    height = p.number("height", (0.3 + 0.4 * u[1]) * _room(size), low=0, low_open=True)
+    width = p.length("width", (0.3 + 0.4 * u[0]) * _room(size))
+    height = p.length("height", (0.3 + 0.4 * u[1]) * _room(size))
     rotation = p.number("rotation", 90.0 * u[2])
     # Placing by the circumradius makes the centre independent of the rotation.
     radius = math.hypot(width, height) / 2
-    cx = p.number("cx", _place(u[3], radius, w))
-    cy = p.number("cy", _place(u[4], radius, h))
+    cx, cy = p.centre((_place(u[3], radius, w), _place(u[4], radius, h)), size)
     fg, bg = p.intensity("foreground", FOREGROUND), p.intensity("background", BACKGROUND)
     _distinct(p.shape, foreground=fg, background=bg)
     vertices = _rotate(_box(cx, cy, width, height), (cx, cy), rotation)
@@ -160,10 +194,9 @@ def _rectangle(rng, size, p: _Params) -> Built:
 def _triangle(rng, size, p: _Params) -> Built:
     h, w = size
     u = rng.random(4)
-    radius = p.number("radius", (0.6 + 0.4 * u[0]) * _room(size) / 2, low=0, low_open=True)
+    radius = p.length("radius", (0.6 + 0.4 * u[0]) * _room(size) / 2)
     rotation = p.number("rotation", 120.0 * u[1])
-    cx = p.number("cx", _place(u[2], radius, w))
-    cy = p.number("cy", _place(u[3], radius, h))
+    cx, cy = p.centre((_place(u[2], radius, w), _place(u[3], radius, h)), size)
     fg, bg = p.intensity("foreground", FOREGROUND), p.intensity("background", BACKGROUND)
     _distinct(p.shape, foreground=fg, background=bg)
     apex = [(cx, cy - radius)]
@@ -174,9 +207,8 @@ def _triangle(rng, size, p: _Params) -> Built:
 def _circle(rng, size, p: _Params) -> Built:
     h, w = size
     u = rng.random(3)
-    radius = p.number("radius", (0.3 + 0.6 * u[0]) * _room(size) / 2, low=0, low_open=True)
-    cx = p.number("cx", _place(u[1], radius, w))
-    cy = p.number("cy", _place(u[2], radius, h))
+    radius = p.length("radius", (0.3 + 0.6 * u[0]) * _room(size) / 2)
+    cx, cy = p.centre((_place(u[1], radius, w), _place(u[2], radius, h)), size)
     fg, bg = p.intensity("foreground", FOREGROUND), p.intensity("background", BACKGROUND)
     _distinct(p.shape, foreground=fg, background=bg)
     geometry = {"kind": "circle", "center": (cx, cy), "radius": radius}
@@ -186,15 +218,18 @@ def _circle(rng, size, p: _Params) -> Built:
 def _staircase(rng, size, p: _Params) -> Built:
     h, w = size
     u = rng.random(5)
-    width = p.number("width", (0.5 + 0.4 * u[0]) * (w - 3), low=0, low_open=True)
-    height = p.number("height", (0.5 + 0.4 * u[1]) * (h - 3), low=0, low_open=True)
+    width = p.length("width", (0.5 + 0.4 * u[0]) * (w - 3))
+    height = p.length("height", (0.5 + 0.4 * u[1]) * (h - 3))
     # At most one step per 4 rows, so every tread and riser keeps pixels of its own.
     drawn_steps = min(3 + int(6 * u[2]), max(1, int(height // 4)))
-    steps = p.number("steps", drawn_steps, low=1, integer=True)
+    # Each step adds two regions, each a pass over the image: the cap keeps a typo (10**9)
+    # from running for hours. Steps thinner than a pixel would lose their rows.
+    most = min(MAX_STEPS, max(1, math.floor(height)))
+    why = f"at most {MAX_STEPS}, and one per pixel of height"
+    steps = p.number("steps", drawn_steps, low=1, high=most, integer=True, why=why)
     riser_fraction = p.number("riser_fraction", 0.5, low=0, high=1, low_open=True, high_open=True)
     tilt = p.number("tilt", 0.0, low=0, high=1, high_open=True)
-    cx = p.number("cx", _place(u[3], width / 2, w))
-    cy = p.number("cy", _place(u[4], height / 2, h))
+    cx, cy = p.centre((_place(u[3], width / 2, w), _place(u[4], height / 2, h)), size)
     tread, riser = p.intensity("tread", FOREGROUND), p.intensity("riser", MIDTONE)
     bg = p.intensity("background", BACKGROUND)
     _distinct(p.shape, tread=tread, riser=riser)
@@ -239,17 +274,16 @@ def _door(rng, size, p: _Params) -> Built:
         ex, ey = _extents(width, height, rotation)
         scale = min(1.0, (w - 3) / (2 * ex), (h - 3) / (2 * ey))
         height, width, frame_width = height * scale, width * scale, frame_width * scale
-    height = p.number("height", height, low=0, low_open=True)
-    width = p.number("width", width, low=0, low_open=True)
-    frame_width = p.number("frame_width", frame_width, low=0)
+    height = p.length("height", height)
+    width = p.length("width", width)
+    frame_width = p.length("frame_width", frame_width, zero=True)
     if not (frame_width < width / 2 and frame_width < height):
         raise ValueError(
             f"Invalid frame_width for shape 'door'. Should be < width / 2 and < height. "
             f"Got: {frame_width!r} (width={width!r}, height={height!r})"
         )
     ex, ey = _extents(width, height, rotation)
-    cx = p.number("cx", _place(u[3], ex, w))
-    cy = p.number("cy", _place(u[4], ey, h))
+    cx, cy = p.centre((_place(u[3], ex, w), _place(u[4], ey, h)), size)
     door, frame = p.intensity("door", FOREGROUND), p.intensity("frame", MIDTONE)
     bg = p.intensity("background", BACKGROUND)
     _distinct(p.shape, door=door, background=bg)
@@ -349,10 +383,18 @@ SHAPES = types.MappingProxyType(
 )
 
 
-def build_shape(shape: str, size, rng, given: dict) -> tuple[Built, dict]:
-    """Validate ``given`` against the shape's parameters and build it.
+def build_shape(shape: str, size, rng, given: dict) -> tuple[Built, dict, np.ndarray]:
+    """Validate ``given`` against the shape's parameters, build it and rasterise it.
 
-    Returns the built regions and the dict of every parameter used.
+    Returns the built regions, the dict of every parameter used and the label map
+    (:func:`synthetic.raster.label_map`).
+
+    Raises
+    ------
+    ValueError
+        Also when the shape would show no edge: it covers no pixel centre (an empty
+        contour, which every metric scores as perfect for a detector finding nothing),
+        or one region covers the whole image.
     """
     if shape not in SHAPES:
         raise unknown_name_error("shape", shape, SHAPES)
@@ -364,4 +406,12 @@ def build_shape(shape: str, size, rng, given: dict) -> tuple[Built, dict]:
             )
     params = _Params(shape, given)
     built = spec.build(rng, size, params)
-    return built, params.used
+    labels = label_map(built.regions, size)
+    if labels.min() == labels.max():  # one label everywhere: no step anywhere
+        what = (
+            "it covers no pixel centre of the {}x{} image, so the scene would have no contour"
+            if labels.max() == 0
+            else "it covers the whole {}x{} image, so the scene would show no edge"
+        ).format(*size)
+        raise ValueError(f"Invalid geometry for shape {shape!r}: {what}. Got: {params.geometry()}")
+    return built, params.used, labels

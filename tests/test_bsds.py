@@ -1,14 +1,17 @@
-"""Tests of the BSDS500 boundary benchmark: matching, counts, summary, loader, CLI."""
+"""Tests of the BSDS500 boundary benchmark: matching, counts, summary, loader, CLI.
+
+They run on data sets they write (``bsds_fixture``); the tests on the real val split are
+in ``tests_shared/``.
+"""
 
 from __future__ import annotations
 
 import json
-from pathlib import Path
 
 import cv2
 import numpy as np
 import pytest
-import scipy.io
+from bsds_fixture import BSDS_SHAPE, BSDS_THRESHOLDS
 
 from benchmarks.bsds import (
     ImageCounts,
@@ -26,14 +29,8 @@ from benchmarks.bsds import (
     thresholds,
 )
 from benchmarks.bsds.correspond import CandidatePairs
+from benchmarks.bsds.fixture import write_bsds
 from benchmarks.cli import main
-
-BSDS = Path(__file__).resolve().parents[2] / "shared" / "data" / "bsds500"
-
-
-def need_bsds():
-    if not (BSDS / "images" / "val").is_dir():
-        pytest.fail(f"The shared BSDS500 val split is missing: {BSDS}")
 
 
 def line_map(shape, row, cols):
@@ -146,7 +143,7 @@ class TestCorrespondPixels:
         # Hungarian solve (scipy.optimize.linear_sum_assignment) with outlier columns.
         from scipy.optimize import linear_sum_assignment
 
-        from benchmarks.bsds.correspond import _min_cost_matching, _solve
+        from benchmarks.bsds.correspond import IncrementalMatching, _solve
 
         rng = np.random.default_rng(seed)
         shape = (30, 30)
@@ -172,11 +169,11 @@ class TestCorrespondPixels:
         lookup = {(int(a), int(b)): float(x) for a, b, x in zip(pairs.pred, pairs.gt, pairs.dist)}
         ours = sum(lookup[(int(a), int(b))] for a, b in zip(rows, cols))
         assert ours == pytest.approx(dense[r[real], c[real]].sum(), abs=1e-9)
-        # The threshold-sweep path (components, closed forms, memo) agrees.
-        memo = {}
+        # The threshold-sweep path (incremental, compiled) agrees, map after map.
+        matching = IncrementalMatching(pairs)
         for _ in range(2):
-            got, n = _min_cost_matching(pairs.pred, pairs.gt, pairs.dist, memo)
-            assert n == rows.size and np.unique(got).size == got.size == n
+            got, _ = matching.update(pred.ravel())
+            assert np.unique(got).size == got.size == rows.size
 
     def test_shape_mismatch(self):
         with pytest.raises(ValueError, match="Invalid pred"):
@@ -393,17 +390,24 @@ class TestRecallAt50:
 
 
 class TestLoader:
-    def test_val_split(self):
-        need_bsds()
-        items = list_bsds(BSDS, "val")
-        assert len(items) == 100
-        image_id, image, boundaries = next(iter(load_bsds(BSDS, "val")))
-        assert image_id == items[0].image_id
-        assert image.dtype == np.uint8 and image.ndim == 3 and image.shape[2] == 3
-        assert image.shape[:2] in ((321, 481), (481, 321))
-        assert len(boundaries) >= 3
-        assert all(b.dtype == bool and b.shape == image.shape[:2] for b in boundaries)
-        assert all(b.any() for b in boundaries)
+    def test_release_layout(self, bsds):
+        items = list_bsds(bsds.root, "val")
+        assert [i.image_id for i in items] == ["1", "2", "3"]
+        assert items[0].image_path == bsds.root / "images" / "val" / "1.jpg"
+        assert items[0].gt_path == bsds.root / "groundTruth" / "val" / "1.mat"
+        loaded = list(load_bsds(bsds.root, "val"))
+        assert [image_id for image_id, _, _ in loaded] == ["1", "2", "3"]
+        for _, image, boundaries in loaded:
+            assert image.dtype == np.uint8 and image.shape == (*BSDS_SHAPE, 3)
+            assert len(boundaries) == 2
+            assert all(b.dtype == bool and b.shape == BSDS_SHAPE for b in boundaries)
+            assert all(b.sum() == 100 for b in boundaries)
+        # Image 3's annotators disagree: one draws row 30, the other row 90.
+        _, image, (first, second) = loaded[2]
+        assert np.flatnonzero(first.any(axis=1)).tolist() == [30]
+        assert np.flatnonzero(second.any(axis=1)).tolist() == [90]
+        # The image is its soft prediction: grey 230 (strength 0.9) on row 30.
+        assert abs(int(image[30, 50, 0]) - 230) <= 2 and image[60, 50, 0] <= 2
 
     def test_missing_root(self, tmp_path):
         with pytest.raises(ValueError, match="Invalid root"):
@@ -430,23 +434,90 @@ class TestLoader:
 
 def fake_bsds(tmp_path, ids, shape=(60, 80)):
     """A tiny BSDS layout: a bright square per image, annotated by two annotators."""
-    root = tmp_path / "bsds"
-    (root / "images" / "val").mkdir(parents=True)
-    (root / "groundTruth" / "val").mkdir(parents=True)
+    items = {}
     for k, image_id in enumerate(ids):
         image = np.zeros((*shape, 3), np.uint8)
         image[15 + k : 45, 20:60] = 200
-        cv2.imwrite(str(root / "images" / "val" / f"{image_id}.jpg"), image)
-        b = np.zeros(shape, np.uint8)
-        b[15 + k, 20:60] = b[44, 20:60] = 1
-        b[15 + k : 45, 20] = b[15 + k : 45, 59] = 1
-        cell = np.empty((1, 2), dtype=object)
-        for a in range(2):
-            cell[0, a] = {"Segmentation": b.astype(np.uint16), "Boundaries": b}
-        scipy.io.savemat(
-            str(root / "groundTruth" / "val" / f"{image_id}.mat"), {"groundTruth": cell}
+        b = np.zeros(shape, bool)
+        b[15 + k, 20:60] = b[44, 20:60] = True
+        b[15 + k : 45, 20] = b[15 + k : 45, 59] = True
+        items[image_id] = (image, [b, b])
+    return write_bsds(tmp_path / "bsds", items)
+
+
+class TestKnownScores:
+    """The scores of ``bsds_fixture.BsdsFixture``, derived by hand.
+
+    Thresholds 0.2, 0.4, 0.6, 0.8; lines of 100 pixels; match radius 1.5 pixels. Per
+    image and threshold, (cnt_r, sum_r, cnt_p, sum_p):
+
+    - image 1, the annotated line at 0.9, two annotators: (200, 200, 100, 100) at every
+      threshold (each annotator's 100 pixels matched; R = P = 1).
+    - image 2, the line shifted by 1 pixel (matched, 1 <= 1.5) at 0.9 and by 2 pixels
+      (unmatched, 2 > 1.5) at 0.5: (200, 200, 100, 200) at 0.2 and 0.4 (R = 1,
+      P = 0.5), (200, 200, 100, 100) at 0.6 and 0.8 (R = P = 1).
+    - image 3, annotators on the top and the bottom line, top at 0.9 and bottom at 0.3:
+      (200, 200, 200, 200) at 0.2 (each line matches its annotator), (100, 200, 100,
+      100) above (the second annotator's line is missed: R = 0.5, P = 1).
+
+    Summed over images: R = 1, 5/6, 5/6, 5/6 and P = 400/500, 300/400, 1, 1.
+
+    - ODS: F = 2PR / (P + R) is 8/9, 15/19, 10/11, 10/11; linear interpolation between
+      thresholds never beats 10/11 (F grows along P from 0.4 to 0.6 at R = 5/6 and is
+      flat above), so ODS = 10/11 at R = 5/6, P = 1, at a threshold in [0.6, 0.8].
+    - OIS: each image's first best threshold has F = 1 (image 1 at 0.2, image 2 at 0.6,
+      image 3 at 0.2): OIS = 1.
+    - AP: one point per distinct recall, (5/6, 0.75) and (1, 0.8); precision
+      0.75 + 0.3 (r - 5/6) at the 17 recall points 0.84, ..., 1.00 of the benchmark's
+      grid, 0 elsewhere: 0.01 (17 x 0.75 + 0.3 (17 x 0.92 - 17 x 5/6)) = 0.13192.
+    - R50: precision never falls below 0.75, so R50 is the recall there: 5/6.
+    """
+
+    COUNTS = {
+        "1": ([200] * 4, [200] * 4, [100] * 4, [100] * 4),
+        "2": ([200] * 4, [200] * 4, [100] * 4, [200, 200, 100, 100]),
+        "3": ([200, 100, 100, 100], [200] * 4, [200, 100, 100, 100], [200, 100, 100, 100]),
+    }
+    LINE = "ODS=0.909 OIS=1.000 AP=0.132 R50=0.833"
+
+    def check(self, run):
+        for row in run.per_image:
+            c = row["counts"]
+            got = (c.cnt_r.tolist(), c.sum_r.tolist(), c.cnt_p.tolist(), c.sum_p.tolist())
+            assert got == self.COUNTS[row["image_id"]], row["image_id"]
+        s = run.summary
+        assert s.n_images == 3
+        assert s.ods == pytest.approx(10 / 11)
+        assert (s.ods_recall, s.ods_precision) == pytest.approx((5 / 6, 1.0))
+        assert 0.6 <= s.ods_threshold <= 0.8
+        assert (s.ois, s.ois_recall, s.ois_precision) == pytest.approx((1.0, 1.0, 1.0))
+        assert s.ap == pytest.approx(0.13192)
+        assert s.r50 == pytest.approx(5 / 6)
+        assert s.line() == self.LINE
+
+    def test_predictions(self, bsds):
+        self.check(
+            evaluate_split(
+                bsds.root,
+                "val",
+                predictions=bsds.predictions,
+                n_thresholds=BSDS_THRESHOLDS,
+                progress=False,
+            )
         )
-    return root
+
+    def test_method(self, bsds):
+        # The fixture's ONNX model reads each JPEG's grey level back as its strength.
+        self.check(
+            evaluate_split(
+                bsds.root,
+                "val",
+                method="onnx",
+                params={"model": str(bsds.model)},
+                n_thresholds=BSDS_THRESHOLDS,
+                progress=False,
+            )
+        )
 
 
 class TestEvaluateSplit:
@@ -547,65 +618,54 @@ class TestNms:
 
 
 class TestCli:
-    def test_method_on_val_images(self, tmp_path, capsys):
-        need_bsds()
+    def run(self, bsds, out, *source):
+        return main(["eval-bsds", "--root", str(bsds.root), *source, "--out", str(out),
+                     "--workers", "1", "--thresholds", str(BSDS_THRESHOLDS),
+                     "--no-progress"])  # fmt: skip
+
+    def test_method(self, bsds, tmp_path, capsys):
         out = tmp_path / "out"
-        code = main(
-            ["eval-bsds", "--root", str(BSDS), "--split", "val", "--method", "canny",
-             "--out", str(out), "--limit", "2", "--workers", "1", "--thresholds", "9",
-             "--no-progress"]
-        )  # fmt: skip
-        assert code == 0
+        method = ("--method", "onnx", "--param", f"model={bsds.model}")
+        assert self.run(bsds, out, *method) == 0
         last = capsys.readouterr().out.strip().splitlines()[-1]
-        assert last.startswith("ODS=0.") and " OIS=0." in last and " R50=" in last
+        assert last == TestKnownScores.LINE
         for name in ("per_image.csv", "per_image.json", "summary.csv", "summary.json",
                      "thresholds.csv", "pr_curve.png"):  # fmt: skip
             assert (out / name).is_file(), name
         summary = json.loads((out / "summary.json").read_text())
-        assert summary["n_images"] == 2
-        assert summary["protocol"]["n_thresholds"] == 9
+        assert summary["n_images"] == 3
+        assert summary["ods"] == pytest.approx(10 / 11)
+        assert summary["protocol"]["n_thresholds"] == BSDS_THRESHOLDS
         assert summary["provenance"]["packages"]["numpy"]
         assert summary["provenance"]["git"]["commit"]
-        assert 0.3 < summary["ods"] < 0.9
-        assert len((out / "per_image.csv").read_text().strip().splitlines()) == 3
+        assert summary["provenance"]["images_from_cache"] == 0
+        import pandas as pd
+
+        per_image = pd.read_csv(out / "per_image.csv")
+        # Every image has a threshold of F = 1 (OIS = 1), image 2's is 0.6.
+        assert per_image["image_id"].tolist() == [1, 2, 3]
+        assert per_image["f"].tolist() == [1.0, 1.0, 1.0]
+        assert per_image["threshold"].tolist() == [0.2, 0.6, 0.2]
         # Rerun: read from the cache, same last line.
-        assert main(["eval-bsds", "--root", str(BSDS), "--method", "canny", "--out", str(out),
-                     "--limit", "2", "--workers", "1", "--thresholds", "9", "--no-progress"]) == 0  # fmt: skip
+        assert self.run(bsds, out, *method) == 0
         assert capsys.readouterr().out.strip().splitlines()[-1] == last
         assert (
-            json.loads((out / "summary.json").read_text())["provenance"]["images_from_cache"] == 2
+            json.loads((out / "summary.json").read_text())["provenance"]["images_from_cache"] == 3
         )
 
-    def test_predictions_pngs(self, tmp_path, capsys):
-        need_bsds()
-        items = list_bsds(BSDS, "val")[:2]
-        preds = tmp_path / "preds"
-        preds.mkdir()
-        from benchmarks.bsds import read_boundaries
+    def test_predictions_pngs(self, bsds, tmp_path, capsys):
+        assert self.run(bsds, tmp_path / "o", "--predictions", str(bsds.predictions)) == 0
+        assert capsys.readouterr().out.strip().splitlines()[-1] == TestKnownScores.LINE
 
-        for item in items:
-            cv2.imwrite(str(preds / f"{item.image_id}.png"),
-                        read_boundaries(item.gt_path)[0].astype(np.uint8) * 255)  # fmt: skip
-        code = main(["eval-bsds", "--root", str(BSDS), "--predictions", str(preds),
-                     "--out", str(tmp_path / "o"), "--limit", "2", "--workers", "1",
-                     "--thresholds", "5", "--no-progress"])  # fmt: skip
-        assert code == 0
-        last = capsys.readouterr().out.strip().splitlines()[-1]
-        ods = float(last.split()[0].split("=")[1])
-        # One annotator's map: its precision is 1, recall over all annotators < 1.
-        assert 0.6 < ods < 1.0
-
-    def test_errors_exit_2(self, tmp_path, capsys):
+    def test_errors_exit_2(self, bsds, tmp_path, capsys):
         code = main(["eval-bsds", "--root", str(tmp_path / "none"), "--method", "canny",
                      "--out", str(tmp_path / "o")])  # fmt: skip
         assert code == 2
         err = capsys.readouterr().err.strip()
         assert err.startswith("csm-bench eval-bsds: error: Invalid root") and "\n" not in err
-        need_bsds()
-        code = main(["eval-bsds", "--root", str(BSDS), "--method", "nosuch",
-                     "--out", str(tmp_path / "o")])  # fmt: skip
-        assert code == 2
+        assert self.run(bsds, tmp_path / "o", "--method", "nosuch") == 2
         assert "Unknown method 'nosuch'" in capsys.readouterr().err
+        assert not (tmp_path / "o").exists()
 
 
 class TestBsdsTable:

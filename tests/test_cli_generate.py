@@ -127,7 +127,7 @@ class TestGenerate:
         target = tmp_path / "file"
         target.write_text("x")
         assert main(["generate", "--out", str(target), "--size", "16"]) == 2
-        assert "Invalid --out. Should be a folder" in _error_line(capsys)
+        assert "Invalid --out. Should be a directory. Got a file" in _error_line(capsys)
 
 
 def test_console_script_end_to_end(tmp_path):

@@ -13,6 +13,7 @@ import dask.distributed as distributed
 import pandas as pd
 import pytest
 
+from benchmarks.cli import main
 from benchmarks.executor import DaskExecutor, LocalExecutor, make_executor
 from benchmarks.profiles import load_profile
 from benchmarks.runner import read_results, run_profile
@@ -45,6 +46,13 @@ PROFILE = textwrap.dedent(
     degradations = { gaussian_noise = [0, 20] }
     tune = true
     """
+)
+
+
+SCHEDULER = "tcp://127.0.0.1:8786"
+SCHEDULER_ERROR = (
+    f"Invalid scheduler. Should be given only with the dask executor. "
+    f"Got: {SCHEDULER!r} with executor 'local'"
 )
 
 
@@ -144,6 +152,12 @@ class TestDask:
         with pytest.raises(ValueError, match=r"Invalid workers\. .* Got: 0"):
             make_executor("dask", workers=0)
 
+    def test_scheduler_with_the_local_executor_is_an_error(self):
+        # It used to switch to dask silently; without a kind, a scheduler still means dask.
+        with pytest.raises(ValueError) as info:
+            make_executor("local", scheduler=SCHEDULER)
+        assert str(info.value) == SCHEDULER_ERROR
+
 
 class TestCli:
     def test_run_on_dask(self, profile_path, reference, tmp_path):
@@ -180,3 +194,11 @@ class TestCli:
         pd.testing.assert_frame_equal(_without_time(table), _without_time(expected))
         meta = json.loads((out / "metadata.json").read_text())
         assert meta["provenance"]["executor"] == "DaskExecutor"
+
+    def test_scheduler_with_executor_local_is_refused(self, profile_path, tmp_path, capsys):
+        out = tmp_path / "out"
+        argv = ["run", "--profile", str(profile_path), "--out", str(out), "--no-report"]
+        code = main([*argv, "--executor", "local", "--scheduler", SCHEDULER])
+        assert code == 2
+        assert capsys.readouterr().err == f"csm-bench run: error: {SCHEDULER_ERROR}\n"
+        assert not out.exists()  # refused before a connection or a folder

@@ -6,6 +6,7 @@ import json
 
 import numpy as np
 import pytest
+from scipy import ndimage
 
 import baselines
 import synthetic
@@ -26,11 +27,17 @@ def test_expected_methods_are_registered():
     assert set(baselines.describe()) == set(baselines.available())
 
 
-@pytest.mark.parametrize("name", METHODS)
+# csm runs every contract test on both of its paths: the compiled kernel (its default)
+# and the numpy reference.
+CASES = [pytest.param(name, {}, id=name) for name in METHODS]
+CASES.append(pytest.param("csm", {"backend": "numpy"}, id="csm-numpy"))
+
+
+@pytest.mark.parametrize(("name", "options"), CASES)
 class TestEveryDetector:
-    def test_maps_have_the_image_shape_and_dtypes(self, name, noisy_scene):
+    def test_maps_have_the_image_shape_and_dtypes(self, name, options, noisy_scene):
         _, image = noisy_scene
-        detector = baselines.get(name)
+        detector = baselines.get(name, **options)
         edges = detector.detect(image)
         strength = detector.strength(image)
         assert edges.shape == image.shape and edges.dtype == bool
@@ -40,47 +47,50 @@ class TestEveryDetector:
             low, high = detector.strength_range
             assert strength.min() >= low and strength.max() <= high
 
-    def test_finds_part_of_the_contour(self, name, noisy_scene):
+    def test_finds_part_of_the_contour(self, name, options, noisy_scene):
         scene, image = noisy_scene
-        edges = baselines.get(name).detect(image)
-        # every method sees a clear rectangle: some true contour pixel within 1 px is found
-        near = np.zeros_like(scene.contour)
-        near[1:-1, 1:-1] = scene.contour[1:-1, 1:-1]
-        assert (edges & scene.contour).any() or (edges & np.roll(scene.contour, 1, 0)).any()
+        edges = baselines.get(name, **options).detect(image)
+        # Every method sees a clear rectangle: at least half of the true contour pixels
+        # have a detected pixel within 1 px (themselves or a 4-neighbour).
+        near = ndimage.binary_dilation(edges, structure=ndimage.generate_binary_structure(2, 1))
+        found = np.count_nonzero(near & scene.contour)
+        assert found >= 0.5 * np.count_nonzero(scene.contour), (found, scene.contour.sum())
 
-    def test_rgb_and_gray_agree(self, name):
+    def test_rgb_and_gray_agree(self, name, options):
         gray = synthetic.make_scene("circle", size=(48, 48), seed=1).image
         rgb = np.repeat(gray[:, :, None], 3, axis=2)
-        detector = baselines.get(name)
+        detector = baselines.get(name, **options)
         np.testing.assert_array_equal(detector.detect(gray), detector.detect(rgb))
 
-    def test_spec_is_json_and_rebuilds_the_detector(self, name, noisy_scene):
+    def test_spec_is_json_and_rebuilds_the_detector(self, name, options, noisy_scene):
         _, image = noisy_scene
-        detector = baselines.get(name)
+        detector = baselines.get(name, **options)
         spec = json.loads(json.dumps(detector.spec()))
         assert spec["method"] == name
         again = baselines.get(spec["method"], **spec["params"])
         np.testing.assert_array_equal(again.detect(image), detector.detect(image))
 
-    def test_sweep_equals_one_detector_per_value(self, name, noisy_scene):
+    def test_sweep_equals_one_detector_per_value(self, name, options, noisy_scene):
         _, image = noisy_scene
-        detector = baselines.get(name)
+        detector = baselines.get(name, **options)
         if detector.tune_param is None:
             pytest.fail(f"{name} has no tunable parameter: the tuned protocol needs one")
         values = list(detector.tune_grid[:: max(1, len(detector.tune_grid) // 4)])
         swept = detector.detect_sweep(image, values)
         assert len(swept) == len(values)
         for value, edges in zip(values, swept):
-            single = baselines.get(name, **{**detector.params, detector.tune_param: value})
+            single = baselines.get(
+                name, **options, **{**detector.params, detector.tune_param: value}
+            )
             np.testing.assert_array_equal(edges, single.detect(image), err_msg=f"{name} at {value}")
 
-    def test_unknown_parameter_is_a_clear_error(self, name):
+    def test_unknown_parameter_is_a_clear_error(self, name, options):
         with pytest.raises(ValueError, match=f"method '{name}'.*bogus"):
-            baselines.get(name, bogus=1)
+            baselines.get(name, bogus=1, **options)
 
-    def test_bad_image_is_a_clear_error(self, name):
+    def test_bad_image_is_a_clear_error(self, name, options):
         with pytest.raises(ValueError, match="image"):
-            baselines.get(name).detect(np.array([[np.nan, 0.0]]))
+            baselines.get(name, **options).detect(np.array([[np.nan, 0.0]]))
 
 
 class TestRegistry:
@@ -152,6 +162,7 @@ class TestCsmDetector:
             ({"seams": "yes"}, "seams"),
             ({"configs": []}, "configs"),
             ({"configs": [(0, 2, 1.0)]}, "block"),
+            ({"backend": "cython"}, "backend"),
         ],
     )
     def test_bad_parameters(self, params, match):

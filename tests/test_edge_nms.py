@@ -9,7 +9,6 @@ import math
 import cv2
 import numpy as np
 import pytest
-import scipy.io
 from hypothesis import given, settings
 from hypothesis import strategies as st
 from hypothesis.extra.numpy import arrays
@@ -24,6 +23,7 @@ from benchmarks.bsds import (
     read_image,
     read_prediction,
 )
+from benchmarks.bsds.fixture import write_bsds
 from benchmarks.bsds.runner import NMS_PARAMS
 from benchmarks.cli import main
 
@@ -206,20 +206,12 @@ class TestEdgeNms:
 
 def tiny_bsds(tmp_path, shape=(60, 80)):
     """One image (a bright rectangle) and its outline drawn by two annotators."""
-    root = tmp_path / "bsds"
-    (root / "images" / "val").mkdir(parents=True)
-    (root / "groundTruth" / "val").mkdir(parents=True)
     image = np.zeros((*shape, 3), np.uint8)
     image[15:45, 20:60] = 200
-    cv2.imwrite(str(root / "images" / "val" / "1.jpg"), image)
-    b = np.zeros(shape, np.uint8)
-    b[15, 20:60] = b[44, 20:60] = 1
-    b[15:45, 20] = b[15:45, 59] = 1
-    cell = np.empty((1, 2), dtype=object)
-    for a in range(2):
-        cell[0, a] = {"Segmentation": b.astype(np.uint16), "Boundaries": b}
-    scipy.io.savemat(str(root / "groundTruth" / "val" / "1.mat"), {"groundTruth": cell})
-    return root
+    b = np.zeros(shape, bool)
+    b[15, 20:60] = b[44, 20:60] = True
+    b[15:45, 20] = b[15:45, 59] = True
+    return write_bsds(tmp_path / "bsds", {"1": (image, [b, b])})
 
 
 def soft_outline(shape=(60, 80)):

@@ -1,18 +1,24 @@
 """Bad input through the public API: a correct result or a clear ValueError, nothing else.
 
 Hypothesis draws images of every dtype and awkward shape (1x1, 1xN, Nx1, 1x2000,
-sizes below the block size, 0-size, 1-D, 4-D, 2 to 4 channels), with NaN, inf and
-extreme values, and parameters of every range and type, for CSM, every registered
-detector (but the generic "onnx", which needs a model file), every metric and the
-synthetic scenes. Each call must return a result of the right shape and dtype, finite,
-or raise ``ValueError`` whose message names what was wrong; any other exception, a
-RuntimeWarning (overflow, 0/0) or a NaN in the output fails.
+sizes below the block size, 0-size, 1-D, 4-D, 2 to 4 channels) and memory layout
+(Fortran order, reversed and strided views, big-endian), with NaN, inf and extreme
+values, and parameters of every range and type, for CSM, every registered detector (but
+the generic "onnx", which needs a model file), every metric and the synthetic scenes.
+Each call must return a result of the right shape and dtype, finite, or raise
+``ValueError`` whose message names what was wrong; any other exception, a
+RuntimeWarning (overflow, 0/0) or a NaN in the output fails. Where the rules are simple
+(images, CSM's parameters and configurations, ``differences``), the outcome is predicted
+from them: valid input must be accepted, invalid input refused.
 """
 
 from __future__ import annotations
 
 import math
+import numbers
 import warnings
+from collections.abc import Iterable, Sequence
+from fractions import Fraction
 
 import numpy as np
 import pytest
@@ -119,7 +125,26 @@ def images(draw, *, small: bool = False):
             | st.tuples(st.integers(1, 12), st.integers(1, 12), st.sampled_from([1, 3, 4]))
         )
     fill = draw(st.sampled_from(FILLS))
-    return _fill(shape, dtype, fill, draw(st.integers(0, 2**16)))
+    return _layout(_fill(shape, dtype, fill, draw(st.integers(0, 2**16))), draw(LAYOUTS))
+
+
+LAYOUTS = st.sampled_from(["contiguous", "fortran", "reversed", "strided", "big-endian"])
+
+
+def _layout(arr: np.ndarray, layout: str) -> np.ndarray:
+    """``arr`` in another memory layout: a copy, a view (a reversed one, of negative
+    strides, shows the image upside down) or a byte-swapped copy."""
+    if arr.ndim == 0 or layout == "contiguous":
+        return arr
+    if layout == "fortran":
+        return np.asfortranarray(arr)
+    if layout == "reversed":
+        return arr[::-1]
+    if layout == "strided":
+        return np.repeat(arr, 2, axis=0)[::2]
+    if arr.dtype.kind in "iufc" and arr.dtype.itemsize > 1:
+        return arr.astype(arr.dtype.newbyteorder(">"))
+    return arr
 
 
 # Values of any type and range, for any parameter.
@@ -137,6 +162,88 @@ ODD_VALUES = st.one_of(
     st.just(np.int64(3)),
     st.just(object()),
 )
+# ... and, for csm and synthetic, ints beyond float (math.isfinite raises OverflowError)
+# and a real that numpy's ufuncs don't take.
+CSM_ODD_VALUES = ODD_VALUES | st.sampled_from([10**400, -(10**400), Fraction(1, 3)])
+
+
+def _is_int(value) -> bool:
+    return isinstance(value, numbers.Integral) and not isinstance(value, (bool, np.bool_))
+
+
+def _block_ok(block) -> bool:
+    """The documented rule of a block: a pair of integers in [1, csm.submatrix.MAX_BLOCK]."""
+    try:
+        m, n = block
+    except (TypeError, ValueError):
+        return False
+    return all(_is_int(v) and 1 <= v <= csm.submatrix.MAX_BLOCK for v in (m, n))
+
+
+def _threshold_ok(value) -> bool:
+    real = isinstance(value, numbers.Real) and not isinstance(value, (bool, np.bool_))
+    return real and value >= 0  # NaN fails the comparison
+
+
+def _mode_ok(mode) -> bool:
+    return isinstance(mode, str) and mode in csm.THRESHOLD_MODES
+
+
+def _seams_ok(seams) -> bool:
+    return isinstance(seams, (bool, np.bool_))
+
+
+def _config_ok(config) -> bool:
+    """A csm.Config, a {"m", "n", "threshold"} mapping or an (m, n, threshold) triple."""
+    if isinstance(config, csm.Config):
+        return True
+    if isinstance(config, dict):
+        if set(config) != {"m", "n", "threshold"}:
+            return False
+        return _block_ok((config["m"], config["n"])) and _threshold_ok(config["threshold"])
+    try:
+        m, n, threshold = config
+    except (TypeError, ValueError):
+        return False
+    return _block_ok((m, n)) and _threshold_ok(threshold)
+
+
+def _configs_ok(configs) -> bool:
+    """One configuration (a Config, a mapping, a triple of numbers) or a non-empty
+    iterable of them."""
+    single = isinstance(configs, (csm.Config, dict)) or (
+        isinstance(configs, Sequence)
+        and len(configs) == 3
+        and all(isinstance(v, numbers.Number) for v in configs)
+    )
+    if single:
+        return _config_ok(configs)
+    if not isinstance(configs, Iterable):
+        return False
+    items = list(configs)
+    return bool(items) and all(_config_ok(c) for c in items)
+
+
+# Valid values of the CSM parameters, numpy scalars and extremes included.
+SIZES = st.integers(1, 40) | st.integers(1, 40).map(np.int64) | st.just(csm.submatrix.MAX_BLOCK)
+VALID_BLOCKS = st.tuples(SIZES, SIZES) | st.lists(SIZES, min_size=2, max_size=2)
+VALID_THRESHOLDS = (
+    st.floats(0, 1e300) | st.integers(0, 10**12) | st.just(math.inf) | st.just(np.float32(7))
+)
+VALID_MODES = st.sampled_from(csm.THRESHOLD_MODES)
+VALID_SEAMS = st.booleans() | st.just(np.True_)
+VALID_CONFIG = (
+    st.tuples(SIZES, SIZES, VALID_THRESHOLDS)
+    | st.builds(csm.Config, SIZES, SIZES, VALID_THRESHOLDS)
+    | st.fixed_dictionaries({"m": SIZES, "n": SIZES, "threshold": VALID_THRESHOLDS})
+)
+VALID_CONFIGS = VALID_CONFIG | st.lists(VALID_CONFIG, min_size=1, max_size=3)
+
+
+def _mostly(valid):
+    """``valid`` three times in four, else any value: with four parameters drawn so, all
+    are valid in about a third of the examples."""
+    return st.integers(0, 3).flatmap(lambda k: valid if k else CSM_ODD_VALUES)
 
 
 def _call(fn, *args, **kwargs):
@@ -154,6 +261,8 @@ def _call(fn, *args, **kwargs):
 def _image_ok(image) -> bool:
     """Whether ``image`` is valid input by the documented rules (csm.check_image)."""
     arr = np.asarray(image)
+    if not arr.dtype.isnative:  # the byte order does not matter
+        arr = arr.astype(arr.dtype.newbyteorder("="))
     if arr.dtype == object or arr.ndim not in (2, 3) or 0 in arr.shape[:2]:
         return False
     if arr.ndim == 3 and arr.shape[2] not in (1, 3, 4):
@@ -232,9 +341,15 @@ class TestSubmatrix:
         np.testing.assert_array_equal(edges, strength > np.float32(min(threshold, 3.4e38)))
         np.testing.assert_array_equal(combined, cstrength > 1)
 
-    @given(block=ODD_VALUES, threshold=ODD_VALUES, mode=ODD_VALUES, seams=ODD_VALUES)
-    @settings(max_examples=200)
+    @given(
+        block=_mostly(VALID_BLOCKS),
+        threshold=_mostly(VALID_THRESHOLDS),
+        mode=_mostly(VALID_MODES),
+        seams=_mostly(VALID_SEAMS),
+    )
+    @settings(max_examples=300)
     def test_any_parameters(self, block, threshold, mode, seams):
+        # Valid parameters must give a map, invalid ones a ValueError naming one of them.
         image = _fill((9, 11), np.uint8, "random", 0)
         result = _call(
             csm.submatrix_edges,
@@ -244,16 +359,136 @@ class TestSubmatrix:
             threshold_mode=mode,
             seams=seams,
         )
-        if not isinstance(result, ValueError):
+        bad = [
+            name
+            for name, ok in (
+                ("block", _block_ok(block)),
+                ("threshold", _threshold_ok(threshold)),
+                ("threshold_mode", _mode_ok(mode)),
+                ("seams", _seams_ok(seams)),
+            )
+            if not ok
+        ]
+        if not bad:
             _check_map(result, image, np.bool_)
+        else:
+            assert isinstance(result, ValueError), (bad, result)
+            assert any(f"Invalid {name}" in str(result) for name in bad), (bad, str(result))
 
-    @given(configs=ODD_VALUES | st.lists(ODD_VALUES, max_size=3))
-    @settings(max_examples=150)
+    @given(
+        configs=VALID_CONFIGS | CSM_ODD_VALUES | st.lists(VALID_CONFIG | CSM_ODD_VALUES, max_size=3)
+    )
+    @settings(max_examples=300)
     def test_any_configs(self, configs):
         image = _fill((9, 11), np.uint8, "random", 0)
         result = _call(csm.combined_edges, image, configs)
-        if not isinstance(result, ValueError):
+        if _configs_ok(configs):
             _check_map(result, image, np.bool_)
+            want = np.zeros(image.shape, bool)
+            for config in csm.submatrix._coerce_configs(configs):
+                want |= csm.submatrix_edges(image, block=config.block, threshold=config.threshold)
+            np.testing.assert_array_equal(result, want)
+        else:
+            assert isinstance(result, ValueError), (configs, result)
+            assert any(
+                f"Invalid {name}" in str(result) for name in ("config", "block", "threshold")
+            )
+
+    @given(
+        which=st.sampled_from(["none", "same", "copy", "shape", "dtype", "rgb"]) | CSM_ODD_VALUES,
+        shape=st.tuples(st.integers(1, 20), st.integers(1, 20)),
+    )
+    @settings(max_examples=150)
+    def test_any_differences(self, which, shape):
+        image = _fill(shape, np.uint8, "random", 1)
+        others = {
+            "none": None,
+            "same": csm.PairDifferences(image),
+            "copy": csm.PairDifferences(image.copy()),
+            "shape": csm.PairDifferences(np.zeros((shape[0] + 1, shape[1]), np.uint8)),
+            "dtype": csm.PairDifferences(image / 255.0),
+            "rgb": csm.PairDifferences(np.repeat(image[:, :, None], 3, axis=2)),
+        }
+        differences = others[which] if isinstance(which, str) and which in others else which
+        for fn in (csm.combined_edges, csm.combined_strength):
+            result = _call(fn, image, [(3, 2, 40.0)], differences=differences)
+            if which is None or (isinstance(which, str) and which in ("none", "same", "copy")):
+                assert isinstance(result, np.ndarray)
+                assert result.shape == shape
+            else:
+                assert isinstance(result, ValueError), (which, result)
+                assert str(result).startswith("Invalid differences."), str(result)
+
+
+OPTIMIZE_OPTIONS = [
+    "configs",
+    "population",
+    "generations",
+    "crossover",
+    "mutation",
+    "elite",
+    "tournament",
+    "fitness",
+    "optimizer",
+    "symmetric",
+    "seed",
+    "workers",
+    "threshold_mode",
+    "seams",
+    "bounds",
+    "reference",
+    "truth",
+    "constraint",
+    "callback",
+    "executor",
+]
+#: Options whose valid values above these cost time (a budget, worker processes).
+_SLOW_ABOVE = {"configs": 4, "population": 8, "generations": 4, "tournament": 50, "workers": 1}
+
+
+class TestOptimize:
+    @given(
+        name=st.sampled_from(OPTIMIZE_OPTIONS),
+        value=CSM_ODD_VALUES | st.integers(-3, 8) | st.floats(-1, 2) | st.just(2**63),
+    )
+    @settings(max_examples=250)
+    def test_any_option(self, name, value):
+        assume(not (name in _SLOW_ABOVE and _is_int(value) and value > _SLOW_ABOVE[name]))
+        image = _fill((12, 14), np.uint8, "step", 0)
+        kwargs = {"configs": 1, "population": 4, "generations": 2, "elite": 1, name: value}
+        result = _call(csm.optimize, image, **kwargs)
+        if isinstance(result, ValueError):
+            assert str(result).startswith(f"Invalid {name}"), str(result)
+        else:
+            assert isinstance(result, csm.OptimizeResult)
+            assert math.isfinite(result.fitness)
+            assert result.evaluations == kwargs["population"] * kwargs["generations"]
+            assert all(isinstance(c, csm.Config) for c in result.configs)
+
+    @given(source=CSM_ODD_VALUES | st.fixed_dictionaries({"configs": CSM_ODD_VALUES}))
+    @settings(max_examples=150)
+    def test_load_configs(self, source):
+        try:
+            result = _call(csm.load_configs, source)
+        except OSError:  # a text is a path: one that is no readable file
+            assert isinstance(source, str)
+            return
+        if not isinstance(result, ValueError):
+            assert result["configs"] and result["threshold_mode"] in csm.THRESHOLD_MODES
+
+    @given(
+        m=CSM_ODD_VALUES | SIZES,
+        n=CSM_ODD_VALUES | SIZES,
+        threshold=CSM_ODD_VALUES | VALID_THRESHOLDS,
+    )
+    @settings(max_examples=150)
+    def test_config(self, m, n, threshold):
+        result = _call(csm.Config, m, n, threshold)
+        if _block_ok((m, n)) and _threshold_ok(threshold):
+            assert isinstance(result, csm.Config) and result.block == (m, n)
+        else:
+            assert isinstance(result, ValueError)
+            assert "Invalid block" in str(result) or "Invalid threshold" in str(result)
 
 
 @pytest.mark.parametrize("name", DETECTORS)
@@ -422,11 +657,11 @@ class TestMetrics:
 
 class TestSynthetic:
     @given(
-        shape=st.sampled_from(list(synthetic.SHAPES)) | ODD_VALUES,
-        size=ODD_VALUES
+        shape=st.sampled_from(list(synthetic.SHAPES)) | CSM_ODD_VALUES,
+        size=CSM_ODD_VALUES
         | st.tuples(st.integers(-2, 300), st.integers(-2, 300))
         | st.sampled_from([(1, 2000), (2000, 1), (1, 1), (2, 2)]),
-        seed=ODD_VALUES | st.integers(0, 2**32),
+        seed=CSM_ODD_VALUES | st.integers(0, 2**32),
     )
     @settings(max_examples=150)
     def test_make_scene(self, shape, size, seed):
@@ -437,7 +672,7 @@ class TestSynthetic:
         assert scene.mask.dtype == np.bool_ and scene.mask.shape == tuple(size)
         assert scene.contour.dtype == np.bool_ and scene.contour.shape == tuple(size)
 
-    @given(data=st.data(), shape=st.sampled_from(list(synthetic.SHAPES)), value=ODD_VALUES)
+    @given(data=st.data(), shape=st.sampled_from(list(synthetic.SHAPES)), value=CSM_ODD_VALUES)
     @settings(max_examples=150)
     def test_scene_parameters(self, data, shape, value):
         names = sorted(synthetic.SHAPES[shape].params)
@@ -445,12 +680,30 @@ class TestSynthetic:
         scene = _call(synthetic.make_scene, shape, size=(24, 32), **{param: value})
         if not isinstance(scene, ValueError):
             assert scene.image.shape == (24, 32)
+            assert scene.contour.any()  # never an empty contour (a blank detector's F1 = 1)
+
+    @given(
+        steps=CSM_ODD_VALUES | st.lists(CSM_ODD_VALUES, max_size=2),
+        seed=CSM_ODD_VALUES,
+        stem=CSM_ODD_VALUES,
+    )
+    @settings(max_examples=150)
+    def test_scene_files_and_degrade_scene(self, steps, seed, stem):
+        scene = synthetic.make_scene("circle", size=(16, 16))
+        degraded = _call(synthetic.degrade_scene, scene, steps, seed=seed)
+        if not isinstance(degraded, ValueError):
+            assert degraded.image.shape == (16, 16) and degraded.degradation_seed == seed
+        files = _call(synthetic.scene_files, scene, stem)
+        if not isinstance(files, ValueError):
+            assert sorted(files) == sorted(
+                f"{stem}{s}" for s in (".json", ".png", "_contour.png", "_mask.png")
+            )
 
     @given(
         image=images(),
-        kind=st.sampled_from(list(synthetic.DEGRADATIONS)) | ODD_VALUES,
-        level=ODD_VALUES | st.floats(0, 1e6),
-        seed=ODD_VALUES | st.integers(0, 2**32),
+        kind=st.sampled_from(list(synthetic.DEGRADATIONS)) | CSM_ODD_VALUES,
+        level=CSM_ODD_VALUES | st.floats(0, 1e6),
+        seed=CSM_ODD_VALUES | st.integers(0, 2**32),
     )
     @settings(max_examples=200)
     def test_degrade(self, image, kind, level, seed):

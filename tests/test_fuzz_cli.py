@@ -14,9 +14,9 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from cli_helpers import TINY_PROFILE, files, one_line_error, run_cli
 from PIL import Image
 
-from benchmarks.cli import main
 from benchmarks.imageio import read_image
 
 RNG = np.random.default_rng(0)
@@ -59,29 +59,6 @@ IMAGE_FILES = {
 }
 
 
-def _cli(argv, capsys) -> tuple[int, str, str]:
-    """Exit code, stdout, stderr of ``csm-bench ARGV`` (argparse errors included)."""
-    try:
-        code = main([str(a) for a in argv])
-    except SystemExit as exc:  # argparse
-        code = exc.code
-    out, err = capsys.readouterr()
-    return code, out, err
-
-
-def _assert_one_line_error(code, err, *needles):
-    assert code == 2, err
-    assert "Traceback" not in err
-    lines = err.strip().splitlines()
-    assert len(lines) == 1, err
-    for needle in needles:
-        assert needle in lines[0], (needle, lines[0])
-
-
-def _files(folder: Path) -> list[str]:
-    return sorted(p.name for p in folder.rglob("*")) if folder.exists() else []
-
-
 class TestDetect:
     @pytest.mark.parametrize("name", sorted(IMAGE_FILES))
     def test_one_file(self, name, tmp_path, capsys):
@@ -89,19 +66,19 @@ class TestDetect:
         path = tmp_path / name
         writer(path)
         out = tmp_path / "out"
-        code, stdout, err = _cli(["detect", path, "--out", out], capsys)
+        code, stdout, err = run_cli(["detect", path, "--out", out], capsys)
         stem = Path(name).stem
         if expected == 0:
             assert code == 0, err
             assert err == ""
-            assert _files(out) == sorted(
+            assert files(out) == sorted(
                 [f"{stem}_csm.png", f"{stem}_csm_overlay.png", f"{stem}_panel.png"]
             )
             edges = read_image(out / f"{stem}_csm.png")
             assert edges.shape == (40, 50) and set(np.unique(edges)) <= {0, 255}
         else:
-            _assert_one_line_error(code, err, "Cannot read", name)
-            assert _files(out) == []  # nothing written, not even the folder
+            one_line_error(code, err, "Cannot read", name)
+            assert files(out) == []  # nothing written, not even the folder
 
     def test_decoded_values(self, tmp_path):
         # Unusual formats arrive as the gray or RGB the detectors expect.
@@ -123,21 +100,21 @@ class TestDetect:
         (folder / "bad.png").write_text("not an image")
         (folder / "notes.txt").write_text("ignored: not an image suffix")
         out = tmp_path / "out"
-        code, stdout, err = _cli(["detect", folder, "--out", out, "--method", "sobel"], capsys)
+        code, stdout, err = run_cli(["detect", folder, "--out", out, "--method", "sobel"], capsys)
         assert code == 0, err
         assert "Traceback" not in err
         assert "skipped bad.png: Cannot read" in stdout
         assert "2 image(s)" in stdout
-        assert "contact_sheet.png" in _files(out)
-        assert not any(name.startswith("bad") for name in _files(out))
+        assert "contact_sheet.png" in files(out)
+        assert not any(name.startswith("bad") for name in files(out))
 
     def test_folder_of_bad_files_only(self, tmp_path, capsys):
         folder = tmp_path / "photos"
         folder.mkdir()
         (folder / "bad.png").write_text("x")
-        code, stdout, err = _cli(["detect", folder, "--out", tmp_path / "out"], capsys)
-        _assert_one_line_error(code, err, "Cannot read", "bad.png")
-        assert _files(tmp_path / "out") == []
+        code, stdout, err = run_cli(["detect", folder, "--out", tmp_path / "out"], capsys)
+        one_line_error(code, err, "Cannot read", "bad.png")
+        assert files(tmp_path / "out") == []
 
     @pytest.mark.parametrize(
         "args, needles",
@@ -155,101 +132,86 @@ class TestDetect:
     )
     def test_bad_options(self, args, needles, tmp_path, capsys):
         out = tmp_path / "out"
-        code, _, err = _cli(["detect", _png(tmp_path / "a.png"), "--out", out, *args], capsys)
-        _assert_one_line_error(code, err, *needles)
-        assert _files(out) == []
+        code, _, err = run_cli(["detect", _png(tmp_path / "a.png"), "--out", out, *args], capsys)
+        one_line_error(code, err, *needles)
+        assert files(out) == []
 
     def test_missing_input(self, tmp_path, capsys):
-        code, _, err = _cli(["detect", tmp_path / "nope.png", "--out", tmp_path / "o"], capsys)
-        _assert_one_line_error(code, err, "nope.png")
+        code, _, err = run_cli(["detect", tmp_path / "nope.png", "--out", tmp_path / "o"], capsys)
+        one_line_error(code, err, "nope.png")
 
-
-GOOD_PROFILE = """
-name = "tiny"
-size = [32, 32]
-seeds = [0]
-tuning_seeds = [100]
-
-[[methods]]
-name = "sobel"
-
-[[scenes]]
-group = "shapes"
-shapes = ["circle"]
-degradations = { gaussian_noise = [0, 10] }
-"""
 
 # name: (profile text, what the one-line error must contain besides the file name)
 BAD_PROFILES = {
     "bad_toml": ("name = \n", ["not valid TOML"]),
-    "unknown_top_key": ("sedes = [1]\n" + GOOD_PROFILE, ["'sedes'", "top level"]),
+    "unknown_top_key": ("sedes = [1]\n" + TINY_PROFILE, ["'sedes'", "top level"]),
     "unknown_method_key": (
-        GOOD_PROFILE.replace('name = "sobel"', 'name = "sobel"\nparam = {}'),
+        TINY_PROFILE.replace('name = "sobel"', 'name = "sobel"\nparam = {}'),
         ["'param'", "methods[0]"],
     ),
     "unknown_scene_key": (
-        GOOD_PROFILE.replace('group = "shapes"', 'group = "shapes"\nshape = ["circle"]'),
+        TINY_PROFILE.replace('group = "shapes"', 'group = "shapes"\nshape = ["circle"]'),
         ["'shape'", "scenes[0]"],
     ),
-    "missing_key": (GOOD_PROFILE.replace("size = [32, 32]\n", ""), ["'size'"]),
-    "size_wrong_type": (GOOD_PROFILE.replace("[32, 32]", '"big"'), ["'size'", "'big'"]),
-    "size_too_small": (GOOD_PROFILE.replace("[32, 32]", "[4, 32]"), ["'size'", "[4, 32]"]),
-    "seeds_float": (GOOD_PROFILE.replace("seeds = [0]", "seeds = [0.5]"), ["'seeds'", "0.5"]),
-    "seeds_repeated": (GOOD_PROFILE.replace("seeds = [0]", "seeds = [1, 1]"), ["'seeds'"]),
+    "missing_key": (TINY_PROFILE.replace("size = [32, 32]\n", ""), ["'size'"]),
+    "size_wrong_type": (TINY_PROFILE.replace("[32, 32]", '"big"'), ["'size'", "'big'"]),
+    "size_too_small": (TINY_PROFILE.replace("[32, 32]", "[4, 32]"), ["'size'", "[4, 32]"]),
+    "seeds_float": (TINY_PROFILE.replace("seeds = [0]", "seeds = [0.5]"), ["'seeds'", "0.5"]),
+    "seeds_repeated": (TINY_PROFILE.replace("seeds = [0]", "seeds = [1, 1]"), ["'seeds'"]),
     "seeds_overlap": (
-        GOOD_PROFILE.replace("tuning_seeds = [100]", "tuning_seeds = [0]"),
+        TINY_PROFILE.replace("tuning_seeds = [100]", "tuning_seeds = [0]"),
         ["'tuning_seeds'", "overlap"],
     ),
-    "max_dist_negative": ("max_dist = -1\n" + GOOD_PROFILE, ["'max_dist'", "-1"]),
+    "max_dist_negative": ("max_dist = -1\n" + TINY_PROFILE, ["'max_dist'", "-1"]),
     "methods_not_array": (
-        GOOD_PROFILE.replace('[[methods]]\nname = "sobel"\n', "").replace(
+        TINY_PROFILE.replace('[[methods]]\nname = "sobel"\n', "").replace(
             "seeds = [0]\n", 'seeds = [0]\nmethods = "sobel"\n'
         ),
         ["'methods'"],
     ),
     "unknown_method": (
-        GOOD_PROFILE.replace('name = "sobel"', 'name = "sobell"'),
+        TINY_PROFILE.replace('name = "sobel"', 'name = "sobell"'),
         ["Unknown method 'sobell'", "'sobel'"],
     ),
     "bad_method_param": (
-        GOOD_PROFILE.replace('name = "sobel"', 'name = "sobel"\nparams = { threshold = -3 }'),
+        TINY_PROFILE.replace('name = "sobel"', 'name = "sobel"\nparams = { threshold = -3 }'),
         ["methods[0].params", "threshold", "-3"],
     ),
     "unknown_method_param": (
-        GOOD_PROFILE.replace('name = "sobel"', 'name = "sobel"\nparams = { treshold = 3 }'),
+        TINY_PROFILE.replace('name = "sobel"', 'name = "sobel"\nparams = { treshold = 3 }'),
         ["methods[0].params", "treshold"],
     ),
     "tune_not_bool": (
-        GOOD_PROFILE.replace('name = "sobel"', 'name = "sobel"\ntune = "yes"'),
+        TINY_PROFILE.replace('name = "sobel"', 'name = "sobel"\ntune = "yes"'),
         ["'tune'", "'yes'"],
     ),
     "duplicate_label": (
-        GOOD_PROFILE.replace('name = "sobel"\n', 'name = "sobel"\n\n[[methods]]\nname = "sobel"\n'),
+        TINY_PROFILE.replace('name = "sobel"\n', 'name = "sobel"\n\n[[methods]]\nname = "sobel"\n'),
         ["'label'", "'sobel'"],
     ),
-    "unknown_shape": (GOOD_PROFILE.replace('["circle"]', '["circel"]'), ["circel", "'circle'"]),
+    "unknown_shape": (TINY_PROFILE.replace('["circle"]', '["circel"]'), ["circel", "'circle'"]),
     "unknown_degradation": (
-        GOOD_PROFILE.replace("gaussian_noise", "gausian_noise"),
+        TINY_PROFILE.replace("gaussian_noise", "gausian_noise"),
         ["gausian_noise", "'gaussian_noise'"],
     ),
     "degradation_level_negative": (
-        GOOD_PROFILE.replace("[0, 10]", "[0, -10]"),
+        TINY_PROFILE.replace("[0, 10]", "[0, -10]"),
         ["degradations.gaussian_noise", "-10"],
     ),
     "degradation_level_too_high": (
-        GOOD_PROFILE.replace("gaussian_noise = [0, 10]", "salt_pepper = [2]"),
+        TINY_PROFILE.replace("gaussian_noise = [0, 10]", "salt_pepper = [2]"),
         ["degradations.salt_pepper", "2"],
     ),
     "unknown_scene_param": (
-        GOOD_PROFILE.replace('group = "shapes"', 'group = "shapes"\nparams = { radus = 5 }'),
+        TINY_PROFILE.replace('group = "shapes"', 'group = "shapes"\nparams = { radus = 5 }'),
         ["scenes[0].params", "radus"],
     ),
     "unknown_sweep_param": (
-        GOOD_PROFILE.replace('group = "shapes"', 'group = "shapes"\nsweep = { rotaton = [0] }'),
+        TINY_PROFILE.replace('group = "shapes"', 'group = "shapes"\nsweep = { rotaton = [0] }'),
         ["scenes[0].sweep", "rotaton"],
     ),
     "sweep_two_params": (
-        GOOD_PROFILE.replace('group = "shapes"', 'group = "shapes"\nsweep = { a = [0], b = [1] }'),
+        TINY_PROFILE.replace('group = "shapes"', 'group = "shapes"\nsweep = { a = [0], b = [1] }'),
         ["'sweep'", "exactly one"],
     ),
     "not_utf8": ('name = "\xff"\n', ["not UTF-8"]),  # written as latin-1 below
@@ -263,35 +225,37 @@ class TestRunProfiles:
         path = tmp_path / f"{name}.toml"
         path.write_bytes(text.encode("latin-1" if name == "not_utf8" else "utf-8"))
         out = tmp_path / "out"
-        code, _, err = _cli(["run", "--profile", path, "--out", out, "--no-report"], capsys)
-        _assert_one_line_error(code, err, str(path), *needles)
+        code, _, err = run_cli(["run", "--profile", path, "--out", out, "--no-report"], capsys)
+        one_line_error(code, err, str(path), *needles)
         assert not out.exists()  # rejected before anything is written
 
     def test_good_profile_runs(self, tmp_path, capsys):
         path = tmp_path / "tiny.toml"
-        path.write_text(GOOD_PROFILE)
+        path.write_text(TINY_PROFILE)
         out = tmp_path / "out"
         argv = ["run", "--profile", path, "--out", out, "--no-report", "--workers", "1"]
-        code, stdout, err = _cli(argv, capsys)
+        code, stdout, err = run_cli(argv, capsys)
         assert code == 0, err
         assert "2 tasks: 2 computed, 0 cached" in stdout
-        assert {"results.csv", "metadata.json", "tuning.csv"} <= set(_files(out))
-        assert not [n for n in _files(out) if n.startswith(".")]
+        assert {"results.csv", "metadata.json", "tuning.csv"} <= set(files(out))
+        assert not [n for n in files(out) if n.startswith(".")]
 
     def test_unknown_profile_name(self, tmp_path, capsys):
-        code, _, err = _cli(["run", "--profile", "quik", "--out", tmp_path / "o"], capsys)
-        _assert_one_line_error(code, err, "Unknown profile 'quik'", "'quick'")
+        code, _, err = run_cli(["run", "--profile", "quik", "--out", tmp_path / "o"], capsys)
+        one_line_error(code, err, "Unknown profile 'quik'", "'quick'")
 
     def test_missing_profile_file(self, tmp_path, capsys):
-        code, _, err = _cli(["run", "--profile", tmp_path / "no.toml", "--out", tmp_path], capsys)
-        _assert_one_line_error(code, err, "no.toml")
+        code, _, err = run_cli(
+            ["run", "--profile", tmp_path / "no.toml", "--out", tmp_path], capsys
+        )
+        one_line_error(code, err, "no.toml")
 
 
 class TestRunOptions:
     @pytest.fixture
     def profile(self, tmp_path):
         path = tmp_path / "tiny.toml"
-        path.write_text(GOOD_PROFILE)
+        path.write_text(TINY_PROFILE)
         return path
 
     @pytest.mark.parametrize(
@@ -307,8 +271,8 @@ class TestRunOptions:
     def test_bad_executor_options(self, profile, args, needles, tmp_path, capsys):
         out = tmp_path / "out"
         argv = ["run", "--profile", profile, "--out", out, "--no-report", *args]
-        code, _, err = _cli(argv, capsys)
-        _assert_one_line_error(code, err, *needles)
+        code, _, err = run_cli(argv, capsys)
+        one_line_error(code, err, *needles)
         assert not out.exists()
 
     @pytest.mark.parametrize(
@@ -324,7 +288,7 @@ class TestRunOptions:
         argv = ["run", "--profile", profile, "--no-report", *args]
         if args:
             argv += ["--out", "unused"]
-        code, _, err = _cli(argv, capsys)
+        code, _, err = run_cli(argv, capsys)
         assert code == 2
         assert "Traceback" not in err
         assert err.strip().splitlines()[-1].startswith("csm-bench run: error:")
@@ -334,16 +298,16 @@ class TestRunOptions:
     def test_out_is_a_file(self, profile, tmp_path, capsys):
         out = tmp_path / "results.txt"
         out.write_text("keep me")
-        code, _, err = _cli(["run", "--profile", profile, "--out", out, "--no-report"], capsys)
-        _assert_one_line_error(code, err, "--out", "results.txt")
+        code, _, err = run_cli(["run", "--profile", profile, "--out", out, "--no-report"], capsys)
+        one_line_error(code, err, "--out", "results.txt")
         assert out.read_text() == "keep me"
 
     def test_out_inside_a_file(self, profile, tmp_path, capsys):
         parent = tmp_path / "file"
         parent.write_text("x")
         argv = ["run", "--profile", profile, "--out", parent / "sub", "--workers", "1"]
-        code, _, err = _cli([*argv, "--no-report"], capsys)
-        _assert_one_line_error(code, err, "file")
+        code, _, err = run_cli([*argv, "--no-report"], capsys)
+        one_line_error(code, err, "file")
 
 
 class TestSubprocess:
@@ -363,15 +327,15 @@ class TestSubprocess:
     def test_truncated_png(self, exe, tmp_path):
         path = _truncated(tmp_path / "t.png", "PNG")
         proc = self._run(exe, "detect", path, "--out", tmp_path / "out")
-        _assert_one_line_error(proc.returncode, proc.stderr, "Cannot read", "t.png")
+        one_line_error(proc.returncode, proc.stderr, "Cannot read", "t.png")
         assert not (tmp_path / "out").exists()
 
     def test_bad_toml(self, exe, tmp_path):
         path = tmp_path / "p.toml"
         path.write_text(textwrap.dedent("[[methods]\nname = 1\n"))
         proc = self._run(exe, "run", "--profile", path, "--out", tmp_path / "out")
-        _assert_one_line_error(proc.returncode, proc.stderr, str(path), "not valid TOML")
+        one_line_error(proc.returncode, proc.stderr, str(path), "not valid TOML")
 
     def test_workers_zero(self, exe, tmp_path):
         proc = self._run(exe, "run", "--out", tmp_path / "out", "--workers", "0")
-        _assert_one_line_error(proc.returncode, proc.stderr, "Invalid workers", "0")
+        one_line_error(proc.returncode, proc.stderr, "Invalid workers", "0")

@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import importlib.util
 import json
+import shutil
 import sys
 from pathlib import Path
 
@@ -19,7 +20,9 @@ import pytest
 
 import baselines
 from baselines import hed, model_cache
+from baselines.onnx_model import get_session
 from baselines.thinning import non_maximum_suppression, thin_edges
+from bench_common.cpu import isa_class
 from benchmarks import cli
 from benchmarks.cli import main
 from benchmarks.metrics import boundary_scores
@@ -290,7 +293,9 @@ class TestInt8:
         image, contour = noisy_rectangle(sigma=15.0)
         s8, s32 = int8.strength(image), detector.strength(image)
         assert s8.dtype == np.float32 and s8.shape == image.shape
-        assert np.abs(s8 - s32).mean() < 0.01
+        # The build's self-check limit: the recipe measures about 0.003 here, 8-bit weights
+        # on a CPU whose u8 x s8 kernels saturate (AVX2 without VNNI) 0.06.
+        assert np.abs(s8 - s32).mean() < hed.INT8_TOLERANCE
         assert boundary_scores(int8.detect(image), contour, max_dist=1.0)["f1"] >= 0.8
 
     def test_record(self, cache):
@@ -298,6 +303,73 @@ class TestInt8:
         int8 = model_cache.read_record(directory / "hed_bsds500_int8.onnx")
         assert int8["source_sha256"] == record["sha256"]
         assert "quantize_static" in int8["quantization"]
+        check = hed.int8_self_check(int8)
+        assert check["passed"] and 0 < check["mean_abs_diff"] < check["limit"]
+        assert check["limit"] == hed.INT8_TOLERANCE and check["cpu"] == isa_class()
+        assert int8["self_check"]["images"] == len(hed.calibration_images())
+
+    def test_weights_fit_in_7_bits(self, cache):
+        # |w| <= 64: a pair of uint8 x int8 products never exceeds the int16 that AVX2's
+        # vpmaddubsw adds it into, so the integer sums are exact on every CPU.
+        import onnx
+        from onnx import numpy_helper
+
+        directory, _ = cache
+        model = onnx.load(directory / "hed_bsds500_int8.onnx")
+        weights = [numpy_helper.to_array(t) for t in model.graph.initializer]
+        kernels = [w for w in weights if w.dtype == np.int8 and w.ndim == 4]
+        assert len(kernels) == sum(hed.BLOCKS) + len(hed.BLOCKS) + 1  # every convolution
+        assert all(-64 <= k.min() and k.max() <= 64 for k in kernels)
+
+    def test_saturating_and_exact_kernels_agree(self, cache, tmp_path):
+        # The same weights as uint8 (w + 128, zero point 128) run on onnxruntime's u8 x u8
+        # kernels, which widen to 16 bits and never saturate. On a CPU without VNNI the
+        # model itself runs on the saturating u8 x s8 ones: both must give the same map
+        # (8-bit weights differ by up to 0.97 on this crop on an AVX2 CPU).
+        import onnx
+        from onnx import numpy_helper
+
+        directory, _ = cache
+        model = onnx.load(directory / "hed_bsds500_int8.onnx")
+        ints = {t.name: t for t in model.graph.initializer}
+        for node in model.graph.node:
+            if node.op_type == "DequantizeLinear" and ints.get(node.input[0]) is not None:
+                for name in (node.input[0], node.input[2]):
+                    value = numpy_helper.to_array(ints[name])
+                    if value.dtype == np.int8:
+                        shifted = (value.astype(np.int16) + 128).astype(np.uint8)
+                        ints[name].CopyFrom(numpy_helper.from_array(shifted, name))
+        exact = tmp_path / "hed_int8_u8u8.onnx"
+        onnx.save(model, exact)
+        image, _ = noisy_rectangle()
+        x = hed._hed_input(image[:64, :96])
+        runs = [
+            get_session(p).run(None, {"image": x})[0]
+            for p in (directory / "hed_bsds500_int8.onnx", exact)
+        ]
+        assert np.abs(runs[0] - runs[1]).max() <= 1 / 255  # one step of the uint8 output
+
+    def test_failed_self_check_caches_nothing(self, cache, monkeypatch, tmp_path):
+        directory, _ = cache
+        for name in ("hed_bsds500.onnx", "hed_bsds500.onnx.json"):
+            shutil.copy(directory / name, tmp_path / name)
+        # A quick stand-in for quantize_static, judged by a limit nothing can meet.
+        monkeypatch.setattr(
+            hed,
+            "_quantize_static",
+            lambda fp32, out: shutil.copy(directory / "hed_bsds500_int8.onnx", out),
+        )
+        monkeypatch.setattr(hed, "calibration_images", lambda: [noisy_rectangle()[0][:48, :64]])
+        monkeypatch.setattr(hed, "INT8_TOLERANCE", 0.0)
+        with pytest.raises(
+            ValueError,
+            match=r"self-check: mean \|int8 - fp32\| .* is 0\.0\d+, above the limit 0\.0 ",
+        ):
+            hed.build_hed(quantize=True, directory=tmp_path)
+        assert sorted(p.name for p in tmp_path.iterdir()) == [
+            "hed_bsds500.onnx",
+            "hed_bsds500.onnx.json",
+        ]
 
     def test_calibration_images(self):
         images = hed.calibration_images()
@@ -373,16 +445,55 @@ class TestCli:
     def test_list(self, cache, monkeypatch, capsys):
         directory, record = cache
         monkeypatch.setenv(model_cache.CACHE_ENV, str(directory))
-        assert main(["models", "list"]) == 0
-        out = capsys.readouterr().out
-        assert "hed_bsds500.onnx" in out and "ok" in out and str(directory) in out
+        (directory / ".hed_bsds500_int8.onnx.x1y2.onnx").write_bytes(b"")  # being written
+        try:
+            assert main(["models", "list"]) == 0
+        finally:
+            (directory / ".hed_bsds500_int8.onnx.x1y2.onnx").unlink()
+        lines = capsys.readouterr().out.splitlines()
+        assert str(directory) in lines[0] and len(lines) == 3
+        assert "hed_bsds500.onnx" in lines[1] and lines[1].endswith("  ok")
+        assert (
+            "hed_bsds500_int8.onnx" in lines[2]
+            and "ok (self-check: mean |int8 - fp32| 0.00" in lines[2]
+        )
 
     def test_list_flags_corrupt(self, cache, monkeypatch, capsys, tmp_path):
         (tmp_path / "hed_bsds500.onnx").write_bytes(b"x")
         model_cache.record_path(tmp_path / "hed_bsds500.onnx").write_text('{"sha256": "0"}')
         monkeypatch.setenv(model_cache.CACHE_ENV, str(tmp_path))
-        assert main(["models", "list"]) == 0
+        assert main(["models", "list"]) == 1
         assert "MISMATCH" in capsys.readouterr().out
+
+    def test_list_flags_missing_record(self, monkeypatch, capsys, tmp_path):
+        (tmp_path / "hed_bsds500.onnx").write_bytes(b"x")
+        monkeypatch.setenv(model_cache.CACHE_ENV, str(tmp_path))
+        assert main(["models", "list"]) == 1
+        assert "NO RECORD" in capsys.readouterr().out
+
+    @pytest.mark.parametrize(
+        ("self_check", "status"),
+        [
+            (None, "NO SELF-CHECK"),
+            ({"mean_abs_diff": 0.062, "limit": 0.01, "cpu": "x86-avx2"}, "SELF-CHECK FAILED"),
+            ({"mean_abs_diff": "n/a", "limit": 0.01}, "NO SELF-CHECK"),
+        ],
+    )
+    def test_list_flags_int8_without_a_passed_self_check(
+        self, cache, monkeypatch, capsys, tmp_path, self_check, status
+    ):
+        directory, _ = cache
+        path = tmp_path / "hed_bsds500_int8.onnx"
+        shutil.copy(directory / path.name, path)
+        info = {"quantization": "quantize_static", "builder": hed.builder_version()}
+        model_cache.write_record(path, **info, **({"self_check": self_check} if self_check else {}))
+        monkeypatch.setenv(model_cache.CACHE_ENV, str(tmp_path))
+        assert main(["models", "list"]) == 1
+        out = capsys.readouterr().out
+        assert status in out and ("0.0620, limit 0.01, x86-avx2" in out) is (
+            status == "SELF-CHECK FAILED"
+        )
+        assert not hed._verified(path)  # so the detector rebuilds it rather than use it
 
     def test_build_error_is_one_line(self, monkeypatch, capsys, tmp_path):
         monkeypatch.setenv(model_cache.CACHE_ENV, str(tmp_path))

@@ -11,7 +11,7 @@ import pytest
 from onnx import TensorProto, helper, numpy_helper
 
 import baselines
-from baselines.onnx_model import INSTALL_HINT, OnnxEdgeModel, get_session, require
+from baselines.onnx_model import INSTALL_HINT, OnnxEdgeModel, get_session, open_session, require
 
 
 def _save(tmp_path, name, nodes, inits, outputs):
@@ -213,6 +213,23 @@ class TestSession:
         assert get_session(weighted_sum, threads=2) is c.session
         opts = c.session.get_session_options()
         assert opts.intra_op_num_threads == 2
+
+    def test_open_session_is_not_shared(self, weighted_sum):
+        # For a model checked before it is renamed into the cache: nothing keeps it.
+        shared = get_session(weighted_sum, threads=2)
+        fresh = open_session(weighted_sum, threads=2)
+        assert fresh is not shared and open_session(weighted_sum, threads=2) is not fresh
+        assert get_session(weighted_sum, threads=2) is shared
+        assert fresh.get_session_options().intra_op_num_threads == 2
+        x = np.arange(12, dtype=np.float32).reshape(1, 3, 2, 2)
+        np.testing.assert_array_equal(fresh.run(None, {"x": x})[0], shared.run(None, {"x": x})[0])
+
+    def test_open_session_errors(self, tmp_path):
+        with pytest.raises(ValueError, match="ONNX model file not found"):
+            open_session(tmp_path / "nope.onnx")
+        (tmp_path / "bad.onnx").write_bytes(b"not onnx")
+        with pytest.raises(ValueError, match=r"Cannot load ONNX model .*bad.onnx"):
+            open_session(tmp_path / "bad.onnx")
 
 
 class TestToml:

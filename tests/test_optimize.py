@@ -409,16 +409,16 @@ class TestErrors:
         ("kwargs", "message"),
         [
             ({"bounds": {"size": (10, 2)}}, r"bounds\['size'\].*min <= max.*\(10, 2\)"),
-            ({"bounds": {"m": (0, 5)}}, r"bounds\['m'\].*integers >= 1.*\(0, 5\)"),
-            ({"bounds": {"n": (2.5, 5)}}, r"bounds\['n'\].*integers >= 1"),
-            ({"bounds": {"threshold": (-1, 5)}}, r"bounds\['threshold'\].*>= 0.*\(-1, 5\)"),
+            ({"bounds": {"m": (0, 5)}}, r"bounds\['m'\].*integers in \[1, 2147483647\].*\(0, 5\)"),
+            ({"bounds": {"n": (2.5, 5)}}, r"bounds\['n'\].*integers in \[1, "),
+            ({"bounds": {"threshold": (-1, 5)}}, r"bounds\['threshold'\].*\[0, .*\(-1, 5\)"),
             ({"bounds": {"threshold": 5}}, r"bounds\['threshold'\].*pair.*5"),
             ({"bounds": {"sizes": (2, 5)}}, r"unknown keys \['sizes'\]"),
             ({"bounds": {"size": (2, 5), "m": (2, 3)}}, r"'size' or 'm'/'n'"),
             ({"bounds": [2, 5]}, r"Invalid bounds.*mapping"),
-            ({"population": 1}, r"population.*>= 2.*1"),
-            ({"generations": 0}, r"generations.*>= 1.*0"),
-            ({"configs": 0}, r"configs.*>= 1.*0"),
+            ({"population": 1}, r"population.*in \[2, 100000\].*1"),
+            ({"generations": 0}, r"generations.*in \[1, 1000000\].*0"),
+            ({"configs": 0}, r"configs.*in \[1, 100\].*0"),
             ({"elite": 8, "population": 8}, r"elite.*< population \(8\).*8"),
             ({"crossover": 1.5}, r"crossover.*\[0, 1\].*1.5"),
             ({"mutation": "fast"}, r"mutation.*'fast'"),
@@ -426,7 +426,7 @@ class TestErrors:
             ({"fitness": "cosine"}, r"fitness.*'cosine'"),
             ({"fitness": "truth"}, r"truth.*needs a ground-truth"),
             ({"optimizer": "pso"}, r"optimizer.*'pso'"),
-            ({"workers": 0}, r"workers.*>= 1.*0"),
+            ({"workers": 0}, r"workers.*in \[1, 1024\].*0"),
             ({"executor": object()}, r"executor.*map"),
             ({"constraint": 3}, r"constraint.*callable.*3"),
             ({"reference": np.zeros((3, 3), bool)}, r"reference.*\(64, 80\).*\(3, 3\)"),
@@ -442,6 +442,102 @@ class TestErrors:
     def test_bad_image(self):
         with pytest.raises(ValueError, match="image"):
             optimize(np.zeros((0, 5)))
+
+    @pytest.mark.parametrize("name", ["reference", "truth"])
+    @pytest.mark.parametrize("value", [np.nan, 255, 2, -1, 0.5])
+    def test_contour_maps_hold_only_0_and_1(self, scene, name, value):
+        # astype(bool) used to read 255 and NaN as edges, where the metrics refuse them.
+        bad = np.zeros(scene.shape, float if isinstance(value, float) else np.int64)
+        bad[2, 3] = value
+        maps = {"reference": None, "truth": np.zeros(scene.shape, bool), name: bad}
+        with pytest.raises(ValueError) as err:
+            optimize(scene, fitness="truth", population=4, generations=1, **maps)
+        assert str(err.value) == (
+            f"Invalid {name}. Should hold only 0 and 1 (or be bool). "
+            f"Got: {value!r} at row 2, column 3"
+        )
+
+    @pytest.mark.parametrize(
+        ("value", "message"),
+        [
+            (np.zeros((64, 80), complex), r"Invalid reference dtype\. .*Got: complex128"),
+            (np.zeros((64, 80), object), r"Invalid reference dtype\. .*Got: object"),
+            (np.zeros((64, 80, 1), bool), r"Invalid reference\. .*\(64, 80\).*\(64, 80, 1\)"),
+            (np.full((64, 80), "1"), r"Invalid reference dtype\. .*Got: <U1"),
+        ],
+    )
+    def test_contour_maps_of_other_types(self, scene, value, message):
+        with pytest.raises(ValueError, match=message):
+            optimize(scene, reference=value, population=4, generations=1)
+
+    def test_numeric_0_1_maps_equal_bool_maps(self, scene):
+        truth = submatrix_edges(scene, block=(4, 4), threshold=60.0)
+        runs = [
+            optimize(scene, fitness="truth", truth=t, configs=1, population=6, generations=2)
+            for t in (truth, truth.astype(np.uint8), truth.astype(np.float32))
+        ]
+        assert runs[0].fitness > 0
+        assert all(r.configs == runs[0].configs and r.fitness == runs[0].fitness for r in runs)
+
+    def test_truth_is_checked_with_the_paper_fitness_too(self, scene):
+        truth = np.full(scene.shape, 255, np.uint8)
+        with pytest.raises(ValueError, match=r"^Invalid truth\. .*Got: 255"):
+            optimize(scene, truth=truth, population=4, generations=1)
+
+    @pytest.mark.parametrize("seed", [-1, -(2**70)])
+    def test_negative_seed(self, scene, seed):
+        with pytest.raises(ValueError) as err:
+            optimize(scene, seed=seed, population=4, generations=1)
+        assert str(err.value) == f"Invalid seed. Should be an integer >= 0. Got: {seed}"
+
+    def test_huge_seed_is_a_seed(self, scene):
+        a = optimize(scene, seed=2**200, configs=1, population=4, generations=2)
+        b = optimize(scene, seed=2**200, configs=1, population=4, generations=2)
+        assert a.configs == b.configs and a.seed == 2**200
+
+    @pytest.mark.parametrize(
+        ("kwargs", "message"),
+        [
+            ({"population": 2**63}, "Invalid population. Should be an integer in [2, 100000]."),
+            ({"generations": 2**63}, "Invalid generations. Should be an integer in [1, 1000000]."),
+            ({"configs": 2**63}, "Invalid configs. Should be an integer in [1, 100]."),
+            ({"tournament": 2**63}, "Invalid tournament. Should be an integer in [1, 1000]."),
+            ({"workers": 2**63}, "Invalid workers. Should be an integer in [1, 1024]."),
+            ({"elite": 2**63}, "Invalid elite. Should be < population (4)."),
+            (
+                {"bounds": {"size": (2, 2**63)}},
+                "Invalid bounds['size']. Should be integers in [1, 2147483647].",
+            ),
+            (
+                {"bounds": {"threshold": (0, 1e300)}},
+                "Invalid bounds['threshold']. Should be numbers in [0, 3.402823e+38].",
+            ),
+        ],
+    )
+    def test_overflow_sized_integers(self, scene, kwargs, message):
+        # numpy's own errors (a cast, "Maximum allowed dimension exceeded") named nothing,
+        # generations ran for ever and workers overflowed multiprocessing's C int.
+        with pytest.raises(ValueError) as err:
+            optimize(scene, **{"population": 4, "generations": 1, **kwargs})
+        value = next(iter(kwargs.values()))
+        if isinstance(value, dict):
+            value = next(iter(value.values()))
+        assert str(err.value) == f"{message} Got: {value!r}"
+
+    def test_largest_block_sizes_are_searched(self, scene):
+        # Tiles of 2**31 - 1 rows cover the image: the search runs, and the result holds.
+        top = 2**31 - 1
+        res = optimize(scene, bounds={"size": (top - 1, top)}, configs=2, population=6, seed=1)
+        assert all(top - 1 <= v <= top for c in res.configs for v in (c.m, c.n))
+        want = combined_edges(
+            scene, [(scene.shape[0], scene.shape[1], c.threshold) for c in res.configs]
+        )
+        np.testing.assert_array_equal(combined_edges(scene, res.configs), want)
+
+    @pytest.mark.parametrize("value", [float("nan"), "0.5", None, True, np.array([0.5])])
+    def test_callable_fitness_must_return_a_number(self, scene, value):
+        with pytest.raises(ValueError, match=r"^Invalid fitness\. The callable should return"):
+            optimize(scene, fitness=lambda edges: value, population=4, generations=1)
 
     def test_load_configs_errors(self, tmp_path):
         bad = tmp_path / "bad.json"
@@ -568,6 +664,35 @@ class TestCli:
         assert code == 2
         assert err[-1].startswith("csm-bench optimize: error:") and message in err[-1]
         assert "Traceback" not in "\n".join(err)
+
+    def test_negative_seed_is_one_line(self, files, monkeypatch, capsys):
+        tmp, _, _ = files
+        argv = ["optimize", str(tmp / "img.png"), "--out", str(tmp / "o"), "--seed", "-1"]
+        assert _main(argv, monkeypatch) == 2
+        assert capsys.readouterr().err.splitlines() == [
+            "csm-bench optimize: error: Invalid seed. Should be an integer >= 0. Got: -1"
+        ]
+        assert not (tmp / "o").exists()
+
+    def test_every_seed_option_refuses_a_negative_seed(self, files, capsys):
+        import argparse
+
+        tmp, _, _ = files
+        out = tmp / "never"
+        required = {
+            "optimize": ["optimize", str(tmp / "img.png")],
+            "generate": ["generate", "--size", "16"],
+        }
+        parser = cli.build_parser()
+        commands = next(a for a in parser._actions if isinstance(a, argparse._SubParsersAction))
+        with_seed = {n for n, p in commands.choices.items() if "--seed" in p._option_string_actions}
+        assert with_seed == set(required)  # a new --seed option belongs in this test
+        for name, argv in required.items():
+            assert cli.main([*argv, "--out", str(out), "--seed", "-1"]) == 2
+            err = capsys.readouterr().err.splitlines()
+            assert len(err) == 1 and err[0].startswith(f"csm-bench {name}: error: Invalid ")
+            assert "seed. Should be an integer >= 0. Got: " in err[0] and "-1" in err[0]
+            assert not out.exists()
 
     def test_unreadable_image(self, tmp_path, monkeypatch, capsys):
         (tmp_path / "x.png").write_bytes(b"not an image")

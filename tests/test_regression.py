@@ -2,21 +2,32 @@
 
 from __future__ import annotations
 
+import dataclasses
 import json
 import math
+import os
 import re
 
 import numpy as np
 import pandas as pd
 import pytest
 
+import baselines
+from baselines.hed import HED_MEAN_BGR, hed_model_path
+from baselines.onnx_model import OPTIMIZATION_VARIABLE, OnnxEdgeModel
+from baselines.registry import detector_class
 from benchmarks import regression, timing
+from benchmarks.cases import build_cases, render_case
 from benchmarks.cli import main
 from benchmarks.executor import LocalExecutor
 from benchmarks.metrics import METRICS
-from benchmarks.profiles import load_profile
+from benchmarks.profiles import SceneGroup, load_profile
 from benchmarks.regression import (
-    DEFAULT_TOLERANCE,
+    EXACT_TOLERANCE,
+    MODEL_FLOOR,
+    SAFETY_FACTOR,
+    SPREAD_VARIANTS,
+    Variant,
     baseline_from_table,
     case_key,
     compare,
@@ -24,6 +35,7 @@ from benchmarks.regression import (
     load_baseline,
     save_baseline,
     summarize_update,
+    uncovered,
 )
 from benchmarks.runner import run_profile
 
@@ -52,7 +64,28 @@ def _table(*rows) -> pd.DataFrame:
     return pd.DataFrame(list(rows) or [_row(), _row(seed=1), _row(label="csm", method="csm")])
 
 
+def _hed_table() -> pd.DataFrame:
+    return _table(_row(), _row(label="hed", method="hed"))
+
+
+def _record(model="m1", **variants) -> dict:
+    """A spread record as measure_spread writes it."""
+    return {
+        "model": model,
+        "cpu": "x86-avx2",
+        "date": "2026-12-16",
+        "cases": 1,
+        "variants": variants,
+    }
+
+
 KEY = "default/shapes/circle/gaussian_noise=10/seed=0"
+XEON = {
+    "name": "Intel(R) Xeon(R) Platinum 8375C CPU @ 2.90GHz",
+    "machine": "x86_64",
+    "flags": ["avx", "avx2", "avx512_vnni", "avx512bw", "avx512f", "fma"],
+    "class": "x86-avx512vnni",
+}
 
 
 class TestCaseKey:
@@ -87,27 +120,73 @@ class TestCaseKey:
 class TestBaselineFromTable:
     def test_structure(self):
         base = baseline_from_table(_table())
-        assert base["format"] == regression.BASELINE_FORMAT
+        assert base["format"] == regression.BASELINE_FORMAT == 2
         assert set(base["values"]) == {"canny", "csm"}
         assert set(base["values"]["canny"]) == {KEY, KEY.replace("seed=0", "seed=1")}
         assert base["values"]["canny"][KEY] == {"f1": 0.5, "hausdorff": 3.0}
+        assert base["methods"] == {
+            "canny": {"method": "canny", "exact": True},
+            "csm": {"method": "csm", "exact": True},
+        }
 
     def test_time_excluded_and_directions(self):
         base = baseline_from_table(_table())
         assert set(base["metrics"]) == {"f1", "hausdorff"}
-        assert base["metrics"]["f1"] == {
-            "higher_is_better": True,
-            "unit": "fraction",
-            "tolerance": DEFAULT_TOLERANCE,
-        }
+        assert base["metrics"]["f1"] == {"higher_is_better": True, "unit": "fraction"}
         assert base["metrics"]["hausdorff"]["higher_is_better"] is False
 
-    def test_keeps_previous_tolerance(self):
-        previous = baseline_from_table(_table())
-        previous["metrics"]["f1"]["tolerance"] = 1e-3
-        base = baseline_from_table(_table(), previous=previous)
-        assert base["metrics"]["f1"]["tolerance"] == 1e-3
-        assert base["metrics"]["hausdorff"]["tolerance"] == DEFAULT_TOLERANCE
+    def test_exact_methods_get_1e9(self):
+        base = baseline_from_table(_table(), spread={"csm": _record(a={"f1": 0.5})})
+        assert base["tolerances"] == {
+            label: {"f1": EXACT_TOLERANCE, "hausdorff": EXACT_TOLERANCE}
+            for label in ("canny", "csm")
+        }
+        assert EXACT_TOLERANCE == 1e-9
+        assert base["spread"] == {}  # a spread of an exact method is never used
+
+    def test_onnx_method_gets_the_floor_without_a_spread(self):
+        base = baseline_from_table(_hed_table())
+        assert base["methods"]["hed"] == {"method": "hed", "exact": False}
+        assert base["tolerances"]["hed"] == {"f1": MODEL_FLOOR, "hausdorff": MODEL_FLOOR}
+        assert base["tolerances"]["canny"]["f1"] == EXACT_TOLERANCE
+
+    def test_onnx_method_gets_factor_times_the_largest_spread(self):
+        record = _record(a={"f1": 0.01, "hausdorff": 0.0}, b={"f1": 0.03, "hausdorff": 1e-8})
+        base = baseline_from_table(_hed_table(), spread={"hed": record})
+        assert base["tolerances"]["hed"] == {
+            "f1": pytest.approx(SAFETY_FACTOR * 0.03),
+            "hausdorff": MODEL_FLOOR,  # 2 x 1e-8 is below the floor
+        }
+        assert base["spread"] == {"hed": record}
+        rule = base["tolerance_rule"]
+        assert (rule["exact_tolerance"], rule["floor"]) == (EXACT_TOLERANCE, MODEL_FLOOR)
+        assert rule["safety_factor"] == SAFETY_FACTOR
+        assert set(rule["variants"]) == set(SPREAD_VARIANTS)
+
+    def test_spread_kept_for_the_same_model_only(self):
+        spread = {"hed": _record("m1", a={"f1": 0.01})}
+        previous = baseline_from_table(_hed_table(), spread=spread)
+        same = {"provenance": {"models": {"hed": "m1"}}}
+        kept = baseline_from_table(_hed_table(), metadata=same, previous=previous)
+        assert kept["tolerances"]["hed"]["f1"] == pytest.approx(0.02)
+        assert kept["spread"] == spread
+        other = {"provenance": {"models": {"hed": "m2"}}}  # the model file changed
+        dropped = baseline_from_table(_hed_table(), metadata=other, previous=previous)
+        assert dropped["tolerances"]["hed"]["f1"] == MODEL_FLOOR
+        assert dropped["spread"] == {}
+
+    def test_exactness_comes_from_the_detector_class(self):
+        for name in baselines.available():
+            cls = detector_class(name)
+            assert regression.is_exact(name) is cls.deterministic_across_cpus
+        assert all(regression.is_exact(n) for n in ("csm", "sobel", "canny"))
+        assert not any(regression.is_exact(n) for n in ("hed", "hed-int8", "onnx"))
+
+    def test_records_this_cpu(self):
+        cpu = baseline_from_table(_table())["cpu"]
+        assert cpu == regression.this_cpu()
+        assert set(cpu) == {"name", "machine", "flags", "class"}
+        assert cpu["name"] and cpu["class"]
 
     def test_records_profile(self):
         meta = {"profile": {"name": "quick"}, "profile_sha256": "abc"}
@@ -123,11 +202,20 @@ class TestBaselineFromTable:
             baseline_from_table(_table(_row(bogus=1.0)))
 
 
+def _format_1(table: pd.DataFrame, f1_tolerance: float) -> dict:
+    """A baseline as format 1 wrote it: one tolerance per metric."""
+    base = baseline_from_table(table)
+    metrics = {m: {**spec, "tolerance": 1e-9} for m, spec in base["metrics"].items()}
+    metrics["f1"]["tolerance"] = f1_tolerance
+    return {"format": 1, "profile": None, "metrics": metrics, "values": base["values"]}
+
+
 class TestSaveLoad:
     def test_round_trip_is_exact(self, tmp_path):
         values = np.random.default_rng(0).random(3)
         table = _table(*(_row(seed=i, f1=float(v)) for i, v in enumerate(values)))
-        base = baseline_from_table(table)
+        table = pd.concat([table, _table(_row(label="hed", method="hed"))], ignore_index=True)
+        base = baseline_from_table(table, spread={"hed": _record(a={"f1": 0.25})})
         path = save_baseline(tmp_path / "b.json", base)
         assert load_baseline(path) == base
         assert compare(table, load_baseline(path)).empty
@@ -138,11 +226,39 @@ class TestSaveLoad:
         rows = [line for line in lines if KEY in line]
         assert len(rows) == 2  # one line per (method, case), every metric on it
         assert all('"f1": 0.5' in r and '"hausdorff": 3.0' in r for r in rows)
+        assert sum('"canny": {"f1": 1e-09' in line for line in lines) == 1  # its tolerances
         assert not list(tmp_path.glob(".*"))  # no temporary left behind
+
+    def test_format_1_is_read_with_its_tolerance_for_every_method(self, tmp_path):
+        (tmp_path / "b.json").write_text(json.dumps(_format_1(_table(), 0.2)))
+        base = load_baseline(tmp_path / "b.json")
+        assert (base["format"], base["upgraded_from"], base["cpu"]) == (2, 1, None)
+        assert base["tolerances"] == {
+            label: {"f1": 0.2, "hausdorff": 1e-9} for label in ("canny", "csm")
+        }
+        assert "tolerance" not in base["metrics"]["f1"]
+        table = _table()
+        table["f1"] -= 0.1
+        assert compare(table, base).empty  # its f1 tolerance, 0.2, holds
+        table["hausdorff"] += 0.1
+        assert set(compare(table, base)["metric"]) == {"hausdorff"}
+        assert "not recorded" in regression.format_cpus(base)
+
+    def test_update_from_format_1_applies_the_rule(self, tmp_path):
+        (tmp_path / "b.json").write_text(json.dumps(_format_1(_table(), 0.2)))
+        new = baseline_from_table(_table(), previous=load_baseline(tmp_path / "b.json"))
+        save_baseline(tmp_path / "b.json", new)
+        again = load_baseline(tmp_path / "b.json")
+        assert "upgraded_from" not in again and again["format"] == 2
+        assert again["tolerances"]["canny"]["f1"] == EXACT_TOLERANCE
 
     def test_missing_file(self, tmp_path):
         with pytest.raises(ValueError, match="No baseline at .*--update-baseline"):
             load_baseline(tmp_path / "none.json")
+
+    def test_directory(self, tmp_path):
+        with pytest.raises(ValueError, match="a directory. Should be a baseline JSON file"):
+            load_baseline(tmp_path)
 
     def test_not_json(self, tmp_path):
         (tmp_path / "b.json").write_text("{")
@@ -151,7 +267,14 @@ class TestSaveLoad:
 
     def test_wrong_format(self, tmp_path):
         (tmp_path / "b.json").write_text(json.dumps({"format": 99}))
-        with pytest.raises(ValueError, match="Should have format 1. Got: 99"):
+        with pytest.raises(ValueError, match="Should have format 1 or 2. Got: 99"):
+            load_baseline(tmp_path / "b.json")
+
+    def test_missing_tolerance(self, tmp_path):
+        base = baseline_from_table(_table())
+        del base["tolerances"]["csm"]["f1"]
+        save_baseline(tmp_path / "b.json", base)
+        with pytest.raises(ValueError, match="no tolerance of every metric for 'csm'"):
             load_baseline(tmp_path / "b.json")
 
 
@@ -172,18 +295,18 @@ class TestCompare:
 
     def test_within_tolerance_passes(self, base):
         table = _table()
-        table["f1"] += DEFAULT_TOLERANCE / 2
+        table["f1"] += EXACT_TOLERANCE / 2
         assert compare(table, base).empty
 
     def test_beyond_tolerance_fails(self, base):
         table = _table()
-        table.loc[0, "f1"] += 3 * DEFAULT_TOLERANCE
+        table.loc[0, "f1"] += 3 * EXACT_TOLERANCE
         diffs = compare(table, base)
         assert len(diffs) == 1
         row = diffs.iloc[0]
         assert (row.method, row.case, row.metric) == ("canny", KEY, "f1")
-        assert row.delta == pytest.approx(3 * DEFAULT_TOLERANCE)
-        assert row.change == "improvement"
+        assert row.delta == pytest.approx(3 * EXACT_TOLERANCE)
+        assert (row.tolerance, row.change) == (EXACT_TOLERANCE, "improvement")
 
     @pytest.mark.parametrize(
         ("metric", "delta", "change"),
@@ -201,11 +324,26 @@ class TestCompare:
         assert diffs[["metric", "change"]].values.tolist() == [[metric, change]]
         assert diffs.iloc[0].now - diffs.iloc[0].baseline == pytest.approx(delta)
 
-    def test_tolerance_from_baseline(self, base):
-        base["metrics"]["f1"]["tolerance"] = 0.2
+    def test_tolerance_is_per_method_and_metric(self, base):
+        base["tolerances"]["canny"]["f1"] = 0.2
         table = _table()
         table["f1"] -= 0.1
-        assert compare(table, base).empty
+        table["hausdorff"] += 1e-3
+        diffs = compare(table, base)
+        assert sorted(zip(diffs["method"], diffs["metric"], strict=True)) == [
+            ("canny", "hausdorff"),
+            ("canny", "hausdorff"),
+            ("csm", "f1"),
+            ("csm", "hausdorff"),
+        ]
+
+    def test_onnx_floor_absorbs_float_noise_only(self):
+        base = baseline_from_table(_hed_table())
+        table = _hed_table()
+        table["f1"] += 5e-7
+        assert set(compare(table, base)["method"]) == {"canny"}  # 1e-9 for canny
+        table["f1"] += 1e-6
+        assert set(compare(table, base)["method"]) == {"canny", "hed"}
 
     def test_missing_and_extra_case(self, base):
         table = _table(_row(), _row(seed=2), _row(label="csm", method="csm"))
@@ -242,9 +380,11 @@ class TestFormat:
         table.loc[0, "f1"] = 0.25
         text = format_differences(compare(table, baseline_from_table(_table())))
         header, rule, line = text.splitlines()
-        assert header.split() == ["method", "case", "metric", "baseline", "now", "delta", "change"]
+        assert header.split() == [
+            "method", "case", "metric", "baseline", "now", "delta", "tolerance", "change"
+        ]  # fmt: skip
         assert set(rule) <= {"-", " "}
-        assert line.split() == ["canny", KEY, "f1", "0.5", "0.25", "-0.25", "regression"]
+        assert line.split() == ["canny", KEY, "f1", "0.5", "0.25", "-0.25", "1e-09", "regression"]
 
     def test_empty(self):
         assert format_differences(pd.DataFrame(columns=regression.DIFF_COLUMNS)) == (
@@ -256,6 +396,42 @@ class TestFormat:
         table["f1"] = 0.0
         text = format_differences(compare(table, baseline_from_table(_table())), limit=1)
         assert text.splitlines()[-1] == "... and 2 more"
+
+    def test_cpus(self):
+        base = baseline_from_table(_hed_table())
+        here = regression.format_cpu(regression.this_cpu())
+        assert regression.format_cpus(base).splitlines() == [
+            f"baseline made on: {here}",
+            f"this CPU:         {here}",
+        ]
+        base["cpu"] = XEON
+        lines = regression.format_cpus(base).splitlines()
+        assert lines[0] == (
+            "baseline made on: Intel(R) Xeon(R) Platinum 8375C CPU @ 2.90GHz (x86_64, "
+            "x86-avx512vnni: avx avx2 avx512_vnni avx512bw avx512f fma)"
+        )
+        if regression.this_cpu()["class"] != XEON["class"]:
+            assert lines[2].startswith("note: another instruction-set class; hed are not")
+
+    def test_spread_table(self):
+        base = baseline_from_table(_hed_table(), spread={"hed": _record(a={"f1": 0.25})})
+        text = regression.format_spread(base["spread"], base)
+        assert text.splitlines()[1].split() == ["method", "metric", "a", "tolerance"]
+        assert text.splitlines()[3].split() == ["hed", "f1", "0.25", "0.5"]
+        assert regression.format_spread({}) == "no method that is not exact across CPUs"
+
+    def test_describe_tolerances(self):
+        base = baseline_from_table(_hed_table())
+        assert regression.describe_tolerances(base).splitlines() == [
+            "tolerances: 1e-09 for canny (exact across CPUs)",
+            "tolerances of hed: 1e-06 (the floor: no spread measured for this model; "
+            "add --measure-spread)",
+        ]
+        base = baseline_from_table(_hed_table(), spread={"hed": _record(a={"f1": 0.25})})
+        assert regression.describe_tolerances(base).splitlines()[1] == (
+            "tolerances of hed: 1e-06 to 0.5 (max(1e-06, 2 x spread), spread measured on "
+            "x86-avx2 over 1 cases on 2026-12-16)"
+        )
 
 
 class TestSummarizeUpdate:
@@ -279,11 +455,30 @@ class TestSummarizeUpdate:
         assert big < small
 
 
-def _profile_file(tmp_path, name: str, scale: float):
+class TestBaselinePath:
+    def test_shipped_profile(self):
+        path = regression.baseline_path("quick")
+        assert path.parts[-3:] == ("benchmarks", "baseline", "quick.json")
+
+    def test_shipped_profile_by_its_file(self):
+        folder = regression.baseline_path("quick").parent.parent / "profiles"
+        assert regression.baseline_path(folder / "quick.toml") == regression.baseline_path("quick")
+
+    def test_profile_file_beside_it(self, tmp_path):
+        path = _profile_file(tmp_path, "mine", 1.0)
+        assert regression.baseline_path(path) == tmp_path / "mine.baseline.json"
+        assert regression.baseline_path(str(path)) == tmp_path / "mine.baseline.json"
+
+    def test_unknown_name(self):
+        with pytest.raises(ValueError, match="Unknown profile '../x'"):
+            regression.baseline_path("../x")
+
+
+def _profile_file(tmp_path, name: str, scale: float, *, profile_name: str = "tiny"):
     path = tmp_path / f"{name}.toml"
     path.write_text(
         f"""
-name = "tiny"
+name = {json.dumps(profile_name)}
 size = [48, 48]
 seeds = [0]
 tuning_seeds = [100]
@@ -308,6 +503,9 @@ def _run(profile_path, out):
         )
 
 
+_FAST = ["--no-timing", "--no-report", "--no-progress", "--workers", "1"]
+
+
 class TestCheckBites:
     """A perturbed parameter fails the check and names the case; a rerun passes."""
 
@@ -327,13 +525,14 @@ class TestCheckBites:
 
     def test_cli(self, tmp_path, capsys):
         baseline = tmp_path / "baseline.json"
-        common = ["--baseline", str(baseline), "--no-timing", "--no-report", "--no-progress"]
-        common += ["--workers", "1"]
+        common = ["--baseline", str(baseline), *_FAST]
         a, b = _profile_file(tmp_path, "a", 1.0), _profile_file(tmp_path, "b", 1.3)
 
         argv = ["bench", "--profile", str(a), "--out", str(tmp_path / "a"), *common]
         assert main([*argv, "--update-baseline"]) == 0
-        assert "baseline created: 56 values of 4" in capsys.readouterr().out
+        out = capsys.readouterr().out
+        assert "baseline created: 56 values of 4" in out
+        assert "tolerances: 1e-09 for csm (exact across CPUs)" in out
         assert load_baseline(baseline)["profile"] == "tiny"
 
         assert main(argv) == 0
@@ -344,31 +543,185 @@ class TestCheckBites:
         out = capsys.readouterr().out
         assert "metrics regression check FAILED" in out
         assert re.search(r"^csm +default/shapes/\w+/gaussian_noise=\d+/seed=0 +\w+ ", out, re.M)
-        assert "--update-baseline" in out
+        here = regression.format_cpu(regression.this_cpu())
+        assert f"baseline made on: {here}\nthis CPU:         {here}\n" in out
+        assert f"--baseline {baseline} --update-baseline" in out
 
         assert main([*argv_b, "--update-baseline"]) == 0
         out = capsys.readouterr().out
         assert "baseline updated" in out and "largest changes" in out
         assert main(argv_b) == 0
 
+    def test_cli_prints_the_baselines_cpu(self, tmp_path, capsys):
+        profile = _profile_file(tmp_path, "a", 1.0)
+        base = baseline_from_table(_run(profile, tmp_path / "a").table)
+        base["cpu"] = XEON
+        base["values"]["csm"][next(iter(base["values"]["csm"]))]["f1"] += 0.5
+        save_baseline(tmp_path / "a.baseline.json", base)  # the profile file's default
+        argv = ["bench", "--profile", str(profile), "--out", str(tmp_path / "a"), *_FAST]
+        assert main(argv) == 1
+        out = capsys.readouterr().out
+        assert f"baseline made on: {regression.format_cpu(XEON)}\n" in out
+        assert f"this CPU:         {regression.format_cpu(regression.this_cpu())}\n" in out
+
+    def test_cli_reads_format_1_and_says_how_to_upgrade(self, tmp_path, capsys):
+        profile = _profile_file(tmp_path, "a", 1.0)
+        first = _run(profile, tmp_path / "a")
+        (tmp_path / "a.baseline.json").write_text(json.dumps(_format_1(first.table, 1e-9)))
+        argv = ["bench", "--profile", str(profile), "--out", str(tmp_path / "a"), *_FAST]
+        assert main(argv) == 0
+        captured = capsys.readouterr()
+        assert "every value matches" in captured.out
+        assert "is a format 1 baseline" in captured.err
+        assert "--update-baseline --measure-spread" in captured.err
+
     def test_cli_missing_baseline(self, tmp_path, capsys):
+        missing = tmp_path / "none.json"
         argv = ["bench", "--profile", str(_profile_file(tmp_path, "a", 1.0))]
-        argv += ["--out", str(tmp_path / "a"), "--baseline", str(tmp_path / "none.json")]
+        argv += ["--out", str(tmp_path / "a"), "--baseline", str(missing)]
         assert main([*argv, "--no-timing", "--no-report"]) == 2
         err = capsys.readouterr().err
-        assert err.startswith("csm-bench bench: error: No baseline at")
+        assert err.startswith(f"csm-bench bench: error: No baseline at {str(missing)!r}")
+        assert f"--baseline {missing} --update-baseline`" in err
         assert not (tmp_path / "a").exists()  # failed before running anything
+
+    def test_cli_baseline_is_a_directory(self, tmp_path, capsys):
+        argv = ["bench", "--profile", str(_profile_file(tmp_path, "a", 1.0))]
+        argv += ["--out", str(tmp_path / "a"), "--baseline", str(tmp_path)]
+        for extra in ([], ["--update-baseline"]):
+            assert main([*argv, *_FAST, *extra]) == 2
+            err = capsys.readouterr().err
+            assert f"--baseline is a directory: {str(tmp_path)!r}" in err
+            assert f"--baseline {tmp_path / 'a.baseline.json'} --update-baseline`" in err
+        assert not (tmp_path / "a").exists()
+
+    def test_cli_custom_profile_writes_beside_its_file(self, tmp_path, capsys):
+        # The name inside the profile never makes a path: "../" goes nowhere.
+        folder = tmp_path / "deep" / "er"
+        folder.mkdir(parents=True)
+        profile = _profile_file(folder, "a", 1.0, profile_name="../../escape")
+        argv = ["bench", "--profile", str(profile), "--out", str(tmp_path / "out"), *_FAST]
+        assert main([*argv, "--update-baseline"]) == 0
+        assert f"{folder / 'a.baseline.json'}: baseline created" in capsys.readouterr().out
+        assert sorted(p.name for p in tmp_path.iterdir()) == ["deep", "out"]
+        assert sorted(p.name for p in folder.iterdir()) == ["a.baseline.json", "a.toml"]
+        assert load_baseline(folder / "a.baseline.json")["profile"] == "../../escape"
+
+    def test_timing_flags_are_exclusive(self, capsys):
+        with pytest.raises(SystemExit) as exc:
+            main(["bench", "--timing", "--no-timing"])
+        assert exc.value.code == 2
+        assert "not allowed with argument" in capsys.readouterr().err
 
 
 class TestCommittedBaseline:
-    def test_quick_baseline_is_valid(self):
-        base = load_baseline(regression.baseline_path("quick"))
+    @pytest.fixture
+    def base(self):
+        return load_baseline(regression.baseline_path("quick"))
+
+    def test_quick_baseline_is_valid(self, base):
         assert base["profile"] == "quick"
         assert set(base["metrics"]) == set(METRICS)
         for name, spec in base["metrics"].items():
             assert spec["higher_is_better"] == METRICS[name].higher_is_better
         labels = {m.label for m in load_profile("quick").methods}
         assert set(base["values"]) == labels
+
+    def test_follows_the_tolerance_rule(self, base):
+        assert base["format"] == 2 and "upgraded_from" not in base
+        assert base["cpu"]["name"] and base["cpu"]["class"]
+        for spec in load_profile("quick").methods:
+            tolerances = set(base["tolerances"][spec.label].values())
+            assert base["methods"][spec.label]["exact"] is regression.is_exact(spec.name)
+            if regression.is_exact(spec.name):
+                assert tolerances == {EXACT_TOLERANCE}, spec.label
+            else:
+                assert min(tolerances) >= MODEL_FLOOR, spec.label
+                assert set(base["spread"][spec.label]["variants"]) == set(SPREAD_VARIANTS)
+
+
+# --------------------------------------------------------------------------------------
+# The committed tolerances of the ONNX models against the spread measured here.
+# --------------------------------------------------------------------------------------
+
+#: A variant that moves the maps: the coverage check must fail on it.
+_CONTROL = Variant("a lower threshold: moves the maps", params={"threshold": 0.3})
+
+
+def _onnx_cases():
+    """The quick profile's ONNX methods on two of its cases (no tuning: it is slow)."""
+    quick = load_profile("quick")
+    methods = tuple(
+        dataclasses.replace(m, tune=False) for m in quick.methods if not regression.is_exact(m.name)
+    )
+    scenes = (
+        SceneGroup("shapes", ("rectangle",), degradations=(("gaussian_noise", (40.0,)),)),
+        SceneGroup("navigation", ("door",), degradations=(("gaussian_noise", (20.0,)),)),
+    )
+    small = dataclasses.replace(quick, seeds=(0,), methods=methods, scenes=scenes)
+    keys = {(c.group, c.shape, c.degradation, c.level, c.seed) for c in build_cases(quick)}
+    assert {(c.group, c.shape, c.degradation, c.level, c.seed) for c in build_cases(small)} <= keys
+    return small
+
+
+@pytest.fixture(scope="module")
+def measured(tmp_path_factory):
+    """The spread of the quick profile's ONNX methods on a few of its cases, and a control."""
+    out = tmp_path_factory.mktemp("spread")
+    profile = _onnx_cases()
+    with LocalExecutor(workers=1) as executor:
+        reference = run_profile(
+            profile, out / "reference", executor=executor, progress=False, save_maps=False
+        )
+    variants = {**SPREAD_VARIANTS, "control": _CONTROL}
+    spread = regression.measure_spread(
+        profile, reference, out / "spread", workers=1, variants=variants
+    )
+    return out, profile, spread
+
+
+class TestSpreadCoverage:
+    """The committed baseline's tolerances cover the difference that float order makes."""
+
+    def test_committed_tolerances_cover_the_measured_spread(self, measured):
+        _, profile, spread = measured
+        real = {
+            label: {**record, "variants": {v: record["variants"][v] for v in SPREAD_VARIANTS}}
+            for label, record in spread.items()
+        }
+        assert set(real) == {m.label for m in profile.methods} == {"hed", "hed-int8"}
+        committed = load_baseline(regression.baseline_path("quick"))
+        gaps = uncovered(real, committed)
+        assert gaps.empty, f"tolerances that do not cover the spread:\n{gaps}"
+
+    def test_the_coverage_check_fails_when_the_maps_move(self, measured):
+        _, _, spread = measured
+        committed = load_baseline(regression.baseline_path("quick"))
+        gaps = uncovered(spread, committed)
+        assert set(gaps["variant"]) == {"control"}
+        assert "hed" in set(gaps["method"])
+        assert (gaps["spread"] > gaps["tolerance"]).all()
+
+    def test_variant_runs_are_keyed_apart_and_leave_no_trace(self, measured):
+        out, _, spread = measured
+        meta = json.loads((out / "spread" / "optimization=extended" / "metadata.json").read_text())
+        models = meta["provenance"]["models"]
+        assert models["hed"] == f"{spread['hed']['model']};ort-optimization=extended"
+        assert OPTIMIZATION_VARIABLE not in os.environ
+        assert (
+            spread["hed"]["cases"] == 2 and spread["hed"]["cpu"] == regression.this_cpu()["class"]
+        )
+
+    def test_the_optimization_variant_changes_the_float_sums(self, measured):
+        # The probability maps move (by a few float32 ulps), not the thresholded maps.
+        _, profile, _ = measured
+        _, image = render_case(build_cases(profile)[0])
+        kind = {"channel_order": "BGR", "mean": HED_MEAN_BGR}
+        normal = OnnxEdgeModel(hed_model_path(), **kind)
+        other = OnnxEdgeModel(hed_model_path(), **kind, optimization="extended")
+        assert (normal.optimization, other.optimization) == ("all", "extended")
+        delta = np.abs(other(image) - normal(image)).max()
+        assert 0 < delta < 1e-5
 
 
 def _bench(name, median, *, spread=None, **info):
@@ -383,16 +736,25 @@ class TestTimingTable:
     def data(self):
         return {
             "benchmarks": [
-                _bench("a", 0.002, method="cv2.Canny", size="640x480"),
+                _bench("a", 0.002, method="cv2.Canny", size="640x480", frame="clean"),
+                _bench("s", 0.0004, method="cv2.Sobel dx+dy", size="640x480", frame="clean"),
                 _bench(
                     "b",
                     0.0008,
                     spread=(0.00075, 0.00090, 412),
                     method="csm.combined_edges, 2 configs",
                     size="640x480",
+                    frame="clean",
                 ),
                 _bench("c", 0.004, method="csm.combined_edges, 2 configs", size="256x256"),
                 _bench("d", 0.06, method="boundary_scores (tolerance)", size="640x480"),
+                _bench(
+                    "e",
+                    0.0012,
+                    method="csm.combined_edges, 4 configs",
+                    size="640x480",
+                    frame="clean",
+                ),
                 _bench("test_ga", 1.5),
             ]
         }
@@ -400,49 +762,70 @@ class TestTimingTable:
     def test_ratios_and_targets(self, data):
         rows = timing.timing_table(data)
         assert [r["method"] for r in rows][-1] == "ga"
-        assert rows[0]["ratio_to_canny"] == 1.0
-        assert rows[1]["ratio_to_canny"] == pytest.approx(0.4)
-        assert (rows[1]["target"], rows[1]["meets_target"]) == ("<= 0.5 x Canny", True)
-        assert rows[2]["ratio_to_canny"] is None  # no Canny at 256x256 in this run
-        assert rows[2]["target"] is None
-        assert (rows[3]["target"], rows[3]["meets_target"]) == ("< 50 ms", False)
-        assert rows[4]["size"] == "" and rows[4]["ratio_to_canny"] is None
+        assert rows[0]["ratio_to_canny"] == 1.0 and rows[0]["ratio_to_sobel"] == 5.0
+        assert rows[2]["ratio_to_canny"] == pytest.approx(0.4)
+        assert rows[2]["ratio_to_sobel"] == pytest.approx(2.0)
+        # Both targets of 2 configurations, each marked; the row meets them only if both hold.
+        assert (rows[2]["target"], rows[2]["meets_target"]) == (
+            "<= 2 x Sobel: PASS; <= 0.3 x Canny: FAIL",
+            False,
+        )
+        assert rows[3]["ratio_to_canny"] is None  # no Canny at 256x256 in this run
+        assert rows[3]["target"] is None
+        # A target without a frame holds on every frame (d is timed on none).
+        assert (rows[4]["target"], rows[4]["meets_target"]) == ("< 50 ms: FAIL", False)
+        # 2 -> 4 configurations add 0.4 ms, 0.2 ms each: one Sobel pass (half of 0.4 ms)
+        assert rows[5]["extra_config_to_sobel_pass"] == pytest.approx(1.0)
+        assert rows[5]["target"] == "+<= 0.5 Sobel pass/config: FAIL"
+        assert rows[2]["extra_config_to_sobel_pass"] is None
+        assert rows[6]["size"] == "" and rows[6]["ratio_to_canny"] is None
 
     def test_spread_is_kept_when_recorded(self, data):
         rows = timing.timing_table(data)
-        assert (rows[1]["q1_s"], rows[1]["q3_s"], rows[1]["rounds"]) == (0.00075, 0.0009, 412)
+        assert (rows[2]["q1_s"], rows[2]["q3_s"], rows[2]["rounds"]) == (0.00075, 0.0009, 412)
         assert (rows[0]["q1_s"], rows[0]["q3_s"], rows[0]["rounds"]) == (None, None, None)
 
     def test_markdown(self, data):
         lines = timing.format_markdown(timing.timing_table(data)).splitlines()
-        assert lines[0] == "| method | size | median | IQR | rounds | x cv2.Canny | target |"
-        assert lines[3] == (
-            "| csm.combined_edges, 2 configs | 640x480 | 800.0 us | 750.0 us - 900.0 us | 412 "
-            "| 0.40 | <= 0.5 x Canny: PASS |"
+        assert lines[0] == (
+            "| method | size | frame | median | IQR | rounds | x cv2.Canny | x cv2.Sobel dx+dy "
+            "| target |"
         )
-        assert "60.00 ms" in lines[5] and "FAIL" in lines[5]
-        assert lines[6] == "| ga |  | 1.50 s |  |  |  |  |"
+        assert lines[4] == (
+            "| csm.combined_edges, 2 configs | 640x480 | clean | 800.0 us | 750.0 us - 900.0 us "
+            "| 412 | 0.40 | 2.00 | <= 2 x Sobel: PASS; <= 0.3 x Canny: FAIL |"
+        )
+        assert "60.00 ms" in lines[6] and "FAIL" in lines[6]
+        assert lines[8] == "| ga |  |  | 1.50 s |  |  |  |  |  |"
 
     def test_file_and_timing_json(self, data, tmp_path, capsys):
+        flags = {"machine": "x86_64", "flags": ["avx2", "avx512_vnni"], "class": "x86-avx512vnni"}
         data = {
             **data,
             "datetime": "2026-12-13T11:29:13+00:00",
             "version": "5.3.1",
             "commit_info": {"id": "d1f23f509bb85ffbdfe036834aa225976afeb4f7", "dirty": True},
-            "machine_info": {"python_version": "3.11.7", "cpu": {"brand_raw": "Xeon", "count": 2}},
+            "machine_info": {
+                "python_version": "3.11.7",
+                "cpu": {"brand_raw": "Xeon", "count": 2},
+                "cpu_flags": flags,  # what benchmarks/conftest.py adds
+            },
         }
         (tmp_path / "bench.json").write_text(json.dumps(data))
         assert timing.main([str(tmp_path / "bench.json"), "--out", str(tmp_path)]) == 0
-        assert "| cv2.Canny | 640x480 |" in capsys.readouterr().out
+        assert "| cv2.Canny | 640x480 | clean |" in capsys.readouterr().out
         rows, source = timing.read_timing(tmp_path / "timing.json")
-        assert len(rows) == 5
-        assert {"method", "size", "time_s", "ratio_to_canny"} <= set(rows[0])
+        assert len(rows) == 7
+        assert {"method", "size", "frame", "time_s", "ratio_to_canny", "ratio_to_sobel"} <= set(
+            rows[0]
+        )
         assert source == {
             "datetime": "2026-12-13T11:29:13+00:00",
             "commit": "d1f23f509bb85ffbdfe036834aa225976afeb4f7",
             "dirty": True,
             "cpu": "Xeon",
             "cpus": 2,
+            "cpu_flags": flags,
             "python": "3.11.7",
             "pytest_benchmark": "5.3.1",
         }
@@ -472,14 +855,22 @@ class TestTimingTable:
 
 
 class TestBenchFrame:
+    @pytest.mark.parametrize("frame", list(timing.FRAMES))
     @pytest.mark.parametrize(("size", "shape"), [("256x256", (256, 256)), ("640x480", (480, 640))])
-    def test_shape_dtype_and_shared(self, size, shape):
-        image = timing.bench_frame(size)
+    def test_shape_dtype_and_shared(self, size, shape, frame):
+        image = timing.bench_frame(size, frame)
         assert image.shape == shape and image.dtype == np.uint8
-        assert timing.bench_frame(size) is image
+        assert timing.bench_frame(size, frame) is image
         assert not image.flags.writeable
-        assert 0 < image.std()  # a real scene with noise, not a blank frame
+        assert 0 < image.std()  # a real scene, not a blank frame
 
-    def test_invalid_size(self):
+    def test_frames_differ(self):
+        clean, noisy, photo = (timing.bench_frame("256x256", f) for f in timing.FRAMES)
+        assert 8 < np.std(noisy.astype(float) - clean) < 12  # sigma 10, clipped at 0 and 255
+        assert not np.array_equal(photo, clean)
+
+    def test_invalid_size_and_frame(self):
         with pytest.raises(ValueError, match=r"Invalid size. .* Got: '1x1'"):
             timing.bench_frame("1x1")
+        with pytest.raises(ValueError, match=r"Invalid frame. .* Got: 'dark'"):
+            timing.bench_frame("256x256", "dark")

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import hashlib
 import html
 import json
 from html.parser import HTMLParser
@@ -12,7 +13,7 @@ import pandas as pd
 import pytest
 
 from benchmarks.cli import main
-from benchmarks.runner import write_results
+from benchmarks.runner import read_results, write_results
 from reports import build_report
 from reports.build import REQUIRED_COLUMNS, load_results
 from reports.claims import (
@@ -540,6 +541,160 @@ class TestBuildReport:
         assert {"protocol", "label", "level", "time_s"} <= set(REQUIRED_COLUMNS)
 
 
+_DROP = object()  # a key _written removes
+
+
+def _written(folder, **changes):
+    """A results directory of the crafted table; ``changes`` edit its metadata.json."""
+    table = _table(groups=("shapes",))
+    write_results(folder, table, pd.DataFrame(), _metadata(table))
+    if changes:
+        path = folder / "metadata.json"
+        metadata = json.loads(path.read_text())
+        for key, value in changes.items():
+            if value is _DROP:
+                del metadata[key]
+            else:
+                metadata[key] = value
+        path.write_text(json.dumps(metadata))
+    return folder
+
+
+def _edit(metadata: dict, path: str, value) -> dict:
+    """``metadata`` with the value at a dotted ``path`` ("profile.size") replaced."""
+    *parents, last = path.split(".")
+    node = metadata
+    for name in parents:
+        node = node[int(name)] if isinstance(node, list) else node[name]
+    node[int(last) if isinstance(node, list) else last] = value
+    return metadata
+
+
+class TestReadResults:
+    """The table must be the one the run wrote; metadata.json must be what a report reads."""
+
+    def test_rows_and_sha256_are_recorded(self, tmp_path):
+        table = _table(groups=("shapes",))
+        written = write_results(tmp_path, table, pd.DataFrame(), _metadata(table))
+        on_disk = json.loads((tmp_path / "metadata.json").read_text())
+        digest = hashlib.sha256((tmp_path / "results.csv").read_bytes()).hexdigest()
+        assert written == on_disk
+        assert (on_disk["rows"], on_disk["results_sha256"]) == (len(table), digest)
+        loaded, _, metadata = read_results(tmp_path)
+        assert len(loaded) == len(table) and metadata == on_disk
+
+    def test_truncated_table(self, tmp_path):
+        _written(tmp_path)
+        path = tmp_path / "results.csv"
+        lines = path.read_text().splitlines(keepends=True)
+        path.write_text("".join(lines[: len(lines) // 2]))
+        rows = len(lines) // 2 - 1
+        with pytest.raises(ValueError) as info:
+            read_results(tmp_path)
+        assert str(info.value) == (
+            f"Invalid results.csv {str(path)!r}: {rows} rows, but metadata.json records "
+            f"{len(lines) - 1}: the table is truncated or was edited; rerun `csm-bench run` "
+            "into this directory to rewrite it from its cache"
+        )
+
+    def test_edited_table(self, tmp_path):
+        _written(tmp_path)
+        path = tmp_path / "results.csv"
+        table = pd.read_csv(path)
+        table.loc[0, "f1"] = 0.999
+        table.to_csv(path, index=False)
+        with pytest.raises(ValueError, match=r"results\.csv'?: its SHA-256 differs") as info:
+            read_results(tmp_path)
+        assert str(path) in str(info.value)
+
+    def test_older_directory_without_sha256_is_read_with_a_warning(self, tmp_path):
+        _written(tmp_path, results_sha256=_DROP)
+        with pytest.warns(UserWarning, match="records no results_sha256.*row count only"):
+            table, _, _ = read_results(tmp_path)
+        assert len(table) == len(_table(groups=("shapes",)))
+        # The row count is still checked.
+        path = tmp_path / "results.csv"
+        path.write_text("".join(path.read_text().splitlines(keepends=True)[:-1]))
+        with pytest.raises(ValueError, match="rows, but metadata"):
+            read_results(tmp_path)
+
+    def test_missing_row_count(self, tmp_path):
+        _written(tmp_path, rows=_DROP)
+        with pytest.raises(ValueError, match=r"metadata\.json'?: missing key 'rows'"):
+            read_results(tmp_path)
+
+    @pytest.mark.parametrize(
+        "text, detail",
+        [
+            (b'{"rows": 3,', "not valid JSON: Expecting property name enclosed in double quotes"),
+            (b"", "not valid JSON: Expecting value at line 1, column 1"),
+            (b'{"rows": "\xff"}', "not UTF-8 text: invalid start byte at byte 10"),
+        ],
+    )
+    def test_corrupt_metadata(self, tmp_path, text, detail):
+        _written(tmp_path)
+        path = tmp_path / "metadata.json"
+        path.write_bytes(text)
+        with pytest.raises(ValueError) as info:
+            read_results(tmp_path)
+        assert str(info.value).startswith(f"Invalid metadata.json {str(path)!r}: {detail}")
+
+    @pytest.mark.parametrize(
+        "key, value, expected",
+        [
+            ("rows", "many", "an integer"),
+            ("rows", True, "an integer"),
+            ("results_sha256", 7, "a string"),
+            ("elapsed_s", "1 s", "a number"),
+            ("profile", "test", "an object"),
+            ("profile.size", [32], "an array of 2"),
+            ("profile.size.1", "32", "an integer"),
+            ("profile.max_dist", "1", "a number"),
+            ("profile.methods", {"csm": {}}, "an array"),
+            ("profile.methods.0", "csm", "an object"),
+            ("profile.methods.0.label", None, "a string"),
+            ("profile.scenes.0.shapes", "rectangle", "an array"),
+            ("profile.scenes.0.degradations.gaussian_noise", 10, "an array"),
+            ("provenance.git", "abc", "an object"),
+            ("provenance.git.commit", 7, "a string"),
+            ("provenance.models", [], "an object"),
+            ("methods.csm", None, "an object"),
+            ("methods.csm.params", [1], "an object"),
+            ("tuned.csm", 2.0, "an object"),
+            ("tuned.csm.value", "high", "a number"),
+            ("degradations.gaussian_noise.unit", 3, "a string"),
+        ],
+    )
+    def test_wrong_type_names_file_and_key(self, tmp_path, key, value, expected):
+        _written(tmp_path)
+        path = tmp_path / "metadata.json"
+        metadata = _edit(json.loads(path.read_text()), key, value)
+        path.write_text(json.dumps(metadata))
+        shown = key.replace(".0", "[0]").replace(".1", "[1]")
+        with pytest.raises(ValueError) as info:
+            read_results(tmp_path)
+        assert str(info.value) == (
+            f"Invalid metadata.json {str(path)!r}: key {shown!r} should be {expected}. "
+            f"Got: {value!r}"
+        )
+
+    def test_not_an_object(self, tmp_path):
+        _written(tmp_path)
+        (tmp_path / "metadata.json").write_text("[1]")
+        with pytest.raises(ValueError, match=r"the top level should be an object\. Got: \[1\]$"):
+            read_results(tmp_path)
+
+    def test_unreadable_csv(self, tmp_path):
+        _written(tmp_path)
+        path = tmp_path / "results.csv"
+        path.write_text('protocol,group\n"unclosed,x\n')
+        with pytest.raises(ValueError) as info:
+            read_results(tmp_path)
+        assert str(info.value).startswith(
+            f"Invalid results.csv {str(path)!r}: not a readable CSV table: Error tokenizing data"
+        )
+
+
 class TestCli:
     def test_end_to_end(self, results_dir, tmp_path, capsys):
         assert main(["report", str(results_dir), "--out", str(tmp_path / "r")]) == 0
@@ -564,11 +719,32 @@ class TestCli:
             f"csm-bench report: error: results.csv in {str(tmp_path)!r} lacks columns: iou"
         )
 
+    @pytest.mark.parametrize("damage", ["truncated", "corrupt_metadata", "wrong_type"])
+    def test_damaged_results_directory(self, tmp_path, capsys, damage):
+        results = _written(tmp_path / "results")
+        if damage == "truncated":
+            path = results / "results.csv"
+            path.write_text("".join(path.read_text().splitlines(keepends=True)[:5]))
+            needle = "results.csv"
+        elif damage == "corrupt_metadata":
+            (results / "metadata.json").write_text("{")
+            needle = "metadata.json"
+        else:
+            _written(results, tuned={"csm": {"param": "threshold", "value": "high"}})
+            needle = "'tuned.csm.value' should be a number. Got: 'high'"
+        assert main(["report", str(results), "--out", str(tmp_path / "report")]) == 2
+        captured = capsys.readouterr()
+        assert captured.out == ""
+        lines = captured.err.strip().splitlines()
+        assert len(lines) == 1 and lines[0].startswith("csm-bench report: error: Invalid ")
+        assert str(results) in lines[0] and needle in lines[0]
+        assert not (tmp_path / "report").exists()  # no partial report
+
     def test_out_is_a_file(self, results_dir, tmp_path, capsys):
         target = tmp_path / "file"
         target.write_text("x")
         assert main(["report", str(results_dir), "--out", str(target)]) == 2
-        assert "not a directory" in capsys.readouterr().err
+        assert "Invalid --out. Should be a directory. Got a file" in capsys.readouterr().err
 
 
 class TestQuantizationTradeoff:
@@ -602,3 +778,19 @@ class TestQuantizationTradeoff:
 
         rows = self._rows(0.25, 0.89)
         assert quantization_tradeoff(rows[rows["label"] == "hed"]) is None
+
+    def test_report_says_which_cpu_measured_it(self, tmp_path):
+        # int8 kernels differ by instruction set: the verdict, the provenance and the
+        # timing paragraph name the CPU and its class.
+        table = _table(groups=("shapes",))
+        hed = table[table["label"] == "hed"]
+        int8 = hed.assign(label="hed-int8", method="hed-int8", time_s=hed["time_s"] / 2)
+        table = pd.concat([table, int8], ignore_index=True)
+        metadata = _metadata(table)
+        metadata["methods"]["hed-int8"] = {"method": "hed-int8", "params": {}, "description": ""}
+        flags = {"machine": "x86_64", "flags": ["avx2", "fma"], "class": "x86-avx2"}
+        metadata["provenance"]["cpu_flags"] = flags
+        write_results(tmp_path, table, pd.DataFrame(), metadata)
+        md = build_report(tmp_path)["markdown"].read_text()
+        assert "measured on Test CPU (x86-avx2): 2.00x faster" in md
+        assert md.count("Test CPU (2 logical CPUs; x86-avx2: avx2 fma") == 2

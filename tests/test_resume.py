@@ -1,7 +1,9 @@
-"""Interrupted sweeps: kill -9 and Ctrl-C leave no half-written file, and a rerun resumes.
+"""Interrupted sweeps: kill -9, Ctrl-C and SIGTERM leave no half-written file and no
+worker behind, a rerun resumes, and a second run into the same directory is refused.
 
 Each test starts ``csm-bench run`` in its own session (process group), waits until the
-cache holds some finished tasks, signals the whole group, and checks what is on disk.
+cache holds some finished tasks, signals the whole group or the parent alone, and
+checks what is on disk and which processes are left.
 """
 
 from __future__ import annotations
@@ -12,6 +14,7 @@ import re
 import shutil
 import signal
 import subprocess
+import sys
 import textwrap
 import time
 from pathlib import Path
@@ -21,6 +24,7 @@ import pandas as pd
 import pytest
 
 import synthetic
+from bench_common.lock import LOCK_NAME
 from benchmarks import runner
 from benchmarks.executor import LocalExecutor
 from benchmarks.profiles import load_profile
@@ -56,6 +60,10 @@ PROFILE = textwrap.dedent(
 )
 TOTAL_TASKS = 3 * 4 * 3 * 3 + 3 * 4 * 3 * 1 + 3 * 4 * 1 * 1  # default + tuned + sweeps
 SUMMARY = re.compile(r"(\d+) tasks: (\d+) computed, (\d+) cached")
+INTERRUPTED = re.compile(
+    r"csm-bench run: interrupted: (\d+)/(\d+) tasks finished and cached in (.+); "
+    r"run the same command again to resume\."
+)
 CACHE_NAME = re.compile(r"^[0-9a-f]{64}\.json$")
 
 
@@ -119,7 +127,38 @@ def _assert_clean(out: Path) -> int:
 
 
 def _temporaries(out: Path) -> list[str]:
+    """Hidden files left in ``out``: temporaries, or a lock file a run failed to remove."""
     return [p.name for p in out.rglob(".*") if p.is_file()]
+
+
+def _alive(pid: int) -> bool:
+    """Whether ``pid`` runs; a zombie (exited, not yet reaped by its new parent) does not."""
+    try:
+        stat = Path(f"/proc/{pid}/stat").read_text()
+    except FileNotFoundError:
+        return False
+    return stat.rsplit(")", 1)[1].split()[0] != "Z"
+
+
+def _children(pid: int) -> list[int]:
+    """The processes whose parent is ``pid`` (the pool workers of a run)."""
+    found = []
+    for stat in Path("/proc").glob("[0-9]*/stat"):
+        try:
+            fields = stat.read_text().rsplit(")", 1)[1].split()
+        except OSError:  # ended meanwhile
+            continue
+        if int(fields[1]) == pid:
+            found.append(int(stat.parent.name))
+    return found
+
+
+def _wait_gone(pids: list[int], seconds: float) -> list[int]:
+    """The processes of ``pids`` still alive after up to ``seconds``."""
+    deadline = time.monotonic() + seconds
+    while any(_alive(p) for p in pids) and time.monotonic() < deadline:
+        time.sleep(0.05)
+    return [p for p in pids if _alive(p)]
 
 
 def _without_time(table: pd.DataFrame) -> pd.DataFrame:
@@ -187,11 +226,7 @@ class TestCtrlC:
         assert "Traceback" not in stderr
         lines = stderr.strip().splitlines()
         assert len(lines) == 1, stderr
-        match = re.fullmatch(
-            r"csm-bench run: interrupted: (\d+)/(\d+) tasks finished and cached in (.+); "
-            r"run the same command again to resume\.",
-            lines[0],
-        )
+        match = INTERRUPTED.fullmatch(lines[0])
         assert match, lines[0]
         done, total = int(match[1]), int(match[2])
         assert Path(match[3]) == out / "cache"
@@ -214,16 +249,134 @@ class TestCtrlC:
         pd.testing.assert_frame_equal(_without_time(resumed), _without_time(uninterrupted))
 
 
+class TestSigterm:
+    def test_sigterm_to_the_parent_stops_like_ctrl_c(self, profile_path, tmp_path):
+        # kill PID, timeout, systemd: the parent alone gets SIGTERM. It must take Ctrl-C's
+        # path (one line, cached work kept, workers shut down), not die and orphan them.
+        out = tmp_path / "out"
+        proc = _start_and_wait(_command(profile_path, out), out)
+        workers = _children(proc.pid)
+        assert len(workers) == 2
+        os.kill(proc.pid, signal.SIGTERM)
+        stdout, stderr = proc.communicate(timeout=60)
+        assert proc.returncode == 143, stderr
+        lines = stderr.strip().splitlines()
+        assert len(lines) == 1, stderr
+        match = INTERRUPTED.fullmatch(lines[0])
+        assert match, lines[0]
+        assert 0 < int(match[1]) < TOTAL_TASKS
+        assert _assert_clean(out) == int(match[1])
+        assert _wait_gone(workers, 5) == []
+        assert _temporaries(out) == []  # the lock file too
+
+
+class TestOrphans:
+    def test_sigkill_of_the_parent_ends_its_workers(self, profile_path, tmp_path):
+        # kill -9 of the parent alone cannot be handled: the workers (hundreds of MiB
+        # each) must notice and exit by themselves.
+        out = tmp_path / "out"
+        proc = _start_and_wait(_command(profile_path, out), out)
+        workers = _children(proc.pid)
+        assert len(workers) == 2
+        try:
+            os.kill(proc.pid, signal.SIGKILL)
+            proc.communicate(timeout=30)
+            assert _wait_gone(workers, 5) == []
+        finally:
+            for pid in workers:  # do not leave them to the rest of the suite
+                if _alive(pid):
+                    os.kill(pid, signal.SIGKILL)
+
+    def test_the_fallback_watch_ends_an_orphan(self):
+        # Where PR_SET_PDEATHSIG is missing (macOS, BSD), a thread polls the parent:
+        # run it alone in a forked child, then kill the parent.
+        script = textwrap.dedent(
+            """
+            import os, sys, threading, time
+            from benchmarks import executor
+            pid = os.fork()
+            if pid == 0:
+                parent = os.getppid()
+                threading.Thread(
+                    target=executor._exit_when_orphaned,
+                    args=(parent,),
+                    kwargs={"interval": 0.05},
+                    daemon=True,
+                ).start()
+                time.sleep(60)
+                os._exit(0)
+            print(pid, flush=True)
+            time.sleep(60)
+            """
+        )
+        parent = subprocess.Popen([sys.executable, "-c", script], stdout=subprocess.PIPE, text=True)
+        child = int(parent.stdout.readline())
+        try:
+            time.sleep(0.2)  # the child's watch thread is polling
+            assert _alive(child)
+            parent.kill()
+            parent.wait(timeout=10)
+            assert _wait_gone([child], 3) == []
+        finally:
+            if _alive(child):
+                os.kill(child, signal.SIGKILL)
+            parent.stdout.close()
+
+    def test_a_worker_whose_parent_is_already_gone_exits(self):
+        # A parent killed between the fork and the worker's initialiser: nothing would
+        # tell the worker later, so the initialiser itself exits.
+        code = "import os; from benchmarks import executor; " + (
+            "executor._init_worker(os.getppid() + 100000, 'fork'); print('survived')"
+        )
+        proc = subprocess.run(
+            [sys.executable, "-c", code], capture_output=True, text=True, timeout=30
+        )
+        assert (proc.returncode, proc.stdout) == (1, ""), proc
+
+
+class TestLock:
+    def test_a_second_run_into_the_same_out_is_refused(self, tmp_path):
+        # Two runs into one --out: the second must not compute every task a second time,
+        # nor delete the first's in-flight temporary files as stale. The first is stopped
+        # (SIGSTOP) while the second tries, so it cannot finish and free the directory.
+        profile = tmp_path / "small.toml"
+        small = PROFILE.replace("seeds = [0, 1, 2]", "seeds = [0]")
+        profile.write_text(small.replace("[0, 10, 20, 40]", "[0, 10]"))
+        out = tmp_path / "out"
+        first = _start_and_wait(_command(profile, out), out, entries=3)
+        os.killpg(first.pid, signal.SIGSTOP)
+        try:
+            second = subprocess.run(
+                _command(profile, out), capture_output=True, text=True, timeout=120
+            )
+        finally:
+            os.killpg(first.pid, signal.SIGCONT)
+        assert second.returncode == 2, second.stderr
+        assert second.stdout == ""
+        assert second.stderr.strip() == (
+            f"csm-bench run: error: Invalid out: {str(out)!r} is in use by another csm-bench "
+            f"process (pid {first.pid}); wait for it to finish or choose another directory."
+        )
+        stdout, stderr = first.communicate(timeout=120)
+        assert first.returncode == 0, stderr
+        total = 3 * 2 * 3 + 3 * 2 + 3 * 2  # default + tuned + sweeps: each computed once
+        assert SUMMARY.search(stdout).groups() == (str(total), str(total), "0")
+        assert len(pd.read_csv(out / "results.csv")) == 3 * 2 * 3 + 3 * 2
+        assert _temporaries(out) == []
+        assert not (out / LOCK_NAME).exists()
+
+
 class TestTiming:
     def test_first_call_of_a_detector_is_not_timed(self, monkeypatch):
         # A detector whose first call is slow (imports, caches): the timed call must be
         # a later one, in every task, including the first of the process.
         import time as time_module
 
+        import baselines
         from benchmarks import runner
         from benchmarks.cases import Case
 
-        class SlowStart:
+        class SlowStart(baselines.Detector):
             calls = 0
 
             def detect(self, image):
@@ -232,8 +385,11 @@ class TestTiming:
                     time_module.sleep(0.2)
                 return np.zeros(image.shape, bool)
 
+            def strength(self, image):
+                return np.zeros(image.shape, np.float32)
+
         detector = SlowStart()
-        monkeypatch.setattr(runner, "_detector", lambda method, params: detector)
+        monkeypatch.setattr(runner, "_detector", lambda method, params, **_: detector)
         monkeypatch.setattr(runner, "_WARMED", set())
         case = Case(group="shapes", shape="rectangle", seed=0, size=(32, 32))
         task = runner.Task("score", case, "slow", "slow", {}, "default", 1.0, "test")

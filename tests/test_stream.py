@@ -8,6 +8,7 @@ import json
 import cv2
 import numpy as np
 import pytest
+from cli_helpers import write_video
 
 import baselines
 from benchmarks.cli import main
@@ -20,23 +21,18 @@ SIZE = (96, 64)  # width, height
 @pytest.fixture(scope="module")
 def video(tmp_path_factory):
     """20 MJPG frames of a bright rectangle moving right on a dark background."""
-    path = tmp_path_factory.mktemp("video") / "moving.avi"
-    writer = cv2.VideoWriter(str(path), cv2.VideoWriter_fourcc(*"MJPG"), 10.0, SIZE)
-    assert writer.isOpened()
-    for k in range(N_FRAMES):
-        frame = np.full((SIZE[1], SIZE[0], 3), 30, np.uint8)
-        cv2.rectangle(frame, (10 + 2 * k, 16), (40 + 2 * k, 48), (220, 200, 180), -1)
-        writer.write(frame)
-    writer.release()
-    return path
+    return write_video(tmp_path_factory.mktemp("video") / "moving.avi", N_FRAMES, SIZE)
 
 
 class TestParseSize:
     def test_ok(self):
         assert parse_size("640x480") == (640, 480)
         assert parse_size("32X16") == (32, 16)
+        assert parse_size("8192x8192") == (8192, 8192)
 
-    @pytest.mark.parametrize("bad", ["640", "0x480", "axb", "640x-1"])
+    @pytest.mark.parametrize(
+        "bad", ["640", "0x480", "axb", "640x-1", "8193x480", "640x8193", "100000x100000"]
+    )
     def test_invalid(self, bad):
         with pytest.raises(ValueError, match="Invalid size"):
             parse_size(bad)

@@ -20,6 +20,12 @@ from csm import (
     submatrix_strength,
 )
 
+# Shared with tests/test_kernel.py, which runs them on both backends of combined_edges.
+UINT8_IMAGES = arrays(np.uint8, st.tuples(st.integers(1, 14), st.integers(1, 14)))
+BLOCK_LISTS = st.lists(st.tuples(st.integers(1, 16), st.integers(1, 16)), min_size=1, max_size=4)
+THRESHOLDS = st.one_of(st.floats(0, 600), st.integers(0, 600).map(float))
+MODES = st.sampled_from(["raw", "rms"])
+
 
 def brute_force_strength(f, m, n, mode="raw", seams=False):
     """The paper's rule with explicit loops over tiles and pairs, from the issue's text."""
@@ -150,16 +156,13 @@ class TestAgainstBruteForce:
         assert edges.dtype == bool and edges.shape == img.shape
         np.testing.assert_array_equal(edges, submatrix_strength(img, block=(m, n)) > threshold)
 
+    @pytest.mark.parametrize("backend", ["numba", "numpy"])
     @settings(max_examples=150, deadline=None)
     @given(
-        img=arrays(np.uint8, st.tuples(st.integers(1, 14), st.integers(1, 14))),
-        blocks=st.lists(st.tuples(st.integers(1, 16), st.integers(1, 16)), min_size=1, max_size=4),
-        threshold=st.one_of(st.floats(0, 600), st.integers(0, 600).map(float)),
-        mode=st.sampled_from(["raw", "rms"]),
-        seams=st.booleans(),
+        img=UINT8_IMAGES, blocks=BLOCK_LISTS, threshold=THRESHOLDS, mode=MODES, seams=st.booleans()
     )
     def test_uint8_combined_edges_equal_strength_above_threshold(
-        self, img, blocks, threshold, mode, seams
+        self, img, blocks, threshold, mode, seams, backend
     ):
         # The uint8 path compares squared sums and reuses sums of dividing tiles: its
         # decisions must be those of the strength maps, threshold exactly on a distance
@@ -169,7 +172,7 @@ class TestAgainstBruteForce:
         for m, n in blocks:
             strength = submatrix_strength(img, block=(m, n), threshold_mode=mode, seams=seams)
             want |= strength > threshold
-        got = combined_edges(img, configs, threshold_mode=mode, seams=seams)
+        got = combined_edges(img, configs, threshold_mode=mode, seams=seams, backend=backend)
         np.testing.assert_array_equal(got, want)
 
     @settings(max_examples=60, deadline=None)
@@ -506,3 +509,165 @@ class TestCombined:
     def test_public_names(self):
         for name in ("submatrix_edges", "submatrix_strength", "combined_edges", "Config"):
             assert hasattr(csm, name)
+
+
+class TestHostileInputs:
+    """Inputs a hostile user tried, each a ValueError naming what was wrong."""
+
+    def test_differences_of_another_shape_are_refused(self):
+        small, large = np.zeros((32, 32), np.uint8), np.zeros((64, 64), np.uint8)
+        for fn in (combined_edges, combined_strength):
+            with pytest.raises(ValueError) as err:
+                fn(small, [(4, 4, 10.0)], differences=PairDifferences(large))
+            assert str(err.value) == (
+                "Invalid differences. Should be the PairDifferences of image (shape (32, 32), "
+                "dtype uint8). Got: differences of an image of shape (64, 64), dtype uint8"
+            )
+
+    def test_differences_of_another_dtype_are_refused(self):
+        img = np.random.default_rng(0).integers(0, 256, (12, 9), dtype=np.uint8)
+        with pytest.raises(ValueError, match=r"dtype float64\)\. Got: .*dtype uint8$"):
+            combined_edges(img / 255.0, [(3, 3, 10.0)], differences=PairDifferences(img))
+        rgb = np.repeat(img[:, :, None], 3, axis=2)
+        with pytest.raises(ValueError, match=r"shape \(12, 9\).*shape \(12, 9, 3\)"):
+            combined_edges(img, [(3, 3, 10.0)], differences=PairDifferences(rgb))
+
+    @pytest.mark.parametrize("value", [np.zeros((8, 8), np.uint8), "diffs", 3, [1, 2]])
+    def test_differences_must_be_pair_differences(self, value):
+        img = np.zeros((8, 8), np.uint8)
+        for fn in (combined_edges, combined_strength):
+            with pytest.raises(ValueError) as err:
+                fn(img, [(4, 4, 10.0)], differences=value)
+            assert str(err.value) == (
+                "Invalid differences. Should be a csm.PairDifferences of image, or None. "
+                f"Got: {type(value).__name__}"
+            )
+
+    def test_differences_of_the_same_image_pass(self):
+        rng = np.random.default_rng(1)
+        img = rng.integers(0, 256, (20, 17), dtype=np.uint8)
+        diffs = PairDifferences(img)
+        want = combined_edges(img, [(4, 2, 90.0)])
+        np.testing.assert_array_equal(combined_edges(img, [(4, 2, 90.0)], differences=diffs), want)
+        # Another array of the same shape and dtype is trusted (pixels are not compared).
+        copy = img.copy()
+        np.testing.assert_array_equal(combined_edges(copy, [(4, 2, 90.0)], differences=diffs), want)
+        # A list has no weak reference: shape and dtype are checked.
+        unit = img / 255.0
+        listed = PairDifferences(unit.tolist())
+        np.testing.assert_array_equal(
+            combined_edges(unit, [(4, 2, 90.0)], differences=listed),
+            combined_edges(unit, [(4, 2, 90.0)]),
+        )
+        with pytest.raises(ValueError, match="Invalid differences"):
+            combined_edges(unit[1:], [(4, 2, 90.0)], differences=listed)
+
+    def test_differences_do_not_keep_the_image_alive(self):
+        import gc
+        import weakref
+
+        img = np.zeros((16, 16), np.uint8)
+        ref = weakref.ref(img)
+        diffs = PairDifferences(img)
+        del img
+        gc.collect()
+        assert ref() is None and diffs.shape == (16, 16)
+
+    def test_overflow_sized_block(self):
+        with pytest.raises(ValueError) as err:
+            submatrix_edges(np.zeros((4, 4), np.uint8), block=(2**63, 2), threshold=1)
+        assert str(err.value) == (
+            "Invalid block m. Should be an integer in [1, 2147483647]. "
+            "Got: 9223372036854775808 in block=(9223372036854775808, 2)"
+        )
+        with pytest.raises(ValueError, match=r"Invalid block n\..*Got: 2147483648 in"):
+            combined_edges(np.zeros((4, 4), np.uint8), [(2, 2**31, 1.0)])
+        with pytest.raises(ValueError, match=r"Invalid block m\..*Got: -9223372036854775809"):
+            Config(-(2**63) - 1, 2, 1.0)
+
+    @pytest.mark.parametrize("dtype", [np.uint8, np.float64])
+    def test_largest_block_is_one_tile_over_the_image(self, dtype):
+        # A coarse size dividing by a fine one used to be repeated size // fine times:
+        # GBs for 2**30 rows. Tiles longer than the image cover it, as one of H rows does.
+        rng = np.random.default_rng(2)
+        img = rng.integers(0, 256, (20, 17), dtype=np.uint8).astype(dtype)
+        img = img / 255 if dtype == np.float64 else img
+        big = csm.submatrix.MAX_BLOCK
+        for pair in ([(2**30, 2, 40.0), (2, 2, 40.0)], [(big, big, 40.0), (1, 1, 90.0)]):
+            same = [(min(m, 20), min(n, 17), t) for m, n, t in pair]
+            diffs = PairDifferences(img)
+            np.testing.assert_array_equal(diffs.edges(pair), diffs.edges(same))
+            np.testing.assert_array_equal(combined_edges(img, pair), combined_edges(img, same))
+            np.testing.assert_array_equal(
+                combined_strength(img, pair), combined_strength(img, same)
+            )
+
+    @pytest.mark.parametrize("seams", ["yes", 1, None, np.array([True])])
+    def test_seams_must_be_a_bool(self, seams):
+        img = np.zeros((8, 8), np.uint8)
+        calls = [
+            lambda: submatrix_edges(img, block=(2, 2), threshold=1, seams=seams),
+            lambda: combined_edges(img, [(2, 2, 1.0)], seams=seams),
+            lambda: combined_strength(img, [(2, 2, 1.0)], seams=seams),
+            lambda: PairDifferences(img).edges([(2, 2, 1.0)], seams=seams),
+        ]
+        for call in calls:
+            with pytest.raises(ValueError, match=r"^Invalid seams\. Should be True or False\."):
+                call()
+
+    @pytest.mark.parametrize("mode", [np.array(["raw"]), ["raw"], None, b"raw"])
+    def test_threshold_mode_of_another_type(self, mode):
+        with pytest.raises(ValueError, match=r"^Invalid threshold_mode\. .*Got: "):
+            combined_edges(np.zeros((8, 8), np.uint8), [(2, 2, 1.0)], threshold_mode=mode)
+
+    def test_prefix_sums_must_be_a_bool(self):
+        with pytest.raises(ValueError, match=r"^Invalid prefix_sums\. .*Got: 'no'"):
+            PairDifferences(np.zeros((8, 8), np.uint8), prefix_sums="no")
+
+    def test_pair_differences_edges_take_triples(self):
+        img = np.random.default_rng(4).integers(0, 256, (12, 10), dtype=np.uint8)
+        np.testing.assert_array_equal(
+            PairDifferences(img).edges([(3, 2, 50.0)]), combined_edges(img, [(3, 2, 50.0)])
+        )
+
+    @pytest.mark.parametrize(
+        "view",
+        [
+            lambda a: a.T,
+            lambda a: a[::2, ::3],
+            lambda a: a[::-1, ::-1],
+            np.asfortranarray,
+            lambda a: np.repeat(a[:, :, None], 3, axis=2)[:, ::2],
+            lambda a: (a.astype(np.uint16) * 257).astype(">u2"),
+            lambda a: (a / 255.0).astype(">f8"),
+        ],
+    )
+    def test_strided_and_big_endian_images(self, view):
+        img = np.random.default_rng(5).integers(0, 256, (24, 30), dtype=np.uint8)
+        odd = view(img)
+        plain = np.ascontiguousarray(odd).astype(odd.dtype.newbyteorder("="))
+        configs = [(3, 4, 40.0), (4, 3, 60.0), (6, 2, 20.0)]
+        np.testing.assert_array_equal(combined_edges(odd, configs), combined_edges(plain, configs))
+        np.testing.assert_array_equal(
+            submatrix_strength(odd, block=(3, 4)), submatrix_strength(plain, block=(3, 4))
+        )
+
+    @pytest.mark.parametrize("threshold", [1e-40, 1e-45, 0.0])
+    def test_tiny_thresholds_saturate_without_warnings(self, threshold):
+        import warnings
+
+        img = np.random.default_rng(6).random((12, 10))
+        with warnings.catch_warnings():
+            warnings.simplefilter("error")  # an overflow to inf used to warn
+            ratio = combined_strength(img, [(3, 3, threshold)])
+        assert np.isfinite(ratio).all() and ratio.max() == np.finfo(np.float32).max
+
+    @pytest.mark.parametrize("threshold", [9.5e7, 155973577, 2.0**31, 1e12, 2**62])
+    def test_huge_thresholds_draw_no_line(self, threshold):
+        # Squared cutoffs past 2**53 lost integers in float64 and drew every line.
+        img = np.random.default_rng(7).integers(0, 256, (9, 11), dtype=np.uint8)
+        for block in [(9, 11), (3, 2), (2**31 - 1, 2**31 - 1)]:
+            assert not submatrix_edges(img, block=block, threshold=threshold).any()
+            assert not PairDifferences(img).edges([(*block, threshold)]).any()
+            assert not PairDifferences(img, prefix_sums=True).edges([(*block, threshold)]).any()
+            assert not combined_edges(img, [(*block, threshold)]).any()

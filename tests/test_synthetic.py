@@ -156,10 +156,12 @@ class TestHandMade:
         np.testing.assert_array_equal(s.contour, ring)
 
     def test_contour_on_image_border(self):
-        s = make_scene("rectangle", size=(8, 10), cx=4, cy=4, width=50, height=50, rotation=0)
-        assert s.mask.all()
-        expected = np.ones((8, 10), dtype=bool)
-        expected[1:-1, 1:-1] = False
+        # x in [-2, 4], y in [2, 6]: cut by the left border, whose pixels are contour.
+        s = make_scene("rectangle", size=(8, 10), cx=1, cy=4, width=6, height=4, rotation=0)
+        expected = np.zeros((8, 10), dtype=bool)
+        expected[2:7, 0:5] = True
+        np.testing.assert_array_equal(s.mask, expected)
+        expected[3:6, 1:4] = False
         np.testing.assert_array_equal(s.contour, expected)
 
     @pytest.mark.parametrize("order", [1, -1])
@@ -465,6 +467,122 @@ class TestSceneErrors:
         with pytest.raises(ValueError, match=r"Invalid antialias.*Got: "):
             make_scene("circle", antialias=antialias)
 
+    @pytest.mark.parametrize("shape", ALL_SHAPES)
+    @pytest.mark.parametrize(("name", "value"), [("cx", 1000), ("cx", -0.5), ("cy", 64)])
+    def test_centre_outside_the_image(self, shape, name, value):
+        # cx=1000 used to give an empty scene, where a blank detector scored F1 = 1.0.
+        high = 79 if name == "cx" else 63
+        with pytest.raises(ValueError) as err:
+            make_scene(shape, size=(64, 80), **{name: value})
+        assert str(err.value) == (
+            f"Invalid {name} for shape {shape!r}. Should be a finite number >= 0 and "
+            f"<= {high} (the shape's centre lies in the image). Got: {value}"
+        )
+
+    @pytest.mark.parametrize(
+        ("shape", "params", "got"),
+        [
+            ("circle", {"radius": 0.1, "cx": 10.5, "cy": 10.5}, "radius=0.1, cx=10.5, cy=10.5"),
+            ("triangle", {"radius": 0.3, "cx": 10.5, "cy": 10.5}, "radius=0.3, rotation="),
+            ("rectangle", {"width": 0.5, "height": 0.5, "cx": 3.5, "cy": 3.5}, "width=0.5"),
+            ("staircase", {"width": 0.5, "cx": 3.5}, "width=0.5, height="),
+            ("door", {"width": 0.5, "height": 0.5, "frame_width": 0, "cx": 3.5}, "rotation=0.0, h"),
+        ],
+    )
+    def test_shape_between_pixel_centres(self, shape, params, got):
+        with pytest.raises(ValueError) as err:
+            make_scene(shape, size=(32, 32), **params)
+        message = str(err.value)
+        assert message.startswith(
+            f"Invalid geometry for shape {shape!r}: it covers no pixel centre of the 32x32 "
+            f"image, so the scene would have no contour. Got: {got}"
+        )
+        assert "foreground" not in message and "background" not in message
+
+    @pytest.mark.parametrize(
+        ("shape", "params"),
+        [
+            ("circle", {"radius": 1000}),
+            ("rectangle", {"width": 5000, "height": 40, "rotation": 90}),
+            ("triangle", {"radius": 10**6}),
+            ("staircase", {"width": 100, "height": 100, "steps": 1, "riser_fraction": 0.999}),
+            ("door", {"width": 10**6, "height": 10**6, "frame_width": 4}),
+        ],
+    )
+    def test_shape_over_the_whole_image(self, shape, params):
+        # Its contour would be the image border, where the image shows no step.
+        with pytest.raises(ValueError, match=r"covers the whole 32x40 image, so the scene "):
+            make_scene(shape, size=(32, 40), **params)
+
+    def test_two_regions_over_the_whole_image_still_show_an_edge(self):
+        s = make_scene("door", size=(32, 40), width=1000, height=1000, frame_width=490)
+        assert s.mask.all() and len(np.unique(s.image)) == 2 and not s.contour.all()
+
+    @pytest.mark.parametrize(
+        ("shape", "name"), [("circle", "radius"), ("rectangle", "width"), ("door", "frame_width")]
+    )
+    def test_sizes_beyond_any_image(self, shape, name):
+        # 1e300 overflowed the squares of the rasteriser (OverflowError, RuntimeWarnings).
+        with pytest.raises(ValueError) as err:
+            make_scene(shape, **{name: 1e300})
+        low = ">= 0" if name == "frame_width" else "> 0"
+        assert str(err.value) == (
+            f"Invalid {name} for shape {shape!r}. Should be a finite number {low} and "
+            "<= 1000000. Got: 1e+300"
+        )
+
+    @pytest.mark.parametrize(("height", "steps", "high"), [(300, 10**9, 256), (40.5, 41, 40)])
+    def test_too_many_steps(self, height, steps, high):
+        # 10**9 steps used to run for hours: each step paints two regions.
+        with pytest.raises(ValueError) as err:
+            make_scene("staircase", size=(40, 40), height=height, steps=steps)
+        assert str(err.value) == (
+            f"Invalid steps for shape 'staircase'. Should be an integer >= 1 and <= {high} "
+            f"(at most 256, and one per pixel of height). Got: {steps}"
+        )
+        assert make_scene("staircase", size=(40, 40), height=height, steps=high).contour.any()
+
+
+_GEOMETRY = {
+    "cx": st.floats(-20, 60),
+    "cy": st.floats(-20, 60),
+    "width": st.floats(1e-3, 200),
+    "height": st.floats(1e-3, 200),
+    "radius": st.floats(1e-3, 100),
+    "rotation": st.floats(-360, 360),
+    "frame_width": st.floats(0, 5),
+    "steps": st.integers(1, 12),
+}
+
+
+@settings(max_examples=150, deadline=None)
+@given(data=st.data(), shape=st.sampled_from(ALL_SHAPES), h=st.integers(8, 40))
+def test_no_scene_has_an_empty_or_invisible_contour(data, shape, h):
+    """Any geometry gives a scene with a contour on a visible step, or a ValueError.
+
+    An empty contour scores a detector that finds nothing as perfect (F1 = 1.0, both
+    maps empty): that must never happen on a generated scene.
+    """
+    from benchmarks.metrics import boundary_scores, pixel_scores
+
+    names = sorted(set(SHAPES[shape].params) & set(_GEOMETRY))
+    given_names = data.draw(st.lists(st.sampled_from(names), unique=True))
+    params = {name: data.draw(_GEOMETRY[name], label=name) for name in given_names}
+    try:
+        s = make_scene(shape, size=(h, 40), **params)
+    except ValueError as exc:
+        assert str(exc).startswith("Invalid "), exc
+        return
+    padded = np.pad(s.image.astype(int), 1, mode="edge")
+    centre = padded[1:-1, 1:-1]
+    step = np.zeros(s.size, bool)
+    for shifted in (padded[:-2, 1:-1], padded[2:, 1:-1], padded[1:-1, :-2], padded[1:-1, 2:]):
+        step |= shifted != centre
+    assert (s.contour & step).any()
+    blank = np.zeros(s.size, bool)
+    assert pixel_scores(blank, s.contour)["f1"] == 0.0
+    assert boundary_scores(blank, s.contour, max_dist=1.0)["f1"] == 0.0
+
 
 # --- degradations ----------------------------------------------------------------------
 
@@ -734,6 +852,42 @@ class TestDataset:
         with pytest.raises(ValueError, match="Should be clean"):
             degrade_scene(s, steps)
 
+    @pytest.mark.parametrize("value", [None, np.zeros((8, 8), np.uint8), {"image": 1}])
+    def test_not_a_scene(self, value):
+        for call in (lambda: scene_files(value, "x"), lambda: degrade_scene(value, [])):
+            with pytest.raises(ValueError) as err:
+                call()
+            assert str(err.value) == (
+                f"Invalid scene. Should be a synthetic.Scene. Got: {type(value).__name__}"
+            )
+
+    @pytest.mark.parametrize(
+        ("steps", "match"),
+        [
+            ([("blur", "x")], r"Invalid level for blur.*Got: 'x'"),
+            ([("blur",)], r"Invalid step\. Should be a \(kind, level\) pair\. Got: \('blur',\)"),
+            (5, r"Invalid steps\. .*Got: 5"),
+            ([(1, 2)], r"Unknown degradation 1"),
+        ],
+    )
+    def test_degrade_scene_bad_steps(self, steps, match):
+        # float("x") and unpacking used to fail before the steps were checked.
+        with pytest.raises(ValueError, match=match):
+            degrade_scene(make_scene("circle", size=(16, 16)), steps)
+
+    def test_degrade_scene_reads_an_iterator_once(self):
+        s = make_scene("circle", size=(16, 16))
+        steps = iter([("blur", 1), ("gaussian_noise", 5)])
+        out = degrade_scene(s, steps, seed=2)
+        assert out.degradations == (("blur", 1.0), ("gaussian_noise", 5.0))
+        expected = apply_degradations(s.image, out.degradations, seed=2)
+        np.testing.assert_array_equal(out.image, expected)
+
+    @pytest.mark.parametrize("seed", [-1, 1.5, True])
+    def test_degrade_scene_bad_seed(self, seed):
+        with pytest.raises(ValueError, match=r"^Invalid seed\. Should be an integer >= 0\. Got: "):
+            degrade_scene(make_scene("circle", size=(16, 16)), [("blur", 1)], seed=seed)
+
     @pytest.mark.parametrize("stem", ["", "a/b", "..", None])
     def test_bad_stem(self, stem):
         with pytest.raises(ValueError, match=r"Invalid stem.*Got: "):
@@ -759,6 +913,16 @@ class TestDataset:
         (tmp_path / "c.json").write_text(json.dumps({**meta, "version": 99}))
         with pytest.raises(ValueError, match="Unsupported scene format version.*Got: 99"):
             read_scene(tmp_path / "c")
+        _write(files, tmp_path)
+        for broken in (
+            {k: v for k, v in meta.items() if k != "files"},
+            {**meta, "size": 16},
+            {**meta, "degradations": [{"kind": "blur"}]},
+            {**meta, "files": {"image": "c.png"}},
+        ):
+            (tmp_path / "c.json").write_text(json.dumps(broken))
+            with pytest.raises(ValueError, match=r"c\.json': a field is missing or malformed"):
+                read_scene(tmp_path / "c")
 
     def test_mismatched_png(self, tmp_path):
         files = scene_files(make_scene("circle", size=(16, 16)), "c")

@@ -13,26 +13,29 @@ How it is fast:
 - The candidate pairs of one annotator are built once per image
   (:class:`CandidatePairs`): every pixel within ``maxDist`` of an annotator pixel, via
   a disc stencil, restricted to the pixels the thresholded maps can ever contain.
-  Each threshold then only selects the pairs whose predicted pixel is on.
-- The bipartite graph splits into connected components. Components with one pixel on
-  either side are solved in closed form (vectorised); the rest are solved together by
+- Across the thresholds of one image, :class:`IncrementalMatching` keeps the optimal
+  matching and its LP dual from one threshold to the next, and repairs them where
+  predicted pixels left or came (compiled, :mod:`._kernels`): the maps of successive
+  thresholds differ in few pixels, so each threshold costs a few short searches
+  instead of a new assignment problem.
+- A single map (:func:`correspond_pixels`) is solved by
   ``scipy.sparse.csgraph.min_weight_full_bipartite_matching`` on the graph augmented
   with outlier nodes (a perfect matching always exists there).
-- Components are memoised by their exact content, so a component that does not change
-  between thresholds is never solved twice.
 """
 
 from __future__ import annotations
 
-import hashlib
+import functools
 
 import numpy as np
-from scipy.sparse import coo_matrix, csr_matrix
-from scipy.sparse.csgraph import connected_components, min_weight_full_bipartite_matching
+from scipy.sparse import csr_matrix
+from scipy.sparse.csgraph import min_weight_full_bipartite_matching
 
 from bench_common.checks import check_number
 
-__all__ = ["CandidatePairs", "correspond_pixels", "match_radius"]
+from ._kernels import update_matching
+
+__all__ = ["CandidatePairs", "IncrementalMatching", "correspond_pixels", "match_radius"]
 
 
 def match_radius(shape, *, max_dist: float = 0.0075) -> float:
@@ -57,6 +60,22 @@ def match_radius(shape, *, max_dist: float = 0.0075) -> float:
     """
     max_dist = check_number(max_dist, name="max_dist", positive=True)
     return max_dist * float(np.hypot(shape[0], shape[1]))
+
+
+#: Weight of the tie-break: a matched predicted pixel's priority (in [0, 1)) times this is
+#: taken off its pair's distance. Far below the differences of total distance that the
+#: benchmark's own C++ tells apart (its CSA solver takes distances in units of 0.01
+#: pixel), far above float64's resolution of the sums the solvers form.
+TIE_BREAK = 1e-7
+
+
+@functools.lru_cache(maxsize=4)
+def _priority(n_pixels: int) -> np.ndarray:
+    # Fixed pseudo-random priorities per flat pixel index: a generic tie-break, so the
+    # optimum's matched predicted pixels are unique.
+    priority = np.random.default_rng(0).random(n_pixels)
+    priority.setflags(write=False)
+    return priority
 
 
 def _disc(radius: float):
@@ -84,7 +103,13 @@ class CandidatePairs:
     Notes
     -----
     Pairs are stored as flat pixel indices ``pred`` (into the image), annotator pixel
-    numbers ``gt`` (0..n_gt-1) and distances ``dist``.
+    numbers ``gt`` (0..n_gt-1), distances ``dist`` and the costs the solvers minimise,
+    ``cost``: the distance less :data:`TIE_BREAK` times a fixed pseudo-random priority
+    of the predicted pixel. Among the matchings of maximum cardinality and least total
+    distance, the costs single out the one whose matched predicted pixels have the
+    largest total priority: which predicted pixels are matched (so the benchmark's
+    ``cnt_p``) depends on the maps alone, not on the solver, nor on the thresholds
+    evaluated before.
     """
 
     def __init__(self, gt, *, radius: float, support=None):
@@ -109,10 +134,51 @@ class CandidatePairs:
         self.pred = pred.astype(np.int64)
         self.gt = gtn.astype(np.int64)
         self.dist = dist.astype(np.float64)
-        self._memo: dict[bytes, np.ndarray] = {}
+        self.cost = self.dist - TIE_BREAK * _priority(gt.size)[self.pred]
 
-    def match(self, pred_flat) -> tuple[np.ndarray, int]:
-        """Match a predicted map against this annotator.
+
+class IncrementalMatching:
+    """One annotator's matching, updated map after map (the thresholds of one image).
+
+    Parameters
+    ----------
+    pairs : CandidatePairs
+        The annotator's candidate pairs; every map given to :meth:`update` must lie in
+        their support.
+
+    Notes
+    -----
+    The problem of :func:`correspond_pixels` as a maximum-weight matching: a pair of
+    cost ``c`` (its distance, tie-break included) weighs ``big - c``, with ``big``
+    above any total cost a larger matching could add, so the optimum is of maximum
+    cardinality and, among those, of least total cost. The matching and an optimal LP
+    dual are kept between calls; a call removes and adds the predicted pixels that
+    changed and repairs optimality from each node it disturbed
+    (:func:`._kernels.update_matching`). The result is the optimum of the map given,
+    as a fresh solve finds it, whatever the maps before.
+    """
+
+    def __init__(self, pairs: CandidatePairs):
+        self.pixels, local = np.unique(pairs.pred, return_inverse=True)
+        n_pred = self.n_pred = self.pixels.size
+        n = n_pred + pairs.n_gt
+        big = (float(pairs.dist.max(initial=0.0)) + 1.0) * (min(n_pred, pairs.n_gt) + 1)
+        weight = big - pairs.cost
+        gt = n_pred + pairs.gt
+        head = np.concatenate([local, gt])
+        order = np.argsort(head, kind="stable")
+        self._indptr = np.concatenate([[0], np.cumsum(np.bincount(head, minlength=n))])
+        self._indices = np.concatenate([gt, local])[order].astype(np.int64)
+        self._weight = np.concatenate([weight, weight])[order]
+        self._active = np.zeros(n, dtype=bool)
+        self._active[n_pred:] = True  # annotator pixels are always there
+        self._mate = np.full(n, -1, dtype=np.int64)
+        self._y = np.zeros(n)
+        self._scratch = (np.zeros(n), np.zeros(n, dtype=np.int64), np.zeros(n, dtype=np.int64))
+        self._counter = np.zeros(1, dtype=np.int64)
+
+    def update(self, pred_flat) -> tuple[np.ndarray, np.ndarray]:
+        """Match a new predicted map.
 
         Parameters
         ----------
@@ -123,82 +189,26 @@ class CandidatePairs:
         -------
         matched_pred : ndarray of int64
             Flat indices of the predicted pixels that are matched.
-        n_matched : int
-            Number of matched pairs (= matched annotator pixels).
+        matched_gt : ndarray of int64
+            Their partners: annotator pixel numbers (as ``CandidatePairs.gt``).
         """
-        on = pred_flat[self.pred]
-        return _min_cost_matching(self.pred[on], self.gt[on], self.dist[on], self._memo)
-
-
-def _min_cost_matching(pred, gt, dist, memo=None):
-    """Minimum-distance maximum-cardinality matching of the pairs ``(pred[k], gt[k])``."""
-    if pred.size == 0:
-        return np.empty(0, dtype=np.int64), 0
-    pred_ids, p = np.unique(pred, return_inverse=True)
-    gt_ids, g = np.unique(gt, return_inverse=True)
-    n_p, n_g = pred_ids.size, gt_ids.size
-    graph = coo_matrix((np.ones(p.size), (p, g + n_p)), shape=(n_p + n_g, n_p + n_g))
-    n_comp, label = connected_components(graph, directed=False)
-    p_label, g_label = label[:n_p], label[n_p:]
-    p_count = np.bincount(p_label, minlength=n_comp)
-    g_count = np.bincount(g_label, minlength=n_comp)
-    edge_comp = p_label[p]
-    matched = []
-
-    # One predicted pixel: it is matched (to its nearest annotator pixel).
-    single_p = p_count == 1
-    n_matched = int(single_p.sum())
-    matched.append(pred_ids[single_p[p_label]])
-
-    # One annotator pixel: it takes its nearest predicted pixel.
-    single_g = (g_count == 1) & ~single_p
-    n_matched += int(single_g.sum())
-    sel = single_g[edge_comp]
-    if sel.any():
-        comp, ep = edge_comp[sel], p[sel]
-        order = np.lexsort((dist[sel], comp))
-        comp, ep = comp[order], ep[order]
-        first = np.r_[True, comp[1:] != comp[:-1]]
-        matched.append(pred_ids[ep[first]])
-
-    # The rest: general components, memoised by content.
-    general = ~(single_p | single_g)
-    sel = general[edge_comp]
-    if sel.any():
-        comp, ep, eg, ed = edge_comp[sel], p[sel], g[sel], dist[sel]
-        order = np.argsort(comp, kind="stable")
-        comp, ep, eg, ed = comp[order], ep[order], eg[order], ed[order]
-        starts = np.flatnonzero(np.r_[True, comp[1:] != comp[:-1]])
-        ends = np.r_[starts[1:], comp.size]
-        todo = []
-        for s, e in zip(starts, ends, strict=True):
-            key = None
-            if memo is not None:
-                key = hashlib.blake2b(
-                    pred_ids[ep[s:e]].tobytes() + b"|" + gt_ids[eg[s:e]].tobytes(),
-                    digest_size=16,
-                ).digest()
-                hit = memo.get(key)
-                if hit is not None:
-                    matched.append(hit)
-                    n_matched += hit.size
-                    continue
-            todo.append((s, e, key))
-        if todo:
-            idx = np.concatenate([np.arange(s, e) for s, e, _ in todo])
-            rows, cols = _solve(ep[idx], eg[idx], ed[idx])
-            got_p = pred_ids[rows]
-            n_matched += got_p.size
-            matched.append(got_p)
-            if memo is not None:
-                # Split the solution back per component for the memo.
-                got_comp = p_label[rows]
-                order = np.argsort(got_comp, kind="stable")
-                got_p, got_comp = got_p[order], got_comp[order]
-                for s, _, key in todo:
-                    lo, hi = np.searchsorted(got_comp, [comp[s], comp[s] + 1])
-                    memo[key] = got_p[lo:hi]
-    return np.concatenate(matched), n_matched
+        on = pred_flat[self.pixels]
+        was = self._active[: self.n_pred]
+        update_matching(
+            np.flatnonzero(was & ~on),
+            np.flatnonzero(on & ~was),
+            self._indptr,
+            self._indices,
+            self._weight,
+            self._active,
+            self._mate,
+            self._y,
+            *self._scratch,
+            self._counter,
+        )
+        mate = self._mate[: self.n_pred]
+        matched = mate >= 0
+        return self.pixels[matched], mate[matched] - self.n_pred
 
 
 def _solve(p, g, d):
@@ -252,8 +262,9 @@ def correspond_pixels(pred, gt, *, max_dist: float = 0.0075):
     -----
     Among the one-to-one matchings of pixel pairs at most ``max_dist * diagonal`` apart,
     the one of maximum cardinality and, among those, least total Euclidean distance.
-    Ties are broken arbitrarily (the counts of matched pixels per map never depend on
-    it; which predicted pixels are matched may).
+    Among those, the matched predicted pixels are the ones of largest total priority
+    (see :class:`CandidatePairs`); the matched annotator pixels of tied optima may
+    differ, their number never does.
 
     References
     ----------
@@ -283,7 +294,7 @@ def correspond_pixels(pred, gt, *, max_dist: float = 0.0075):
     match_pred = np.zeros(gt.size, dtype=bool)
     match_gt = np.zeros(gt.shape, dtype=bool)
     if pairs.pred.size:
-        sel_pred, sel_gt = _solve(pairs.pred, pairs.gt, pairs.dist)
+        sel_pred, sel_gt = _solve(pairs.pred, pairs.gt, pairs.cost)
         match_pred[sel_pred] = True
         gy, gx = np.nonzero(gt)
         match_gt[gy[sel_gt], gx[sel_gt]] = True

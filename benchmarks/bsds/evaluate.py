@@ -12,11 +12,11 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 
 import numpy as np
-from skimage.morphology import thin as _thin
 
 from bench_common.checks import check_int
 
-from .correspond import CandidatePairs, match_radius
+from ._kernels import thin as _thin
+from .correspond import CandidatePairs, IncrementalMatching, match_radius
 
 __all__ = [
     "ImageCounts",
@@ -31,8 +31,10 @@ __all__ = [
     "thresholds",
 ]
 
-#: Bumped whenever a change could alter any count; part of every cache key.
-PROTOCOL_VERSION = 1
+#: Bumped whenever a change could alter any count; part of every cache key. 2: among
+#: tied optimal matchings, the matched predicted pixels are fixed by a tie-break
+#: (``cnt_p`` may differ from version 1 by a few pixels).
+PROTOCOL_VERSION = 2
 
 
 def thresholds(n: int = 99) -> np.ndarray:
@@ -129,8 +131,8 @@ def evaluate_image(
     max_dist : float, optional
         Matching tolerance as a fraction of the image diagonal (default 0.0075).
     thin : bool, optional
-        Thin each thresholded map with ``skimage.morphology.thin`` (the benchmark's
-        ``bwmorph(bmap, 'thin', inf)``), default True.
+        Thin each thresholded map as ``skimage.morphology.thin`` (the benchmark's
+        ``bwmorph(bmap, 'thin', inf)``; a compiled equivalent), default True.
 
     Returns
     -------
@@ -146,6 +148,8 @@ def evaluate_image(
     they are (not thinned).
 
     Work is shared across thresholds: candidate pairs are built once per annotator,
+    each annotator's matching is carried from one threshold to the next and only
+    repaired where the thinned map changed (:class:`~.correspond.IncrementalMatching`),
     and a threshold whose set ``pb >= t`` equals the previous one (the sets are nested,
     so equal sizes mean equal sets) reuses its counts.
 
@@ -179,7 +183,9 @@ def evaluate_image(
     ts = thresholds(n_thresholds)
     radius = match_radius(pb.shape, max_dist=max_dist)
     support = pb >= ts[0]
-    pairs = [CandidatePairs(b, radius=radius, support=support) for b in boundaries]
+    matchers = [
+        IncrementalMatching(CandidatePairs(b, radius=radius, support=support)) for b in boundaries
+    ]
     n = ts.size
     cnt_r = np.zeros(n, dtype=np.int64)
     cnt_p = np.zeros(n, dtype=np.int64)
@@ -195,10 +201,10 @@ def evaluate_image(
         previous = size
         bmap = (_thin(on) if thin else on).ravel()
         matched_any = np.zeros(bmap.size, dtype=bool)
-        for p in pairs:
-            matched, n_matched = p.match(bmap)
+        for m in matchers:
+            matched, _ = m.update(bmap)
             matched_any[matched] = True
-            cnt_r[i] += n_matched
+            cnt_r[i] += matched.size
         cnt_p[i] = int(np.count_nonzero(matched_any))
         sum_p[i] = int(np.count_nonzero(bmap))
     return ImageCounts(ts, cnt_r, sum_r, cnt_p, sum_p)

@@ -1,29 +1,30 @@
 """Evaluating a method or a folder of prediction maps on a BSDS split, with a cache.
 
 Each image is one task (run by a :mod:`benchmarks.executor`); its counts are stored as
-JSON under ``cache_dir`` keyed by a hash of everything that determines them: the
-protocol (version, thresholds, tolerance, thinning), the csm-bench version, the
-ground-truth file's bytes, the image file's bytes and the method's spec (or the
-prediction file's bytes). A rerun
-reads them back instead of recomputing; ``force=True`` recomputes.
+JSON under ``cache_dir`` keyed by :func:`benchmarks.cache_key.cache_key` of everything
+that determines them: the code (:func:`~benchmarks.cache_key.code_hash`), the protocol
+(version, thresholds, tolerance, thinning, NMS), the method's name and every parameter,
+its model's fingerprint, the CPU class for methods whose maps depend on it, and the
+digests of the ground-truth file and of the image file (or of the prediction file). A
+rerun reads them back instead of recomputing; ``force=True`` recomputes.
 """
 
 from __future__ import annotations
 
-import hashlib
 import json
 import time
 from dataclasses import dataclass
 from pathlib import Path
 
-import cv2
 import numpy as np
 from tqdm import tqdm
 
 from baselines.model_cache import sha256_file
 from bench_common.atomic import atomic_write_json
 from bench_common.checks import check_int
+from benchmarks.cache_key import cache_key, check_worker, code_hash, cpu_class
 from benchmarks.executor import make_executor
+from benchmarks.imageio import decode_image
 
 from .evaluate import (
     PROTOCOL_VERSION,
@@ -49,6 +50,9 @@ class _Task:
     protocol: dict
     cache_file: Path | None
     force: bool
+    code: str  # benchmarks.cache_key.code_hash
+    model: str = ""  # the detector's fingerprint
+    cpu: str = ""  # benchmarks.cache_key.cpu_class of the detector
 
 
 @dataclass
@@ -71,9 +75,7 @@ def read_prediction(path, shape) -> np.ndarray:
     ValueError
         For an unreadable file, unequal colour channels or a size other than ``shape``.
     """
-    raw = cv2.imread(str(path), cv2.IMREAD_UNCHANGED)
-    if raw is None:
-        raise ValueError(f"Could not read the prediction {str(path)!r}")
+    raw = decode_image(path)  # through bytes: OpenCV crashes on undecodable file names
     if raw.ndim == 3:
         if not all(np.array_equal(raw[..., 0], raw[..., c]) for c in range(1, raw.shape[2])):
             raise ValueError(
@@ -92,31 +94,19 @@ def read_prediction(path, shape) -> np.ndarray:
     return raw.astype(np.float64) / scale
 
 
-def _code_version() -> str:
-    # Detector code lives in the package: a new release must not reuse old counts.
-    from importlib.metadata import PackageNotFoundError, version
-
-    try:
-        return version("csm-bench")
-    except PackageNotFoundError:  # running from a source tree
-        return "unknown"
-
-
 def _cache_key(task: _Task) -> str:
-    source = (
-        {"method": task.method, "image_sha256": sha256_file(task.item.image_path)}
-        if task.method is not None
-        else {"prediction_sha256": sha256_file(task.prediction)}
+    files = {"gt_sha256": sha256_file(task.item.gt_path)}
+    if task.method is not None:
+        files["image_sha256"] = sha256_file(task.item.image_path)
+    else:
+        files["prediction_sha256"] = sha256_file(task.prediction)
+    return cache_key(
+        code=task.code,
+        params={"protocol": task.protocol, "method": task.method},
+        model=task.model,
+        inputs={"image_id": task.item.image_id, **files},
+        cpu=task.cpu,
     )
-    payload = {
-        "code_version": _code_version(),
-        "image_id": task.item.image_id,
-        "gt_sha256": sha256_file(task.item.gt_path),
-        "protocol": task.protocol,
-        "source": source,
-    }
-    text = json.dumps(payload, sort_keys=True, default=str)
-    return hashlib.sha256(text.encode("utf-8")).hexdigest()
 
 
 def _run_task(task: _Task) -> dict:
@@ -143,6 +133,7 @@ def _run_task(task: _Task) -> dict:
         import baselines
 
         detector = baselines.get(task.method["method"], **task.method["params"])
+        check_worker(detector, model=task.model, cpu=task.cpu)
         image = read_image(task.item.image_path)
         pb = normalise_strength(
             detector.strength(image), strength_range=getattr(detector, "strength_range", None)
@@ -169,7 +160,9 @@ def _run_task(task: _Task) -> dict:
         "seconds": seconds,
         "cached": False,
     }
-    if cache_file is not None:
+    # The files are hashed again: counts of a file that changed while it was read are
+    # not stored under its former digest.
+    if cache_file is not None and _cache_key(task) == key:
         atomic_write_json(cache_file, {"key": key, **result})
     return result
 
@@ -183,7 +176,7 @@ def evaluate_split(
     predictions=None,
     cache_dir=None,
     workers: int | None = 1,
-    executor: str = "local",
+    executor: str | None = None,
     scheduler: str | None = None,
     limit: int | None = None,
     force: bool = False,
@@ -250,11 +243,15 @@ def evaluate_split(
         # structure-tensor suppression are not reused.
         protocol["nms_method"] = {"function": "baselines.thinning.edge_nms", **NMS_PARAMS}
     spec = None
+    model = cpu = ""
     prediction_dir = None
     if method is not None:
         import baselines
 
-        spec = baselines.get(method, **(params or {})).spec()  # validates name and params
+        detector = baselines.get(method, **(params or {}))  # validates name and params
+        spec = detector.spec()
+        model = detector.fingerprint()
+        cpu = cpu_class(detector)
         source = {"kind": "method", **spec}
     else:
         prediction_dir = Path(predictions)
@@ -273,6 +270,7 @@ def evaluate_split(
             )
         source = {"kind": "predictions", "folder": str(prediction_dir)}
     cache = Path(cache_dir) if cache_dir is not None else None
+    code = code_hash() if cache is not None else ""
     tasks = [
         _Task(
             item=item,
@@ -281,6 +279,9 @@ def evaluate_split(
             protocol=protocol,
             cache_file=None if cache is None else cache / item.image_id,
             force=force,
+            code=code,
+            model=model,
+            cpu=cpu,
         )
         for item in items
     ]

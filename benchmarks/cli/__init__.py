@@ -4,16 +4,20 @@ Each subcommand lives in its own module of this package with a function
 ``add_parser(subparsers)`` that adds its parser and sets ``func`` (a callable taking
 the parsed arguments and returning an exit code). Errors a user can fix are raised as
 :class:`CliError` or ``ValueError``/``OSError`` and printed as one line, exit code 2:
-never a traceback.
+never a traceback. SIGTERM (``kill``, ``timeout``, systemd) is handled as Ctrl-C is:
+one line, exit code 143 (130 for Ctrl-C).
 """
 
 from __future__ import annotations
 
 import argparse
+import contextlib
 import importlib
+import signal
 import sys
+import threading
 
-__all__ = ["CliError", "main"]
+__all__ = ["CliError", "interrupted_status", "main"]
 
 #: Subcommand modules, in the order ``--help`` lists them.
 COMMANDS = [
@@ -55,17 +59,56 @@ def build_parser() -> argparse.ArgumentParser:
     return parser
 
 
+#: The signal that interrupted this invocation (SIGINT unless SIGTERM came).
+_interrupted_by = signal.SIGINT
+
+
+def interrupted_status() -> int:
+    """The exit status of an interrupted command: 128 + the signal's number."""
+    return 128 + int(_interrupted_by)
+
+
+def _terminate_as_interrupt(signum, frame) -> None:
+    """SIGTERM takes Ctrl-C's path: the same message, cache and clean-up.
+
+    It calls SIGINT's current handler rather than raising: while an atomic write holds
+    Ctrl-C (bench_common.atomic), that handler holds SIGTERM too until the file is whole.
+    """
+    global _interrupted_by
+    _interrupted_by = signal.SIGTERM
+    handler = signal.getsignal(signal.SIGINT)
+    if callable(handler):
+        handler(signal.SIGINT, frame)
+    else:  # SIGINT ignored (a background job of a script): interrupt anyway
+        raise KeyboardInterrupt
+
+
+@contextlib.contextmanager
+def _sigterm_as_interrupt():
+    global _interrupted_by
+    _interrupted_by = signal.SIGINT
+    if threading.current_thread() is not threading.main_thread():
+        yield  # signal handlers belong to the main thread
+        return
+    previous = signal.signal(signal.SIGTERM, _terminate_as_interrupt)
+    try:
+        yield
+    finally:
+        signal.signal(signal.SIGTERM, previous)
+
+
 def main(argv: list[str] | None = None) -> int:
     parser = build_parser()
     args = parser.parse_args(argv)
-    try:
-        return int(args.func(args) or 0)
-    except KeyboardInterrupt:
-        print("csm-bench: interrupted.", file=sys.stderr)
-        return 130
-    except (CliError, ValueError, OSError) as exc:
-        print(f"csm-bench {args.command}: error: {exc}", file=sys.stderr)
-        return 2
+    with _sigterm_as_interrupt():
+        try:
+            return int(args.func(args) or 0)
+        except KeyboardInterrupt:
+            print("csm-bench: interrupted.", file=sys.stderr)
+            return interrupted_status()
+        except (CliError, ValueError, OSError) as exc:
+            print(f"csm-bench {args.command}: error: {exc}", file=sys.stderr)
+            return 2
 
 
 if __name__ == "__main__":  # pragma: no cover

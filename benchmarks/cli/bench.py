@@ -1,9 +1,16 @@
 """``csm-bench bench``: the metrics regression check and the timing benchmarks (``tox -e bench``).
 
 1. Run the profile (reusing the results cache in ``--out``) and compare every metric
-   with the committed baseline; print every difference beyond tolerance. Any
-   difference, improvements included, makes the exit code 1 until the new numbers are
-   accepted with ``--update-baseline``.
+   with the baseline; print every difference beyond tolerance, and the CPU that made
+   the baseline beside this one. Any difference, improvements included, makes the exit
+   code 1 until the new numbers are accepted with ``--update-baseline``. A shipped
+   profile's baseline is ``benchmarks/baseline/<name>.json``; a profile file's is
+   ``<file stem>.baseline.json`` beside the file (never in the source tree), unless
+   ``--baseline`` names another.
+   With ``--measure-spread``, the methods that are not exact across CPUs (ONNX models)
+   run again under :data:`benchmarks.regression.SPREAD_VARIANTS`, into
+   ``--out/spread/``: with ``--update-baseline`` their spread sets their tolerances,
+   without it the check also fails when a tolerance does not cover its spread.
 2. With ``--timing`` (the default), run the pytest-benchmark files
    ``benchmarks/bench_*.py`` single-threaded, save their JSON as
    ``benchmark.json``, print the table of ratios to ``cv2.Canny`` and write
@@ -12,14 +19,14 @@
 
 from __future__ import annotations
 
-import argparse
 import os
+import shlex
 import subprocess
 import sys
 from pathlib import Path
 
 from . import CliError
-from .common import add_executor_args, run_profile_from_args
+from .common import add_executor_args, check_out_dir, run_profile_from_args
 
 HELP = "Check the metrics against the committed baseline and run the timing benchmarks."
 
@@ -45,7 +52,8 @@ def add_parser(subparsers) -> None:
         "--baseline",
         type=Path,
         default=None,
-        help="baseline JSON (default: benchmarks/baseline/<profile name>.json)",
+        help="baseline JSON file (default: benchmarks/baseline/<name>.json for a shipped "
+        "profile, <file stem>.baseline.json beside a profile file)",
     )
     p.add_argument(
         "--update-baseline",
@@ -53,15 +61,70 @@ def add_parser(subparsers) -> None:
         help="accept the numbers of this run: rewrite the baseline and say what changed",
     )
     p.add_argument(
-        "--timing",
-        action=argparse.BooleanOptionalAction,
-        default=True,
-        help="run the pytest-benchmark timings and write timing.json (default: on)",
+        "--measure-spread",
+        action="store_true",
+        help="rerun the methods that are not exact across CPUs (ONNX models) with their "
+        "float sums reordered, into OUT/spread/; record the spread of each metric (with "
+        "--update-baseline) or check that the baseline's tolerances cover it",
     )
+    timing = p.add_mutually_exclusive_group()
+    timing.add_argument(
+        "--timing",
+        dest="timing",
+        action="store_true",
+        default=True,
+        help="run the pytest-benchmark timings and write timing.json (the default)",
+    )
+    timing.add_argument("--no-timing", dest="timing", action="store_false", help="skip the timings")
     p.add_argument("--no-report", action="store_true", help="do not build the report")
     p.add_argument("--no-progress", action="store_true", help="hide the progress bar")
     add_executor_args(p)
     p.set_defaults(func=run)
+
+
+def _command(args, *flags: str, baseline: Path | None = None) -> str:
+    """The ``csm-bench bench`` command line of this profile and baseline, plus ``flags``."""
+    words = ["csm-bench", "bench", "--profile", str(args.profile)]
+    baseline = baseline or args.baseline
+    if baseline is not None:
+        words += ["--baseline", str(baseline)]
+    return " ".join(shlex.quote(w) for w in [*words, *flags])
+
+
+def _baseline_file(args) -> Path:
+    """The baseline file of this invocation, checked before anything runs."""
+    from .. import regression
+
+    default = regression.baseline_path(args.profile)
+    path = args.baseline or default
+    if path.is_dir():
+        example = path / default.name
+        raise CliError(
+            f"--baseline is a directory: {str(path)!r}. It should be the baseline JSON file, "
+            f"e.g. {str(example)!r}; create it with "
+            f"`{_command(args, '--update-baseline', baseline=example)}`."
+        )
+    if not args.update_baseline and not path.is_file():
+        raise CliError(
+            f"No baseline at {str(path)!r}: the metrics regression check of profile "
+            f"{args.profile!r} expects its baseline JSON file there. Create it with "
+            f"`{_command(args, '--update-baseline')}`."
+        )
+    return path
+
+
+def _load(path: Path, args) -> dict:
+    from .. import regression
+
+    baseline = regression.load_baseline(path)
+    if baseline.get("upgraded_from") == 1:
+        print(
+            f"note: {path} is a format 1 baseline (one tolerance per metric for every "
+            "method, no CPU recorded); rewrite it as format 2 with "
+            f"`{_command(args, '--update-baseline', '--measure-spread')}`.",
+            file=sys.stderr,
+        )
+    return baseline
 
 
 def _check(args) -> int:
@@ -70,39 +133,59 @@ def _check(args) -> int:
     from ..profiles import load_profile
 
     profile = load_profile(args.profile)
-    if args.out.exists() and not args.out.is_dir():
-        raise CliError(f"--out exists and is not a directory: {str(args.out)!r}")
-    path = args.baseline or regression.baseline_path(profile.name)
-    if not args.update_baseline:
-        baseline = regression.load_baseline(path)  # fail before the run, not after
+    check_out_dir(args.out)
+    path = _baseline_file(args)
+    old = _load(path, args) if path.is_file() else None  # fail before the run, not after
     result = run_profile_from_args(args, profile)
     print(f"{result.metadata['rows']} rows -> {args.out / 'results.csv'}")
+    spread = None
+    if args.measure_spread:
+        spread = regression.measure_spread(
+            profile,
+            result,
+            args.out / "spread",
+            workers=args.workers,
+            progress=not args.no_progress,
+        )
+        print(regression.format_spread(spread, None if args.update_baseline else old))
 
     if args.update_baseline:
-        old = regression.load_baseline(path) if path.is_file() else None
-        new = regression.baseline_from_table(result.table, metadata=result.metadata, previous=old)
+        new = regression.baseline_from_table(
+            result.table, metadata=result.metadata, previous=old, spread=spread
+        )
         regression.save_baseline(path, new)
         print(f"{path}: {regression.summarize_update(old, new)}")
+        print(regression.describe_tolerances(new))
         return 0
 
-    if baseline.get("profile_sha256") not in (None, result.metadata["profile_sha256"]):
+    if old.get("profile_sha256") not in (None, result.metadata["profile_sha256"]):
         print(
             f"note: profile {profile.name!r} changed since the baseline was recorded.",
             file=sys.stderr,
         )
-    diffs = regression.compare(result.table, baseline)
+    status = 0
+    diffs = regression.compare(result.table, old)
     if diffs.empty:
         print(f"metrics regression check: every value matches {path} within tolerance.")
-        return 0
-    counts = diffs["change"].value_counts()
-    summary = ", ".join(f"{int(n)} {kind}" for kind, n in counts.items())
-    print(f"metrics regression check FAILED against {path}: {summary}")
-    print(regression.format_differences(diffs))
-    print(
-        "If the new numbers are intended, accept them with "
-        f"`csm-bench bench --profile {args.profile} --update-baseline`."
-    )
-    return 1
+    else:
+        counts = diffs["change"].value_counts()
+        summary = ", ".join(f"{int(n)} {kind}" for kind, n in counts.items())
+        print(f"metrics regression check FAILED against {path}: {summary}")
+        print(regression.format_differences(diffs))
+        status = 1
+    gaps = regression.uncovered(spread, old) if spread is not None else None
+    if gaps is not None and len(gaps):
+        print(f"spread check FAILED: {len(gaps)} measured spreads exceed the tolerances of {path}:")
+        print(gaps.to_string(index=False))
+        status = 1
+    if status:
+        print(regression.format_cpus(old))
+        print(
+            "If the new numbers are intended, accept them with "
+            f"`{_command(args, '--update-baseline')}` (add --measure-spread to measure the "
+            "spread of the methods that are not exact across CPUs again)."
+        )
+    return status
 
 
 def _timing(args) -> int:

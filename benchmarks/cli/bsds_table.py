@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from .common import check_out_dir
+
 HELP = "Put several eval-bsds results side by side: a table (CSV, Markdown) and PR curves."
 
 
@@ -18,13 +20,14 @@ def add_parser(subparsers) -> None:
 
 def run(args) -> int:
     from benchmarks.bsds.compare import write_comparison
+    from benchmarks.imageio import display_name
 
-    rows = write_comparison(args.runs, args.out)
+    rows = write_comparison(args.runs, check_out_dir(args.out))
     width = max(len(r["method"]) for r in rows)
     for r in rows:
         print(
             f"{r['method']:<{width}}  ODS={r['ODS']:.3f} OIS={r['OIS']:.3f} "
             f"AP={r['AP']:.3f} R50={r['R50']:.3f}  ({r['images']} images)"
         )
-    print(f"table and PR curves in {args.out}")
+    print(f"table and PR curves in {display_name(args.out)}")
     return 0

@@ -1,6 +1,38 @@
-"""Arguments shared by several subcommands."""
+"""Arguments and checks shared by several subcommands."""
 
 from __future__ import annotations
+
+from pathlib import Path
+
+
+def check_out_dir(path, *, option: str = "--out", file: bool = False) -> Path:
+    """``path`` as a Path, or a CliError naming ``option`` when it cannot be written.
+
+    ``path`` is an output directory (or, with ``file``, an output file): it must not be
+    an existing file (a directory), and the nearest of its folders that exists must be
+    a directory, else the first write would fail with a bare "[Errno 17] File exists"
+    or "[Errno 20] Not a directory".
+    """
+    from . import CliError
+
+    path = Path(path)
+    if file and path.is_dir():
+        raise CliError(f"Invalid {option}. Should be a file. Got a directory: {str(path)!r}")
+    for folder in (path, *path.parents):
+        if folder.is_dir():
+            break
+        if folder == path and file:
+            continue  # an existing file is replaced, a missing one created
+        if folder.exists() or folder.is_symlink():
+            if folder == path:
+                raise CliError(
+                    f"Invalid {option}. Should be a directory. Got a file: {str(path)!r}"
+                )
+            raise CliError(
+                f"Invalid {option}. Should be in a directory, and {str(folder)!r} is a file. "
+                f"Got: {str(path)!r}"
+            )
+    return path
 
 
 def add_executor_args(parser) -> None:
@@ -11,14 +43,15 @@ def add_executor_args(parser) -> None:
     parser.add_argument(
         "--executor",
         choices=["local", "dask"],
-        default="local",
+        default=None,
         help="local process pool (default) or a dask.distributed cluster",
     )
     parser.add_argument(
         "--scheduler",
         default=None,
         metavar="tcp://HOST:PORT",
-        help="address of an existing dask scheduler (implies --executor dask)",
+        help="address of an existing dask scheduler (implies --executor dask; "
+        "an error with --executor local)",
     )
 
 
@@ -31,16 +64,15 @@ def executor_from_args(args):
 def run_profile_from_args(args, profile, *, force: bool = False):
     """Run ``profile`` into ``args.out`` with the executor options of ``args``.
 
-    On Ctrl-C, prints one line saying how much finished (it is cached) and how to
-    resume, and exits with status 130.
+    On Ctrl-C or SIGTERM, prints one line saying how much finished (it is cached) and
+    how to resume, and exits with status 130 (143 for SIGTERM).
     """
     import sys
 
     from ..runner import RunInterrupted, run_profile
-    from . import CliError
+    from . import interrupted_status
 
-    if args.out.exists() and not args.out.is_dir():
-        raise CliError(f"--out exists and is not a directory: {str(args.out)!r}")
+    check_out_dir(args.out)
     executor = executor_from_args(args)
     try:
         return run_profile(
@@ -52,7 +84,7 @@ def run_profile_from_args(args, profile, *, force: bool = False):
             f"cached in {args.out / 'cache'}; run the same command again to resume.",
             file=sys.stderr,
         )
-        raise SystemExit(130) from None
+        raise SystemExit(interrupted_status()) from None
     finally:
         executor.close()
 

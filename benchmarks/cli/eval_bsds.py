@@ -5,8 +5,9 @@ from __future__ import annotations
 from pathlib import Path
 
 from .. import provenance
+from ..limits import MAX_THRESHOLDS
 from . import CliError
-from .common import add_executor_args
+from .common import add_executor_args, check_out_dir
 from .detect import parse_params
 
 HELP = "Evaluate a method (or a folder of PNG maps) on BSDS500: ODS, OIS, AP, R50."
@@ -40,7 +41,12 @@ def add_parser(subparsers) -> None:
     add_executor_args(p)
     p.add_argument("--limit", type=int, default=None, help="evaluate only the first N images")
     p.add_argument("--force", action="store_true", help="recompute cached images")
-    p.add_argument("--thresholds", type=int, default=99, help="number of thresholds (default: 99)")
+    p.add_argument(
+        "--thresholds",
+        type=int,
+        default=99,
+        help=f"number of thresholds, 1 to {MAX_THRESHOLDS} (default: 99)",
+    )
     p.add_argument(
         "--max-dist",
         type=float,
@@ -63,13 +69,18 @@ def run(args) -> int:
     from benchmarks.bsds.evaluate import image_best
     from benchmarks.bsds.plots import plot_pr_curves
     from benchmarks.bsds.runner import evaluate_split
+    from benchmarks.imageio import display_name
 
     if args.param and args.predictions is not None:
         raise CliError("--param applies to --method, not to --predictions")
     if args.limit is not None and args.limit < 1:
         raise CliError(f"Invalid --limit. Should be >= 1. Got: {args.limit}")
-    if args.thresholds < 1:
-        raise CliError(f"Invalid --thresholds. Should be >= 1. Got: {args.thresholds}")
+    if not 1 <= args.thresholds <= MAX_THRESHOLDS:
+        raise CliError(
+            f"Invalid --thresholds. Should be in [1, {MAX_THRESHOLDS}] (the standard is 99). "
+            f"Got: {args.thresholds}"
+        )
+    check_out_dir(args.out)
     params = parse_params(args.param, [args.method])[args.method] if args.method else None
     out: Path = args.out
     result = evaluate_split(
@@ -90,7 +101,7 @@ def run(args) -> int:
         progress=not args.no_progress,
     )
     s = result.summary
-    label = args.method or args.predictions.name
+    label = args.method or display_name(args.predictions.name)
     per_image = []
     for r in result.per_image:
         best = image_best(r["counts"])
@@ -143,6 +154,6 @@ def run(args) -> int:
     flat = {"label": label, "split": args.split, **scores}
     atomic_write_csv(out / "summary.csv", [flat])
     plot_pr_curves({label: s}, out / "pr_curve.png", title=f"BSDS500 {args.split}")
-    print(f"{s.n_images} images; results in {out}")
+    print(f"{s.n_images} images; results in {display_name(out)}")
     print(s.line())
     return 0

@@ -9,7 +9,6 @@ from __future__ import annotations
 
 import argparse
 import sys
-from pathlib import Path
 
 from tqdm import tqdm
 
@@ -17,6 +16,7 @@ from bench_common.atomic import atomic_write_bytes
 from bench_common.naming import unknown_name_error
 
 from . import CliError
+from .common import check_out_dir
 
 DEFAULT_SHAPES = "rectangle,triangle,circle"
 
@@ -107,6 +107,7 @@ def _steps(items: list[str]) -> list[tuple[str, float]]:
 
 def run(args) -> int:
     import synthetic
+    from benchmarks.imageio import display_name
 
     shapes = [s.strip() for s in args.shapes.split(",") if s.strip()]
     if not shapes:
@@ -124,9 +125,7 @@ def run(args) -> int:
         synthetic.make_scene(shapes[0], size=size, seed=seed).image, steps, seed=seed
     )
 
-    out = Path(args.out)
-    if out.exists() and not out.is_dir():
-        raise CliError(f"Invalid --out. Should be a folder. Got a file: {str(out)!r}")
+    out = check_out_dir(args.out)
     written = 0
     with tqdm(total=len(shapes) * count, desc="generate", unit="scene", file=sys.stderr) as bar:
         for shape in shapes:
@@ -139,5 +138,5 @@ def run(args) -> int:
                     atomic_write_bytes(out / name, data)
                     written += 1
                 bar.update()
-    print(f"Wrote {len(shapes) * count} scenes ({written} files) to {out}")
+    print(f"Wrote {len(shapes) * count} scenes ({written} files) to {display_name(out)}")
     return 0

@@ -24,6 +24,7 @@ import numpy as np
 from bench_common.atomic import atomic_save_figure
 
 from . import CliError
+from .common import check_out_dir
 
 HELP = "Tune CSM's block sizes and thresholds on an image with the paper's genetic algorithm."
 
@@ -195,11 +196,12 @@ def run(args) -> int:
 
     import csm
     from bench_common.atomic import atomic_write_json
-    from benchmarks.imageio import read_image
+    from benchmarks.imageio import display_name, read_image
     from benchmarks.metrics import boundary_scores, pixel_scores
     from csm._fitness import canny_reference
     from csm.optimize import OPTIMIZERS
 
+    check_out_dir(args.out)
     fitness = args.fitness or ("truth" if args.truth is not None else "paper")
     if fitness == "truth" and args.truth is None:
         raise CliError("--fitness truth needs --truth PATH (a ground-truth contour image)")
@@ -295,7 +297,7 @@ def run(args) -> int:
     print(
         f"best {fitness} fitness {result.fitness:.4f} with {configs}: "
         f"{result.evaluations} evaluations in {result.elapsed_s:.2f} s "
-        f"({summary['evaluations_per_s']:.0f}/s) -> {out}"
+        f"({summary['evaluations_per_s']:.0f}/s) -> {display_name(out)}"
     )
     print(json.dumps({k: round(v, 4) for k, v in scores["reference"].items()}))
     return 0

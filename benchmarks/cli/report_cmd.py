@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from . import CliError
+from .common import check_out_dir
 
 HELP = "Build report.md, report.html and tables/*.csv from a results directory."
 
@@ -29,9 +29,11 @@ def add_parser(subparsers) -> None:
 def run(args) -> int:
     from reports import build_report
 
-    if args.out is not None and args.out.exists() and not args.out.is_dir():
-        raise CliError(f"--out exists and is not a directory: {str(args.out)!r}")
+    from ..imageio import display_name
+
+    if args.out is not None:
+        check_out_dir(args.out)
     paths = build_report(args.results_dir, out=args.out)
-    print(f"report: {paths['markdown']}")
-    print(f"report: {paths['html']}")
+    print(f"report: {display_name(paths['markdown'])}")
+    print(f"report: {display_name(paths['html'])}")
     return 0

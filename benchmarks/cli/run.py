@@ -27,6 +27,7 @@ def add_parser(subparsers) -> None:
 
 
 def run(args) -> int:
+    from ..imageio import display_name
     from ..profiles import load_profile
 
     result = run_profile_from_args(args, load_profile(args.profile), force=args.force)
@@ -34,12 +35,13 @@ def run(args) -> int:
     tasks = meta["tasks"]
     print(
         f"{meta['rows']} rows in {meta['elapsed_s']:.1f} s ({tasks['total']} tasks: "
-        f"{tasks['computed']} computed, {tasks['cached']} cached) -> {args.out / 'results.csv'}"
+        f"{tasks['computed']} computed, {tasks['cached']} cached) -> "
+        f"{display_name(args.out / 'results.csv')}"
     )
     if not args.no_report:
         from reports import build_report
 
         paths = build_report(args.out, out=args.out / "report")
-        print(f"report: {paths['markdown']}")
-        print(f"report: {paths['html']}")
+        print(f"report: {display_name(paths['markdown'])}")
+        print(f"report: {display_name(paths['html'])}")
     return 0

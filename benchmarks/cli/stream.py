@@ -4,8 +4,9 @@ from __future__ import annotations
 
 from pathlib import Path
 
+from ..limits import MAX_FRAME_SIDE, MAX_MODEL_PIXELS
 from . import CliError
-from .common import add_method_args
+from .common import add_method_args, check_out_dir
 from .detect import parse_params
 
 HELP = "Run methods on each frame of a video or camera; report fps and write an annotated video."
@@ -28,7 +29,14 @@ def add_parser(subparsers) -> None:
         default=None,
         help="stop after N frames (default: whole video; 300 for a camera)",
     )
-    p.add_argument("--size", default=None, metavar="WxH", help="resize frames, e.g. 640x480")
+    p.add_argument(
+        "--size",
+        default=None,
+        metavar="WxH",
+        help=f"resize frames, e.g. 640x480; each side at most {MAX_FRAME_SIDE}, and at most "
+        f"{MAX_MODEL_PIXELS} pixels (1920x1080 fits) for the learned models (hed, hed-int8, "
+        "onnx)",
+    )
     p.add_argument("--no-progress", action="store_true", help="hide the progress bar")
     p.set_defaults(func=run)
 
@@ -47,6 +55,7 @@ def format_table(stats) -> str:
 def run(args) -> int:
     import baselines
     from bench_common.atomic import atomic_write_csv, atomic_write_json
+    from benchmarks.imageio import display_name
     from benchmarks.video import parse_size, stream
 
     methods = list(dict.fromkeys(args.method or ["csm"]))
@@ -55,6 +64,8 @@ def run(args) -> int:
     size = parse_size(args.size) if args.size is not None else None
     params = parse_params(args.param, methods)
     detectors = {m: baselines.get(m, **params[m]) for m in methods}
+    if args.out is not None:
+        check_out_dir(args.out, file=True)
     stats = stream(
         args.source,
         detectors,
@@ -76,5 +87,8 @@ def run(args) -> int:
         }
         atomic_write_json(base.with_suffix(".json"), meta)
         atomic_write_csv(base.with_suffix(".csv"), rows)
-        print(f"annotated video: {args.out}; stats: {base.with_suffix('.json')}")
+        print(
+            f"annotated video: {display_name(args.out)}; "
+            f"stats: {display_name(base.with_suffix('.json'))}"
+        )
     return 0

@@ -1,0 +1,326 @@
+"""The compiled CSM kernel (numba): ``combined_edges`` and ``combined_strength`` of uint8 frames.
+
+One kernel serves both directions. It walks the rows of a frame once, for every
+configuration at the same time: each row's squared differences of adjacent columns
+are computed once (exact integers: a difference of two uint8 is at most 255, its
+square at most 65025) and added to one accumulator row per configuration; when a
+configuration's band of ``m`` rows ends, its tile sums are compared with an integer
+cutoff into one row of decisions. A last pass writes every output row once, the OR of
+its bands' decisions. Every inner loop is a contiguous pass over a padded row, without
+branches, so LLVM vectorises it (AVX2: 16 uint16 lanes); no Python runs in the loops.
+
+Horizontal lines are the vertical lines of the transposed frame: the frame is
+transposed (OpenCV's ``cv2.transpose``, SIMD; a numba transpose is ten times slower),
+the same kernel draws them into a transposed map, that map is transposed back, and
+the vertical lines are ORed into it (for strengths: maxed).
+
+Decisions are the reference's (:mod:`csm.submatrix`) bit for bit: a tile sum ``S`` draws
+a line when ``S > cutoff``, the cutoff being the largest integer whose distance does not
+exceed the float32 threshold, found once per threshold (and tile length, in rms mode).
+The distance is a monotone function of ``S``, so the cutoff decides exactly as the
+reference's float32 comparison. When every cutoff of a pass is below 65535 the sums are
+kept in uint16 saturated at 65535 (which decides ``S > cutoff`` exactly), twice the
+lanes of int32; otherwise in int32, or int64 for tiles of more than 33025 rows.
+Strengths are computed from exact int32/int64 sums with numpy's float rounding.
+"""
+
+from __future__ import annotations
+
+import functools
+import math
+
+import numpy as np
+from llvmlite import ir
+from numba import njit, types
+from numba.core import cgutils
+from numba.extending import intrinsic
+
+__all__ = ["combined_edges", "combined_strength"]
+
+# cache=True: compiled once per machine into __pycache__ (or NUMBA_CACHE_DIR). No fastmath:
+# the float32 strengths must round as numpy's. error_model="numpy": x / 0 is inf, no raise.
+_JIT = {"cache": True, "nogil": True, "error_model": "numpy", "boundscheck": False}
+
+_UINT16_MAX = 65535
+_INT32_MAX = 2**31 - 1
+_MAX_SQUARE = 255**2
+_FLOAT32_MAX = float(np.finfo(np.float32).max)
+
+
+#: Every buffer row is padded to a multiple of this many elements: LLVM's vector loops
+#: take 128 bytes a step (4 AVX2 registers), so loops over padded rows run no scalar
+#: remainder. The frame itself is not padded: only its squares loop has a remainder.
+LANES = 128
+
+
+@njit(**_JIT)
+def _padded(length):
+    return -(-length // LANES) * LANES
+
+
+@njit(**_JIT)
+def _straddle_masks(others, seams, pairs, padded):
+    """``masks[c, j]`` is 1 where column pair (j, j + 1) may draw a line: 0 past the last
+    pair (padding) and, with seams off, where it straddles two tiles of ``others[c]``."""
+    masks = np.zeros((others.shape[0], padded), dtype=np.uint8)
+    for c in range(others.shape[0]):
+        masks[c, :pairs] = 1
+        if not seams:
+            n = others[c]
+            for j in range(n - 1, pairs, n):
+                masks[c, j] = 0
+    return masks
+
+
+@intrinsic
+def _add_saturated(typingctx, a, b):
+    """``a + b`` of two integers of one type; uint16 saturates at 65535.
+
+    LLVM's ``uadd.sat``, which the vectoriser turns into ``vpaddusw`` (16 lanes); the
+    same written in Python (a wrap test, or ``min``) compiles to 32-bit lanes or worse.
+    Wider sums never reach their limit (``_exact_dtype``) and add plainly.
+    """
+    if not (isinstance(a, types.Integer) and a == b):
+        return None
+
+    def codegen(context, builder, signature, args):
+        if a == types.uint16:
+            int16 = ir.IntType(16)
+            fnty = ir.FunctionType(int16, [int16, int16])
+            return builder.call(
+                cgutils.get_or_insert_function(builder.module, fnty, "llvm.uadd.sat.i16"), args
+            )
+        return builder.add(*args)
+
+    return a(a, b), codegen
+
+
+@njit(**_JIT)
+def _squares_of(row, squares):
+    """``squares[j] = (row[j + 1] - row[j]) ** 2``, exact; the padding of ``squares``
+    (past the last pair) stays 0."""
+    for j in range(row.shape[0] - 1):
+        d = np.int32(row[j + 1]) - np.int32(row[j])
+        squares[j] = d * d
+
+
+@njit(**_JIT)
+def _add(acc_row, squares):
+    """Add a row's squares to one accumulator row (uint16 saturates: ``_add_saturated``)."""
+    for j in range(acc_row.shape[0]):
+        acc_row[j] = _add_saturated(acc_row[j], squares[j])
+
+
+@njit(**_JIT)
+def _band_starts(bands, height):
+    """First row, in a stack of every configuration's tile rows, of each configuration's
+    ``ceil(height / m)`` tile rows; the last entry is the stack's height."""
+    starts = np.zeros(bands.shape[0] + 1, dtype=np.int64)
+    for c in range(bands.shape[0]):
+        starts[c + 1] = starts[c] + (height + bands[c] - 1) // bands[c]
+    return starts
+
+
+@njit(**_JIT)
+def _band_ends(i, m, height):
+    """Whether row ``i`` ends a band of ``m`` rows, and whether that band is partial."""
+    full = (i + 1) % m == 0
+    return full or i == height - 1, not full
+
+
+@njit(**_JIT)
+def _edge_lines(frame, bands, others, cutoffs, seams, acc, out, merge):
+    """Draw the vertical lines of every configuration into ``out`` (uint8, frame's shape):
+    1 on a line, 0 elsewhere, ORed into what ``out`` holds if ``merge``.
+
+    ``bands[c]`` rows by ``others[c]`` columns per tile; ``cutoffs[c, 0]`` for full bands,
+    ``cutoffs[c, 1]`` for the partial last band, in the dtype of ``acc`` (configs,
+    padded W), the tile sums. The last row of a band adds, decides and clears in one
+    pass, keeping the band's decisions as one row of ``hits``; a last pass writes each
+    output row once, the OR of the rows of its bands, two configurations a pass.
+    """
+    height, width = frame.shape
+    padded = acc.shape[1]
+    count = bands.shape[0]
+    masks = _straddle_masks(others, seams, width - 1, padded)
+    squares = np.zeros(padded, dtype=acc.dtype)
+    starts = _band_starts(bands, height)
+    hits = np.empty((starts[count], padded), dtype=np.uint8)
+    acc[:] = 0
+    for i in range(height):
+        _squares_of(frame[i], squares)
+        for c in range(count):
+            ends, partial = _band_ends(i, bands[c], height)
+            a = acc[c]
+            if not ends:
+                _add(a, squares)
+                continue
+            cutoff = cutoffs[c, 1] if partial else cutoffs[c, 0]
+            mask = masks[c]
+            h = hits[starts[c] + i // bands[c]]
+            for j in range(padded):
+                h[j] = (_add_saturated(a[j], squares[j]) > cutoff) & mask[j]
+                a[j] = 0
+    for r in range(height):
+        line = out[r]  # the padding of hits is 0 past the last pair: the last column
+        for c in range(0, count, 2):
+            first = hits[starts[c] + r // bands[c]]
+            d = min(c + 1, count - 1)  # an odd count ORs its last configuration twice
+            second = hits[starts[d] + r // bands[d]]
+            if c == 0 and not merge:
+                for j in range(width):
+                    line[j] = first[j] | second[j]
+            else:
+                for j in range(width):
+                    line[j] |= first[j] | second[j]
+
+
+@njit(**_JIT)
+def _strength_lines(frame, bands, others, thresholds, rms, seams, acc):
+    """The vertical lines' largest ``distance / threshold`` over configurations, a
+    float32 map (H, padded W), computed as :func:`csm.combined_strength` does."""
+    height, width = frame.shape
+    padded = acc.shape[1]
+    masks = _straddle_masks(others, seams, width - 1, padded)
+    squares = np.zeros(padded, dtype=acc.dtype)
+    ratios = np.empty(padded, dtype=np.float32)
+    out = np.zeros((height, padded), dtype=np.float32)
+    acc[:] = 0
+    for i in range(height):
+        _squares_of(frame[i], squares)
+        for c in range(bands.shape[0]):
+            _add(acc[c], squares)
+            ends, _ = _band_ends(i, bands[c], height)
+            if not ends:
+                continue
+            start = i - i % bands[c]
+            # rms: the distance over sqrt(L), L the band's rows, in float64 as numpy does
+            scale = math.sqrt(i - start + 1) if rms else 1.0
+            threshold = np.float64(thresholds[c])
+            a = acc[c]
+            mask = masks[c]
+            for j in range(padded):
+                distance = np.float64(np.float32(math.sqrt(a[j]) / scale))
+                # float32(x / t) of float32 x and t is float32 division (double rounding
+                # of one division is exact); 0 / 0 is masked; x / 0 saturates.
+                ratio = min(np.float32(distance / threshold), _FLOAT32_MAX)
+                ratios[j] = ratio if a[j] > 0 and mask[j] else np.float32(0)
+            for r in range(start, i + 1):
+                line = out[r]
+                for j in range(padded):
+                    line[j] = max(line[j], ratios[j])
+            a[:] = 0
+    return out
+
+
+@functools.lru_cache(maxsize=1024)
+def _rms_cutoff(threshold: np.float32, length: int) -> int:
+    """The largest integer sum S of ``length`` squares whose rms distance,
+    ``float32(sqrt(S) / sqrt(length))`` in float64 as the reference computes it, is
+    <= ``threshold`` (``length * 65025`` when none exceeds it)."""
+
+    def distance(s: int) -> np.float32:
+        return np.float32(math.sqrt(s) / math.sqrt(length))
+
+    low, high = 0, length * _MAX_SQUARE
+    if distance(high) <= threshold:
+        return high
+    while high - low > 1:  # distance(low) <= threshold < distance(high)
+        mid = (low + high) // 2
+        low, high = (mid, high) if distance(mid) <= threshold else (low, mid)
+    return low
+
+
+def _exact_dtype(longest_band: int):
+    """An accumulator that holds every tile sum of ``longest_band`` squares exactly."""
+    return np.int32 if longest_band * _MAX_SQUARE <= _INT32_MAX else np.int64
+
+
+@functools.lru_cache(maxsize=256)  # the same configurations come back frame after frame
+def _plan(configs: tuple, axis: int, length: int, mode: str, squared_cutoff, float32_threshold):
+    """The arrays of one pass: bands (tile size along the pass), others (across it), the
+    cutoffs of full and partial bands (configs, 2) and the accumulator dtype.
+
+    ``axis`` 0 is the pass of vertical lines (bands of m rows of the frame), 1 that of
+    horizontal lines (bands of n rows of the transposed frame); ``length`` is the number
+    of rows of the pass. uint16 sums saturated at 65535 decide ``S > cutoff`` exactly
+    when every cutoff is below 65535.
+    """
+    bands = np.array([(c.m, c.n)[axis] for c in configs], dtype=np.int64)
+    others = np.array([(c.n, c.m)[axis] for c in configs], dtype=np.int64)
+    cutoffs = np.empty((len(configs), 2), dtype=np.int64)
+    for k, cfg in enumerate(configs):
+        threshold = float32_threshold(cfg.threshold)
+        for slot, band in enumerate((bands[k], length % bands[k] or bands[k])):
+            if mode == "raw":
+                cutoffs[k, slot] = min(squared_cutoff(threshold), 2**62)
+            else:
+                cutoffs[k, slot] = _rms_cutoff(threshold, int(min(band, length)))
+    longest = int(min(bands.max(), length))
+    dtype = np.uint16 if cutoffs.max() < _UINT16_MAX else _exact_dtype(longest)
+    # A cutoff past every sum decides as the dtype's maximum: same types compared.
+    cutoffs = np.minimum(cutoffs, np.iinfo(dtype).max).astype(dtype)
+    for array in (bands, others, cutoffs):
+        array.setflags(write=False)
+    return bands, others, cutoffs, dtype
+
+
+def _transpose(array: np.ndarray) -> np.ndarray:
+    """A contiguous transpose (OpenCV's, several times faster than numpy's copy)."""
+    import cv2
+
+    if min(array.shape) < 2:  # OpenCV drops the shape of a 1-row array
+        return np.ascontiguousarray(array.T)
+    return cv2.transpose(array)
+
+
+def _draw_edges(frame, configs, axis, out, mode, seams, squared_cutoff, float32_threshold):
+    """Draw one direction's lines into ``out``: those of the transposed frame (axis 1,
+    horizontal lines) first, then those of the frame (axis 0) ORed over them."""
+    height, width = frame.shape
+    if width == 1:  # no pair of columns, no line
+        if axis == 1:
+            out[:] = 0
+        return
+    bands, others, cutoffs, dtype = _plan(
+        configs, axis, height, mode, squared_cutoff, float32_threshold
+    )
+    acc = np.empty((len(configs), _padded(width)), dtype=dtype)
+    _edge_lines(frame, bands, others, cutoffs, seams, acc, out, axis == 0)
+
+
+def combined_edges(gray, configs, *, threshold_mode, seams, squared_cutoff, float32_threshold):
+    """CSM's contour map of a 2-D uint8 frame, as :meth:`csm.PairDifferences.edges`.
+
+    ``configs`` is a tuple of :class:`csm.Config`; ``squared_cutoff`` and
+    ``float32_threshold`` are the reference's own, passed in so that both paths decide
+    with one rule.
+    """
+    rules = (threshold_mode, seams, squared_cutoff, float32_threshold)
+    frame_t = _transpose(gray)
+    horizontal = np.empty(frame_t.shape, dtype=np.uint8)
+    _draw_edges(frame_t, configs, 1, horizontal, *rules)
+    out = _transpose(horizontal)
+    _draw_edges(gray, configs, 0, out, *rules)
+    return out.view(bool)
+
+
+def _strength_map(frame, configs, axis, rms, seams, thresholds):
+    height, width = frame.shape
+    if width == 1:
+        return np.zeros((height, 1), dtype=np.float32)
+    bands = np.array([(c.m, c.n)[axis] for c in configs], dtype=np.int64)
+    others = np.array([(c.n, c.m)[axis] for c in configs], dtype=np.int64)
+    dtype = _exact_dtype(int(min(bands.max(), height)))
+    acc = np.empty((len(configs), _padded(width)), dtype=dtype)
+    return _strength_lines(frame, bands, others, thresholds, rms, seams, acc)[:, :width]
+
+
+def combined_strength(gray, configs, *, threshold_mode, seams, float32_threshold):
+    """CSM's normalised strength of a 2-D uint8 frame, as :func:`csm.combined_strength`."""
+    thresholds = np.array([float32_threshold(c.threshold) for c in configs], dtype=np.float32)
+    rules = (threshold_mode == "rms", seams, thresholds)
+    vertical = _strength_map(gray, configs, 0, *rules)
+    horizontal = _strength_map(_transpose(gray), configs, 1, *rules)
+    out = _transpose(horizontal)
+    return np.maximum(out, vertical, out=out)

@@ -1,0 +1,73 @@
+"""Helpers of the command-line tests: ``csm-bench`` in-process, its one-line errors, and
+the inputs the tests write (a profile, a video)."""
+
+from __future__ import annotations
+
+import os
+from pathlib import Path
+
+import cv2
+import numpy as np
+
+from benchmarks.cli import main
+
+#: A valid profile of two small cases (one method), for tests to run or to break.
+TINY_PROFILE = """
+name = "tiny"
+size = [32, 32]
+seeds = [0]
+tuning_seeds = [100]
+
+[[methods]]
+name = "sobel"
+
+[[scenes]]
+group = "shapes"
+shapes = ["circle"]
+degradations = { gaussian_noise = [0, 10] }
+"""
+
+
+def run_cli(argv, capsys) -> tuple[int, str, str]:
+    """Exit code, stdout, stderr of ``csm-bench ARGV`` (argparse errors included)."""
+    try:
+        code = main([str(a) for a in argv])
+    except SystemExit as exc:  # argparse
+        code = exc.code
+    out, err = capsys.readouterr()
+    return code, out, err
+
+
+def one_line_error(code, err, *needles) -> str:
+    """Assert exit code 2 and one line of ``err`` (str or bytes) holding every needle."""
+    assert code == 2, err
+    err = err.decode() if isinstance(err, bytes) else err
+    assert "Traceback" not in err
+    lines = err.strip().splitlines()
+    assert len(lines) == 1, err
+    for needle in needles:
+        assert needle in lines[0], (needle, lines[0])
+    return lines[0]
+
+
+def files(folder: Path) -> list[str]:
+    """The names of everything below ``folder`` (none when it does not exist)."""
+    return sorted(p.name for p in folder.rglob("*")) if folder.exists() else []
+
+
+def write_video(path: Path, frames: int = 6, size=(96, 64)) -> Path:
+    """A small MJPG video of a bright rectangle moving right on a dark background.
+
+    Written at an ASCII name beside ``path``, then renamed: ``path`` may be a name OpenCV
+    cannot open.
+    """
+    ascii_name = path.with_name("ascii_video.avi")
+    writer = cv2.VideoWriter(str(ascii_name), cv2.VideoWriter_fourcc(*"MJPG"), 10.0, size)
+    assert writer.isOpened()
+    for k in range(frames):
+        frame = np.full((size[1], size[0], 3), 30, np.uint8)
+        cv2.rectangle(frame, (10 + 2 * k, 16), (40 + 2 * k, 48), (220, 200, 180), -1)
+        writer.write(frame)
+    writer.release()
+    os.replace(ascii_name, path)
+    return path

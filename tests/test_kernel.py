@@ -1,0 +1,171 @@
+"""The compiled CSM kernel (csm._kernel) against the numpy reference, bit for bit."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+from hypothesis.extra.numpy import arrays
+from test_submatrix import BLOCK_LISTS, MODES, THRESHOLDS, UINT8_IMAGES
+
+import csm
+from csm import Config, PairDifferences, _kernel, combined_edges, combined_strength
+
+
+def assert_same(image, configs, *, mode="raw", seams=False):
+    """Both functions on both backends: the same arrays, dtypes and layouts."""
+    for function in (combined_edges, combined_strength):
+        compiled = function(image, configs, threshold_mode=mode, seams=seams, backend="numba")
+        reference = function(image, configs, threshold_mode=mode, seams=seams, backend="numpy")
+        assert compiled.dtype == reference.dtype and compiled.shape == reference.shape
+        assert compiled.flags.c_contiguous
+        np.testing.assert_array_equal(compiled, reference, err_msg=function.__name__)
+
+
+class TestAgainstReference:
+    @settings(max_examples=120, deadline=None)
+    @given(
+        img=UINT8_IMAGES, blocks=BLOCK_LISTS, threshold=THRESHOLDS, mode=MODES, seams=st.booleans()
+    )
+    def test_small_frames(self, img, blocks, threshold, mode, seams):
+        assert_same(img, [Config(m, n, threshold) for m, n in blocks], mode=mode, seams=seams)
+
+    @settings(max_examples=40, deadline=None)
+    @given(
+        shape=st.tuples(st.integers(1, 90), st.integers(1, 90)),
+        seed=st.integers(0, 2**32 - 1),
+        configs=st.lists(
+            st.tuples(st.integers(1, 40), st.integers(1, 40), st.floats(0, 2000)),
+            min_size=1,
+            max_size=6,
+        ),
+        mode=MODES,
+        seams=st.booleans(),
+    )
+    def test_larger_frames_and_thresholds(self, shape, seed, configs, mode, seams):
+        # Flat areas next to full-range noise: tile sums from 0 to past 2**16, so both the
+        # saturated uint16 sums (thresholds below 256) and the int32 sums are used.
+        rng = np.random.default_rng(seed)
+        img = rng.integers(0, 256, shape, dtype=np.uint8)
+        img[: shape[0] // 3] = rng.integers(100, 104, dtype=np.uint8)
+        assert_same(img, configs, mode=mode, seams=seams)
+
+    @pytest.mark.parametrize("mode", ["raw", "rms"])
+    @pytest.mark.parametrize("seams", [False, True])
+    @pytest.mark.parametrize(
+        "shape", [(1, 1), (1, 9), (9, 1), (2, 2), (1, 300), (300, 1), (37, 29), (64, 128)]
+    )
+    def test_edge_shapes(self, shape, mode, seams):
+        # One row or column, tiles larger than the frame, partial last tiles, exact fits.
+        img = np.random.default_rng(sum(shape)).integers(0, 256, shape, dtype=np.uint8)
+        configs = [(16, 2, 60.0), (2, 16, 60.0), (500, 3, 90.0), (3, 500, 300.0), (5, 7, 0.0)]
+        assert_same(img, configs, mode=mode, seams=seams)
+
+    @pytest.mark.parametrize("mode", ["raw", "rms"])
+    def test_thresholds_on_exact_distances(self, mode):
+        # Steps of 3 and 4 give sums of 9 and 16 per pixel: thresholds landing exactly on
+        # sqrt(S) (raw) or sqrt(S / L) (rms), and the floats either side of them.
+        img = np.zeros((12, 12), np.uint8)
+        img[:, 6:] = 3
+        img[6:, :] += 4
+        exact = [0.0, 3.0, 4.0, 5.0, 6.0, 8.0, math.sqrt(18), math.sqrt(32), math.sqrt(50)]
+        thresholds = [np.nextafter(np.float32(t), np.float32(d)) for t in exact for d in (0, 99)]
+        for threshold in exact + [float(t) for t in thresholds]:
+            configs = [(2, 2, threshold), (4, 3, threshold), (3, 4, threshold)]
+            assert_same(img, configs, mode=mode, seams=True)
+
+    @pytest.mark.parametrize("threshold", [0.0, 1e-40, 255.0, 255.99, 256.0, 3.4e38, 1e300])
+    def test_extreme_thresholds(self, threshold):
+        img = np.random.default_rng(3).integers(0, 256, (40, 33), dtype=np.uint8)
+        img[:20] = 0  # zero sums: a ratio of 0 / 0 is 0, not NaN
+        for mode in ("raw", "rms"):
+            assert_same(img, [(4, 4, threshold), (1, 7, threshold)], mode=mode)
+
+    def test_many_configurations(self):
+        img = np.random.default_rng(4).integers(0, 256, (61, 83), dtype=np.uint8)
+        configs = [(m, n, 40.0 + 25 * m) for m in (1, 2, 3, 5, 8, 13) for n in (1, 4, 9)]
+        for mode in ("raw", "rms"):
+            assert_same(img, configs, mode=mode, seams=True)
+
+    def test_int64_sums_of_tall_tiles(self):
+        # 33026 squares of 255 exceed int32: tiles that tall are summed in int64.
+        img = np.zeros((33026, 2), np.uint8)
+        img[:, 1] = 255
+        configs = [(40000, 2, 46000.0), (40000, 2, 47000.0)]  # sqrt(33026 * 65025) = 46341
+        assert _kernel._exact_dtype(33026) == np.int64
+        assert_same(img, configs)
+        assert combined_edges(img, configs[:1], backend="numba")[:, 0].all()
+        assert not combined_edges(img, configs[1:], backend="numba").any()
+        assert_same(np.ascontiguousarray(img.T), [(2, 40000, 46000.0)])
+
+
+class TestRmsCutoff:
+    @pytest.mark.parametrize("length", [1, 2, 3, 7, 16, 100])
+    def test_decides_as_the_float_distance(self, length):
+        sums = np.arange(0, 255**2 * length + 1, max(1, length // 3))
+        distances = (np.sqrt(sums.astype(np.float64)) / np.sqrt(length)).astype(np.float32)
+        for threshold in map(np.float32, [0.0, 1.0, 3.5, 60.0, 254.9, 255.0]):
+            cutoff = _kernel._rms_cutoff(threshold, length)
+            np.testing.assert_array_equal(sums > cutoff, distances > threshold)
+
+
+class TestBackends:
+    def test_auto_takes_the_kernel_for_uint8_only(self, monkeypatch):
+        img = np.random.default_rng(5).integers(0, 256, (20, 30), dtype=np.uint8)
+        calls = []
+        monkeypatch.setattr(_kernel, "combined_edges", lambda *a, **k: calls.append(1))
+        combined_edges(img, [(4, 4, 50.0)])
+        combined_edges(img[:, :, None], [(4, 4, 50.0)])
+        assert len(calls) == 2
+        combined_edges(np.dstack([img] * 3), [(4, 4, 50.0)])  # RGB: float gray, numpy
+        combined_edges(img / 255.0, [(4, 4, 50.0)])
+        combined_edges(img, [(4, 4, 50.0)], differences=PairDifferences(img))
+        combined_edges(img, [(4, 4, 50.0)], backend="numpy")
+        assert len(calls) == 2
+
+    def test_rgb_and_float_agree_across_backends(self):
+        rgb = np.random.default_rng(6).integers(0, 256, (16, 18, 3), dtype=np.uint8)
+        for image in (rgb, rgb / 255.0):
+            np.testing.assert_array_equal(
+                combined_edges(image, [(4, 2, 30.0)]),
+                combined_edges(image, [(4, 2, 30.0)], backend="numpy"),
+            )
+
+    @pytest.mark.parametrize("backend", ["cython", None, "NUMBA"])
+    def test_unknown_backend(self, backend):
+        with pytest.raises(ValueError, match=r"Invalid backend\. .*Got: "):
+            combined_edges(np.zeros((4, 4), np.uint8), [(2, 2, 1.0)], backend=backend)
+
+    def test_numba_refuses_what_it_cannot_compute(self):
+        img = np.zeros((4, 4), np.uint8)
+        with pytest.raises(ValueError, match="backend 'numba'.*float64"):
+            combined_strength(img / 255.0, [(2, 2, 1.0)], backend="numba")
+        with pytest.raises(ValueError, match="backend 'numba'.*differences=given"):
+            combined_edges(img, [(2, 2, 1.0)], backend="numba", differences=PairDifferences(img))
+
+    def test_inputs_are_checked_on_the_compiled_path(self):
+        img = np.zeros((4, 4), np.uint8)
+        with pytest.raises(ValueError, match="threshold_mode"):
+            combined_edges(img, [(2, 2, 1.0)], threshold_mode="mean", backend="numba")
+        with pytest.raises(ValueError, match="at least one"):
+            combined_strength(img, [], backend="numba")
+        with pytest.raises(ValueError, match="empty"):
+            combined_edges(np.zeros((0, 4), np.uint8), [(2, 2, 1.0)], backend="numba")
+
+    def test_kernel_is_cached_on_disk(self):
+        # cache=True: a fresh process loads the machine code instead of compiling it.
+        for function in (_kernel._edge_lines, _kernel._strength_lines):
+            assert type(function._cache).__name__ == "FunctionCache"
+
+    def test_public_names(self):
+        assert csm.BACKENDS == ("auto", "numba", "numpy")
+
+
+@settings(max_examples=30, deadline=None)
+@given(img=arrays(np.uint8, st.tuples(st.integers(2, 30), st.integers(2, 30))))
+def test_strength_above_one_is_edges(img):
+    configs = [(3, 2, 40.0), (2, 3, 40.0)]
+    np.testing.assert_array_equal(combined_strength(img, configs) > 1, combined_edges(img, configs))
