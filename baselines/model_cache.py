@@ -108,7 +108,8 @@ def read_record(path) -> dict | None:
         record = json.loads(record_path(path).read_text(encoding="utf-8"))
     except (OSError, ValueError):
         return None
-    return record if isinstance(record, dict) and "sha256" in record else None
+    ok = isinstance(record, dict) and isinstance(record.get("sha256"), str)
+    return record if ok else None
 
 
 def check_recorded_hash(path, *, fix: str) -> str:

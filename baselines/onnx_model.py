@@ -396,12 +396,19 @@ def read_description(path) -> dict:
     else:  # pragma: no cover - exercised on Python 3.10 only
         import tomli as tomllib
 
+    if not isinstance(path, (str, os.PathLike)):
+        raise ValueError(f"Invalid model. Should be the path of a TOML description. Got: {path!r}")
     toml_path = Path(path)
     try:
         with open(toml_path, "rb") as fh:
             data = tomllib.load(fh)
     except FileNotFoundError:
         raise ValueError(f"Model description not found: {toml_path}") from None
+    except UnicodeDecodeError as exc:
+        raise ValueError(
+            f"Invalid model description {toml_path}: not UTF-8 text (TOML must be): "
+            f"{exc.reason} at byte {exc.start}"
+        ) from None
     except tomllib.TOMLDecodeError as exc:
         raise ValueError(f"Invalid TOML in model description {toml_path}: {exc}") from None
     unknown = sorted(set(data) - set(_TOML_KEYS))

@@ -1,6 +1,6 @@
-"""Timing of the CSM optimiser (issue 5): one GA generation and the full paper budget.
+"""Timing of the CSM optimiser: one GA generation and the full paper budget.
 
-Run with ``python -m pytest benchmarks/bench_optimize.py --benchmark-only``. The issue's
+Run with ``python -m pytest benchmarks/bench_optimize.py --benchmark-only``. The
 target: population 50 x 50 generations x 3 configurations on a 512 x 512 image in
 under 5 s of wall time on a 2-core machine, "paper" fitness. Each benchmark stores the
 evaluations per second in ``extra_info``.

@@ -24,9 +24,20 @@ __all__ = ["EXECUTORS", "DaskExecutor", "Executor", "LocalExecutor", "make_execu
 
 
 def _check_workers(workers) -> int:
+    """``workers`` processes for this machine: all cores by default, and at most
+    :data:`~benchmarks.limits.MAX_WORKERS_PER_CORE` per core."""
+    from .limits import MAX_WORKERS_PER_CORE as per_core
+
+    cores = os.cpu_count() or 1
     if workers is None:
-        return os.cpu_count() or 1
-    return check_int(workers, name="workers")
+        return cores
+    workers = check_int(workers, name="workers")
+    if workers > per_core * cores:
+        raise ValueError(
+            f"Invalid workers. Should be at most {per_core * cores} ({per_core} per core on "
+            f"this machine). Got: {workers}"
+        )
+    return workers
 
 
 class Executor:

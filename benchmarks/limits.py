@@ -8,7 +8,14 @@ of ``csm-bench detect``, scaled down with a warning.
 
 from __future__ import annotations
 
-__all__ = ["MAX_FRAME_SIDE", "MAX_IMAGE_PIXELS", "MAX_MODEL_PIXELS", "MAX_THRESHOLDS"]
+__all__ = [
+    "MAX_BSDS_MAX_DIST",
+    "MAX_FRAME_SIDE",
+    "MAX_IMAGE_PIXELS",
+    "MAX_MODEL_PIXELS",
+    "MAX_THRESHOLDS",
+    "MAX_WORKERS_PER_CORE",
+]
 
 #: Pixels of an image read from disk, checked from its header before it is decoded:
 #: 8192 x 8192, as synthetic scenes (``synthetic.scene.MAX_PIXELS``, not imported: the
@@ -29,3 +36,13 @@ MAX_MODEL_PIXELS = 2**21
 #: are stored per threshold and image: a million took over 60 s and a 69 MB cache entry
 #: for one small image.
 MAX_THRESHOLDS = 1000
+
+#: ``csm-bench eval-bsds --max-dist`` (the standard is 0.0075 of the diagonal). The
+#: candidate pairs grow with the square of the radius: on one 321 x 481 image with 5
+#: annotators, 0.05 peaks at 0.7 GB and 0.1 at 1.5 GB; 1000 asked numpy for 244 GiB.
+MAX_BSDS_MAX_DIST = 0.05
+
+#: Worker processes of the local pool and of a dask ``LocalCluster``, per core. Each
+#: holds its own detectors and frames (about 250 MiB with HED) and the pool starts one
+#: per pending task: ``--workers 100000`` would fork until memory ran out.
+MAX_WORKERS_PER_CORE = 4

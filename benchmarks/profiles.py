@@ -316,7 +316,7 @@ def load_profile(profile) -> Profile:
         if not isinstance(shapes, list) or not shapes:
             raise _fail(source, f"{where}: 'shapes' should be a non-empty list. Got: {shapes!r}")
         for shape in shapes:
-            if shape not in synthetic.SHAPES:
+            if not isinstance(shape, str) or shape not in synthetic.SHAPES:
                 raise _fail(
                     source, f"{where}: {unknown_name_error('shape', shape, synthetic.SHAPES)}"
                 )

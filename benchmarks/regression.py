@@ -426,13 +426,54 @@ def load_baseline(path) -> dict:
             raise ValueError(f"Invalid baseline {where}: missing or malformed {key!r}.")
     if got == 1:
         data = _upgrade(data)
-    for label in data["values"]:
+    if not isinstance(data.get("cpu", {}), (dict, type(None))):
+        raise ValueError(
+            f"Invalid baseline {where}: 'cpu' should be an object. Got: {data['cpu']!r}"
+        )
+    for key in ("metrics", "methods", "spread"):
+        for name, item in data.get(key, {}).items():
+            if not isinstance(item, dict):
+                raise ValueError(
+                    f"Invalid baseline {where}: '{key}.{name}' should be an object. Got: {item!r}"
+                )
+            if key == "methods" and not isinstance(item.get("exact"), bool):
+                raise ValueError(
+                    f"Invalid baseline {where}: 'methods.{name}.exact' should be true or false. "
+                    f"Got: {item.get('exact')!r}"
+                )
+    for label, cases in data["values"].items():
         tolerances = data["tolerances"].get(label)
         if not isinstance(tolerances, dict) or set(data["metrics"]) - set(tolerances):
             raise ValueError(
                 f"Invalid baseline {where}: no tolerance of every metric for {label!r}."
             )
+        for metric in data["metrics"]:
+            _check_number_at(where, f"tolerances.{label}.{metric}", tolerances[metric], low=0)
+        if not isinstance(cases, dict):
+            raise ValueError(
+                f"Invalid baseline {where}: 'values.{label}' should be an object. Got: {cases!r}"
+            )
+        for key, row in cases.items():
+            if not isinstance(row, dict):
+                raise ValueError(
+                    f"Invalid baseline {where}: 'values.{label}.{key}' should be an object. "
+                    f"Got: {row!r}"
+                )
+            for metric, value in row.items():
+                _check_number_at(where, f"values.{label}.{key}.{metric}", value)
     return data
+
+
+def _check_number_at(where: str, key: str, value, *, low=None) -> None:
+    """A ValueError naming the baseline and ``key`` unless ``value`` is a number (>= ``low``).
+
+    Values are finite (:func:`save_baseline` writes no NaN); a value the run left NaN
+    would have been refused when the baseline was written.
+    """
+    ok = isinstance(value, (int, float)) and not isinstance(value, bool) and math.isfinite(value)
+    if not ok or (low is not None and value < low):
+        bound = "a finite number" if low is None else f"a finite number >= {low}"
+        raise ValueError(f"Invalid baseline {where}: {key!r} should be {bound}. Got: {value!r}")
 
 
 def save_baseline(path, baseline: dict) -> Path:

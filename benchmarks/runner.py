@@ -537,17 +537,18 @@ def _run_locked(profile: Profile, out: Path, *, executor, force, progress, save_
 def write_results(out: Path, table: pd.DataFrame, tuning: pd.DataFrame, metadata: dict) -> dict:
     """Write the results files atomically (metadata last: its presence marks a complete run).
 
-    Returns the metadata written: ``metadata`` with ``rows`` and ``results_sha256``,
-    the row count and SHA-256 of ``results.csv`` by which :func:`read_results` knows
-    the table is the one the run wrote, whole.
+    Returns the metadata written: ``metadata`` with ``rows``, ``results_sha256`` and
+    ``tuning_sha256``, the row count of ``results.csv`` and the SHA-256 of both tables,
+    by which :func:`read_results` knows they are the ones the run wrote, whole.
     """
     results = atomic_write_csv(out / "results.csv", table)
+    tuning_file = atomic_write_csv(out / "tuning.csv", tuning)
     metadata = {
         **metadata,
         "rows": len(table),
         "results_sha256": hashlib.sha256(results.read_bytes()).hexdigest(),
+        "tuning_sha256": hashlib.sha256(tuning_file.read_bytes()).hexdigest(),
     }
-    atomic_write_csv(out / "tuning.csv", tuning)
     try:
         import pyarrow  # noqa: F401
     except ImportError:
@@ -566,6 +567,7 @@ def write_results(out: Path, table: pd.DataFrame, tuning: pd.DataFrame, metadata
 _METADATA_TYPES = {
     "rows": int,
     "results_sha256": str,
+    "tuning_sha256": str,
     "elapsed_s": float,
     "profile": {
         "size": (int, int),
@@ -675,13 +677,21 @@ def read_results(out) -> tuple[pd.DataFrame, pd.DataFrame, dict]:
             UserWarning,
             stacklevel=2,
         )
-    elif hashlib.sha256(data).hexdigest() != recorded:
+    else:
+        _check_digest(results_path, data, recorded)
+    tuning_path = out / "tuning.csv"
+    tuning_data = tuning_path.read_bytes()
+    if "tuning_sha256" in metadata:  # recorded since the tuning table is checked too
+        _check_digest(tuning_path, tuning_data, metadata["tuning_sha256"])
+    tuning = _read_csv(tuning_path, tuning_data) if len(tuning_data) > 1 else pd.DataFrame()
+    return table, tuning, metadata
+
+
+def _check_digest(path: Path, data: bytes, recorded: str) -> None:
+    """A ValueError naming ``path`` unless ``data`` (its bytes) has the recorded SHA-256."""
+    if hashlib.sha256(data).hexdigest() != recorded:
         raise ValueError(
-            f"Invalid results.csv {str(results_path)!r}: its SHA-256 differs from the one "
+            f"Invalid {path.name} {str(path)!r}: its SHA-256 differs from the one "
             "metadata.json records: it was changed after the run; rerun `csm-bench run` into "
             "this directory to rewrite it from its cache"
         )
-    tuning_path = out / "tuning.csv"
-    tuning_data = tuning_path.read_bytes()
-    tuning = _read_csv(tuning_path, tuning_data) if len(tuning_data) > 1 else pd.DataFrame()
-    return table, tuning, metadata

@@ -31,11 +31,15 @@ import math
 
 import numpy as np
 from llvmlite import ir
-from numba import njit, types
+from numba import config, njit, types
 from numba.core import cgutils
 from numba.extending import intrinsic
 
-__all__ = ["combined_edges", "combined_strength"]
+__all__ = ["COMPILED", "combined_edges", "combined_strength"]
+
+#: False under ``NUMBA_DISABLE_JIT=1``: the functions below are then plain Python, in
+#: which ``_add_saturated`` (an LLVM intrinsic) cannot run, so callers take numpy's path.
+COMPILED = not config.DISABLE_JIT
 
 # cache=True: compiled once per machine into __pycache__ (or NUMBA_CACHE_DIR). No fastmath:
 # the float32 strengths must round as numpy's. error_model="numpy": x / 0 is inf, no raise.

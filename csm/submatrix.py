@@ -793,7 +793,17 @@ def _kernel_call(image, backend, differences):
             f"differences. Got: dtype {arr.dtype}, shape {arr.shape}, "
             f"differences={'given' if differences is not None else None}"
         )
-    return (_load_kernel(), as_gray(arr)) if fits else (None, None)
+    if not fits:
+        return None, None
+    kernel = _load_kernel()
+    if not kernel.COMPILED:  # NUMBA_DISABLE_JIT=1: numba's debugging switch
+        if backend == "numba":
+            raise ValueError(
+                "Invalid backend 'numba': numba's compiler is off (NUMBA_DISABLE_JIT=1). "
+                "Got: backend='numba'"
+            )
+        return None, None
+    return kernel, as_gray(arr)
 
 
 @functools.cache

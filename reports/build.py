@@ -685,7 +685,7 @@ def _optimizers(ctx: _Context) -> list:
     path = ctx.results_dir / "optimizers.json"
     if not path.is_file():
         return blocks + [
-            _missing("`optimizers.json` (GA vs random search vs differential evolution, issue 5)")
+            _missing("`optimizers.json` (GA vs random search vs differential evolution)")
         ]
     # Written by `csm-bench optimize --compare`: {"records": csm.convergence_records(...),
     # "final": {...}}, one record per (optimizer, evaluations) with the best fitness so far.

@@ -657,6 +657,18 @@ class TestCli:
         assert self.run(bsds, tmp_path / "o", "--predictions", str(bsds.predictions)) == 0
         assert capsys.readouterr().out.strip().splitlines()[-1] == TestKnownScores.LINE
 
+    def test_out_in_use_is_refused(self, bsds, tmp_path, capsys):
+        from bench_common.lock import lock_directory
+
+        out = tmp_path / "o"
+        out.mkdir()
+        with lock_directory(out):  # another eval-bsds (or run) writing there
+            assert self.run(bsds, out, "--predictions", str(bsds.predictions)) == 2
+        err = capsys.readouterr().err.strip()
+        assert err.startswith("csm-bench eval-bsds: error: Invalid out: ") and "\n" not in err
+        assert "in use by another csm-bench process" in err
+        assert sorted(p.name for p in out.iterdir()) == []
+
     def test_errors_exit_2(self, bsds, tmp_path, capsys):
         code = main(["eval-bsds", "--root", str(tmp_path / "none"), "--method", "canny",
                      "--out", str(tmp_path / "o")])  # fmt: skip
@@ -725,3 +737,29 @@ class TestBsdsTable:
         assert code == 2
         assert "cannot share a table" in capsys.readouterr().err
         assert not (tmp_path / "t" / "table.csv").exists()
+
+    @pytest.mark.parametrize(
+        "edit, message",
+        [
+            ({"protocol": 5}, "'protocol' should be an object. Got: 5"),
+            ({"label": 5}, "an object with a 'label' string"),
+            ({"provenance": {"git": {"commit": 5}}}, "'provenance.git' is malformed"),
+        ],
+    )
+    def test_malformed_summary(self, edit, message, tmp_path, capsys):
+        # A hand-edited summary.json used to end in an AttributeError or TypeError traceback.
+        run = self._runs(tmp_path, capsys)[("canny", False)]
+        summary = json.loads((run / "summary.json").read_text())
+        (run / "summary.json").write_text(json.dumps({**summary, **edit}))
+        assert main(["bsds-table", str(run), "--out", str(tmp_path / "t")]) == 2
+        err = capsys.readouterr().err
+        assert err.count("\n") == 1 and "Invalid run folder" in err and message in err
+        assert not (tmp_path / "t").exists()
+
+    def test_empty_curve(self, tmp_path, capsys):
+        # A thresholds.csv of its header only printed numpy's warning before the error.
+        run = self._runs(tmp_path, capsys)[("canny", False)]
+        (run / "thresholds.csv").write_text("threshold,recall,precision,f\n")
+        assert main(["bsds-table", str(run), "--out", str(tmp_path / "t")]) == 2
+        err = capsys.readouterr().err
+        assert err.count("\n") == 1 and "thresholds.csv holds no row" in err

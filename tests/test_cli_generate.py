@@ -110,6 +110,8 @@ class TestGenerate:
             (["--size", "32by32"], "Invalid --size. Should be HEIGHTxWIDTH"),
             (["--size", "4x4"], "Invalid size. Should be (height, width), integers >= 8"),
             (["--antialias", "0"], "Invalid --antialias"),
+            (["--antialias", "1000"], "Invalid antialias. Should be an integer in [1, 16]"),
+            (["--shapes", "circle,circle"], "Should not repeat a shape. Got: 'circle,circle'"),
             (["--degrade", "blur"], "Invalid --degrade. Should be KIND=LEVEL"),
             (["--degrade", "fog=1"], "Unknown degradation 'fog'"),
             (["--degrade", "jpeg=120"], "Invalid level for jpeg"),
@@ -122,6 +124,17 @@ class TestGenerate:
         assert line.startswith("csm-bench generate: error: ")
         assert message in line
         assert not out.exists()  # nothing written
+
+    def test_count_that_cannot_fit_on_the_disk(self, main, tmp_path, capsys):
+        out = tmp_path / "never"
+        free = shutil.disk_usage(tmp_path).free
+        count = free // (3 * 64 * 64) + 1  # more scenes of 64x64 than the disk holds
+        assert main(["generate", "--out", str(out), "--size", "64", "--shapes", "circle",
+                     "--count", str(count)]) == 2  # fmt: skip
+        line = _error_line(capsys)
+        assert line.startswith(f"csm-bench generate: error: Invalid --count. {count} scenes")
+        assert line.endswith(f"Got: {count} for 1 shape(s)")
+        assert not out.exists()
 
     def test_out_is_a_file(self, main, tmp_path, capsys):
         target = tmp_path / "file"

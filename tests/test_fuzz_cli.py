@@ -264,6 +264,9 @@ class TestRunOptions:
             (["--workers", "0"], ["Invalid workers", "Got: 0"]),
             (["--workers", "-3"], ["Invalid workers", "Got: -3"]),
             (["--executor", "dask", "--workers", "0"], ["Invalid workers", "Got: 0"]),
+            # One process per pending task, about 250 MiB each: it used to fork on and on.
+            (["--workers", "100000"], ["Invalid workers", "4 per core", "Got: 100000"]),
+            (["--executor", "dask", "--workers", "100000"], ["Invalid workers", "4 per core"]),
             (["--scheduler", "nonsense"], ["Invalid scheduler", "'nonsense'"]),
             (["--scheduler", "localhost:8786"], ["Invalid scheduler", "'localhost:8786'"]),
         ],

@@ -471,6 +471,34 @@ class TestCli:
         assert main(["models", "list"]) == 1
         assert "NO RECORD" in capsys.readouterr().out
 
+    @pytest.mark.parametrize("sha256", [5, None, ["0"]])
+    def test_list_flags_a_record_whose_hash_is_not_text(
+        self, sha256, monkeypatch, capsys, tmp_path
+    ):
+        # An int or null used to end in "TypeError: 'int' object is not subscriptable".
+        (tmp_path / "hed_bsds500.onnx").write_bytes(b"x")
+        model_cache.record_path(tmp_path / "hed_bsds500.onnx").write_text(
+            json.dumps({"sha256": sha256})
+        )
+        monkeypatch.setenv(model_cache.CACHE_ENV, str(tmp_path))
+        assert main(["models", "list"]) == 1
+        out, err = capsys.readouterr()
+        assert "NO RECORD" in out and err == ""
+
+    def test_list_goes_on_past_what_is_not_a_file(self, monkeypatch, capsys, tmp_path):
+        # A dangling link or a folder named *.onnx used to stop the listing at
+        # "[Errno 2] No such file or directory", after its first line.
+        (tmp_path / "a.onnx").symlink_to(tmp_path / "gone.onnx")
+        (tmp_path / "b.onnx").mkdir()
+        (tmp_path / "c.onnx").write_bytes(b"x")
+        monkeypatch.setenv(model_cache.CACHE_ENV, str(tmp_path))
+        assert main(["models", "list"]) == 1
+        out, err = capsys.readouterr()
+        lines = out.splitlines()
+        assert err == "" and len(lines) == 4
+        assert all("NOT A FILE" in line for line in lines[1:3])
+        assert "c.onnx" in lines[3] and "NO RECORD" in lines[3]
+
     @pytest.mark.parametrize(
         ("self_check", "status"),
         [

@@ -183,6 +183,16 @@ class TestLimits:
         one_line_error(code, err, "Invalid --thresholds", "[1, 1000]", f"Got: {thresholds}")
         assert not out.exists()
 
+    @pytest.mark.parametrize("max_dist", ["1000", "0.06", "nan", "0"])
+    def test_max_dist(self, max_dist, bsds, tmp_path, capsys):
+        # 1000 used to ask numpy for 244 GiB (a MemoryError traceback); 10 took 2.5 GB
+        # on a 40 x 50 image, and scores no differently from 1 (the whole diagonal).
+        out = tmp_path / "out"
+        argv = ["eval-bsds", "--root", bsds.root, "--predictions", bsds.predictions]
+        code, _, err = run_cli([*argv, "--max-dist", max_dist, "--out", out], capsys)
+        one_line_error(code, err, "Invalid --max-dist", "(0, 0.05]", "Got: ")
+        assert not out.exists()
+
     def test_blur_in_generate(self, tmp_path, capsys):
         out = tmp_path / "out"
         code, _, err = run_cli(["generate", "--out", out, "--degrade", "blur=1e300"], capsys)
@@ -396,3 +406,20 @@ class TestNonFinite:
             code, _, err = run_cli(["detect", path, "--out", out], capsys)
         one_line_error(code, err, "Invalid image", "nan.tiff", "NaN or infinity")
         assert not out.exists()
+
+
+class TestDetectSameStem:
+    def test_images_of_one_stem_keep_their_own_maps(self, tmp_path, capsys):
+        # a.png and a.jpg both wrote a_csm.png: the second silently replaced the first.
+        folder, out = tmp_path / "photos", tmp_path / "out"
+        folder.mkdir()
+        cv2.imwrite(str(folder / "a.png"), GRAY)
+        cv2.imwrite(str(folder / "a.jpg"), GRAY[:20])
+        cv2.imwrite(str(folder / "b.png"), GRAY)
+        code, out_text, err = run_cli(["detect", folder, "--out", out], capsys)
+        assert code == 0, err
+        assert "3 image(s)" in out_text
+        names = files(out)
+        assert {"a.png_csm.png", "a.jpg_csm.png", "b_csm.png"} <= set(names)
+        assert not any(name.startswith("a_") for name in names)
+        assert read_image(out / "a.jpg_csm.png").shape == (20, 50)

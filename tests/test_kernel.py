@@ -3,6 +3,9 @@
 from __future__ import annotations
 
 import math
+import os
+import subprocess
+import sys
 
 import numpy as np
 import pytest
@@ -154,6 +157,31 @@ class TestBackends:
             combined_strength(img, [], backend="numba")
         with pytest.raises(ValueError, match="empty"):
             combined_edges(np.zeros((0, 4), np.uint8), [(2, 2, 1.0)], backend="numba")
+
+    def test_numpy_path_when_numba_does_not_compile(self, monkeypatch):
+        img = np.random.default_rng(7).integers(0, 256, (12, 14), dtype=np.uint8)
+        expected = combined_edges(img, [(4, 2, 30.0)], backend="numpy")
+        monkeypatch.setattr(_kernel, "COMPILED", False)
+        monkeypatch.setattr(_kernel, "combined_edges", lambda *a, **k: pytest.fail("kernel"))
+        np.testing.assert_array_equal(combined_edges(img, [(4, 2, 30.0)]), expected)
+        with pytest.raises(ValueError, match=r"backend 'numba'.*NUMBA_DISABLE_JIT=1"):
+            combined_edges(img, [(4, 2, 30.0)], backend="numba")
+
+    def test_numba_disable_jit(self):
+        # numba's debugging switch used to end every uint8 call in "NotImplementedError:
+        # <intrinsic _add_saturated> is not usable in pure-python".
+        code = (
+            "import numpy as np, csm; from csm import _kernel; assert not _kernel.COMPILED; "
+            "img = np.arange(64, dtype=np.uint8).reshape(8, 8) * 3; "
+            "print(int(csm.combined_edges(img, [(2, 2, 5.0)]).sum()))"
+        )
+        env = {**os.environ, "NUMBA_DISABLE_JIT": "1"}
+        done = subprocess.run(
+            [sys.executable, "-c", code], capture_output=True, text=True, env=env, timeout=120
+        )
+        assert done.returncode == 0, done.stderr
+        img = np.arange(64, dtype=np.uint8).reshape(8, 8) * 3
+        assert int(done.stdout) == int(combined_edges(img, [(2, 2, 5.0)], backend="numpy").sum())
 
     def test_kernel_is_cached_on_disk(self):
         # cache=True: a fresh process loads the machine code instead of compiling it.

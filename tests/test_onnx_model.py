@@ -283,6 +283,18 @@ class TestToml:
         with pytest.raises(ValueError, match="Model description not found"):
             OnnxEdgeModel.from_toml(tmp_path / "none.toml")
 
+    def test_not_utf8_names_the_file(self, tmp_path):
+        # A PNG given as the description used to say only "'utf-8' codec can't decode".
+        path = tmp_path / "photo.png"
+        path.write_bytes(b"\x89PNG\r\n")
+        with pytest.raises(ValueError, match=r"Invalid model description .*photo.png: not UTF-8"):
+            OnnxEdgeModel.from_toml(path)
+
+    @pytest.mark.parametrize("model", [None, 5])
+    def test_not_a_path(self, model):
+        with pytest.raises(ValueError, match=f"Invalid model. Should be the path .* Got: {model}"):
+            baselines.get("onnx", model=model)
+
     def test_missing_model_file(self, tmp_path):
         toml = self._write(tmp_path, 'path = "gone.onnx"\n')
         with pytest.raises(ValueError, match=r"ONNX model file not found: .*gone.onnx"):

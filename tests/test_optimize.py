@@ -573,6 +573,32 @@ def files(tmp_path):
 
 
 class TestCli:
+    def test_workers_run_on_the_suites_executor(self, files, monkeypatch, capsys):
+        # --workers 2 evaluates on benchmarks.executor.LocalExecutor (workers that die
+        # with the parent), and finds what one process finds.
+        from benchmarks import executor
+
+        started = []
+        real = executor.LocalExecutor.__init__
+
+        def spy(self, *, workers=None):
+            started.append(workers)
+            real(self, workers=workers)
+
+        monkeypatch.setattr(executor.LocalExecutor, "__init__", spy)
+        tmp, _, _ = files
+        best = {}
+        for workers in ("1", "2"):
+            out = tmp / f"out{workers}"
+            argv = ["optimize", str(tmp / "img.png"), "--out", str(out), "--truth",
+                    str(tmp / "truth.png"), "--population", "6", "--generations", "2",
+                    "--workers", workers]  # fmt: skip
+            assert _main(argv, monkeypatch) == 0
+            best[workers] = json.loads((out / "best_configs.json").read_text())
+        assert started == [1, 2]
+        assert best["1"]["configs"] == best["2"]["configs"]
+        assert best["1"]["fitness"] == best["2"]["fitness"]
+
     def test_end_to_end(self, files, monkeypatch, capsys):
         from baselines.csm_detector import load_preset
 

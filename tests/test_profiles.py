@@ -65,6 +65,21 @@ class TestMaxDist:
         assert load_profile(_profile(tmp_path, top="max_dist = 2\n")).max_dist == 2.0
 
 
+class TestShapes:
+    @pytest.mark.parametrize(
+        "shape, shown", [('["circle"]', "['circle']"), ("{a = 1}", "{'a': 1}")]
+    )
+    def test_not_a_string(self, tmp_path, shown, shape):
+        # A list or a table as a shape used to end in "TypeError: unhashable type".
+        path = tmp_path / "p.toml"
+        path.write_text(PROFILE.format(method="sobel", tune="false").replace('"circle"', shape))
+        with pytest.raises(ValueError) as info:
+            load_profile(path)
+        assert str(info.value).startswith(
+            f"Invalid profile {path}: scenes[0]: Unknown shape {shown}."
+        )
+
+
 class TestTune:
     def test_tune_with_nothing_to_tune(self, tmp_path, monkeypatch):
         monkeypatch.setitem(registry._REGISTRY, "flat", Flat)

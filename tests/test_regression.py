@@ -277,6 +277,37 @@ class TestSaveLoad:
         with pytest.raises(ValueError, match="no tolerance of every metric for 'csm'"):
             load_baseline(tmp_path / "b.json")
 
+    @pytest.mark.parametrize(
+        "path, value, message",
+        [
+            (("values", "csm", KEY), 5, f"'values.csm.{KEY}' should be an object. Got: 5"),
+            (("values", "csm"), [1], "'values.csm' should be an object. Got: [1]"),
+            (("values", "csm", KEY, "f1"), None, "should be a finite number. Got: None"),
+            (("values", "csm", KEY, "f1"), "x", "should be a finite number. Got: 'x'"),
+            (("tolerances", "csm", "f1"), None, "'tolerances.csm.f1' should be a finite number"),
+            (("tolerances", "csm", "f1"), -1, "should be a finite number >= 0. Got: -1"),
+            (("metrics", "f1"), 5, "'metrics.f1' should be an object. Got: 5"),
+            (("methods", "csm"), 5, "'methods.csm' should be an object. Got: 5"),
+            (("methods", "csm", "exact"), "yes", "'methods.csm.exact' should be true or false"),
+            (("spread", "hed"), 5, "'spread.hed' should be an object. Got: 5"),
+            (("cpu",), 5, "'cpu' should be an object. Got: 5"),
+        ],
+    )
+    def test_malformed_entry_names_its_key(self, path, value, message, tmp_path):
+        # Hand-edited baselines used to fail after the run, with a traceback
+        # (TypeError, AttributeError) or a float() error naming no file.
+        base = json.loads(json.dumps(baseline_from_table(_table())))
+        base["spread"]["hed"] = {}
+        *parents, last = path
+        target = base
+        for key in parents:
+            target = target[key]
+        target[last] = value
+        (tmp_path / "b.json").write_text(json.dumps(base))
+        with pytest.raises(ValueError, match="Invalid baseline .*b.json") as info:
+            load_baseline(tmp_path / "b.json")
+        assert message in str(info.value)
+
 
 class TestCompare:
     @pytest.fixture
@@ -594,6 +625,19 @@ class TestCheckBites:
             assert f"--baseline is a directory: {str(tmp_path)!r}" in err
             assert f"--baseline {tmp_path / 'a.baseline.json'} --update-baseline`" in err
         assert not (tmp_path / "a").exists()
+
+    def test_cli_update_baseline_below_a_file(self, tmp_path, capsys):
+        # Used to run the whole profile, then fail at "[Errno 17] File exists".
+        (tmp_path / "file").write_text("x")
+        baseline = tmp_path / "file" / "b.json"
+        argv = ["bench", "--profile", str(_profile_file(tmp_path, "a", 1.0))]
+        argv += ["--out", str(tmp_path / "a"), "--baseline", str(baseline), "--update-baseline"]
+        assert main([*argv, *_FAST]) == 2
+        assert capsys.readouterr().err == (
+            f"csm-bench bench: error: Invalid --baseline. Should be in a directory, and "
+            f"{str(tmp_path / 'file')!r} is a file. Got: {str(baseline)!r}\n"
+        )
+        assert not (tmp_path / "a").exists()  # refused before the run
 
     def test_cli_custom_profile_writes_beside_its_file(self, tmp_path, capsys):
         # The name inside the profile never makes a path: "../" goes nowhere.

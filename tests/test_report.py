@@ -607,6 +607,17 @@ class TestReadResults:
             read_results(tmp_path)
         assert str(path) in str(info.value)
 
+    def test_edited_tuning_table(self, tmp_path):
+        tuning = pd.DataFrame({"label": ["csm", "csm"], "value": [1.0, 2.0], "score": [0.5, 0.6]})
+        table = _table(groups=("shapes",))
+        write_results(tmp_path, table, tuning, _metadata(table))
+        path = tmp_path / "tuning.csv"
+        assert len(read_results(tmp_path)[1]) == 2
+        path.write_text("".join(path.read_text().splitlines(keepends=True)[:-1]))  # truncated
+        with pytest.raises(ValueError, match=r"tuning\.csv'?: its SHA-256 differs") as info:
+            read_results(tmp_path)
+        assert str(path) in str(info.value)
+
     def test_older_directory_without_sha256_is_read_with_a_warning(self, tmp_path):
         _written(tmp_path, results_sha256=_DROP)
         with pytest.warns(UserWarning, match="records no results_sha256.*row count only"):
@@ -704,6 +715,21 @@ class TestCli:
             f"report: {tmp_path / 'r' / 'report.html'}",
         ]
         assert (tmp_path / "r" / "report.html").is_file()
+
+    def test_results_directory_in_use_is_refused(self, tmp_path, capsys):
+        from bench_common.lock import lock_directory
+
+        results = _written(tmp_path / "results")
+        with lock_directory(results):  # a run writing there
+            assert main(["report", str(results)]) == 2
+            err = capsys.readouterr().err.strip()
+            assert err.startswith("csm-bench report: error: Invalid RESULTS_DIR: ")
+            assert "in use by another csm-bench process" in err and "\n" not in err
+            assert not (results / "report").exists()
+            # A report written elsewhere only reads the directory: it is not refused.
+            assert main(["report", str(results), "--out", str(tmp_path / "r")]) == 0
+        assert main(["report", str(results)]) == 0
+        assert (results / "report" / "report.md").is_file()
 
     def test_not_a_results_directory(self, tmp_path, capsys):
         assert main(["report", str(tmp_path)]) == 2

@@ -28,7 +28,7 @@ MODES = st.sampled_from(["raw", "rms"])
 
 
 def brute_force_strength(f, m, n, mode="raw", seams=False):
-    """The paper's rule with explicit loops over tiles and pairs, from the issue's text."""
+    """The paper's rule with explicit loops over tiles and pairs, from the paper's text."""
     f = np.asarray(f, dtype=np.float64)
     height, width = f.shape
     out = np.zeros((height, width))

@@ -9,6 +9,7 @@ side by side when they were scored on the same split under the same protocol
 from __future__ import annotations
 
 import json
+import warnings
 from pathlib import Path
 
 import numpy as np
@@ -48,7 +49,12 @@ def load_run(directory) -> tuple[dict, Summary]:
     directory = Path(directory)
     try:
         record = json.loads((directory / "summary.json").read_text(encoding="utf-8"))
-        curve = np.loadtxt(directory / "thresholds.csv", delimiter=",", skiprows=1, ndmin=2)
+        _check_record(record)
+        with warnings.catch_warnings():  # an empty table: refused below, not warned about
+            warnings.simplefilter("ignore", UserWarning)
+            curve = np.loadtxt(directory / "thresholds.csv", delimiter=",", skiprows=1, ndmin=2)
+        if curve.shape[0] == 0:
+            raise ValueError("thresholds.csv holds no row")
         scores = {k: record[k] for k in Summary.__dataclass_fields__ if k in record}
         summary = Summary(
             **scores,
@@ -63,6 +69,18 @@ def load_run(directory) -> tuple[dict, Summary]:
             f"({type(exc).__name__}: {exc})"
         ) from None
     return record, summary
+
+
+def _check_record(record) -> None:
+    """A TypeError unless ``record`` has the types :func:`compare_runs` reads."""
+    if not isinstance(record, dict) or not isinstance(record.get("label"), str):
+        raise TypeError("summary.json should be an object with a 'label' string")
+    for key in ("protocol", "provenance"):
+        if not isinstance(record.get(key, {}), dict):
+            raise TypeError(f"summary.json's {key!r} should be an object. Got: {record[key]!r}")
+    git = record.get("provenance", {}).get("git") or {}
+    if not isinstance(git, dict) or not isinstance(git.get("commit", ""), str):
+        raise TypeError(f"summary.json's 'provenance.git' is malformed. Got: {git!r}")
 
 
 def _name(record: dict) -> str:

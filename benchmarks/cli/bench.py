@@ -104,7 +104,9 @@ def _baseline_file(args) -> Path:
             f"e.g. {str(example)!r}; create it with "
             f"`{_command(args, '--update-baseline', baseline=example)}`."
         )
-    if not args.update_baseline and not path.is_file():
+    if args.update_baseline:  # written after the run: refuse a path below a file now
+        check_out_dir(path, option="--baseline", file=True)
+    elif not path.is_file():
         raise CliError(
             f"No baseline at {str(path)!r}: the metrics regression check of profile "
             f"{args.profile!r} expects its baseline JSON file there. Create it with "

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import contextlib
 from pathlib import Path
 
 
@@ -33,6 +34,29 @@ def check_out_dir(path, *, option: str = "--out", file: bool = False) -> Path:
                 f"Got: {str(path)!r}"
             )
     return path
+
+
+@contextlib.contextmanager
+def locked_out(folder, *, name: str = "out"):
+    """``with locked_out(folder)``: create ``folder`` and hold its lock while the block runs.
+
+    Another csm-bench process writing the same folder is refused at once
+    (:func:`bench_common.lock.lock_directory`). A folder this call created is removed
+    again when the block fails before writing anything into it.
+    """
+    from bench_common.lock import lock_directory
+
+    folder = Path(folder)
+    created = not folder.exists()
+    folder.mkdir(parents=True, exist_ok=True)
+    try:
+        with lock_directory(folder, name=name):
+            yield folder
+    except BaseException:
+        if created:
+            with contextlib.suppress(OSError):  # not empty: keep what was written
+                folder.rmdir()
+        raise
 
 
 def add_executor_args(parser) -> None:

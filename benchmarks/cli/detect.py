@@ -114,7 +114,16 @@ def _detect(detector, image: np.ndarray, *, method: str, path: Path) -> np.ndarr
     return thin_edges(strength, threshold=detector.params["threshold"])
 
 
-def _outputs(path: Path, image: np.ndarray, detectors: dict) -> tuple[dict, np.ndarray]:
+def _output_stems(paths: list[Path]) -> dict[Path, str]:
+    """The prefix of each image's output files: its stem, or its whole name when another
+    image has the same stem (``a.png`` and ``a.jpg`` would overwrite each other's maps)."""
+    from collections import Counter
+
+    counts = Counter(p.stem for p in paths)
+    return {p: p.stem if counts[p.stem] == 1 else p.name for p in paths}
+
+
+def _outputs(path: Path, image: np.ndarray, detectors: dict, stem: str) -> tuple[dict, np.ndarray]:
     """The files of one image (name -> PNG bytes) and its panel, all computed before
     any is written: an image that fails leaves no file."""
     from benchmarks.imageio import encode_png
@@ -124,12 +133,12 @@ def _outputs(path: Path, image: np.ndarray, detectors: dict) -> tuple[dict, np.n
     for name, detector in detectors.items():
         edges = _detect(detector, image, method=name, path=path)
         overlay = _overlay(image, edges)
-        files[f"{path.stem}_{name}.png"] = encode_png(edges.astype(np.uint8) * 255)
-        files[f"{path.stem}_{name}_overlay.png"] = encode_png(overlay)
+        files[f"{stem}_{name}.png"] = encode_png(edges.astype(np.uint8) * 255)
+        files[f"{stem}_{name}_overlay.png"] = encode_png(overlay)
         tiles.append(overlay)
         titles.append(name)
     panel = _panel(tiles, titles)
-    files[f"{path.stem}_panel.png"] = encode_png(panel)
+    files[f"{stem}_panel.png"] = encode_png(panel)
     return files, panel
 
 
@@ -155,6 +164,7 @@ def run(args) -> int:
 
     from tqdm.auto import tqdm
 
+    stems = _output_stems(paths)
     sheet_rows, failures = [], []
     for path in tqdm(paths, desc="detect", unit="image", disable=len(paths) == 1):
         try:
@@ -164,7 +174,7 @@ def run(args) -> int:
                 raise
             failures.append(f"{display_name(path.name)}: {exc}")
             continue
-        files, panel = _outputs(path, image, detectors)
+        files, panel = _outputs(path, image, detectors, stems[path])
         for name, data in files.items():
             atomic_write_bytes(args.out / name, data)
         sheet_rows.append(_sheet_row(panel))

@@ -5,9 +5,9 @@ from __future__ import annotations
 from pathlib import Path
 
 from .. import provenance
-from ..limits import MAX_THRESHOLDS
+from ..limits import MAX_BSDS_MAX_DIST, MAX_THRESHOLDS
 from . import CliError
-from .common import add_executor_args, check_out_dir
+from .common import add_executor_args, check_out_dir, locked_out
 from .detect import parse_params
 
 HELP = "Evaluate a method (or a folder of PNG maps) on BSDS500: ODS, OIS, AP, R50."
@@ -51,7 +51,8 @@ def add_parser(subparsers) -> None:
         "--max-dist",
         type=float,
         default=0.0075,
-        help="matching tolerance, fraction of the image diagonal (default: 0.0075)",
+        help=f"matching tolerance, fraction of the image diagonal, at most {MAX_BSDS_MAX_DIST} "
+        "(default: 0.0075)",
     )
     p.add_argument(
         "--nms",
@@ -65,12 +66,6 @@ def add_parser(subparsers) -> None:
 
 
 def run(args) -> int:
-    from bench_common.atomic import atomic_write_csv, atomic_write_json
-    from benchmarks.bsds.evaluate import image_best
-    from benchmarks.bsds.plots import plot_pr_curves
-    from benchmarks.bsds.runner import evaluate_split
-    from benchmarks.imageio import display_name
-
     if args.param and args.predictions is not None:
         raise CliError("--param applies to --method, not to --predictions")
     if args.limit is not None and args.limit < 1:
@@ -80,8 +75,25 @@ def run(args) -> int:
             f"Invalid --thresholds. Should be in [1, {MAX_THRESHOLDS}] (the standard is 99). "
             f"Got: {args.thresholds}"
         )
+    if not 0 < args.max_dist <= MAX_BSDS_MAX_DIST:  # NaN fails too
+        raise CliError(
+            f"Invalid --max-dist. Should be in (0, {MAX_BSDS_MAX_DIST}] (the standard is "
+            f"0.0075; the memory grows with its square). Got: {args.max_dist}"
+        )
     check_out_dir(args.out)
     params = parse_params(args.param, [args.method])[args.method] if args.method else None
+    with locked_out(args.out):
+        return _evaluate(args, params)
+
+
+def _evaluate(args, params) -> int:
+    """Evaluate into ``args.out`` (locked by the caller) and write the results files."""
+    from bench_common.atomic import atomic_write_csv, atomic_write_json
+    from benchmarks.bsds.evaluate import image_best
+    from benchmarks.bsds.plots import plot_pr_curves
+    from benchmarks.bsds.runner import evaluate_split
+    from benchmarks.imageio import display_name
+
     out: Path = args.out
     result = evaluate_split(
         args.root,

@@ -8,7 +8,9 @@ Each scene is four files in ``--out``: ``<shape>_<seed>.png`` (image),
 from __future__ import annotations
 
 import argparse
+import shutil
 import sys
+from pathlib import Path
 
 from tqdm import tqdm
 
@@ -105,6 +107,23 @@ def _steps(items: list[str]) -> list[tuple[str, float]]:
     return steps
 
 
+def _check_room(out: Path, *, count: int, shapes: int, size: tuple[int, int]) -> None:
+    """A CliError naming --count when the scenes cannot fit on the disk that holds ``out``.
+
+    A scene's files (image, contour, mask PNGs and a JSON sidecar) take at most about
+    three bytes a pixel: PNG never grows uint8 data by more than a few bytes per row.
+    """
+    folder = next(f for f in (out, *out.parents) if f.exists())
+    free = shutil.disk_usage(folder).free
+    need = count * shapes * (3 * size[0] * size[1] + 4096)
+    if need > free:
+        raise CliError(
+            f"Invalid --count. {count * shapes} scenes of {size[0]}x{size[1]} need up to "
+            f"{need / 1e9:.3g} GB and {str(folder)!r} has {free / 1e9:.3g} GB free. "
+            f"Got: {count} for {shapes} shape(s)"
+        )
+
+
 def run(args) -> int:
     import synthetic
     from benchmarks.imageio import display_name
@@ -115,6 +134,8 @@ def run(args) -> int:
     for shape in shapes:
         if shape not in synthetic.SHAPES:
             raise unknown_name_error("shape", shape, synthetic.SHAPES)
+    if len(set(shapes)) != len(shapes):  # the same files would be written twice
+        raise CliError(f"Invalid --shapes. Should not repeat a shape. Got: {args.shapes!r}")
     count = _integer(args.count, "--count", minimum=1)
     seed = _integer(args.seed, "--seed", minimum=0)
     antialias = _integer(args.antialias, "--antialias", minimum=1)
@@ -122,10 +143,13 @@ def run(args) -> int:
     steps = _steps(args.degrade)
     # Fail on a bad size, level or shape parameter before anything is written.
     synthetic.apply_degradations(
-        synthetic.make_scene(shapes[0], size=size, seed=seed).image, steps, seed=seed
+        synthetic.make_scene(shapes[0], size=size, seed=seed, antialias=antialias).image,
+        steps,
+        seed=seed,
     )
 
     out = check_out_dir(args.out)
+    _check_room(out, count=count, shapes=len(shapes), size=size)
     written = 0
     with tqdm(total=len(shapes) * count, desc="generate", unit="scene", file=sys.stderr) as bar:
         for shape in shapes:

@@ -71,6 +71,8 @@ def _build_hed(args) -> int:
 def _list(args) -> int:
     from baselines.model_cache import cache_dir
 
+    from ..imageio import display_name
+
     directory = cache_dir()
     print(f"model cache: {directory}")
     found = sorted(directory.glob("*.onnx")) if directory.is_dir() else []
@@ -80,9 +82,14 @@ def _list(args) -> int:
         print("  (empty: run `csm-bench models build-hed`)")
     healthy = True
     for path in models:
+        if not path.is_file():  # a dangling link or a folder: say so, list the others
+            healthy = False
+            print(f"  {display_name(path.name):28s} NOT A FILE (remove it, then build again)")
+            continue
         digest, status, ok = _status(path)
         healthy &= ok
-        print(f"  {path.name:28s} {path.stat().st_size / 1e6:8.1f} MB  {digest}  {status}")
+        name = display_name(path.name)
+        print(f"  {name:28s} {path.stat().st_size / 1e6:8.1f} MB  {digest}  {status}")
     return 0 if healthy else 1
 
 

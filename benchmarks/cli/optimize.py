@@ -23,6 +23,7 @@ import numpy as np
 
 from bench_common.atomic import atomic_save_figure
 
+from ..executor import LocalExecutor
 from . import CliError
 from .common import check_out_dir
 
@@ -191,9 +192,31 @@ def _plot_optimizers(records, path) -> None:
     atomic_save_figure(fig, path)
 
 
-def run(args) -> int:
+def _run_optimizers(image, optimizers, generations: int, settings: dict) -> dict:
+    """``{name: csm.optimize(...)}`` for each optimiser, with a progress bar each."""
     from tqdm.auto import tqdm
 
+    import csm
+
+    results = {}
+    for name in optimizers:
+        # The bar opens at the first generation, so argument errors print alone.
+        bars = []
+
+        def advance(_row, name=name, bars=bars):
+            if not bars:
+                bars.append(tqdm(total=generations, desc=f"optimize ({name})", unit="gen"))
+            bars[0].update()
+
+        try:
+            results[name] = csm.optimize(image, optimizer=name, callback=advance, **settings)
+        finally:
+            for bar in bars:
+                bar.close()
+    return results
+
+
+def run(args) -> int:
     import csm
     from bench_common.atomic import atomic_write_json
     from benchmarks.imageio import display_name, read_image
@@ -235,21 +258,13 @@ def run(args) -> int:
     optimizers = [args.optimizer]
     if args.compare:
         optimizers += [o for o in OPTIMIZERS if o != args.optimizer]
-    results = {}
-    for name in optimizers:
-        # The bar opens at the first generation, so argument errors print alone.
-        bars = []
-
-        def advance(_row, name=name, bars=bars):
-            if not bars:
-                bars.append(tqdm(total=args.generations, desc=f"optimize ({name})", unit="gen"))
-            bars[0].update()
-
-        try:
-            results[name] = csm.optimize(image, optimizer=name, callback=advance, **settings)
-        finally:
-            for bar in bars:
-                bar.close()
+    # Worker processes come from the suite's executor, whose workers die with this
+    # process (kill -9 included) and leave Ctrl-C and SIGTERM to it; the fitness is
+    # chunked by the worker count either way, so the result is the same.
+    with LocalExecutor(workers=args.workers or 1) as pool:
+        results = _run_optimizers(
+            image, optimizers, args.generations, {**settings, "executor": pool}
+        )
     result = results[args.optimizer]
 
     out = args.out

@@ -2,7 +2,10 @@
 
 from __future__ import annotations
 
+import contextlib
 from pathlib import Path
+
+from bench_common.lock import lock_directory
 
 from .common import check_out_dir
 
@@ -33,7 +36,13 @@ def run(args) -> int:
 
     if args.out is not None:
         check_out_dir(args.out)
-    paths = build_report(args.results_dir, out=args.out)
+    results_dir = Path(args.results_dir)
+    out = results_dir / "report" if args.out is None else Path(args.out)
+    # A report written into its results directory waits for no run: one writing there
+    # holds the directory's lock, and the report is refused rather than mixed with it.
+    inside = results_dir.is_dir() and out.resolve().is_relative_to(results_dir.resolve())
+    with lock_directory(results_dir, name="RESULTS_DIR") if inside else contextlib.nullcontext():
+        paths = build_report(results_dir, out=out)
     print(f"report: {display_name(paths['markdown'])}")
     print(f"report: {display_name(paths['html'])}")
     return 0
