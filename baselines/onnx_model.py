@@ -168,17 +168,21 @@ def get_session(path, *, threads: int = 1, optimization: str | None = None):
     ValueError
         When the file is missing or onnxruntime cannot load it.
     """
-    threads = _check_threads(threads)
-    optimization = session_optimization(optimization)
-    path = Path(path)
-    if not path.is_file():
-        raise ValueError(f"ONNX model file not found: {path}")
+    path, threads, optimization = _session_args(path, threads, optimization)
     st = path.stat()
     key = (str(path.resolve()), st.st_size, st.st_mtime_ns, threads, optimization)
     session = _SESSIONS.get(key)
     if session is None:
         session = _SESSIONS[key] = open_session(path, threads=threads, optimization=optimization)
     return session
+
+
+def _session_args(path, threads, optimization) -> tuple[Path, int, str]:
+    """The checked arguments of :func:`get_session` and :func:`open_session`."""
+    path = Path(path)
+    if not path.is_file():
+        raise ValueError(f"ONNX model file not found: {path}")
+    return path, _check_threads(threads), session_optimization(optimization)
 
 
 def open_session(path, *, threads: int = 1, optimization: str | None = None):
@@ -193,11 +197,7 @@ def open_session(path, *, threads: int = 1, optimization: str | None = None):
     ValueError
         When the file is missing or onnxruntime cannot load it, or an argument is invalid.
     """
-    threads = _check_threads(threads)
-    optimization = session_optimization(optimization)
-    path = Path(path)
-    if not path.is_file():
-        raise ValueError(f"ONNX model file not found: {path}")
+    path, threads, optimization = _session_args(path, threads, optimization)
     ort = require("onnxruntime")
     options = ort.SessionOptions()
     options.intra_op_num_threads = threads

@@ -844,6 +844,14 @@ def _check_options(image, threshold_mode, seams, differences) -> None:
     differences._check_source(image)
 
 
+def _dispatch(image, configs, threshold_mode, seams, differences, backend):
+    """The checked configs, and the compiled kernel with its gray frame (or None, None)."""
+    configs = _coerce_configs(configs)
+    _check_options(image, threshold_mode, seams, differences)
+    kernel, gray = _kernel_call(image, backend, differences)
+    return configs, kernel, gray
+
+
 def combined_strength(
     image,
     configs,
@@ -863,9 +871,7 @@ def combined_strength(
     -------
     ndarray of float32, shape (H, W)
     """
-    configs = _coerce_configs(configs)
-    _check_options(image, threshold_mode, seams, differences)
-    kernel, gray = _kernel_call(image, backend, differences)
+    configs, kernel, gray = _dispatch(image, configs, threshold_mode, seams, differences, backend)
     if kernel is not None:
         return kernel.combined_strength(
             gray,
@@ -927,9 +933,7 @@ def combined_edges(
     >>> combined_edges(img, [(6, 2, 100), (2, 6, 100)]).sum()
     np.int64(11)
     """
-    configs = _coerce_configs(configs)
-    _check_options(image, threshold_mode, seams, differences)
-    kernel, gray = _kernel_call(image, backend, differences)
+    configs, kernel, gray = _dispatch(image, configs, threshold_mode, seams, differences, backend)
     if kernel is not None:
         return kernel.combined_edges(
             gray,
