@@ -14,7 +14,10 @@ import cv2
 import numpy as np
 import scipy.io
 
+from bench_common.atomic import atomic_write_bytes
 from bench_common.checks import check_int
+
+from ..imageio import encode_png
 
 __all__ = ["SYNTHETIC_SHAPE", "write_bsds", "write_synthetic_bsds"]
 
@@ -43,7 +46,9 @@ def write_bsds(root: Path, items: dict, *, split: str = "val") -> Path:
     truths.mkdir(parents=True)
     for image_id, (image, boundaries) in items.items():
         bgr = np.ascontiguousarray(image[:, :, ::-1])
-        cv2.imwrite(str(images / f"{image_id}.jpg"), bgr, [cv2.IMWRITE_JPEG_QUALITY, 100])
+        # Through bytes, as every file the suite writes: OpenCV never sees a file name.
+        _, jpeg = cv2.imencode(".jpg", bgr, [cv2.IMWRITE_JPEG_QUALITY, 100])
+        atomic_write_bytes(images / f"{image_id}.jpg", jpeg.tobytes())
         cells = np.empty((1, len(boundaries)), dtype=object)
         for k, boundary in enumerate(boundaries):
             # Regions numbered from 1, a new one below each boundary pixel (the loader
@@ -116,5 +121,6 @@ def write_synthetic_bsds(
         image_id = f"{i + 1:03d}"
         items[image_id] = (image, boundaries)
         soft = normalise_strength(canny.strength(image))
-        cv2.imwrite(str(predictions / f"{image_id}.png"), np.round(soft * 255).astype(np.uint8))
+        png = encode_png(np.round(soft * 255).astype(np.uint8))
+        atomic_write_bytes(predictions / f"{image_id}.png", png)
     return write_bsds(folder / "bsds", items), predictions
