@@ -3,7 +3,10 @@
 Run with ``python -m pytest benchmarks/bench_optimize.py --benchmark-only``. The
 target: population 50 x 50 generations x 3 configurations on a 512 x 512 image in
 under 5 s of wall time on a 2-core machine, "paper" fitness. Each benchmark stores the
-evaluations per second in ``extra_info``.
+evaluations per second in ``extra_info``. One generation is timed on both backends of
+the fitness's contour maps (the compiled kernel, ``auto``, and cached numpy tile
+distances), on the 512 x 512 image and on the 36 scenes the ``rational`` preset is
+tuned on (``benchmarks/tune_defaults.py``).
 """
 
 from __future__ import annotations
@@ -12,6 +15,7 @@ import numpy as np
 import pytest
 
 import synthetic
+from benchmarks.tune_defaults import tuning_scenes
 from csm import optimize
 from csm._fitness import ImageObjective, canny_reference
 from csm.optimize import _decode
@@ -36,22 +40,58 @@ def _record(benchmark, result):
     benchmark.extra_info["fitness"] = result.fitness
 
 
-def test_one_generation_paper(benchmark, image):
+def _genes(rng, count, configs):
+    """``count`` random gene vectors of ``configs`` configurations (sizes 2-32)."""
+    return np.column_stack(
+        [rng.integers(2, 33, (count, 2)).astype(float), rng.uniform(1, 500, (count, 1))] * configs
+    )
+
+
+@pytest.mark.parametrize("backend", ["auto", "numpy"])
+def test_one_generation_paper(benchmark, image, backend):
     """Fitness of 50 fresh individuals (3 configurations each), cold block cache."""
     reference = canny_reference(image)
-    rng = np.random.default_rng(0)
-    genes = np.column_stack(
-        [rng.integers(2, 33, (50, 2)).astype(float), rng.uniform(1, 500, (50, 1))] * 3
-    )
+    genes = _genes(np.random.default_rng(0), 50, 3)
 
     def generation():
         objective = ImageObjective(
-            image, kind="paper", target=reference, threshold_mode="raw", seams=False
+            image,
+            kind="paper",
+            target=reference,
+            threshold_mode="raw",
+            seams=False,
+            backend=backend,
         )
         return [objective(_decode(row, False)) for row in genes]
 
     scores = benchmark(generation)
     assert len(scores) == 50
+
+
+@pytest.mark.parametrize("backend", ["auto", "numpy"])
+def test_tuning_generation_truth(benchmark, backend):
+    """50 fresh pairs (m x n + n x m, seams) scored on the 36 tuning scenes, as
+    ``benchmarks/tune_defaults.py`` does: tolerance F1, cold block cache."""
+    scenes = tuning_scenes()
+    genes = _genes(np.random.default_rng(0), 50, 1)
+
+    def generation():
+        objectives = [
+            ImageObjective(
+                s["image"],
+                kind="truth",
+                target=s["contour"],
+                threshold_mode="raw",
+                seams=True,
+                backend=backend,
+            )
+            for s in scenes
+        ]
+        return [np.mean([obj(_decode(row, True)) for obj in objectives]) for row in genes]
+
+    scores = benchmark.pedantic(generation, rounds=3, iterations=1)
+    assert len(scores) == 50
+    benchmark.extra_info["evaluations_per_s"] = len(genes) * len(scenes) / benchmark.stats["mean"]
 
 
 @pytest.mark.parametrize("optimizer", ["ga", "random", "de"])

@@ -1,13 +1,17 @@
 """Fast fitness kernels of the optimiser: one image, thousands of CSM configurations.
 
-Everything that does not depend on the candidate is computed once per image: prefix
-sums of the adjacent-pair squared differences, the image's bit planes and norm, the
-reference packed to bits, the true contour's dilation and index. Each block size's line
-distances (one value per tile and pair, :meth:`csm.PairDifferences.tile_distances`, from
-exact prefix sums) are computed once and cached, so a candidate costs, per configuration, a comparison of those small arrays
-with its threshold and a spread of the result over the tiles; then an OR and a few
-popcounts on bit-packed maps. No BLAS call is involved, so the kernels don't slow down
-when other processes compete for the cores.
+Everything that does not depend on the candidate is computed once per image: the
+image's norm, the reference packed to bits, the true contour's dilation and index. A
+uint8 image's contour map is the compiled kernel's (:func:`csm.combined_edges`,
+``backend="numba"``): one pass over the frame for all of a candidate's configurations.
+Elsewhere (float images, numba's compiler switched off) each block size's line
+distances (one value per tile and pair, :meth:`csm.PairDifferences.tile_distances`,
+from exact prefix sums) are computed once and cached, so a candidate costs, per
+configuration, a comparison of those small arrays with its threshold and a spread of
+the result over the tiles. Both give the same map bit for bit, hence the same fitness.
+Then a masked sum and a few popcounts on bit-packed maps, or a maximum matching. No
+BLAS call is involved, so the kernels don't slow down when other processes compete for
+the cores.
 
 The scores follow the definitions (and the empty-set conventions) of
 ``benchmarks.metrics``, which this package may not import; ``tests/test_optimize.py``
@@ -24,7 +28,7 @@ from collections import OrderedDict
 import numpy as np
 
 from .image import as_gray
-from .submatrix import PairDifferences, float32_threshold
+from .submatrix import PairDifferences, _kernel_call, combined_edges, float32_threshold
 
 __all__ = [
     "ImageObjective",
@@ -85,7 +89,9 @@ class ToleranceMatcher:
     4-neighbour; diagonals are sqrt(2) away) can't be matched, so only the predicted
     pixels on the true contour dilated by a cross enter the bipartite graph, which
     SciPy's Hopcroft-Karp solves exactly. The dilation and the index of the true pixels
-    are computed once per contour.
+    are computed once per contour; the graph is built in CSR form directly, one row per
+    candidate (its partners in the order of ``_WITHIN_ONE``): a maximum matching's size
+    does not depend on the order of the edges.
     """
 
     def __init__(self, gt: np.ndarray):
@@ -94,9 +100,14 @@ class ToleranceMatcher:
         gt = np.asarray(gt, dtype=bool)
         height, width = gt.shape
         self.n_gt = int(np.count_nonzero(gt))
-        self._index = np.full((height + 2, width + 2), -1, dtype=np.int64)
+        # Indices of the true pixels in a frame of -1, flat: a pixel's neighbours are
+        # fixed steps away and never wrap to another row.
+        index = np.full((height + 2, width + 2), -1, dtype=np.int32)
         gy, gx = np.nonzero(gt)
-        self._index[gy + 1, gx + 1] = np.arange(gy.size)
+        index[gy + 1, gx + 1] = np.arange(gy.size)
+        self._index = index.ravel()
+        self._steps = np.array([(dy + 1) * (width + 2) + dx + 1 for dy, dx in _WITHIN_ONE])
+        self._width = width
         cross = cv2.getStructuringElement(cv2.MORPH_CROSS, (3, 3))
         self._near = cv2.dilate(gt.view(np.uint8), cross, borderType=cv2.BORDER_CONSTANT) > 0
         self._candidates = np.empty_like(gt)
@@ -106,15 +117,17 @@ class ToleranceMatcher:
         from scipy.sparse import csr_matrix
         from scipy.sparse.csgraph import maximum_bipartite_matching
 
-        py, px = np.nonzero(np.logical_and(pred, self._near, out=self._candidates))
-        if py.size == 0:
+        flat = np.flatnonzero(np.logical_and(pred, self._near, out=self._candidates))
+        if flat.size == 0:
             return 0
-        offsets = np.array(_WITHIN_ONE) + 1
-        partners = self._index[py[:, None] + offsets[:, 0], px[:, None] + offsets[:, 1]]
-        rows, which = np.nonzero(partners >= 0)
-        cols = partners[rows, which]
+        py, px = np.divmod(flat, self._width)
+        partners = self._index[(py * (self._width + 2) + px)[:, None] + self._steps]
+        linked = partners >= 0
+        indptr = np.zeros(flat.size + 1, dtype=np.int32)
+        np.cumsum(np.count_nonzero(linked, axis=1), out=indptr[1:])
+        cols = partners[linked]
         graph = csr_matrix(
-            (np.ones(rows.size, dtype=np.int8), (rows, cols)), shape=(py.size, self.n_gt)
+            (np.ones(cols.size, dtype=np.int8), cols, indptr), shape=(flat.size, self.n_gt)
         )
         match = maximum_bipartite_matching(graph, perm_type="column")
         return int(np.count_nonzero(match >= 0))
@@ -149,14 +162,21 @@ class ImageObjective:
     threshold_mode, seams
         As in :func:`csm.combined_edges`.
     cache_bytes : int
-        Memory budget of the strength-map cache (least recently used maps are dropped).
+        Memory budget of the numpy path's tile-distance cache (least recently used
+        block sizes are dropped).
+    backend : {"auto", "numba", "numpy"}
+        As in :func:`csm.combined_edges`: ``"auto"`` computes the contour maps of a
+        uint8 image with the compiled kernel and those of other images from cached
+        tile distances (numpy); the fitness is the same bit for bit.
     """
 
-    def __init__(self, image, *, kind, target, threshold_mode, seams, cache_bytes=1 << 30):
+    def __init__(
+        self, image, *, kind, target, threshold_mode, seams, cache_bytes=1 << 30, backend="auto"
+    ):
         self._token = uuid.uuid4().hex
-        self._init(image, kind, target, threshold_mode, seams, cache_bytes)
+        self._init(image, kind, target, threshold_mode, seams, cache_bytes, backend)
 
-    def _init(self, image, kind, target, threshold_mode, seams, cache_bytes):
+    def _init(self, image, kind, target, threshold_mode, seams, cache_bytes, backend):
         self._image = image
         self._cache_bytes = int(cache_bytes)
         gray = as_gray(image)
@@ -165,12 +185,17 @@ class ImageObjective:
         self.target = target
         self.threshold_mode = threshold_mode
         self.seams = seams
-        # Prefix sums make each new block size a gather rather than a pass over the
-        # image: the population visits hundreds of block sizes.
-        self._diffs = PairDifferences(image, prefix_sums=True)
-        self._cache: OrderedDict[tuple[int, int], tuple] = OrderedDict()
-        self._cached_bytes = 0
-        self._edges = np.empty(self.shape, dtype=bool)
+        self.backend = backend
+        # The kernel where combined_edges would run it (uint8, numba compiling); it needs
+        # neither the differences nor their cache.
+        self._gray = gray if _kernel_call(gray, backend, None)[0] is not None else None
+        if self._gray is None:
+            # Prefix sums make each new block size a gather rather than a pass over the
+            # image: the population visits hundreds of block sizes.
+            self._diffs = PairDifferences(image, prefix_sums=True)
+            self._cache: OrderedDict[tuple[int, int], tuple] = OrderedDict()
+            self._cached_bytes = 0
+            self._edges = np.empty(self.shape, dtype=bool)
         self._image_sum = _MaskedSum(gray)
         self._norm = self._image_sum.norm
         if kind == "truth":
@@ -195,10 +220,19 @@ class ImageObjective:
         return data
 
     def edges(self, configs) -> np.ndarray:
-        """CSM contour map of ``configs`` ((m, n, threshold) triples); a reused buffer.
+        """CSM contour map of ``configs`` ((m, n, threshold) triples).
 
-        Equal to ``combined_edges(image, configs, threshold_mode=..., seams=...)``.
+        Equal to ``combined_edges(image, configs, threshold_mode=..., seams=...)``; on
+        the numpy path a buffer reused by the next call.
         """
+        if self._gray is not None:
+            return combined_edges(
+                self._gray,
+                configs,
+                threshold_mode=self.threshold_mode,
+                seams=self.seams,
+                backend="numba",
+            )
         lines = []
         for m, n, threshold in configs:
             horizontal, vertical = self._block(m, n)
@@ -217,7 +251,7 @@ class ImageObjective:
         # For a 0/1 matrix E: cos(E, f) = sum(f[E]) / (sqrt(|E|) ||f||); two zero
         # matrices agree (1.0), one zero matrix is orthogonal to anything (0.0).
         if count and self._norm:
-            cosine = self._image_sum(edges, packed) / (np.sqrt(count) * self._norm)
+            cosine = self._image_sum(edges) / (np.sqrt(count) * self._norm)
         else:
             cosine = float(count == 0 and self._norm == 0)
         matched = _popcount(np.bitwise_and(packed, self._packed_target))
@@ -229,18 +263,19 @@ class ImageObjective:
             self._token,
             (self._image, self.kind, self.target, self.threshold_mode, self.seams),
             self._cache_bytes,
+            self.backend,
         )
 
     def __setstate__(self, state):
         # A worker process sees the same objective once per task; keep one live copy per
-        # token so its strength-map cache survives from one generation to the next.
-        token, inputs, cache_bytes = state
+        # token so its tile-distance cache survives from one generation to the next.
+        token, inputs, cache_bytes, backend = state
         live = _LIVE.get(token)
         if live is not None:
             self.__dict__ = live.__dict__
             return
         self._token = token
-        self._init(*inputs, cache_bytes)
+        self._init(*inputs, cache_bytes, backend)
         _LIVE[token] = self
         while len(_LIVE) > _MAX_LIVE:
             _LIVE.pop(next(iter(_LIVE)))
@@ -276,25 +311,29 @@ else:  # numpy < 2.0
 class _MaskedSum:
     """Sum of a gray image over a bool mask, exact and without BLAS.
 
-    For 8-bit images the sum is assembled from the image's bit planes, packed 8 pixels
-    a byte: sum = sum_b 2^b x popcount(mask & plane_b). That is exact integer
-    arithmetic, and several times faster than a float dot product when BLAS threads
-    compete for the cores.
+    An 8-bit image is summed by OpenCV: the pixels inside the mask copied onto zeros
+    (``cv2.bitwise_and`` with the mask) and added up (``cv2.sumElems`` adds
+    8-bit pixels in int32 blocks of at most 2**23, 255 x 2**23 < 2**31, into a double,
+    exact below 2**53 > 255 x 8192**2): exact integer arithmetic, four times faster than
+    popcounts of bit planes and several times faster than a float dot product when BLAS
+    threads compete for the cores.
     """
 
     def __init__(self, gray: np.ndarray):
         flat = gray.astype(np.float64).ravel()
         self.norm = float(np.sqrt(np.sum(flat * flat)))
         if gray.dtype == np.uint8:
-            self._planes = [np.packbits((gray >> b) & 1 == 1) for b in range(8)]
+            self._gray = np.ascontiguousarray(gray)
+            self._masked = np.empty_like(self._gray)
         else:
-            self._planes = None
+            self._gray = None
             self._flat = flat
 
-    def __call__(self, mask: np.ndarray, packed: np.ndarray) -> float:
-        if self._planes is not None:
-            total = 0
-            for bit, plane in enumerate(self._planes):
-                total += _popcount(np.bitwise_and(packed, plane)) << bit
-            return float(total)
+    def __call__(self, mask: np.ndarray) -> float:
+        if self._gray is not None:
+            import cv2
+
+            self._masked.fill(0)  # a masked operation leaves dst as it was outside the mask
+            cv2.bitwise_and(self._gray, self._gray, dst=self._masked, mask=mask.view(np.uint8))
+            return cv2.sumElems(self._masked)[0]
         return float(np.sum(self._flat, where=mask.ravel()))

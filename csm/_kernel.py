@@ -1,18 +1,22 @@
 """The compiled CSM kernel (numba): ``combined_edges`` and ``combined_strength`` of uint8 frames.
 
-One kernel serves both directions. It walks the rows of a frame once, for every
-configuration at the same time: each row's squared differences of adjacent columns
-are computed once (exact integers: a difference of two uint8 is at most 255, its
-square at most 65025) and added to one accumulator row per configuration; when a
-configuration's band of ``m`` rows ends, its tile sums are compared with an integer
-cutoff into one row of decisions. A last pass writes every output row once, the OR of
-its bands' decisions. Every inner loop is a contiguous pass over a padded row, without
-branches, so LLVM vectorises it (AVX2: 16 uint16 lanes); no Python runs in the loops.
+Two passes, both walking the rows of a frame once for every configuration at a time,
+in contiguous loops over exact integers (a difference of two uint8 is at most 255, its
+square at most 65025) that LLVM vectorises (AVX2: 16 uint16 lanes), with no Python in
+the loops:
 
-Horizontal lines are the vertical lines of the transposed frame: the frame is
-transposed (OpenCV's ``cv2.transpose``, SIMD; a numba transpose is ten times slower),
-the same kernel draws them into a transposed map, that map is transposed back, and
-the vertical lines are ORed into it (for strengths: maxed).
+- :func:`csm._rowpass.row_pass` draws most contour maps without a transpose: the
+  vertical lines of every configuration, and the horizontal lines of tile widths up
+  to 64 columns (powers of two as levels of pairwise sums, others by sliding windows).
+  It needs every cutoff below 65535 (raw thresholds below 256, the usual case).
+- The transposed pass here (``_edge_lines``) draws the rest: a row's squared
+  differences of adjacent columns go into one accumulator row per configuration, and
+  when a configuration's band of ``m`` rows ends its tile sums are compared with an
+  integer cutoff into one row of decisions; a last pass writes every output row, the OR
+  of its bands' decisions. Horizontal lines are the vertical lines of the transposed
+  frame (OpenCV's ``cv2.transpose``; a numba transpose is ten times slower), drawn into
+  a transposed map that is transposed back. Strengths (``_strength_lines``) always take
+  this pass.
 
 Decisions are the reference's (:mod:`csm.submatrix`) bit for bit: a tile sum ``S`` draws
 a line when ``S > cutoff``, the cutoff being the largest integer whose distance does not
@@ -30,20 +34,12 @@ import functools
 import math
 
 import numpy as np
-from llvmlite import ir
-from numba import config, njit, types
-from numba.core import cgutils
-from numba.extending import intrinsic
+from numba import njit
+
+from ._jit import COMPILED, JIT, add_saturated, band_starts, padded, straddle_masks
+from ._rowpass import row_pass
 
 __all__ = ["COMPILED", "combined_edges", "combined_strength"]
-
-#: False under ``NUMBA_DISABLE_JIT=1``: the functions below are then plain Python, in
-#: which ``_add_saturated`` (an LLVM intrinsic) cannot run, so callers take numpy's path.
-COMPILED = not config.DISABLE_JIT
-
-# cache=True: compiled once per machine into __pycache__ (or NUMBA_CACHE_DIR). No fastmath:
-# the float32 strengths must round as numpy's. error_model="numpy": x / 0 is inf, no raise.
-_JIT = {"cache": True, "nogil": True, "error_model": "numpy", "boundscheck": False}
 
 _UINT16_MAX = 65535
 _INT32_MAX = 2**31 - 1
@@ -51,55 +47,7 @@ _MAX_SQUARE = 255**2
 _FLOAT32_MAX = float(np.finfo(np.float32).max)
 
 
-#: Every buffer row is padded to a multiple of this many elements: LLVM's vector loops
-#: take 128 bytes a step (4 AVX2 registers), so loops over padded rows run no scalar
-#: remainder. The frame itself is not padded: only its squares loop has a remainder.
-LANES = 128
-
-
-@njit(**_JIT)
-def _padded(length):
-    return -(-length // LANES) * LANES
-
-
-@njit(**_JIT)
-def _straddle_masks(others, seams, pairs, padded):
-    """``masks[c, j]`` is 1 where column pair (j, j + 1) may draw a line: 0 past the last
-    pair (padding) and, with seams off, where it straddles two tiles of ``others[c]``."""
-    masks = np.zeros((others.shape[0], padded), dtype=np.uint8)
-    for c in range(others.shape[0]):
-        masks[c, :pairs] = 1
-        if not seams:
-            n = others[c]
-            for j in range(n - 1, pairs, n):
-                masks[c, j] = 0
-    return masks
-
-
-@intrinsic
-def _add_saturated(typingctx, a, b):
-    """``a + b`` of two integers of one type; uint16 saturates at 65535.
-
-    LLVM's ``uadd.sat``, which the vectoriser turns into ``vpaddusw`` (16 lanes); the
-    same written in Python (a wrap test, or ``min``) compiles to 32-bit lanes or worse.
-    Wider sums never reach their limit (``_exact_dtype``) and add plainly.
-    """
-    if not (isinstance(a, types.Integer) and a == b):
-        return None
-
-    def codegen(context, builder, signature, args):
-        if a == types.uint16:
-            int16 = ir.IntType(16)
-            fnty = ir.FunctionType(int16, [int16, int16])
-            return builder.call(
-                cgutils.get_or_insert_function(builder.module, fnty, "llvm.uadd.sat.i16"), args
-            )
-        return builder.add(*args)
-
-    return a(a, b), codegen
-
-
-@njit(**_JIT)
+@njit(**JIT)
 def _squares_of(row, squares):
     """``squares[j] = (row[j + 1] - row[j]) ** 2``, exact; the padding of ``squares``
     (past the last pair) stays 0."""
@@ -108,31 +56,21 @@ def _squares_of(row, squares):
         squares[j] = d * d
 
 
-@njit(**_JIT)
+@njit(**JIT)
 def _add(acc_row, squares):
-    """Add a row's squares to one accumulator row (uint16 saturates: ``_add_saturated``)."""
+    """Add a row's squares to one accumulator row (uint16 saturates: ``add_saturated``)."""
     for j in range(acc_row.shape[0]):
-        acc_row[j] = _add_saturated(acc_row[j], squares[j])
+        acc_row[j] = add_saturated(acc_row[j], squares[j])
 
 
-@njit(**_JIT)
-def _band_starts(bands, height):
-    """First row, in a stack of every configuration's tile rows, of each configuration's
-    ``ceil(height / m)`` tile rows; the last entry is the stack's height."""
-    starts = np.zeros(bands.shape[0] + 1, dtype=np.int64)
-    for c in range(bands.shape[0]):
-        starts[c + 1] = starts[c] + (height + bands[c] - 1) // bands[c]
-    return starts
-
-
-@njit(**_JIT)
+@njit(**JIT)
 def _band_ends(i, m, height):
     """Whether row ``i`` ends a band of ``m`` rows, and whether that band is partial."""
     full = (i + 1) % m == 0
     return full or i == height - 1, not full
 
 
-@njit(**_JIT)
+@njit(**JIT)
 def _edge_lines(frame, bands, others, cutoffs, seams, acc, out, merge):
     """Draw the vertical lines of every configuration into ``out`` (uint8, frame's shape):
     1 on a line, 0 elsewhere, ORed into what ``out`` holds if ``merge``.
@@ -146,9 +84,9 @@ def _edge_lines(frame, bands, others, cutoffs, seams, acc, out, merge):
     height, width = frame.shape
     padded = acc.shape[1]
     count = bands.shape[0]
-    masks = _straddle_masks(others, seams, width - 1, padded)
+    masks = straddle_masks(others, seams, width - 1, padded)
     squares = np.zeros(padded, dtype=acc.dtype)
-    starts = _band_starts(bands, height)
+    starts = band_starts(bands, height)
     hits = np.empty((starts[count], padded), dtype=np.uint8)
     acc[:] = 0
     for i in range(height):
@@ -163,7 +101,7 @@ def _edge_lines(frame, bands, others, cutoffs, seams, acc, out, merge):
             mask = masks[c]
             h = hits[starts[c] + i // bands[c]]
             for j in range(padded):
-                h[j] = (_add_saturated(a[j], squares[j]) > cutoff) & mask[j]
+                h[j] = (add_saturated(a[j], squares[j]) > cutoff) & mask[j]
                 a[j] = 0
     for r in range(height):
         line = out[r]  # the padding of hits is 0 past the last pair: the last column
@@ -179,13 +117,13 @@ def _edge_lines(frame, bands, others, cutoffs, seams, acc, out, merge):
                     line[j] |= first[j] | second[j]
 
 
-@njit(**_JIT)
+@njit(**JIT)
 def _strength_lines(frame, bands, others, thresholds, rms, seams, acc):
     """The vertical lines' largest ``distance / threshold`` over configurations, a
     float32 map (H, padded W), computed as :func:`csm.combined_strength` does."""
     height, width = frame.shape
     padded = acc.shape[1]
-    masks = _straddle_masks(others, seams, width - 1, padded)
+    masks = straddle_masks(others, seams, width - 1, padded)
     squares = np.zeros(padded, dtype=acc.dtype)
     ratios = np.empty(padded, dtype=np.float32)
     out = np.zeros((height, padded), dtype=np.float32)
@@ -240,10 +178,42 @@ def _exact_dtype(longest_band: int):
     return np.int32 if longest_band * _MAX_SQUARE <= _INT32_MAX else np.int64
 
 
+def _cutoff(threshold, band: int, length: int, mode: str, squared_cutoff) -> int:
+    """The integer cutoff of a tile sum of ``band`` squares (``length`` rows or
+    columns in all, so the last tile may be partial: its own cutoff in rms mode)."""
+    if mode == "raw":
+        return min(squared_cutoff(threshold), 2**62)
+    return _rms_cutoff(threshold, int(min(band, length)))
+
+
+#: Tile widths up to this that are not powers of two are summed along the rows
+#: (:func:`csm._rowpass._other_widths`, about 2 log2(n) row loops each); wider ones go
+#: through the transposed frame.
+_OTHER_WIDEST = 64
+
+
+def _pass_cutoffs(configs, axis, length, mode, squared_cutoff, float32_threshold):
+    """(configs, 2) Python ints: each configuration's cutoffs along ``axis`` (0: bands of
+    m rows, vertical lines; 1: bands of n columns, horizontal lines), full band then
+    the partial last band of ``length``."""
+    cutoffs = []
+    for cfg in configs:
+        threshold = float32_threshold(cfg.threshold)
+        band = (cfg.m, cfg.n)[axis]
+        cutoffs.append(
+            [
+                _cutoff(threshold, b, length, mode, squared_cutoff)
+                for b in (band, length % band or band)
+            ]
+        )
+    return cutoffs
+
+
 @functools.lru_cache(maxsize=256)  # the same configurations come back frame after frame
 def _plan(configs: tuple, axis: int, length: int, mode: str, squared_cutoff, float32_threshold):
-    """The arrays of one pass: bands (tile size along the pass), others (across it), the
-    cutoffs of full and partial bands (configs, 2) and the accumulator dtype.
+    """The arrays of one transposed pass: bands (tile size along the pass), others
+    (across it), the cutoffs of full and partial bands (configs, 2) and the accumulator
+    dtype.
 
     ``axis`` 0 is the pass of vertical lines (bands of m rows of the frame), 1 that of
     horizontal lines (bands of n rows of the transposed frame); ``length`` is the number
@@ -252,14 +222,10 @@ def _plan(configs: tuple, axis: int, length: int, mode: str, squared_cutoff, flo
     """
     bands = np.array([(c.m, c.n)[axis] for c in configs], dtype=np.int64)
     others = np.array([(c.n, c.m)[axis] for c in configs], dtype=np.int64)
-    cutoffs = np.empty((len(configs), 2), dtype=np.int64)
-    for k, cfg in enumerate(configs):
-        threshold = float32_threshold(cfg.threshold)
-        for slot, band in enumerate((bands[k], length % bands[k] or bands[k])):
-            if mode == "raw":
-                cutoffs[k, slot] = min(squared_cutoff(threshold), 2**62)
-            else:
-                cutoffs[k, slot] = _rms_cutoff(threshold, int(min(band, length)))
+    cutoffs = np.array(
+        _pass_cutoffs(configs, axis, length, mode, squared_cutoff, float32_threshold),
+        dtype=np.int64,
+    )
     longest = int(min(bands.max(), length))
     dtype = np.uint16 if cutoffs.max() < _UINT16_MAX else _exact_dtype(longest)
     # A cutoff past every sum decides as the dtype's maximum: same types compared.
@@ -289,8 +255,60 @@ def _draw_edges(frame, configs, axis, out, mode, seams, squared_cutoff, float32_
     bands, others, cutoffs, dtype = _plan(
         configs, axis, height, mode, squared_cutoff, float32_threshold
     )
-    acc = np.empty((len(configs), _padded(width)), dtype=dtype)
+    acc = np.empty((len(configs), padded(width)), dtype=dtype)
     _edge_lines(frame, bands, others, cutoffs, seams, acc, out, axis == 0)
+
+
+@functools.lru_cache(maxsize=256)
+def _row_plan(
+    configs: tuple, height: int, width: int, mode: str, squared_cutoff, float32_threshold
+):
+    """The arrays of :func:`csm._rowpass.row_pass` for ``configs``, and the configurations
+    whose horizontal lines it cannot draw (their tile width is not a power of two, or
+    a cutoff reaches 65535); None when a vertical cutoff reaches 65535.
+
+    Vertical lines are grouped by band height, ascending; a group's band sums are built
+    from those of the largest smaller height dividing it, when there is one.
+    """
+    rules = (mode, squared_cutoff, float32_threshold)
+    vcuts = _pass_cutoffs(configs, 0, height, *rules)
+    if max(max(pair) for pair in vcuts) >= _UINT16_MAX:
+        return None
+    vbands = [c.m for c in configs]
+    heights = sorted(set(vbands))
+    sources = [
+        max((k for k, h in enumerate(heights[:g]) if m % h == 0), default=-1)
+        for g, m in enumerate(heights)
+    ]
+    vgroups = [heights.index(m) for m in vbands]
+    fast, other, slow, hcuts, gcuts = [], [], [], [], []
+    for cfg, cuts in zip(configs, _pass_cutoffs(configs, 1, width, *rules), strict=True):
+        if max(cuts) >= _UINT16_MAX or cfg.n > width:
+            slow.append(cfg)
+        elif cfg.n & (cfg.n - 1) == 0:
+            fast.append(cfg)
+            hcuts.append(cuts)
+        elif cfg.n <= _OTHER_WIDEST:
+            other.append(cfg)
+            gcuts.append(cuts)
+        else:
+            slow.append(cfg)
+    arrays = (
+        np.array(heights, dtype=np.int64),
+        np.array(sources, dtype=np.int64),
+        np.array(vgroups, dtype=np.int64),
+        np.array(vcuts, dtype=np.uint16),
+        np.array([c.n.bit_length() - 1 for c in fast], dtype=np.int64),
+        np.array([c.m for c in fast], dtype=np.int64),
+        np.array(hcuts, dtype=np.uint16).reshape(len(fast), 2),
+        np.array([c.n for c in other], dtype=np.int64),
+        np.array([c.m for c in other], dtype=np.int64),
+        np.array(gcuts, dtype=np.uint16).reshape(len(other), 2),
+        np.array([c.n for c in configs], dtype=np.int64),
+    )
+    for array in arrays:
+        array.setflags(write=False)
+    return arrays, tuple(slow)
 
 
 def combined_edges(gray, configs, *, threshold_mode, seams, squared_cutoff, float32_threshold):
@@ -298,15 +316,38 @@ def combined_edges(gray, configs, *, threshold_mode, seams, squared_cutoff, floa
 
     ``configs`` is a tuple of :class:`csm.Config`; ``squared_cutoff`` and
     ``float32_threshold`` are the reference's own, passed in so that both paths decide
-    with one rule.
+    with one rule. Most lines are drawn in one pass over the rows
+    (:func:`csm._rowpass.row_pass`); horizontal lines of other tile widths, and sums
+    that need more than 16 bits, go through the transposed frame.
     """
+    gray = np.ascontiguousarray(gray)  # the row pass reads pairs of pixels as one word
     rules = (threshold_mode, seams, squared_cutoff, float32_threshold)
+    plan = _row_plan(configs, *gray.shape, threshold_mode, squared_cutoff, float32_threshold)
+    if plan is None:
+        return _transposed_edges(gray, configs, *rules).view(bool)
+    arrays, slow = plan
+    if slow:
+        out = _transposed_edges(gray, slow, *rules, vertical=False)
+    else:
+        out = np.empty(gray.shape, dtype=np.uint8)
+    row_pass(gray, *arrays, seams, out, bool(slow))
+    return out.view(bool)
+
+
+def _transposed_edges(
+    gray, configs, mode, seams, squared_cutoff, float32_threshold, *, vertical=True
+):
+    """The lines of ``configs`` through the transposed frame: the horizontal lines are
+    the vertical lines of the transpose, drawn there and transposed back; the vertical
+    lines (if ``vertical``) are then ORed in by a pass over the frame."""
+    rules = (mode, seams, squared_cutoff, float32_threshold)
     frame_t = _transpose(gray)
     horizontal = np.empty(frame_t.shape, dtype=np.uint8)
     _draw_edges(frame_t, configs, 1, horizontal, *rules)
     out = _transpose(horizontal)
-    _draw_edges(gray, configs, 0, out, *rules)
-    return out.view(bool)
+    if vertical:
+        _draw_edges(gray, configs, 0, out, *rules)
+    return out
 
 
 def _strength_map(frame, configs, axis, rms, seams, thresholds):
@@ -316,7 +357,7 @@ def _strength_map(frame, configs, axis, rms, seams, thresholds):
     bands = np.array([(c.m, c.n)[axis] for c in configs], dtype=np.int64)
     others = np.array([(c.n, c.m)[axis] for c in configs], dtype=np.int64)
     dtype = _exact_dtype(int(min(bands.max(), height)))
-    acc = np.empty((len(configs), _padded(width)), dtype=dtype)
+    acc = np.empty((len(configs), padded(width)), dtype=dtype)
     return _strength_lines(frame, bands, others, thresholds, rms, seams, acc)[:, :width]
 
 

@@ -6,10 +6,11 @@ configuration), adaptive mutation, elitism, and a memory of the local maxima fou
 far; the fitness is 0.7 x the cosine between the contour matrix and the image plus
 0.3 x the F1 score against Canny's contours. It took minutes to 1.5 hours per image.
 
-Here the same algorithm runs in seconds because a candidate's fitness costs only a few
-array comparisons (see :mod:`csm._fitness`): every block size's strength map is
-computed once per image and cached. For comparison with the same budget and fitness,
-random search and SciPy's differential evolution are available (``optimizer=``).
+Here the same algorithm runs in seconds because a candidate's fitness costs one pass of
+the compiled CSM kernel over each image and a few popcounts (see :mod:`csm._fitness`;
+without the kernel, every block size's tile distances are computed once per image and
+cached). For comparison with the same budget and fitness, random search and SciPy's
+differential evolution are available (``optimizer=``).
 
 All random draws happen in the calling process from one ``np.random.default_rng(seed)``;
 workers only evaluate fitness, so a seed gives the same result for any worker count.
@@ -31,7 +32,7 @@ import numpy as np
 from . import _operators as ops
 from ._fitness import ImageObjective, canny_reference
 from .image import as_gray, check_image
-from .submatrix import _FLOAT32_MAX, MAX_BLOCK, Config, _check_mode
+from .submatrix import _FLOAT32_MAX, BACKENDS, MAX_BLOCK, Config, _check_mode
 
 __all__ = [
     "DEFAULT_BOUNDS",
@@ -379,7 +380,11 @@ def _configs(genes, symmetric) -> list[Config]:
 def _score_chunk(task) -> list[float]:
     """Worker entry point: mean fitness over the images of each gene vector."""
     objectives, symmetric, genes = task
-    return [float(np.mean([obj(_decode(row, symmetric)) for obj in objectives])) for row in genes]
+    scores = []
+    for row in genes:
+        configs = _decode(row, symmetric)
+        scores.append(float(np.mean([obj(configs) for obj in objectives])))
+    return scores
 
 
 class _Evaluator:
@@ -577,6 +582,7 @@ def optimize(
     seams: bool = False,
     constraint: Callable[[list], bool] | None = None,
     callback: Callable[[dict], None] | None = None,
+    backend: str = "auto",
 ) -> OptimizeResult:
     """Search the block sizes and thresholds of CSM configurations (the paper's GA).
 
@@ -646,6 +652,10 @@ def optimize(
         history's ``mean`` is over the accepted candidates (None if there are none).
     callback : callable, optional
         Called with each generation's history record (e.g. to drive a progress bar).
+    backend : {"auto", "numba", "numpy"}, optional
+        How the fitness computes contour maps, as in :func:`csm.combined_edges`: by
+        default the compiled kernel for uint8 images and cached numpy tile distances
+        for the others. Every backend gives the same result.
 
     Returns
     -------
@@ -690,6 +700,8 @@ def optimize(
         raise ValueError(f"Invalid symmetric. Should be True or False. Got: {symmetric!r}")
     if not isinstance(optimizer, str) or optimizer not in OPTIMIZERS:
         raise ValueError(f"Invalid optimizer. Should be one of {OPTIMIZERS}. Got: {optimizer!r}")
+    if not isinstance(backend, str) or backend not in BACKENDS:
+        raise ValueError(f"Invalid backend. Should be one of {BACKENDS}. Got: {backend!r}")
     if not callable(fitness) and not (isinstance(fitness, str) and fitness in FITNESSES):
         raise ValueError(
             f"Invalid fitness. Should be one of {FITNESSES} or a callable. Got: {fitness!r}"
@@ -747,6 +759,7 @@ def optimize(
             threshold_mode=threshold_mode,
             seams=seams,
             cache_bytes=(1 << 30) // len(images),
+            backend=backend,
         )
         for img, t in zip(images, targets, strict=True)
     ]

@@ -293,11 +293,12 @@ def _squared_cutoff(threshold: np.float32) -> int:
     if t * t > 2.0**52:
         return 2**63
     # Square roots below the midpoint to the next float32 round down to <= threshold.
+    # The float64 square root of an integer below 2**53, rounded to float32, is the
+    # correctly rounded float32 one (53 >= 2 * 24 + 2 bits: no double-rounding error).
     upper = (t + float(np.nextafter(threshold, np.float32(np.inf)))) / 2
     guess = math.floor(upper * upper)
-    candidates = np.arange(max(0, guess - 2), guess + 3, dtype=np.float64)
-    ok = np.sqrt(candidates).astype(np.float32) <= threshold
-    return int(candidates[ok].max()) if ok.any() else -1
+    ok = [s for s in range(max(0, guess - 2), guess + 3) if np.float32(math.sqrt(s)) <= threshold]
+    return max(ok) if ok else -1
 
 
 class PairDifferences:

@@ -15,7 +15,8 @@ from hypothesis.extra.numpy import arrays
 from test_submatrix import BLOCK_LISTS, MODES, THRESHOLDS, UINT8_IMAGES
 
 import csm
-from csm import Config, PairDifferences, _kernel, combined_edges, combined_strength
+from csm import Config, PairDifferences, _kernel, _rowpass, combined_edges, combined_strength
+from csm.submatrix import _squared_cutoff, float32_threshold
 
 
 def assert_same(image, configs, *, mode="raw", seams=False):
@@ -105,6 +106,73 @@ class TestAgainstReference:
         assert_same(np.ascontiguousarray(img.T), [(2, 40000, 46000.0)])
 
 
+POWERS = st.sampled_from([1, 2, 4, 8, 16, 32, 64, 128])
+
+
+class TestRowPass:
+    """The pass over the rows (csm._rowpass): vertical lines of every configuration,
+    horizontal lines of power-of-two tile widths (levels of pairs) and of other widths
+    up to 64 (sliding windows)."""
+
+    @settings(max_examples=80, deadline=None)
+    @given(
+        shape=st.tuples(st.integers(1, 70), st.integers(1, 300)),
+        seed=st.integers(0, 2**32 - 1),
+        configs=st.lists(
+            st.tuples(st.integers(1, 40), st.one_of(POWERS, st.integers(1, 40)), st.floats(0, 255)),
+            min_size=1,
+            max_size=6,
+        ),
+        mode=MODES,
+        seams=st.booleans(),
+    )
+    def test_power_of_two_widths_and_their_mixes(self, shape, seed, configs, mode, seams):
+        # Thresholds below 256 keep every raw cutoff under 65535: the row pass draws these.
+        rng = np.random.default_rng(seed)
+        img = rng.integers(0, 256, shape, dtype=np.uint8)
+        img[:, : shape[1] // 2] //= 16  # low-contrast next to full range: sums either side
+        assert_same(img, configs, mode=mode, seams=seams)
+
+    @pytest.mark.parametrize("width", [1, 2, 3, 7, 8, 15, 16, 17, 100, 129, 255, 256, 257])
+    def test_widths_around_the_levels(self, width):
+        # Odd widths (no pairs of pixels read as words), partial last tiles at every level,
+        # a tile exactly as wide as the frame and one wider.
+        img = np.random.default_rng(width).integers(0, 256, (23, width), dtype=np.uint8)
+        configs = [(2, 2, 50.0), (3, 16, 80.0), (5, 1, 30.0), (1, 64, 120.0), (4, 256, 200.0)]
+        configs += [(2, 3, 70.0), (3, 6, 90.0), (1, 63, 150.0), (6, 65, 180.0)]
+        for mode in ("raw", "rms"):
+            for seams in (False, True):
+                assert_same(img, configs, mode=mode, seams=seams)
+
+    def test_configurations_are_routed(self):
+        widths = [2, 16, 3, 1, 63, 65, 80]
+        configs = tuple(Config(k + 1, n, 60.0) for k, n in enumerate(widths))
+        arrays, slow = _kernel._row_plan(configs, 48, 70, "raw", _squared_cutoff, float32_threshold)
+        levels, _, _, others, other_bands = arrays[4:9]
+        np.testing.assert_array_equal(levels, [1, 4, 0])  # log2 of the powers of two
+        np.testing.assert_array_equal(others, [3, 63])  # summed along the rows too
+        np.testing.assert_array_equal(other_bands, [3, 5])
+        # Wider than 64 columns, or than the frame: through the transposed frame.
+        assert slow == (configs[5], configs[6])
+        # A cutoff of 65535 or more (threshold 256 and up) needs wider sums: no row pass.
+        wide = (Config(4, 4, 300.0),)
+        assert _kernel._row_plan(wide, 48, 64, "raw", _squared_cutoff, float32_threshold) is None
+
+    def test_band_sums_built_from_divisors(self):
+        # Heights 16, 8, 4 from 2 (each from the largest smaller divisor), 6 from 3, an
+        # equal height sharing its group; seven configurations: the last loop of four
+        # ORs its last configuration again.
+        configs = tuple(Config(m, 2, 40.0) for m in [16, 2, 8, 4, 2, 3, 6])
+        arrays, _ = _kernel._row_plan(configs, 70, 45, "raw", _squared_cutoff, float32_threshold)
+        heights, sources, groups = arrays[:3]
+        np.testing.assert_array_equal(heights, [2, 3, 4, 6, 8, 16])
+        np.testing.assert_array_equal(sources, [-1, -1, 0, 1, 2, 4])
+        np.testing.assert_array_equal(groups, [5, 0, 4, 2, 0, 1, 3])
+        img = np.random.default_rng(9).integers(0, 256, (70, 45), dtype=np.uint8)
+        heights = [16, 2, 8, 4, 2, 3, 6]
+        assert_same(img, [(m, 2 ** (k % 3), 40.0 + 9 * k) for k, m in enumerate(heights)])
+
+
 class TestRmsCutoff:
     @pytest.mark.parametrize("length", [1, 2, 3, 7, 16, 100])
     def test_decides_as_the_float_distance(self, length):
@@ -185,7 +253,8 @@ class TestBackends:
 
     def test_kernel_is_cached_on_disk(self):
         # cache=True: a fresh process loads the machine code instead of compiling it.
-        for function in (_kernel._edge_lines, _kernel._strength_lines):
+        functions = (_rowpass.row_pass, _rowpass._horizontal_lines, _rowpass._other_widths)
+        for function in (_kernel._edge_lines, _kernel._strength_lines, *functions):
             assert type(function._cache).__name__ == "FunctionCache"
 
     def test_public_names(self):

@@ -148,13 +148,19 @@ class TestKernels:
     @pytest.mark.parametrize("seams", [False, True])
     @pytest.mark.parametrize("shape", [(37, 53), (1, 9), (9, 1), (64, 64)])
     @pytest.mark.parametrize("kind", ["uint8", "float"])
-    def test_edges_equal_combined_edges(self, mode, seams, shape, kind):
+    @pytest.mark.parametrize("backend", ["auto", "numpy"])
+    def test_edges_equal_combined_edges(self, mode, seams, shape, kind, backend):
         rng = np.random.default_rng(0)
         img = rng.integers(0, 256, shape).astype(np.uint8)
         if kind == "float":
             img = img / 300.0
         obj = ImageObjective(
-            img, kind="paper", target=np.zeros(shape, bool), threshold_mode=mode, seams=seams
+            img,
+            kind="paper",
+            target=np.zeros(shape, bool),
+            threshold_mode=mode,
+            seams=seams,
+            backend=backend,
         )
         for configs in (
             [(1, 1, 10.0)],
@@ -162,8 +168,63 @@ class TestKernels:
             [(16, 16, 100.0), (64, 3, 20.0), (100, 100, 5.0)],
             [(40, 1, 0.0)],
         ):
-            expected = combined_edges(img, configs, threshold_mode=mode, seams=seams)
+            expected = combined_edges(
+                img, configs, threshold_mode=mode, seams=seams, backend="numpy"
+            )
             np.testing.assert_array_equal(obj.edges(configs), expected)
+
+    @pytest.mark.parametrize(
+        ("kind", "backend", "compiled", "kernel"),
+        [
+            ("uint8", "auto", True, True),
+            ("uint8", "numba", True, True),
+            ("uint8", "numpy", True, False),
+            ("uint8", "auto", False, False),  # NUMBA_DISABLE_JIT=1
+            ("float", "auto", True, False),
+            ("rgb", "auto", True, False),  # its gray levels are floats
+        ],
+    )
+    def test_kernel_computes_the_uint8_maps(
+        self, scene, monkeypatch, kind, backend, compiled, kernel
+    ):
+        from csm import _kernel
+
+        img = {"uint8": scene, "float": scene / 255.0, "rgb": np.dstack([scene] * 3)}[kind]
+        calls = []
+        real = _kernel.combined_edges
+
+        def spy(*args, **kwargs):
+            calls.append(args[0].shape)
+            return real(*args, **kwargs)
+
+        monkeypatch.setattr(_kernel, "combined_edges", spy)
+        monkeypatch.setattr(_kernel, "COMPILED", compiled)
+        ref = canny_reference(img)
+        obj = ImageObjective(
+            img, kind="paper", target=ref, threshold_mode="raw", seams=True, backend=backend
+        )
+        configs = [(3, 5, 90.0), (5, 3, 90.0)]
+        expected = combined_edges(img, configs, seams=True, backend="numpy")
+        np.testing.assert_array_equal(obj.edges(configs), expected)
+        assert calls == ([scene.shape] if kernel else [])
+
+    def test_numba_backend_refuses_a_float_image(self, scene):
+        with pytest.raises(ValueError, match="backend 'numba'.*float64"):
+            ImageObjective(
+                scene / 255.0, kind="paper", target=None, threshold_mode="raw", seams=False,
+                backend="numba",
+            )  # fmt: skip
+
+    def test_masked_sum_is_exact(self):
+        # 255 everywhere: the largest sums; any rounding would show.
+        from csm._fitness import _MaskedSum
+
+        img = np.full((300, 301), 255, np.uint8)
+        img[::7] = np.random.default_rng(4).integers(0, 256, (43, 301), dtype=np.uint8)
+        mask = np.random.default_rng(5).random(img.shape) < 0.6
+        total = _MaskedSum(img)(mask)
+        assert total == int(img[mask].sum(dtype=np.int64))
+        assert _MaskedSum(img)(np.zeros_like(mask)) == 0
 
     @pytest.mark.parametrize("kind", ["uint8", "float", "rgb"])
     def test_paper_fitness_matches_metrics(self, scene, kind):
@@ -232,6 +293,10 @@ class TestKernels:
         obj = ImageObjective(scene, kind="paper", target=ref, threshold_mode="raw", seams=False)
         clone = pickle.loads(pickle.dumps(obj))
         assert clone([(5, 5, 70.0)]) == obj([(5, 5, 70.0)])
+        numpy_obj = ImageObjective(
+            scene, kind="paper", target=ref, threshold_mode="raw", seams=False, backend="numpy"
+        )
+        assert pickle.loads(pickle.dumps(numpy_obj)).backend == "numpy"
 
 
 # ------------------------------------------------------------------------ optimisers
@@ -294,6 +359,32 @@ class TestOptimize:
         assert serial.local_maxima == parallel.local_maxima
         again = optimize(scene, workers=2, **kwargs)  # its own process pool
         assert again.history == serial.history
+        numpy_parallel = optimize(scene, workers=2, backend="numpy", **kwargs)
+        assert numpy_parallel.history == serial.history
+        assert numpy_parallel.configs == serial.configs
+
+    @pytest.mark.parametrize(
+        "kwargs",
+        [
+            {"optimizer": "ga"},
+            {"optimizer": "de", "threshold_mode": "rms", "seams": True},
+            {"fitness": "truth", "symmetric": True, "seams": True},
+        ],
+    )
+    def test_backends_give_the_same_search(self, scene, kwargs):
+        # The compiled kernel's maps are numpy's bit for bit: so are the fitness values,
+        # hence every decision of the search.
+        if kwargs.get("fitness") == "truth":
+            kwargs = {**kwargs, "truth": canny_reference(scene)}
+        runs = [
+            optimize(scene, configs=2, population=12, generations=6, seed=5, backend=b, **kwargs)
+            for b in ("auto", "numpy")
+        ]
+        compiled, reference = runs
+        assert compiled.configs == reference.configs
+        assert compiled.fitness == reference.fitness
+        assert compiled.history == reference.history
+        assert compiled.local_maxima == reference.local_maxima
 
     def test_seed_changes_the_search(self, scene):
         a = optimize(scene, configs=2, population=8, generations=3, seed=0)
@@ -433,6 +524,8 @@ class TestErrors:
             ({"threshold_mode": "db"}, r"threshold_mode"),
             ({"seed": 1.5}, r"seed.*1.5"),
             ({"optimizer": "de", "population": 4}, r"population.*>= 5 for 'de'.*4"),
+            ({"backend": "cython"}, r"backend.*'cython'"),
+            ({"backend": ["numpy"]}, r"backend.*\['numpy'\]"),
         ],
     )
     def test_bad_arguments(self, scene, kwargs, message):
