@@ -3,7 +3,7 @@
 Everything that does not depend on the candidate is computed once per image: the
 image's norm, the reference packed to bits, the true contour's dilation and index. A
 uint8 image's contour map is the compiled kernel's (:func:`csm.combined_edges`,
-``backend="numba"``): one pass over the frame for all of a candidate's configurations.
+``backend="numba"``), all of a candidate's configurations in the same sweeps.
 Elsewhere (float images, numba's compiler switched off) each block size's line
 distances (one value per tile and pair, :meth:`csm.PairDifferences.tile_distances`,
 from exact prefix sums) are computed once and cached, so a candidate costs, per

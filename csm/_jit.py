@@ -2,6 +2,10 @@
 
 :mod:`csm._kernel` (the transposed pass, the strengths and the dispatch) and
 :mod:`csm._rowpass` (the pass over the rows without a transpose) are built from these.
+
+numba's disk cache checks only each function's own file: machine code compiled from
+the other two modules keeps what it inlined from here. After editing this file, delete
+``csm/__pycache__/*.nbi`` and ``*.nbc`` (a fresh clone has none).
 """
 
 from __future__ import annotations
@@ -34,10 +38,11 @@ def padded(length):
 
 
 @njit(**JIT)
-def straddle_masks(others, seams, pairs, width):
+def straddle_masks(others, seams, pairs, length):
     """``masks[c, j]`` is 1 where column pair (j, j + 1) may draw a line: 0 past the last
-    pair (padding) and, with seams off, where it straddles two tiles of ``others[c]``."""
-    masks = np.zeros((others.shape[0], width), dtype=np.uint8)
+    pair (the padding up to ``length``) and, with seams off, where it straddles two
+    tiles of ``others[c]``."""
+    masks = np.zeros((others.shape[0], length), dtype=np.uint8)
     for c in range(others.shape[0]):
         masks[c, :pairs] = 1
         if not seams:
@@ -53,9 +58,10 @@ def add_saturated(typingctx, a, b):
 
     LLVM's ``uadd.sat``, which the vectoriser turns into ``vpaddusw`` (16 lanes); the
     same written in Python (a wrap test, or ``min``) compiles to 32-bit lanes or worse.
-    Wider sums never reach their limit and add plainly.
+    Wider sums (int32, int64: exact, ``_kernel._exact_dtype``) add plainly; narrower or
+    other types are refused, as they would wrap.
     """
-    if not (isinstance(a, types.Integer) and a == b):
+    if not (a == b and a in (types.uint16, types.int32, types.int64)):
         return None
 
     def codegen(context, builder, signature, args):

@@ -6,10 +6,12 @@ square at most 65025) that LLVM vectorises (AVX2: 16 uint16 lanes), with no Pyth
 the loops:
 
 - :func:`csm._rowpass.row_pass` draws most contour maps without a transpose: the
-  vertical lines of every configuration, and the horizontal lines of tile widths up
-  to 64 columns (powers of two as levels of pairwise sums, others by sliding windows).
-  It needs every cutoff below 65535 (raw thresholds below 256, the usual case).
-- The transposed pass here (``_edge_lines``) draws the rest: a row's squared
+  vertical lines of the configurations, and their horizontal lines when the tile
+  width is a power of two (any, up to the frame's: levels of pairwise sums) or another
+  width up to 64 (sliding windows). Each direction of a configuration takes it when
+  its cutoffs are below 65535: raw thresholds below 256, the usual case, or rms ones
+  below ``255 / sqrt(tile length)``.
+- The transposed pass here (``_edge_lines``, :class:`RowPlan` says what) draws the rest: a row's squared
   differences of adjacent columns go into one accumulator row per configuration, and
   when a configuration's band of ``m`` rows ends its tile sums are compared with an
   integer cutoff into one row of decisions; a last pass writes every output row, the OR
@@ -32,6 +34,7 @@ from __future__ import annotations
 
 import functools
 import math
+from typing import NamedTuple
 
 import numpy as np
 from numba import njit
@@ -45,6 +48,10 @@ _UINT16_MAX = 65535
 _INT32_MAX = 2**31 - 1
 _MAX_SQUARE = 255**2
 _FLOAT32_MAX = float(np.finfo(np.float32).max)
+#: Tile widths up to this that are not powers of two are summed along the rows
+#: (:func:`csm._rowpass._other_widths`, about 2 log2(n) row loops each); wider ones go
+#: through the transposed frame.
+_OTHER_WIDEST = 64
 
 
 @njit(**JIT)
@@ -186,12 +193,6 @@ def _cutoff(threshold, band: int, length: int, mode: str, squared_cutoff) -> int
     return _rms_cutoff(threshold, int(min(band, length)))
 
 
-#: Tile widths up to this that are not powers of two are summed along the rows
-#: (:func:`csm._rowpass._other_widths`, about 2 log2(n) row loops each); wider ones go
-#: through the transposed frame.
-_OTHER_WIDEST = 64
-
-
 def _pass_cutoffs(configs, axis, length, mode, squared_cutoff, float32_threshold):
     """(configs, 2) Python ints: each configuration's cutoffs along ``axis`` (0: bands of
     m rows, vertical lines; 1: bands of n columns, horizontal lines), full band then
@@ -259,56 +260,87 @@ def _draw_edges(frame, configs, axis, out, mode, seams, squared_cutoff, float32_
     _edge_lines(frame, bands, others, cutoffs, seams, acc, out, axis == 0)
 
 
+class RowPlan(NamedTuple):
+    """How :func:`combined_edges` draws each configuration's lines.
+
+    ``vertical``, ``powers`` and ``others`` are the arrays of
+    :func:`csm._rowpass.row_pass` (in its order): the vertical lines of the
+    configurations whose band sums fit in 16 bits, and the horizontal lines of tile
+    widths that are powers of two and of other widths up to :data:`_OTHER_WIDEST`. The
+    configurations left go through the transposed pass: ``slow_vertical`` for their
+    vertical lines, ``slow_horizontal`` for their horizontal ones.
+    """
+
+    vertical: tuple
+    powers: tuple
+    others: tuple
+    slow_vertical: tuple
+    slow_horizontal: tuple
+
+
+def _frozen(*arrays) -> tuple:
+    for array in arrays:
+        array.setflags(write=False)
+    return arrays
+
+
 @functools.lru_cache(maxsize=256)
 def _row_plan(
     configs: tuple, height: int, width: int, mode: str, squared_cutoff, float32_threshold
-):
-    """The arrays of :func:`csm._rowpass.row_pass` for ``configs``, and the configurations
-    whose horizontal lines it cannot draw (their tile width is not a power of two, or
-    a cutoff reaches 65535); None when a vertical cutoff reaches 65535.
+) -> RowPlan:
+    """Route each configuration's lines (:class:`RowPlan`), with the row pass's arrays.
 
-    Vertical lines are grouped by band height, ascending; a group's band sums are built
-    from those of the largest smaller height dividing it, when there is one.
+    A cutoff of 65535 or more (raw thresholds of 256 and up) needs sums wider than 16
+    bits: that direction of that configuration takes the transposed pass, as do tiles
+    wider than the frame and widths above :data:`_OTHER_WIDEST` that are not powers of
+    two. Vertical lines are grouped by band height, ascending; a group's band sums are
+    built from those of the largest smaller height dividing it, when there is one.
     """
     rules = (mode, squared_cutoff, float32_threshold)
-    vcuts = _pass_cutoffs(configs, 0, height, *rules)
-    if max(max(pair) for pair in vcuts) >= _UINT16_MAX:
-        return None
-    vbands = [c.m for c in configs]
-    heights = sorted(set(vbands))
+    rows, slow_vertical, vcuts = [], [], []
+    for cfg, cuts in zip(configs, _pass_cutoffs(configs, 0, height, *rules), strict=True):
+        (rows if max(cuts) < _UINT16_MAX else slow_vertical).append(cfg)
+        if max(cuts) < _UINT16_MAX:
+            vcuts.append(cuts)
+    heights = sorted({c.m for c in rows})
     sources = [
         max((k for k, h in enumerate(heights[:g]) if m % h == 0), default=-1)
         for g, m in enumerate(heights)
     ]
-    vgroups = [heights.index(m) for m in vbands]
-    fast, other, slow, hcuts, gcuts = [], [], [], [], []
-    for cfg, cuts in zip(configs, _pass_cutoffs(configs, 1, width, *rules), strict=True):
-        if max(cuts) >= _UINT16_MAX or cfg.n > width:
-            slow.append(cfg)
-        elif cfg.n & (cfg.n - 1) == 0:
-            fast.append(cfg)
-            hcuts.append(cuts)
-        elif cfg.n <= _OTHER_WIDEST:
-            other.append(cfg)
-            gcuts.append(cuts)
-        else:
-            slow.append(cfg)
-    arrays = (
+    vertical = _frozen(
         np.array(heights, dtype=np.int64),
         np.array(sources, dtype=np.int64),
-        np.array(vgroups, dtype=np.int64),
-        np.array(vcuts, dtype=np.uint16),
-        np.array([c.n.bit_length() - 1 for c in fast], dtype=np.int64),
-        np.array([c.m for c in fast], dtype=np.int64),
-        np.array(hcuts, dtype=np.uint16).reshape(len(fast), 2),
-        np.array([c.n for c in other], dtype=np.int64),
-        np.array([c.m for c in other], dtype=np.int64),
-        np.array(gcuts, dtype=np.uint16).reshape(len(other), 2),
-        np.array([c.n for c in configs], dtype=np.int64),
+        np.array([heights.index(c.m) for c in rows], dtype=np.int64),
+        np.array(vcuts, dtype=np.uint16).reshape(len(rows), 2),
+        np.array([c.n for c in rows], dtype=np.int64),
     )
-    for array in arrays:
-        array.setflags(write=False)
-    return arrays, tuple(slow)
+    powers, others, slow_horizontal, pcuts, ocuts = [], [], [], [], []
+    for cfg, cuts in zip(configs, _pass_cutoffs(configs, 1, width, *rules), strict=True):
+        if max(cuts) >= _UINT16_MAX or cfg.n > width:
+            slow_horizontal.append(cfg)
+        elif cfg.n & (cfg.n - 1) == 0:
+            powers.append(cfg)
+            pcuts.append(cuts)
+        elif cfg.n <= _OTHER_WIDEST:
+            others.append(cfg)
+            ocuts.append(cuts)
+        else:
+            slow_horizontal.append(cfg)
+    return RowPlan(
+        vertical,
+        _frozen(
+            np.array([c.n.bit_length() - 1 for c in powers], dtype=np.int64),
+            np.array([c.m for c in powers], dtype=np.int64),
+            np.array(pcuts, dtype=np.uint16).reshape(len(powers), 2),
+        ),
+        _frozen(
+            np.array([c.n for c in others], dtype=np.int64),
+            np.array([c.m for c in others], dtype=np.int64),
+            np.array(ocuts, dtype=np.uint16).reshape(len(others), 2),
+        ),
+        tuple(slow_vertical),
+        tuple(slow_horizontal),
+    )
 
 
 def combined_edges(gray, configs, *, threshold_mode, seams, squared_cutoff, float32_threshold):
@@ -316,21 +348,21 @@ def combined_edges(gray, configs, *, threshold_mode, seams, squared_cutoff, floa
 
     ``configs`` is a tuple of :class:`csm.Config`; ``squared_cutoff`` and
     ``float32_threshold`` are the reference's own, passed in so that both paths decide
-    with one rule. Most lines are drawn in one pass over the rows
-    (:func:`csm._rowpass.row_pass`); horizontal lines of other tile widths, and sums
-    that need more than 16 bits, go through the transposed frame.
+    with one rule. The row pass (:func:`csm._rowpass.row_pass`) draws what it can
+    (:class:`RowPlan`); the transposed pass the rest, ORed together.
     """
     gray = np.ascontiguousarray(gray)  # the row pass reads pairs of pixels as one word
     rules = (threshold_mode, seams, squared_cutoff, float32_threshold)
     plan = _row_plan(configs, *gray.shape, threshold_mode, squared_cutoff, float32_threshold)
-    if plan is None:
-        return _transposed_edges(gray, configs, *rules).view(bool)
-    arrays, slow = plan
-    if slow:
-        out = _transposed_edges(gray, slow, *rules, vertical=False)
+    if plan.slow_horizontal:
+        out = _transposed_edges(gray, plan.slow_horizontal, *rules, vertical=False)
     else:
         out = np.empty(gray.shape, dtype=np.uint8)
-    row_pass(gray, *arrays, seams, out, bool(slow))
+    row_pass(
+        gray, *plan.vertical, *plan.powers, *plan.others, seams, out, bool(plan.slow_horizontal)
+    )
+    if plan.slow_vertical:
+        _draw_edges(gray, plan.slow_vertical, 0, out, *rules)
     return out.view(bool)
 
 

@@ -6,7 +6,7 @@ loops. Horizontal lines (a row pair's squared differences summed across a tile o
 columns) are sums along a row, which vectorise when ``n`` is a power of two: each
 level of tile widths 2, 4, 8, ... is the pairwise sum of the level below, the whole
 row a step, so every size a configuration uses costs half the one below it. Their
-decisions are then spread back over the tile's columns by doubling in the same way.
+decisions are spread back over the tile's columns as words of repeated bytes.
 Other tile widths up to 64 are summed by sliding windows of doubling widths
 (:func:`_other_widths`); wider ones go through :mod:`csm._kernel`'s transposed pass.
 
@@ -25,7 +25,8 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
-from ._jit import JIT, add_saturated, band_starts, straddle_masks
+from ._jit import JIT, LANES, add_saturated, band_starts, straddle_masks
+from ._jit import padded as padded_length
 
 __all__ = ["row_pass"]
 
@@ -63,7 +64,7 @@ def _horizontal_lines(
     """Write (``merge``: OR) every row's horizontal lines into ``out``; see row_pass.
 
     For each row pair: the sums of level ``base`` (0: one per column; 1, for an even
-    width: one per pair of columns), then each coarser level up to the coarsest a
+    width and no configuration one column wide: one per pair of columns), then each coarser level up to the coarsest a
     configuration uses there, decided in the loop that sums it with the smallest
     cutoff of its configurations (their lines are ORed) and spread into ``hits`` at the
     base level's granularity, and last the base level written with them, one word of
@@ -306,7 +307,7 @@ def _vertical_lines(frame, out, vbands, vsources, vgroups, vcuts, others, seams)
     nested heights first, 16 into 8 into 2, was slower).
     """
     height, width = frame.shape
-    padded = -(-width // 128) * 128
+    padded = padded_length(width)
     count = vgroups.shape[0]
     groups = vbands.shape[0]
     masks = straddle_masks(others, seams, width - 1, padded)
@@ -374,23 +375,23 @@ def row_pass(
     vsources,
     vgroups,
     vcuts,
+    vwidths,
     hlevel,
     hbands,
     hcuts,
     gwidths,
     gbands,
     gcuts,
-    others,
     seams,
     out,
     merge,
 ):
     """Draw CSM's lines into ``out`` (uint8, the frame's shape, 1 on a line).
 
-    Vertical lines of every configuration: ``vbands`` (G,) the distinct band heights,
+    Vertical lines: ``vbands`` (G,) the distinct band heights,
     ascending, ``vsources[g]`` the group whose band sums build group g's (a divisor of
     its height) or -1 (from the frame's rows), ``vgroups[c]`` configuration c's group,
-    ``vcuts[c]`` its cutoffs (full band, partial last band), ``others[c]`` its tile
+    ``vcuts[c]`` its cutoffs (full band, partial last band), ``vwidths[c]`` its tile
     width (seams). Horizontal lines of the configurations of power-of-two tile widths:
     ``hlevel[c]`` = log2(n), ``hbands[c]`` its tile height (seams), ``hcuts[c]`` its
     cutoffs (full tile, partial last tile). Horizontal lines of other tile widths:
@@ -406,7 +407,9 @@ def row_pass(
         if hlevel[c] == 0:
             base = 0
     # Every level's row holds whole tiles of the widest size, so spreads stay inside.
-    unit = max(128, 1 << (levels - 1))
+    # Entries past a level's tiles are never written: they stay 0, which the partial
+    # last tiles' pair sums rely on (so these buffers are not reused across calls).
+    unit = max(LANES, 1 << (levels - 1))
     wide = -(-width // unit) * unit
     sums = np.zeros((levels, wide), dtype=np.uint16)
     hits = np.zeros(wide, dtype=np.uint8)
@@ -433,4 +436,4 @@ def row_pass(
     if gwidths.shape[0] > 0:
         _other_widths(frame, out, gwidths, gbands, gcuts, seams)
     if width > 1:
-        _vertical_lines(frame, out, vbands, vsources, vgroups, vcuts, others, seams)
+        _vertical_lines(frame, out, vbands, vsources, vgroups, vcuts, vwidths, seams)

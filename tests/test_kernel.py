@@ -147,30 +147,87 @@ class TestRowPass:
     def test_configurations_are_routed(self):
         widths = [2, 16, 3, 1, 63, 65, 80]
         configs = tuple(Config(k + 1, n, 60.0) for k, n in enumerate(widths))
-        arrays, slow = _kernel._row_plan(configs, 48, 70, "raw", _squared_cutoff, float32_threshold)
-        levels, _, _, others, other_bands = arrays[4:9]
-        np.testing.assert_array_equal(levels, [1, 4, 0])  # log2 of the powers of two
-        np.testing.assert_array_equal(others, [3, 63])  # summed along the rows too
-        np.testing.assert_array_equal(other_bands, [3, 5])
-        # Wider than 64 columns, or than the frame: through the transposed frame.
-        assert slow == (configs[5], configs[6])
-        # A cutoff of 65535 or more (threshold 256 and up) needs wider sums: no row pass.
-        wide = (Config(4, 4, 300.0),)
-        assert _kernel._row_plan(wide, 48, 64, "raw", _squared_cutoff, float32_threshold) is None
+        configs += (Config(4, 4, 300.0),)  # a cutoff of 65535 or more: wider sums
+        plan = _kernel._row_plan(configs, 48, 70, "raw", _squared_cutoff, float32_threshold)
+        np.testing.assert_array_equal(plan.powers[0], [1, 4, 0])  # log2 of the powers of two
+        np.testing.assert_array_equal(plan.others[0], [3, 63])  # summed along the rows too
+        np.testing.assert_array_equal(plan.others[1], [3, 5])
+        # Wider than 64 columns, or than the frame, or needing wide sums: transposed.
+        assert plan.slow_horizontal == (configs[5], configs[6], configs[7])
+        assert plan.slow_vertical == (configs[7],)
+        np.testing.assert_array_equal(plan.vertical[4], widths)  # the others' widths (seams)
 
     def test_band_sums_built_from_divisors(self):
         # Heights 16, 8, 4 from 2 (each from the largest smaller divisor), 6 from 3, an
         # equal height sharing its group; seven configurations: the last loop of four
         # ORs its last configuration again.
         configs = tuple(Config(m, 2, 40.0) for m in [16, 2, 8, 4, 2, 3, 6])
-        arrays, _ = _kernel._row_plan(configs, 70, 45, "raw", _squared_cutoff, float32_threshold)
-        heights, sources, groups = arrays[:3]
+        plan = _kernel._row_plan(configs, 70, 45, "raw", _squared_cutoff, float32_threshold)
+        heights, sources, groups = plan.vertical[:3]
         np.testing.assert_array_equal(heights, [2, 3, 4, 6, 8, 16])
         np.testing.assert_array_equal(sources, [-1, -1, 0, 1, 2, 4])
         np.testing.assert_array_equal(groups, [5, 0, 4, 2, 0, 1, 3])
         img = np.random.default_rng(9).integers(0, 256, (70, 45), dtype=np.uint8)
-        heights = [16, 2, 8, 4, 2, 3, 6]
         assert_same(img, [(m, 2 ** (k % 3), 40.0 + 9 * k) for k, m in enumerate(heights)])
+
+    @pytest.mark.parametrize("width", [63, 64, 66, 130, 640])
+    @pytest.mark.parametrize("height", [1, 33])
+    @pytest.mark.parametrize("transposed", [False, True])
+    @pytest.mark.parametrize("mode", ["raw", "rms"])
+    def test_every_row_pass_path(self, width, height, transposed, mode):
+        # Without a 1-column tile, even widths read pairs of pixels as words; a config
+        # through the transposed frame makes the row pass OR into its lines (merge).
+        # rms thresholds are scaled so that every cutoff stays below 65535 (t**2 * L).
+        rng = np.random.default_rng(width * 100 + height)
+        img = rng.integers(0, 256, (height, width), dtype=np.uint8)
+        img[:, ::7] //= 8
+        for widths in ([2, 16, 4, 8, 32, 3, 7, 12], [1, 2, 16, 5]):
+            configs = [(1 + k % 5, n, 40.0 + 17 * k) for k, n in enumerate(widths)]
+            if transposed:
+                configs.append((3, 100, 90.0))
+            if mode == "rms":
+                configs = [
+                    (m, n, t / math.sqrt(max(m, n, 100 if transposed else 1)))
+                    for m, n, t in configs
+                ]
+            plan = _kernel._row_plan(
+                tuple(map(Config.coerce, configs)),
+                height,
+                width,
+                mode,
+                _squared_cutoff,
+                float32_threshold,
+            )
+            assert not plan.slow_vertical
+            assert bool(plan.slow_horizontal) == (transposed or width < 32)
+            for seams in (False, True):
+                assert_same(img, configs, mode=mode, seams=seams)
+
+    def test_the_benchmarks_configurations_on_the_bench_frame(self):
+        from benchmarks.timing import bench_frame
+
+        frame = bench_frame("640x480", "noise10")
+        for configs in ([(16, 2, 60.0), (2, 16, 60.0)], [(2, 3, 187.8), (3, 2, 187.8)]):
+            plan = _kernel._row_plan(
+                tuple(map(Config.coerce, configs)),
+                480,
+                640,
+                "raw",
+                _squared_cutoff,
+                float32_threshold,
+            )
+            assert not (plan.slow_vertical or plan.slow_horizontal)
+            for seams in (False, True):
+                assert_same(frame, configs, seams=seams)
+
+    def test_a_wide_cutoff_leaves_the_others_in_the_row_pass(self):
+        img = np.random.default_rng(11).integers(0, 256, (40, 64), dtype=np.uint8)
+        configs = [(16, 2, 60.0), (2, 16, 60.0), (4, 4, 256.0)]
+        plan = _kernel._row_plan(
+            tuple(map(Config.coerce, configs)), 40, 64, "raw", _squared_cutoff, float32_threshold
+        )
+        assert plan.slow_vertical == plan.slow_horizontal == (Config(4, 4, 256.0),)
+        assert_same(img, configs)
 
 
 class TestRmsCutoff:
@@ -237,7 +294,7 @@ class TestBackends:
 
     def test_numba_disable_jit(self):
         # numba's debugging switch used to end every uint8 call in "NotImplementedError:
-        # <intrinsic _add_saturated> is not usable in pure-python".
+        # <intrinsic add_saturated> is not usable in pure-python".
         code = (
             "import numpy as np, csm; from csm import _kernel; assert not _kernel.COMPILED; "
             "img = np.arange(64, dtype=np.uint8).reshape(8, 8) * 3; "
@@ -253,9 +310,19 @@ class TestBackends:
 
     def test_kernel_is_cached_on_disk(self):
         # cache=True: a fresh process loads the machine code instead of compiling it.
-        functions = (_rowpass.row_pass, _rowpass._horizontal_lines, _rowpass._other_widths)
-        for function in (_kernel._edge_lines, _kernel._strength_lines, *functions):
-            assert type(function._cache).__name__ == "FunctionCache"
+        import numba
+
+        from csm import _jit
+
+        dispatchers = [
+            f
+            for module in (_jit, _kernel, _rowpass)
+            for f in vars(module).values()
+            if isinstance(f, numba.core.registry.CPUDispatcher)
+        ]
+        assert len(dispatchers) >= 12
+        for function in dispatchers:
+            assert type(function._cache).__name__ == "FunctionCache", function
 
     def test_public_names(self):
         assert csm.BACKENDS == ("auto", "numba", "numpy")
