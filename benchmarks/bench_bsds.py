@@ -12,7 +12,9 @@ from its .mat, soft map, counts at 99 thresholds), so the median is seconds per 
   Canny soft map (``eval-bsds --method canny``). Without the variable it is not
   collected; with it, a folder that holds no val split fails the run.
 
-The scores of the images timed ride along in ``extra_info``.
+The scores of the images timed ride along in ``extra_info``. The timing table holds the
+``val`` row to at most 1.11 s per image (:data:`benchmarks.timing.TARGETS`: 10 x the
+standard Python port's 11.1 s).
 """
 
 from __future__ import annotations
@@ -38,6 +40,12 @@ SYNTHETIC_IMAGES = 6
 VAL_IMAGES = 10
 #: The environment variable that names a BSDS500 root whose val split is timed too.
 BSDS_ROOT_ENV = "CSM_BENCH_BSDS_ROOT"
+#: ``extra_info["method"]`` and ``["size"]`` of the rows: the timing table's targets
+#: (:data:`benchmarks.timing.TARGETS`) find the rows by them. Both sets have BSDS's image
+#: size, 481 x 321 (val also has portrait images, 321 x 481).
+SYNTHETIC_METHOD = "BSDS eval per image, synthetic Canny maps"
+VAL_METHOD = "BSDS eval per image, val Canny maps"
+SIZE = f"{SYNTHETIC_SHAPE[1]}x{SYNTHETIC_SHAPE[0]}"
 
 
 def _synthetic_image(item, predictions):
@@ -86,8 +94,8 @@ def test_bsds_synthetic(benchmark, tmp_path_factory):
         benchmark,
         lambda item: _synthetic_image(item, predictions),
         items,
-        method="BSDS eval per image, synthetic Canny maps",
-        size=f"{SYNTHETIC_SHAPE[1]}x{SYNTHETIC_SHAPE[0]}",
+        method=SYNTHETIC_METHOD,
+        size=SIZE,
     )
 
 
@@ -103,8 +111,8 @@ def _bsds_val(benchmark):
         benchmark,
         lambda item: _val_image(item, detector),
         items,
-        method="BSDS eval per image, val Canny maps",
-        size="481x321",
+        method=VAL_METHOD,
+        size=SIZE,
         data=str(root),
     )
 

@@ -73,6 +73,9 @@ TARGETS = [
     ("csm", "640x480", "clean", "ratio_to_canny", 0.35, "<= 0.35 x Canny"),
     ("boundary_scores (tolerance)", "640x480", None, "time_s", 0.05, "< 50 ms"),
     ("quick profile end to end", "", None, "time_s", 180.0, "< 3 min"),
+    # 10 x the standard Python port of the BSDS benchmark, 37 min for the 200 test images
+    # on the 2-core machine (11.1 s per image); the val row of benchmarks/bench_bsds.py.
+    ("BSDS eval per image, val Canny maps", "481x321", None, "time_s", 1.11, "<= 1.11 s/image"),
 ]
 
 

@@ -763,3 +763,32 @@ class TestBsdsTable:
         assert main(["bsds-table", str(run), "--out", str(tmp_path / "t")]) == 2
         err = capsys.readouterr().err
         assert err.count("\n") == 1 and "thresholds.csv holds no row" in err
+
+
+class TestSpeedTarget:
+    """The timing table marks the BSDS rows of ``benchmarks/bench_bsds.py``."""
+
+    @staticmethod
+    def table(val_seconds):
+        from benchmarks import timing
+        from benchmarks.bench_bsds import SIZE, SYNTHETIC_METHOD, VAL_METHOD
+
+        rows = [(SYNTHETIC_METHOD, 0.5), (VAL_METHOD, val_seconds)]
+        return timing.timing_table(
+            [
+                {
+                    "name": "b",
+                    "stats": {"median": median},
+                    "extra_info": {"method": m, "size": SIZE},
+                }
+                for m, median in rows
+            ]
+        )
+
+    @pytest.mark.parametrize("seconds, verdict", [(1.1, True), (1.12, False)])
+    def test_val_row_within_ten_times_the_standard_port(self, seconds, verdict):
+        synthetic, val = self.table(seconds)
+        mark = "PASS" if verdict else "FAIL"
+        assert (val["target"], val["meets_target"]) == (f"<= 1.11 s/image: {mark}", verdict)
+        # The fixture's maps are not BSDS photographs: timed, not held to the target.
+        assert (synthetic["target"], synthetic["meets_target"]) == (None, None)

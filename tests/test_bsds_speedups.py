@@ -48,6 +48,17 @@ class TestThin:
     def test_edge_cases(self, image):
         np.testing.assert_array_equal(thin(image), skimage_thin(image))
 
+    @pytest.mark.parametrize("seed", range(3))
+    def test_thick_shapes(self, seed):
+        # Discs and bars tens of pixels thick, with holes: many subiterations, each
+        # judging only the neighbours of the pixels the two before deleted.
+        rng = np.random.default_rng(seed)
+        yy, xx = np.mgrid[:90, :120]
+        image = np.hypot(yy - 45, xx - 40) < 30 + 3 * seed
+        image |= (np.abs(yy - 20 - 10 * seed) < 12) & (xx > 50)
+        image &= rng.random(image.shape) > 0.01
+        np.testing.assert_array_equal(thin(image), skimage_thin(image))
+
 
 def fresh(pred, gt, radius):
     """The matching of one map by a fresh solve: (matched pred set, n, total distance)."""
@@ -151,3 +162,28 @@ class TestEvaluateImage:
         at = [24, 49, 74]
         for key in ("cnt_r", "cnt_p", "sum_p", "sum_r"):
             np.testing.assert_array_equal(getattr(few, key), getattr(many, key)[at])
+
+
+class TestTieBreak:
+    def test_identical_annotators_count_as_one_for_precision(self):
+        # An annotator's line between two predicted lines 1 pixel away: every annotator
+        # pixel has two partners at distance 1, so the optimal matchings are tied 2**100
+        # ways and cnt_p depends on the tie-break alone. Ties are broken by one priority
+        # per pixel, the same for every annotator: copies of an annotator match the same
+        # predicted pixels, whatever the maps before (at 0.25 the map also holds a blob
+        # that takes some of the line's partners; at 0.5 and 0.75 only the two lines are
+        # left). A tie-break that differed between annotators, or depended on the path
+        # the matching took, would give a larger cnt_p to the copies.
+        shape = (60, 160)
+        gt = np.zeros(shape, bool)
+        gt[30, 30:130] = True
+        pb = np.zeros(shape)
+        pb[29, 30:130] = pb[31, 30:130] = 0.9
+        pb[26:36, 60:90] = np.where(pb[26:36, 60:90] > 0, 0.9, 0.3)
+        one = evaluate_image(pb, [gt], n_thresholds=3)
+        assert one.sum_p[1:].tolist() == [200, 200] and one.cnt_r[1:].tolist() == [100, 100]
+        assert one.cnt_p[1:].tolist() == [100, 100]
+        for k in (2, 3):
+            copies = evaluate_image(pb, [gt] * k, n_thresholds=3)
+            np.testing.assert_array_equal(copies.cnt_p, one.cnt_p)
+            np.testing.assert_array_equal(copies.cnt_r, k * one.cnt_r)

@@ -1,8 +1,9 @@
 """Compiled (numba) kernels of the BSDS evaluation: thinning and incremental matching.
 
 - :func:`thin`: ``skimage.morphology.thin`` bit for bit (Guo & Hall's two
-  subiterations with skimage's lookup tables), visiting only foreground pixels
-  instead of correlating the whole image twice per iteration.
+  subiterations with skimage's lookup tables), visiting the foreground pixels once per
+  table and then only the neighbours of the pixels just deleted, instead of
+  correlating the whole image twice per iteration.
 - :func:`update_matching`: one annotator's minimum-distance maximum-cardinality
   matching kept up to date while predicted pixels come and go from one threshold to
   the next (a primal-dual method with warm start; see the function).
@@ -31,37 +32,58 @@ _LUTS = np.stack([G123_LUT, G123P_LUT]).astype(np.uint8)
 @njit(**_JIT)
 def _thin_padded(image, luts, dy, dx):
     # image: uint8 with a zero border of one pixel (skimage correlates with mode
-    # "constant", i.e. zeros outside). Only pixels that are on can be deleted.
+    # "constant", i.e. zeros outside). Subiterations j = 0, 1, 2, ... alternate the two
+    # lookup tables; each decides its pixels on the image as it was before it (parallel
+    # thinning). A pixel not deleted at j - 2, the last time the same table judged it,
+    # keeps that verdict unless a neighbour was deleted since (at j - 2 or j - 1): so
+    # after the first two, a subiteration examines only the neighbours of recent
+    # deletions instead of every pixel still on. It stops after two subiterations in a
+    # row that delete nothing, where skimage's loop stops, at the same image.
     width = image.shape[1]
     flat = image.ravel()
     offsets = dy * width + dx
-    on = np.flatnonzero(flat)
-    delete = np.empty(on.size, dtype=np.int64)
-    changed = True
-    while changed:
-        changed = False
-        for s in range(2):
-            # Parallel subiteration: decide every pixel on the image as it was before it.
-            n_delete = 0
-            for k in range(on.size):
-                i = on[k]
-                code = 0
+    candidates = np.flatnonzero(flat)
+    n_candidates = candidates.size
+    deleted = np.empty((2, candidates.size), dtype=np.int64)
+    n_deleted = np.zeros(2, dtype=np.int64)
+    seen = np.full(flat.size, -1, dtype=np.int32)  # the subiteration that queued a pixel
+    j = 0
+    while True:
+        s = j % 2
+        n = 0
+        for k in range(n_candidates):
+            i = candidates[k]
+            code = 0
+            for b in range(8):
+                code |= flat[i + offsets[b]] << b
+            if luts[s, code]:
+                deleted[s, n] = i
+                n += 1
+        for k in range(n):
+            flat[deleted[s, k]] = 0
+        n_deleted[s] = n
+        if j >= 1 and n == 0 and n_deleted[1 - s] == 0:
+            return image
+        j += 1
+        if j == 1:
+            # The second table has judged no pixel yet: every pixel still on.
+            kept = 0
+            for k in range(n_candidates):
+                if flat[candidates[k]]:
+                    candidates[kept] = candidates[k]
+                    kept += 1
+            n_candidates = kept
+            continue
+        n_candidates = 0
+        for t in range(2):
+            for k in range(n_deleted[t]):
+                i = deleted[t, k]
                 for b in range(8):
-                    code |= flat[i + offsets[b]] << b
-                if luts[s, code]:
-                    delete[n_delete] = i
-                    n_delete += 1
-            for k in range(n_delete):
-                flat[delete[k]] = 0
-            if n_delete:
-                changed = True
-                kept = 0
-                for k in range(on.size):
-                    if flat[on[k]]:
-                        on[kept] = on[k]
-                        kept += 1
-                on = on[:kept]
-    return image
+                    q = i + offsets[b]
+                    if flat[q] and seen[q] != j:
+                        seen[q] = j
+                        candidates[n_candidates] = q
+                        n_candidates += 1
 
 
 def thin(image) -> np.ndarray:

@@ -109,7 +109,10 @@ class CandidatePairs:
     distance, the costs single out the one whose matched predicted pixels have the
     largest total priority: which predicted pixels are matched (so the benchmark's
     ``cnt_p``) depends on the maps alone, not on the solver, nor on the thresholds
-    evaluated before.
+    evaluated before; except where two such choices' total priorities differ by less
+    than the solvers resolve (their costs by about 1e-9), where either may be taken.
+    The priorities are the same for every annotator, so copies of one annotator match
+    the same predicted pixels.
     """
 
     def __init__(self, gt, *, radius: float, support=None):

@@ -147,8 +147,9 @@ def evaluate_image(
     at least one annotator and ``sum_p`` the predicted pixels. Human maps are used as
     they are (not thinned).
 
-    Work is shared across thresholds: candidate pairs are built once per annotator,
-    each annotator's matching is carried from one threshold to the next and only
+    Work is shared across thresholds: every threshold's map is thinned first, candidate
+    pairs are built once per annotator among the pixels some map holds, each
+    annotator's matching is carried from one threshold to the next and only
     repaired where the thinned map changed (:class:`~.correspond.IncrementalMatching`),
     and a threshold whose set ``pb >= t`` equals the previous one (the sets are nested,
     so equal sizes mean equal sets) reuses its counts.
@@ -181,8 +182,13 @@ def evaluate_image(
                 f"Got: {b.shape!r}"
             )
     ts = thresholds(n_thresholds)
+    maps = _thinned_maps(pb, ts, thin=thin)
+    support = np.zeros(pb.size, dtype=bool)
+    for pixels in maps:
+        if pixels is not None:
+            support[pixels] = True
     radius = match_radius(pb.shape, max_dist=max_dist)
-    support = pb >= ts[0]
+    support = support.reshape(pb.shape)
     matchers = [
         IncrementalMatching(CandidatePairs(b, radius=radius, support=support)) for b in boundaries
     ]
@@ -191,23 +197,37 @@ def evaluate_image(
     cnt_p = np.zeros(n, dtype=np.int64)
     sum_p = np.zeros(n, dtype=np.int64)
     sum_r = np.full(n, sum(int(b.sum()) for b in boundaries), dtype=np.int64)
-    previous = -1
-    for i, t in enumerate(ts):
-        on = pb >= t
-        size = int(np.count_nonzero(on))
-        if size == previous:
+    for i, pixels in enumerate(maps):
+        if pixels is None:
             cnt_r[i], cnt_p[i], sum_p[i] = cnt_r[i - 1], cnt_p[i - 1], sum_p[i - 1]
             continue
-        previous = size
-        bmap = (_thin(on) if thin else on).ravel()
-        matched_any = np.zeros(bmap.size, dtype=bool)
+        bmap = np.zeros(pb.size, dtype=bool)
+        bmap[pixels] = True
+        matched_any = np.zeros(pb.size, dtype=bool)
         for m in matchers:
             matched, _ = m.update(bmap)
             matched_any[matched] = True
             cnt_r[i] += matched.size
         cnt_p[i] = int(np.count_nonzero(matched_any))
-        sum_p[i] = int(np.count_nonzero(bmap))
+        sum_p[i] = pixels.size
     return ImageCounts(ts, cnt_r, sum_r, cnt_p, sum_p)
+
+
+def _thinned_maps(pb, ts, *, thin: bool) -> list:
+    """Flat pixel indices of each threshold's (thinned) map; None where ``pb >= t`` is
+    the previous threshold's set (the sets are nested: equal sizes mean equal sets).
+
+    All maps come first so the candidate pairs can be restricted to the pixels some map
+    holds: a large part of ``pb >= ts[0]`` is thinned away at every threshold.
+    """
+    maps = []
+    previous = -1
+    for t in ts:
+        on = pb >= t
+        size = int(np.count_nonzero(on))
+        maps.append(None if size == previous else np.flatnonzero(_thin(on) if thin else on))
+        previous = size
+    return maps
 
 
 def _ratio(count, total):
