@@ -1,11 +1,14 @@
 """Contour detection on a video or a camera: per-method speed and an annotated video.
 
-Frames are read with ``cv2.VideoCapture``, optionally resized, converted to RGB and
-given to each detector's :meth:`~baselines.registry.Detector.detect`. Only that call
-is timed (``time.perf_counter``), with OpenCV limited to one thread so that the
-numbers are one-core numbers. The annotated video shows one panel per method: the
-frame with the detected contours drawn over it, the method's name and its running
-frames per second.
+Frames are read with ``cv2.VideoCapture``, optionally resized, converted once to RGB
+(``input="rgb"``) or to uint8 gray (``input="gray"``) and that same frame is given to
+each detector's :meth:`~baselines.registry.Detector.detect`. Only that call is timed
+(``time.perf_counter``), with OpenCV limited to one thread so that the numbers are
+one-core numbers. Each detector first runs once on the first frame, timed apart
+(``first_ms``): one-off start-up (numba loading the compiled CSM kernel, a model's first
+run) would otherwise weigh on the frames per second of a short video. The annotated
+video shows one panel per method: the frame with the detected contours drawn over it,
+the method's name and its running frames per second.
 """
 
 from __future__ import annotations
@@ -26,23 +29,26 @@ from bench_common.checks import check_int
 from .imageio import ascii_text, opencv_path
 from .limits import MAX_FRAME_SIDE, MAX_MODEL_PIXELS
 
-__all__ = ["MethodStats", "annotate", "open_source", "parse_size", "stream"]
+__all__ = ["INPUTS", "MethodStats", "annotate", "open_source", "parse_size", "stream"]
 
 #: Container -> FourCC of the annotated video.
 FOURCC = {".mp4": "mp4v", ".avi": "MJPG", ".mkv": "MJPG"}
 #: Frames read from a camera when no limit is given.
 CAMERA_FRAMES = 300
+#: Frame kind -> OpenCV conversion of the BGR frame read, done before the timed call.
+INPUTS = {"rgb": cv2.COLOR_BGR2RGB, "gray": cv2.COLOR_BGR2GRAY}
 
 
 @dataclass
 class MethodStats:
-    """Speed of one method over a stream."""
+    """Speed of one method over a stream; ``first_ms`` is the warm-up call, not a frame."""
 
     method: str
     frames: int
     fps: float
     mean_ms: float
     p95_ms: float
+    first_ms: float
 
     def to_dict(self) -> dict:
         return asdict(self)
@@ -137,6 +143,30 @@ def _check_model_frames(capture, detectors: dict, size) -> None:
             )
 
 
+def _check_input(input: str, detectors: dict) -> None:
+    """Refuse gray frames for a learned model: it was trained on colour, and a gray frame
+    would be replicated to three channels (``csm.image.as_rgb``), an input it never saw.
+    Its speed does not depend on the frame kind (the same tensor either way)."""
+    from baselines.onnx_model import SoftMapDetector
+
+    if not isinstance(input, str) or input not in INPUTS:
+        raise ValueError(f"Invalid input. Should be one of {', '.join(INPUTS)}. Got: {input!r}")
+    if input == "gray":
+        for name, detector in detectors.items():
+            if isinstance(detector, SoftMapDetector):
+                raise ValueError(
+                    f"Invalid input for {name}. Should be 'rgb': a learned model takes the "
+                    f"colour frame. Got: {input!r}"
+                )
+
+
+def _timed(detector, image) -> tuple[np.ndarray, float]:
+    """The contour map of ``image`` and the seconds ``detector.detect`` took."""
+    start = time.perf_counter()
+    edges = detector.detect(image)
+    return edges, time.perf_counter() - start
+
+
 @contextlib.contextmanager
 def _one_thread():
     before = cv2.getNumThreads()
@@ -154,6 +184,7 @@ def stream(
     out=None,
     max_frames: int | None = None,
     size: tuple[int, int] | None = None,
+    input: str = "rgb",
     progress: bool = True,
 ) -> list[MethodStats]:
     """Run detectors on every frame of a video or camera and time them.
@@ -172,6 +203,15 @@ def stream(
         Resize frames to (width, height) before detection. A learned model
         (``hed``, ``hed-int8``, ``onnx``) takes frames of at most
         :data:`~benchmarks.limits.MAX_MODEL_PIXELS` pixels (2**21: 1920 x 1080 fits).
+    input : {"rgb", "gray"}, optional
+        The frame every detector is given. ``"rgb"`` (default): the (H, W, 3) uint8 RGB
+        frame, which each detector turns into what it needs inside its timed call (``csm``,
+        ``sobel`` and ``canny`` into float64 gray, :func:`csm.image.as_gray`). ``"gray"``:
+        the (H, W) uint8 luma of ``cv2.cvtColor(frame, cv2.COLOR_BGR2GRAY)``, converted once
+        per frame outside the timed calls, so that no method pays for it; ``csm`` then runs
+        its compiled uint8 kernel. A learned model (``hed``, ``hed-int8``, ``onnx``) needs
+        colour and is refused with ``"gray"``. The annotated video is drawn on the colour
+        frame either way.
     progress : bool, optional
         Show a tqdm progress bar on stderr.
 
@@ -179,16 +219,19 @@ def stream(
     -------
     list of MethodStats
         One per detector, in the order given: frames, frames per second
-        (``frames / total detection time``), mean and 95th-percentile latency in ms.
+        (``frames / total detection time``), mean and 95th-percentile latency in ms,
+        and the latency in ms of the warm-up call on the first frame, which the other
+        figures leave out.
 
     Raises
     ------
     ValueError
         For a source that can't be opened, a video without frames, frames too large
-        for a learned model, bad options.
+        for a learned model, gray frames for a learned model, bad options.
     """
     if not detectors:
         raise ValueError("Invalid detectors. Should name at least one method. Got: {}")
+    _check_input(input, detectors)
     if max_frames is not None:
         check_int(max_frames, name="max_frames")
     out = None if out is None else Path(out)
@@ -198,6 +241,7 @@ def stream(
     if max_frames is None and is_camera:
         max_frames = CAMERA_FRAMES
     latencies = {name: [] for name in detectors}
+    first = {}
     try:
         _check_model_frames(capture, detectors, size)
         total = max_frames
@@ -220,12 +264,13 @@ def stream(
                     break
                 if size is not None:
                     frame = cv2.resize(frame, size, interpolation=cv2.INTER_AREA)
-                rgb = cv2.cvtColor(frame, cv2.COLOR_BGR2RGB)
+                image = cv2.cvtColor(frame, INPUTS[input])
+                if not first:
+                    first = {name: _timed(d, image)[1] for name, d in detectors.items()}
                 panels = []
                 for name, detector in detectors.items():
-                    start = time.perf_counter()
-                    edges = detector.detect(rgb)
-                    latencies[name].append(time.perf_counter() - start)
+                    edges, seconds = _timed(detector, image)
+                    latencies[name].append(seconds)
                     if tmp is not None:
                         fps = len(latencies[name]) / sum(latencies[name])
                         panels.append(annotate(frame, edges, label=f"{name} {fps:.1f} fps"))
@@ -257,6 +302,7 @@ def stream(
                 fps=float(ms.size / max(ms.sum() / 1000.0, 1e-9)),
                 mean_ms=float(ms.mean()),
                 p95_ms=float(np.percentile(ms, 95)),
+                first_ms=first[name] * 1000.0,
             )
         )
     return stats

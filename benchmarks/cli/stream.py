@@ -10,10 +10,14 @@ from .common import add_method_args, check_out_dir
 from .detect import parse_params
 
 HELP = "Run methods on each frame of a video or camera; report fps and write an annotated video."
+DESCRIPTION = (
+    f"{HELP} Each method first runs once on the first frame, timed apart (first ms): one-off "
+    "start-up, such as numba loading the compiled CSM kernel, is left out of fps, mean and p95."
+)
 
 
 def add_parser(subparsers) -> None:
-    p = subparsers.add_parser("stream", help=HELP, description=HELP)
+    p = subparsers.add_parser("stream", help=HELP, description=DESCRIPTION)
     p.add_argument("source", metavar="VIDEO_OR_CAMERA_INDEX", help="video file or camera index")
     add_method_args(p)
     p.add_argument(
@@ -37,17 +41,30 @@ def add_parser(subparsers) -> None:
         f"{MAX_MODEL_PIXELS} pixels (1920x1080 fits) for the learned models (hed, hed-int8, "
         "onnx)",
     )
+    p.add_argument(
+        "--input",
+        choices=["rgb", "gray"],
+        default="rgb",
+        help="the frame every method is given: rgb (default; csm, sobel and canny turn it "
+        "into float64 gray in their timed call) or gray (uint8 luma, cv2.COLOR_BGR2GRAY, "
+        "converted once per frame outside the timed calls; csm then runs its compiled "
+        "kernel). The learned models (hed, hed-int8, onnx) need colour: gray is refused "
+        "for them",
+    )
     p.add_argument("--no-progress", action="store_true", help="hide the progress bar")
     p.set_defaults(func=run)
 
 
 def format_table(stats) -> str:
-    """The speed table as aligned text."""
-    header = f"{'method':<12} {'frames':>7} {'fps':>9} {'mean ms':>9} {'p95 ms':>9}"
+    """The speed table as aligned text; ``first ms`` is the warm-up call, not a frame."""
+    header = f"{'method':<12} {'frames':>7} " + " ".join(
+        f"{c:>9}" for c in ("fps", "mean ms", "p95 ms", "first ms")
+    )
     lines = [header, "-" * len(header)]
     for s in stats:
         lines.append(
-            f"{s.method:<12} {s.frames:>7d} {s.fps:>9.1f} {s.mean_ms:>9.2f} {s.p95_ms:>9.2f}"
+            f"{s.method:<12} {s.frames:>7d} {s.fps:>9.1f} {s.mean_ms:>9.2f} {s.p95_ms:>9.2f} "
+            f"{s.first_ms:>9.2f}"
         )
     return "\n".join(lines)
 
@@ -72,6 +89,7 @@ def run(args) -> int:
         out=args.out,
         max_frames=args.max_frames,
         size=size,
+        input=args.input,
         progress=not args.no_progress,
     )
     print(format_table(stats))
@@ -81,6 +99,7 @@ def run(args) -> int:
         meta = {
             "source": args.source,
             "size": args.size,
+            "input": args.input,
             "threads": 1,
             "methods": {m: d.spec() for m, d in detectors.items()},
             "stats": rows,
