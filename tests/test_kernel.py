@@ -220,14 +220,24 @@ class TestRowPass:
             for seams in (False, True):
                 assert_same(frame, configs, seams=seams)
 
-    def test_a_wide_cutoff_leaves_the_others_in_the_row_pass(self):
-        img = np.random.default_rng(11).integers(0, 256, (40, 64), dtype=np.uint8)
-        configs = [(16, 2, 60.0), (2, 16, 60.0), (4, 4, 256.0)]
+    @pytest.mark.parametrize(
+        "extra, vertical, horizontal",
+        [
+            ((16, 1, 100.0), True, False),  # rms: 100**2 * 16 rows needs wide sums, * 1 not
+            ((1, 65, 20.0), False, True),  # 65 columns, not a power of two
+            ((4, 4, 256.0), True, True),  # then every configuration goes transposed
+        ],
+    )
+    def test_the_transposed_pass_takes_what_the_row_pass_cannot(self, extra, vertical, horizontal):
+        img = np.random.default_rng(11).integers(0, 256, (40, 70), dtype=np.uint8)
+        configs = [(16, 2, 30.0), (2, 16, 30.0), extra]
         plan = _kernel._row_plan(
-            tuple(map(Config.coerce, configs)), 40, 64, "raw", _squared_cutoff, float32_threshold
+            tuple(map(Config.coerce, configs)), 40, 70, "rms", _squared_cutoff, float32_threshold
         )
-        assert plan.slow_vertical == plan.slow_horizontal == (Config(4, 4, 256.0),)
-        assert_same(img, configs)
+        assert plan.slow_vertical == ((Config.coerce(extra),) if vertical else ())
+        assert plan.slow_horizontal == ((Config.coerce(extra),) if horizontal else ())
+        for seams in (False, True):
+            assert_same(img, configs, mode="rms", seams=seams)
 
 
 class TestRmsCutoff:
