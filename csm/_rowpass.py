@@ -7,8 +7,9 @@ columns) are sums along a row, which vectorise when ``n`` is a power of two: eac
 level of tile widths 2, 4, 8, ... is the pairwise sum of the level below, the whole
 row a step, so every size a configuration uses costs half the one below it. Their
 decisions are spread back over the tile's columns as words of repeated bytes.
-Other tile widths up to 64 are summed by sliding windows of doubling widths
-(:func:`_other_widths`); wider ones go through :mod:`csm._kernel`'s transposed pass.
+Other tile widths up to 6 are summed by sliding windows of doubling widths
+(:func:`_other_widths`); wider ones go through :mod:`csm._kernel`'s transposed pass,
+which is faster for them, and so do these when the frame is transposed anyway.
 
 Every loop is written for LLVM's vectoriser, and three things keep one scalar: a
 test inside it, an array handed to a helper (a reference count in and out per call:
@@ -302,8 +303,8 @@ def _vertical_lines(frame, out, vbands, vsources, vgroups, vcuts, others, seams)
 
     Each row's squared column differences go into the band sums of the groups built
     from rows; a band's end decides its configurations' lines into one row of
-    ``vhits`` each, and adds its sums to the groups built from it. A last pass ORs
-    every row's bands into ``out``, four configurations a loop (merging the bands of
+    ``vhits`` (one per height), and adds its sums to the groups built from it. A last
+    pass ORs every row's bands into ``out``, four heights a loop (merging the bands of
     nested heights first, 16 into 8 into 2, was slower).
     """
     height, width = frame.shape
@@ -311,11 +312,10 @@ def _vertical_lines(frame, out, vbands, vsources, vgroups, vcuts, others, seams)
     count = vgroups.shape[0]
     groups = vbands.shape[0]
     masks = straddle_masks(others, seams, width - 1, padded)
-    bands = np.empty(count, dtype=np.int64)
-    for c in range(count):
-        bands[c] = vbands[vgroups[c]]
-    starts = band_starts(bands, height)
-    vhits = np.empty((starts[count], padded), dtype=np.uint8)
+    # One row of decisions per band of each height: the configurations of one height
+    # OR into it (memory and the last loop grow with the heights, not the configs).
+    starts = band_starts(vbands, height)
+    vhits = np.empty((starts[groups], padded), dtype=np.uint8)
     acc = np.zeros((groups, padded), dtype=np.uint16)
     vrow = np.zeros(groups, dtype=np.int64)  # i % vbands[g], kept without division
     vband = np.zeros(groups, dtype=np.int64)  # i // vbands[g]
@@ -330,13 +330,19 @@ def _vertical_lines(frame, out, vbands, vsources, vgroups, vcuts, others, seams)
             if vrow[g] != vbands[g] - 1 and i != height - 1:
                 continue
             partial = vrow[g] != vbands[g] - 1
+            row = starts[g] + vband[g]
+            fresh = True
             for c in range(count):
                 if vgroups[c] != g:
                     continue
                 cutoff = vcuts[c, 1] if partial else vcuts[c, 0]
-                row = starts[c] + vband[g]
-                for j in range(padded):
-                    vhits[row, j] = (acc[g, j] > cutoff) & masks[c, j]
+                if fresh:
+                    for j in range(padded):
+                        vhits[row, j] = (acc[g, j] > cutoff) & masks[c, j]
+                else:
+                    for j in range(padded):
+                        vhits[row, j] |= (acc[g, j] > cutoff) & masks[c, j]
+                fresh = False
             for g2 in range(g + 1, groups):
                 if vsources[g2] == g and vrow[g2] == vrow[g]:  # g2's band starts here too
                     for j in range(padded):
@@ -350,22 +356,23 @@ def _vertical_lines(frame, out, vbands, vsources, vgroups, vcuts, others, seams)
                 vband[g] += 1
             else:
                 vrow[g] += 1
-    row_band = np.zeros(count, dtype=np.int64)  # r // bands[c]
-    row_pos = np.zeros(count, dtype=np.int64)  # r % bands[c]
+    for g in range(groups):  # now r % and r // vbands[g] for the rows drawn
+        vrow[g] = 0
+        vband[g] = 0
     for r in range(height):
-        for c in range(0, count, 4):  # a short count ORs its last configuration again
-            r0 = starts[c] + row_band[c]
-            r1 = starts[min(c + 1, count - 1)] + row_band[min(c + 1, count - 1)]
-            r2 = starts[min(c + 2, count - 1)] + row_band[min(c + 2, count - 1)]
-            r3 = starts[min(c + 3, count - 1)] + row_band[min(c + 3, count - 1)]
+        for g in range(0, groups, 4):  # a short count ORs its last height again
+            r0 = starts[g] + vband[g]
+            r1 = starts[min(g + 1, groups - 1)] + vband[min(g + 1, groups - 1)]
+            r2 = starts[min(g + 2, groups - 1)] + vband[min(g + 2, groups - 1)]
+            r3 = starts[min(g + 3, groups - 1)] + vband[min(g + 3, groups - 1)]
             for j in range(width):
                 out[r, j] |= (vhits[r0, j] | vhits[r1, j]) | (vhits[r2, j] | vhits[r3, j])
-        for c in range(count):
-            if row_pos[c] == bands[c] - 1:
-                row_pos[c] = 0
-                row_band[c] += 1
+        for g in range(groups):
+            if vrow[g] == vbands[g] - 1:
+                vrow[g] = 0
+                vband[g] += 1
             else:
-                row_pos[c] += 1
+                vrow[g] += 1
 
 
 @njit(**JIT)

@@ -112,7 +112,7 @@ POWERS = st.sampled_from([1, 2, 4, 8, 16, 32, 64, 128])
 class TestRowPass:
     """The pass over the rows (csm._rowpass): vertical lines of every configuration,
     horizontal lines of power-of-two tile widths (levels of pairs) and of other widths
-    up to 64 (sliding windows)."""
+    up to 6 (sliding windows)."""
 
     @settings(max_examples=80, deadline=None)
     @given(
@@ -145,17 +145,22 @@ class TestRowPass:
                 assert_same(img, configs, mode=mode, seams=seams)
 
     def test_configurations_are_routed(self):
-        widths = [2, 16, 3, 1, 63, 65, 80]
+        widths = [2, 16, 3, 1, 5, 6]
         configs = tuple(Config(k + 1, n, 60.0) for k, n in enumerate(widths))
-        configs += (Config(4, 4, 300.0),)  # a cutoff of 65535 or more: wider sums
         plan = _kernel._row_plan(configs, 48, 70, "raw", _squared_cutoff, float32_threshold)
         np.testing.assert_array_equal(plan.powers[0], [1, 4, 0])  # log2 of the powers of two
-        np.testing.assert_array_equal(plan.others[0], [3, 63])  # summed along the rows too
-        np.testing.assert_array_equal(plan.others[1], [3, 5])
-        # Wider than 64 columns, or than the frame, or needing wide sums: transposed.
-        assert plan.slow_horizontal == (configs[5], configs[6], configs[7])
-        assert plan.slow_vertical == (configs[7],)
-        np.testing.assert_array_equal(plan.vertical[4], widths)  # the others' widths (seams)
+        np.testing.assert_array_equal(plan.others[0], [3, 5, 6])  # summed along the rows too
+        np.testing.assert_array_equal(plan.others[1], [3, 5, 6])
+        assert plan.slow_horizontal == plan.slow_vertical == ()
+        np.testing.assert_array_equal(plan.vertical[4], widths)  # the tile widths (seams)
+        # 7 columns and more (not a power of two), or wider than the frame, or needing
+        # wide sums: transposed, and the other widths with them.
+        for extra in (Config(2, 7, 60.0), Config(2, 80, 60.0), Config(2, 4, 300.0)):
+            plan = _kernel._row_plan(
+                (*configs, extra), 48, 70, "raw", _squared_cutoff, float32_threshold
+            )
+            assert plan.slow_horizontal == (extra, configs[2], configs[4], configs[5])
+            assert plan.others[0].size == 0
 
     def test_band_sums_built_from_divisors(self):
         # Heights 16, 8, 4 from 2 (each from the largest smaller divisor), 6 from 3, an
@@ -181,7 +186,7 @@ class TestRowPass:
         rng = np.random.default_rng(width * 100 + height)
         img = rng.integers(0, 256, (height, width), dtype=np.uint8)
         img[:, ::7] //= 8
-        for widths in ([2, 16, 4, 8, 32, 3, 7, 12], [1, 2, 16, 5]):
+        for widths in ([2, 16, 4, 8, 32, 3, 5, 6], [1, 2, 16, 5]):
             configs = [(1 + k % 5, n, 40.0 + 17 * k) for k, n in enumerate(widths)]
             if transposed:
                 configs.append((3, 100, 90.0))
