@@ -52,6 +52,14 @@ def _u(index):
 
 
 @njit(**{**JIT, "inline": "always"})
+def _halves(pair):
+    """The two uint16 halves of a uint32 added, saturated at 65535: two adjacent
+    entries of a level read as one word (their sum does not depend on the byte order).
+    The typed constants keep numba from widening to int64."""
+    return np.uint16(min((pair & _HALF) + (pair >> _SIXTEEN), _LIMIT))
+
+
+@njit(**{**JIT, "inline": "always"})
 def _square(a, b):
     """``(a - b) ** 2`` of two uint8, exact in uint16 (at most 65025)."""
     d = np.uint16(a) - np.uint16(b)
@@ -122,37 +130,37 @@ def _horizontal_lines(
             if cutoff == _NEVER:  # no configuration at this level: only the sums
                 for k in range(full):
                     x = sums32[level - 1, k]
-                    sums[level, k] = np.uint16(min((x & _HALF) + (x >> _SIXTEEN), _LIMIT))
+                    sums[level, k] = _halves(x)
             elif factor == 2:
                 for k in range(full):
                     x = sums32[level - 1, k]
-                    total = np.uint16(min((x & _HALF) + (x >> _SIXTEEN), _LIMIT))
+                    total = _halves(x)
                     sums[level, k] = total
                     hits2[k] |= np.uint16(total > cutoff) * _WORD2
             elif factor == 4:
                 for k in range(full):
                     x = sums32[level - 1, k]
-                    total = np.uint16(min((x & _HALF) + (x >> _SIXTEEN), _LIMIT))
+                    total = _halves(x)
                     sums[level, k] = total
                     hits4[k] |= np.uint32(total > cutoff) * _WORD4
             elif factor == 8:
                 for k in range(full):
                     x = sums32[level - 1, k]
-                    total = np.uint16(min((x & _HALF) + (x >> _SIXTEEN), _LIMIT))
+                    total = _halves(x)
                     sums[level, k] = total
                     hits8[k] |= np.uint64(total > cutoff) * _WORD8
             else:
                 per = factor >> 3
                 for k in range(full):
                     x = sums32[level - 1, k]
-                    total = np.uint16(min((x & _HALF) + (x >> _SIXTEEN), _LIMIT))
+                    total = _halves(x)
                     sums[level, k] = total
                     hit = np.uint64(total > cutoff) * _WORD8
                     for t in range(k * per, (k + 1) * per):
                         hits8[t] |= hit
             if tiles[level, 0] > full:  # the partial last tile, with its own cutoff
                 x = sums32[level - 1, full]
-                total = np.uint16(min((x & _HALF) + (x >> _SIXTEEN), _LIMIT))
+                total = _halves(x)
                 sums[level, full] = total
                 hit = np.uint8(total > cuts[level, 1])
                 for t in range(full * factor, (full + 1) * factor):
