@@ -8,7 +8,7 @@ the loops:
 - :func:`csm._rowpass.row_pass` draws most contour maps without a transpose: the
   vertical lines of the configurations, and their horizontal lines when the tile
   width is a power of two (any, up to the frame's: levels of pairwise sums) or another
-  width up to 6 (sliding windows). Each direction of a configuration takes it when
+  width up to 15, two at most (sliding windows). Each direction of a configuration takes it when
   its cutoffs are below 65535: raw thresholds below 256, the usual case, or rms ones
   below ``255 / sqrt(tile length)``.
 - The transposed pass here (``_edge_lines``, :class:`RowPlan` says what) draws the rest: a row's squared
@@ -49,10 +49,12 @@ _INT32_MAX = 2**31 - 1
 _MAX_SQUARE = 255**2
 _FLOAT32_MAX = float(np.finfo(np.float32).max)
 #: Tile widths up to this that are not powers of two are summed along the rows
-#: (:func:`csm._rowpass._other_widths`, about 2 log2(n) row loops each); wider ones go
-#: through the transposed frame, which is faster from 7 columns on (1080p: 1.08 ms
-#: against 0.75 ms at 15 columns, 1.75 against 0.75 at 63).
-_OTHER_WIDEST = 6
+#: (:func:`csm._rowpass._other_widths`, about 2 log2(n) row loops each, per
+#: configuration), at most :data:`_OTHER_MOST` of them; past either the transposed
+#: frame is faster. At 640x480: 7 columns 117 against 155 us, 15 columns 139 against
+#: 153, 31 columns 172 against 155; three of 15 columns 398 against 251.
+_OTHER_WIDEST = 15
+_OTHER_MOST = 2
 
 
 @njit(**JIT)
@@ -327,7 +329,8 @@ def _row_plan(
             ocuts.append(cuts)
         else:
             slow_horizontal.append(cfg)
-    if slow_horizontal:  # the frame is transposed anyway: the other widths go with it
+    if slow_horizontal or len(others) > _OTHER_MOST:
+        # The frame is transposed anyway (or these are many): the other widths go with it.
         slow_horizontal, others, ocuts = slow_horizontal + others, [], []
     return RowPlan(
         vertical,

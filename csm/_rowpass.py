@@ -7,9 +7,10 @@ columns) are sums along a row, which vectorise when ``n`` is a power of two: eac
 level of tile widths 2, 4, 8, ... is the pairwise sum of the level below, the whole
 row a step, so every size a configuration uses costs half the one below it. Their
 decisions are spread back over the tile's columns as words of repeated bytes.
-Other tile widths up to 6 are summed by sliding windows of doubling widths
-(:func:`_other_widths`); wider ones go through :mod:`csm._kernel`'s transposed pass,
-which is faster for them, and so do these when the frame is transposed anyway.
+Other tile widths up to 15 (two of them at most) are summed by sliding windows of
+doubling widths (:func:`_other_widths`); wider or more go through :mod:`csm._kernel`'s
+transposed pass, which is faster for them, and so do these when the frame is
+transposed anyway.
 
 Every loop is written for LLVM's vectoriser, and three things keep one scalar: a
 test inside it, an array handed to a helper (a reference count in and out per call:
@@ -117,10 +118,8 @@ def _horizontal_lines(
                 first = _square(np.uint8(v & _LOW), np.uint8(u & _LOW))
                 second = _square(np.uint8(v >> _EIGHT), np.uint8(u >> _EIGHT))
                 sums[1, k] = add_saturated(first, second)
-        coarse = coarsest > base
-        if coarse:
-            for k in range(clear):  # the words the base level's entries span
-                hits8[k] = 0
+        for k in range(clear):  # the words the base level's entries span
+            hits8[k] = 0
         # Each coarser level: the pairs of the level below (read as uint32) added, and
         # decided in the same loop, ORed into ``hits`` as one word of ``factor`` bytes.
         for level in range(base + 1, coarsest + 1):
@@ -165,31 +164,21 @@ def _horizontal_lines(
                 hit = np.uint8(total > cuts[level, 1])
                 for t in range(full * factor, (full + 1) * factor):
                     hits[t] |= hit
-        cutoff = cuts[base, 0]  # _NEVER when no configuration uses the base level
-        if base == 1 and coarse and merge:
+        # The base level's decisions (_NEVER: no configuration there) with the coarser
+        # ones, written (merge: ORed) a pair of columns at a time when base is 1.
+        cutoff = cuts[base, 0]
+        if base == 1 and merge:
             for k in range(width // 2):
                 out2[i, k] |= np.uint16(np.uint8(sums[1, k] > cutoff) | hits[k]) * _WORD2
-        elif base == 1 and coarse:
-            for k in range(width // 2):
-                out2[i, k] = np.uint16(np.uint8(sums[1, k] > cutoff) | hits[k]) * _WORD2
-        elif base == 1 and merge:
-            for k in range(width // 2):
-                out2[i, k] |= np.uint16(sums[1, k] > cutoff) * _WORD2
         elif base == 1:
             for k in range(width // 2):
-                out2[i, k] = np.uint16(sums[1, k] > cutoff) * _WORD2
-        elif coarse and merge:
-            for j in range(width):
-                out[i, j] |= np.uint8(sums[0, j] > cutoff) | hits[j]
-        elif coarse:
-            for j in range(width):
-                out[i, j] = np.uint8(sums[0, j] > cutoff) | hits[j]
+                out2[i, k] = np.uint16(np.uint8(sums[1, k] > cutoff) | hits[k]) * _WORD2
         elif merge:
             for j in range(width):
-                out[i, j] |= np.uint8(sums[0, j] > cutoff)
+                out[i, j] |= np.uint8(sums[0, j] > cutoff) | hits[j]
         else:
             for j in range(width):
-                out[i, j] = np.uint8(sums[0, j] > cutoff)
+                out[i, j] = np.uint8(sums[0, j] > cutoff) | hits[j]
 
 
 @njit(**JIT)

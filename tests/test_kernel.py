@@ -112,7 +112,7 @@ POWERS = st.sampled_from([1, 2, 4, 8, 16, 32, 64, 128])
 class TestRowPass:
     """The pass over the rows (csm._rowpass): vertical lines of every configuration,
     horizontal lines of power-of-two tile widths (levels of pairs) and of other widths
-    up to 6 (sliding windows)."""
+    up to 15 (sliding windows)."""
 
     @settings(max_examples=80, deadline=None)
     @given(
@@ -145,21 +145,22 @@ class TestRowPass:
                 assert_same(img, configs, mode=mode, seams=seams)
 
     def test_configurations_are_routed(self):
-        widths = [2, 16, 3, 1, 5, 6]
+        widths = [2, 16, 3, 1, 15]
         configs = tuple(Config(k + 1, n, 60.0) for k, n in enumerate(widths))
         plan = _kernel._row_plan(configs, 48, 70, "raw", _squared_cutoff, float32_threshold)
         np.testing.assert_array_equal(plan.powers[0], [1, 4, 0])  # log2 of the powers of two
-        np.testing.assert_array_equal(plan.others[0], [3, 5, 6])  # summed along the rows too
-        np.testing.assert_array_equal(plan.others[1], [3, 5, 6])
+        np.testing.assert_array_equal(plan.others[0], [3, 15])  # summed along the rows too
+        np.testing.assert_array_equal(plan.others[1], [3, 5])
         assert plan.slow_horizontal == plan.slow_vertical == ()
         np.testing.assert_array_equal(plan.vertical[4], widths)  # the tile widths (seams)
-        # 7 columns and more (not a power of two), or wider than the frame, or needing
-        # wide sums: transposed, and the other widths with them.
-        for extra in (Config(2, 7, 60.0), Config(2, 80, 60.0), Config(2, 4, 300.0)):
+        # 16 columns and more (not a power of two), or wider than the frame, or needing
+        # wide sums, or a third other width: transposed, and the other widths with them.
+        extras = (Config(2, 17, 60.0), Config(2, 80, 60.0), Config(2, 4, 300.0))
+        for extra in (*extras, Config(2, 5, 60.0)):
             plan = _kernel._row_plan(
                 (*configs, extra), 48, 70, "raw", _squared_cutoff, float32_threshold
             )
-            assert plan.slow_horizontal == (extra, configs[2], configs[4], configs[5])
+            assert set(plan.slow_horizontal) == {extra, configs[2], configs[4]}
             assert plan.others[0].size == 0
 
     def test_band_sums_built_from_divisors(self):
@@ -186,7 +187,7 @@ class TestRowPass:
         rng = np.random.default_rng(width * 100 + height)
         img = rng.integers(0, 256, (height, width), dtype=np.uint8)
         img[:, ::7] //= 8
-        for widths in ([2, 16, 4, 8, 32, 3, 5, 6], [1, 2, 16, 5]):
+        for widths in ([2, 16, 4, 8, 32, 3, 12], [1, 2, 16, 5]):
             configs = [(1 + k % 5, n, 40.0 + 17 * k) for k, n in enumerate(widths)]
             if transposed:
                 configs.append((3, 100, 90.0))
@@ -204,7 +205,7 @@ class TestRowPass:
                 float32_threshold,
             )
             assert not plan.slow_vertical
-            assert bool(plan.slow_horizontal) == (transposed or width < 32)
+            assert bool(plan.slow_horizontal) == transposed
             for seams in (False, True):
                 assert_same(img, configs, mode=mode, seams=seams)
 
