@@ -4,6 +4,22 @@
 >>> detector = baselines.get("sobel")
 """
 
-from .registry import Detector, available, describe, get, register
+from .registry import (
+    Detector,
+    available,
+    describe,
+    detector_class,
+    get,
+    register,
+    spread_settings,
+)
 
-__all__ = ["Detector", "available", "describe", "get", "register"]
+__all__ = [
+    "Detector",
+    "available",
+    "describe",
+    "detector_class",
+    "get",
+    "register",
+    "spread_settings",
+]

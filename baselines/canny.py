@@ -11,7 +11,7 @@ import numpy as np
 from csm.image import as_gray
 
 from .matlab import canny_local_maxima, canny_thresholds, hysteresis, smooth_gradient
-from .registry import Detector, register
+from .registry import Detector, hammersley, register, spread_settings
 
 __all__ = ["CannyDetector"]
 
@@ -167,6 +167,11 @@ class CannyDetector(Detector):
     [7]
     """
 
+    defaults_chosen = (
+        "MATLAB edge(I, 'canny')'s documented defaults: sigma sqrt(2), 70 % of the pixels "
+        "not edges, low threshold 0.4 x high; nothing tuned"
+    )
+
     def __init__(
         self,
         *,
@@ -216,61 +221,66 @@ class CannyDetector(Detector):
                 )
         super().__init__(thresholds=thresholds, **options)
 
-    # The tuned protocol: in MATLAB mode it sweeps PercentOfPixelsNotEdges, which sets
-    # the high threshold as a quantile of the magnitude (low = threshold_ratio * high)
-    # and keeps MATLAB's smoothing; in median mode it sweeps the rule's sigma.
-    _TUNE = {
-        "matlab": (
-            "percent_not_edges",
-            (
-                0.5,
-                0.6,
-                0.7,
-                0.8,
-                0.85,
-                0.9,
-                0.92,
-                0.94,
-                0.95,
-                0.96,
-                0.97,
-                0.975,
-                0.98,
-                0.985,
-                0.99,
-                0.993,
-                0.996,
-                0.998,
-            ),
-        ),
-        "median": ("sigma", tuple(round(v, 2) for v in np.linspace(0.05, 1.0, 20))),
-    }
+    def tune_space(self, budget: int) -> list[dict]:
+        """Settings of the two hysteresis thresholds, this detector's own first.
 
-    @property
-    def tune_param(self):
+        Over the Hammersley set (:func:`baselines.registry.hammersley`) of two numbers:
+        ``high`` and ``low = ratio * high``, the ratio in [0.2, 0.8]. In MATLAB mode
+        ``high`` is set, as MATLAB sets it, by ``percent_not_edges`` (the quantile of
+        the magnitude; ``1 - percent_not_edges`` geometric in [0.003, 0.5]), the ratio
+        is ``threshold_ratio`` and the smoothing stays; with a fixed pair ``high`` is
+        geometric in [10, 400] gray levels. The median rule's ``sigma`` takes values
+        evenly spaced in [0.05, 1] (:func:`baselines.registry.spread_settings`).
+        """
         mode = self.params["thresholds"]
-        return self._TUNE[mode][0] if isinstance(mode, str) else None
+        if mode == "median":
 
-    @property
-    def tune_grid(self):
-        mode = self.params["thresholds"]
-        return self._TUNE[mode][1] if isinstance(mode, str) else ()
+            def grid(count):
+                return [{"sigma": float(v)} for v in np.round(np.linspace(0.05, 1.0, count), 3)]
 
-    def detect_sweep(self, image, values) -> list[np.ndarray]:
-        """Edge maps with ``tune_param`` at each of ``values``.
+            return spread_settings({"sigma": self.params["sigma"]}, grid, budget)
+
+        def pairs(count):
+            points = hammersley(count)
+            ratios = np.round(0.2 + 0.6 * points[:, 1], 3)
+            if mode == "matlab":
+                kept = np.round(1.0 - 0.5 * (0.003 / 0.5) ** points[:, 0], 4)
+                return [
+                    {"percent_not_edges": float(p), "threshold_ratio": float(r)}
+                    for p, r in zip(kept, ratios)
+                ]
+            highs = 10.0 * 40.0 ** points[:, 0]
+            return [
+                {"thresholds": (float(np.round(r * h, 2)), float(np.round(h, 2)))}
+                for h, r in zip(highs, ratios)
+            ]
+
+        if mode == "matlab":
+            own = {key: self.params[key] for key in ("percent_not_edges", "threshold_ratio")}
+        else:
+            own = {"thresholds": self.params["thresholds"]}
+        return spread_settings(own, pairs, budget)
+
+    def detect_sweep(self, image, settings) -> list[np.ndarray]:
+        """Edge maps under each setting.
 
         In MATLAB mode the gradients and the non-maximum suppression do not depend on
         the thresholds, so they are computed once.
         """
         if not self._matlab:
-            return super().detect_sweep(image, values)
+            return super().detect_sweep(image, settings)
         gx, gy, magnitude, _, _ = self._matlab_maps(image)
         maxima = canny_local_maxima(gx, gy, magnitude)
         out = []
-        for value in values:
-            _check_option("percent_not_edges", value, low=0, high=1, open_low=True, open_high=True)
+        for setting in settings:
+            twin = self.with_params(setting)
+            if twin.params["gaussian_sigma"] != self.params["gaussian_sigma"] or not twin._matlab:
+                out.append(twin.detect(image))  # another smoothing: other gradients
+                continue
             low, high = canny_thresholds(
-                magnitude, percent_not_edges=value, threshold_ratio=self.params["threshold_ratio"]
+                magnitude,
+                percent_not_edges=twin.params["percent_not_edges"],
+                threshold_ratio=twin.params["threshold_ratio"],
             )
             weak = maxima & (magnitude > low)
             out.append(hysteresis(weak, weak & (magnitude > high)))

@@ -1,13 +1,14 @@
 """CSM and SM behind the common detector interface.
 
 ``csm`` is the combined submatrix method with several configurations (by default the
-``rational`` preset chosen by ``benchmarks/tune_defaults.py``, see
-``baselines/presets/README.md``); ``sm`` is the plain submatrix method, one block size
-and one threshold.
+``paper-ga`` preset, chosen without ground truth by the paper's GA and fitness in
+``benchmarks/tune_defaults.py``, see ``baselines/presets/README.md``); ``sm`` is the
+plain submatrix method, one block size and one threshold.
 """
 
 from __future__ import annotations
 
+import functools
 import json
 from importlib import resources
 from pathlib import Path
@@ -19,9 +20,17 @@ from bench_common.checks import check_number
 from bench_common.naming import unknown_name_error
 from csm.submatrix import check_block, check_threshold, float32_threshold
 
-from .registry import Detector, register
+from .registry import Detector, register, spread_settings
 
-__all__ = ["CombinedSubmatrix", "Submatrix", "load_preset", "preset_names"]
+__all__ = ["DEFAULT_PRESET", "CombinedSubmatrix", "Submatrix", "load_preset", "preset_names"]
+
+#: The ``csm`` detector's preset: chosen without ground truth (baselines/presets/README.md).
+DEFAULT_PRESET = "paper-ga"
+#: Names no longer shipped, and what to use instead: an error rather than a silent swap.
+RETIRED_PRESETS = {
+    "rational": "'truth-f1' (the same settings, tuned on ground truth: for the tuned "
+    "protocol only) or 'paper-ga' (the default, chosen without ground truth)",
+}
 
 
 def preset_names() -> list[str]:
@@ -41,6 +50,10 @@ def load_preset(preset) -> dict:
         if not path.is_file():
             raise ValueError(f"Invalid preset: no such file. Got: {str(preset)!r}")
         text = path.read_text(encoding="utf-8")
+    elif isinstance(preset, str) and preset in RETIRED_PRESETS:
+        raise ValueError(
+            f"Invalid preset {preset!r}: no longer shipped. Use {RETIRED_PRESETS[preset]}."
+        )
     else:
         names = preset_names()
         if preset not in names:
@@ -68,14 +81,13 @@ class CombinedSubmatrix(Detector):
         The configurations; default those of ``preset``.
     preset : str, optional
         A shipped preset name or a JSON path (see :func:`load_preset`); used when
-        ``configs`` is not given. Default ``"rational"``.
+        ``configs`` is not given. Default :data:`DEFAULT_PRESET` (``"paper-ga"``).
     threshold_mode : {"raw", "rms"}, optional
         Default: the preset's.
     seams : bool, optional
         Default: the preset's.
     threshold_scale : float, optional
-        Factor applied to every configuration's threshold (default 1), the
-        parameter the tuned protocol sweeps.
+        Factor applied to every configuration's threshold (default 1).
     backend : {"auto", "numba", "numpy"}, optional
         The implementation (see :func:`csm.combined_edges`). Not one of :attr:`params`:
         every backend gives the same maps.
@@ -83,18 +95,27 @@ class CombinedSubmatrix(Detector):
     Notes
     -----
     :meth:`strength` is :func:`csm.combined_strength`, the largest ratio of a line's
-    distance to its configuration's threshold, so ``strength > 1`` is :meth:`detect`
-    and sweeping a threshold over it scales every configuration's threshold at once.
+    distance to its configuration's threshold, so ``strength > 1`` is :meth:`detect`.
+
+    The tuned protocol (:meth:`tune_space`) spends its budget on block sizes and
+    thresholds together.
     """
 
-    tune_param = "threshold_scale"
-    tune_grid = tuple(float(v) for v in np.round(np.geomspace(0.125, 8.0, 25), 4))
+    defaults_chosen = (
+        "the paper's own procedure: its GA and fitness (0.7 cosine + 0.3 F1 against Canny) "
+        "on 15 clean synthetic scenes that no profile evaluates (preset paper-ga)"
+    )
+
+    #: The (m x n + n x m) pairs the tuning space adds after the detector's own
+    #: configurations, in this order: long thin tiles (noise averaged along the line),
+    #: then squarer ones.
+    TUNE_PAIRS = ((2, 16), (4, 8), (2, 6), (8, 16))
 
     def __init__(
         self,
         *,
         configs=None,
-        preset="rational",
+        preset=DEFAULT_PRESET,
         threshold_mode=None,
         seams=None,
         threshold_scale=1.0,
@@ -146,12 +167,56 @@ class CombinedSubmatrix(Detector):
             backend=self._backend,
         )
 
-    def detect_sweep(self, image, values):
-        # strength = max(distance / (threshold * scale)), so setting the scale to v is
-        # strength > v / scale: one strength map serves the whole sweep.
-        strength = self.strength(image)
-        scale = self.params["threshold_scale"]
-        return [strength > float32_threshold(check_threshold(v) / scale) for v in values]
+    def tune_space(self, budget: int) -> list[dict]:
+        """Block sizes and thresholds together: ``budget`` settings, this detector's first.
+
+        The other ``budget - 1`` are split as evenly as possible over ``k`` families,
+        ``k = round(sqrt((budget - 1) / 2))`` (at most 1 + len(:attr:`TUNE_PAIRS`)):
+        this detector's configurations with ``threshold_scale`` geometric in [1/8, 2],
+        then the pairs of :attr:`TUNE_PAIRS` in order, each ``m x n + n x m`` with one
+        threshold, geometric from 10 to 160 gray levels per pixel of the longer side
+        (times ``sqrt(max(m, n))`` in raw mode). Budget 24: 8 scales and 8 and 7
+        thresholds of 2x16 and 4x8; budget 12: 6 scales and 5 thresholds of 2x16.
+        """
+        own = {"configs": self.params["configs"], "threshold_scale": self.params["threshold_scale"]}
+
+        def grid(count):
+            families = min(1 + len(self.TUNE_PAIRS), max(1, round(np.sqrt(count / 2))))
+            sizes = [count // families + (j < count % families) for j in range(families)]
+            settings = [
+                {"configs": self.params["configs"], "threshold_scale": float(v)}
+                for v in np.round(np.geomspace(0.125, 2.0, sizes[0]), 4)
+            ]
+            for (m, n), size in zip(self.TUNE_PAIRS, sizes[1:]):
+                unit = 1.0 if self.params["threshold_mode"] == "rms" else np.sqrt(max(m, n))
+                for step in np.geomspace(10.0, 160.0, size):
+                    t = float(np.round(step * unit, 3))
+                    configs = [{"m": m, "n": n, "threshold": t}, {"m": n, "n": m, "threshold": t}]
+                    settings.append({"configs": configs, "threshold_scale": 1.0})
+            return settings
+
+        return spread_settings(own, grid, budget)
+
+    def detect_sweep(self, image, settings):
+        # Each setting's map is the union of its configurations' lines, and a
+        # configuration's lines are its block's strength above its threshold
+        # (csm.submatrix_edges): one strength map per block size serves every setting.
+        differences = csm.PairDifferences(image)
+        strengths = {}
+        maps = []
+        for setting in settings:
+            twin = self.with_params(setting)
+            edges = np.zeros(differences.shape, dtype=bool)
+            for config in twin._configs:
+                if config.block not in strengths:
+                    strengths[config.block] = differences.strength(
+                        config.block,
+                        threshold_mode=twin.params["threshold_mode"],
+                        seams=twin.params["seams"],
+                    )
+                edges |= strengths[config.block] > float32_threshold(config.threshold)
+            maps.append(edges)
+        return maps
 
     def strength(self, image):
         return csm.combined_strength(
@@ -163,20 +228,52 @@ class CombinedSubmatrix(Detector):
         )
 
 
+@functools.lru_cache(maxsize=1)
+def _sm_default() -> dict:
+    """SM's defaults: the best one-configuration variant of the search that chose
+    :data:`DEFAULT_PRESET` (the same images, GA, fitness and budget, no ground truth)."""
+    text = (resources.files("baselines") / "presets" / f"{DEFAULT_PRESET}.json").read_text("utf-8")
+    singles = [c for c in json.loads(text)["candidates"] if len(c["configs"]) == 1]
+    best = max(singles, key=lambda c: c["fitness"])  # ties: the first recorded
+    config = best["configs"][0]
+    return {
+        "block": (config["m"], config["n"]),
+        "threshold": config["threshold"],
+        "seams": best["seams"],
+    }
+
+
 @register("sm", description="Submatrix method: one block size and one threshold")
 class Submatrix(Detector):
     """The plain submatrix method (SM) with one ``block=(m, n)`` and one ``threshold``.
 
+    Parameters
+    ----------
+    block : (int, int), optional
+    threshold : float, optional
+    threshold_mode : {"raw", "rms"}, optional
+    seams : bool, optional
+        Each default (``block``, ``threshold``, ``seams``) is that of the best
+        one-configuration variant of the search that chose the ``csm`` preset
+        (``baselines/presets/README.md``): SM's defaults come from the same procedure,
+        without ground truth.
+
+    Notes
+    -----
     :meth:`strength` is :func:`csm.submatrix_strength` (the distance itself), so
     ``strength > threshold`` is :meth:`detect`.
     """
 
-    # The tuned protocol sweeps the distance threshold (gray levels, raw mode's scale).
-    tune_param = "threshold"
-    tune_grid = tuple(float(v) for v in np.round(np.geomspace(4.0, 512.0, 29), 3))
+    defaults_chosen = (
+        "the best one-configuration candidate of the same search as csm's preset "
+        "(paper-ga): same images, GA, fitness and budget"
+    )
 
-    def __init__(self, *, block=(8, 8), threshold=50.0, threshold_mode="raw", seams=False):
-        block = check_block(block)
+    def __init__(self, *, block=None, threshold=None, threshold_mode="raw", seams=None):
+        default = _sm_default()
+        block = check_block(default["block"] if block is None else block)
+        threshold = default["threshold"] if threshold is None else threshold
+        seams = default["seams"] if seams is None else seams
         threshold = check_threshold(threshold)
         if threshold_mode not in csm.THRESHOLD_MODES:
             raise ValueError(
@@ -191,10 +288,26 @@ class Submatrix(Detector):
     def detect(self, image):
         return self.strength(image) > float32_threshold(self.params["threshold"])
 
-    def detect_sweep(self, image, values):
-        # One strength map serves every threshold of the sweep.
+    def tune_space(self, budget: int) -> list[dict]:
+        """This detector's threshold, then thresholds geometric in [4, 512] (its block
+        and mode kept)."""
+
+        def grid(count):
+            return [{"threshold": float(t)} for t in np.round(np.geomspace(4.0, 512.0, count), 3)]
+
+        return spread_settings({"threshold": self.params["threshold"]}, grid, budget)
+
+    def detect_sweep(self, image, settings):
+        # One strength map serves every threshold; another block or mode is computed anew.
         strength = self.strength(image)
-        return [strength > float32_threshold(check_threshold(v)) for v in values]
+        maps = []
+        for setting in settings:
+            twin = self.with_params(setting)
+            if twin.params == {**self.params, "threshold": twin.params["threshold"]}:
+                maps.append(strength > float32_threshold(twin.params["threshold"]))
+            else:
+                maps.append(twin.detect(image))
+        return maps
 
     def strength(self, image):
         return csm.submatrix_strength(

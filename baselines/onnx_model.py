@@ -30,6 +30,7 @@ output has shape (1, 1, H, W), (1, H, W) or (H, W) at the (padded) input size.
 
 from __future__ import annotations
 
+import copy
 import os
 import sys
 from pathlib import Path
@@ -40,7 +41,7 @@ from bench_common.checks import check_int, check_number
 from csm.image import as_rgb
 
 from .model_cache import sha256_file
-from .registry import Detector, register
+from .registry import Detector, register, spread_settings
 from .thinning import thin_edges, thin_edges_sweep
 
 __all__ = [
@@ -439,8 +440,6 @@ class SoftMapDetector(Detector):
     digest, part of every cache key of the runner).
     """
 
-    tune_param = "threshold"
-    tune_grid = tuple(float(v) for v in np.round(np.linspace(0.05, 0.95, 19), 2))
     deterministic_across_cpus = False  # MLAS picks float and int8 kernels by CPU
     model: OnnxEdgeModel
     _sha256 = ""
@@ -451,9 +450,32 @@ class SoftMapDetector(Detector):
     def detect(self, image) -> np.ndarray:
         return thin_edges(self.strength(image), threshold=self.params["threshold"])
 
-    def detect_sweep(self, image, values) -> list[np.ndarray]:
+    def tune_space(self, budget: int) -> list[dict]:
+        """This detector's threshold, then thresholds evenly spaced in [0.05, 0.95]."""
+
+        def grid(count):
+            return [{"threshold": float(t)} for t in np.round(np.linspace(0.05, 0.95, count), 3)]
+
+        return spread_settings({"threshold": self.params["threshold"]}, grid, budget)
+
+    def with_params(self, setting: dict) -> Detector:
+        """A twin sharing this detector's model session, when only the threshold changes."""
+        if set(setting) != {"threshold"}:
+            return super().with_params(setting)
+        threshold = check_number(setting["threshold"], name="threshold")
+        low, high = self.strength_range or (-np.inf, np.inf)
+        if not low <= threshold <= high:
+            raise ValueError(f"Invalid threshold. Should be in [{low}, {high}]. Got: {threshold!r}")
+        twin = copy.copy(self)
+        twin.params = {**self.params, "threshold": threshold}
+        return twin
+
+    def detect_sweep(self, image, settings) -> list[np.ndarray]:
         # One forward pass and one non-maximum suppression for the whole sweep.
-        return thin_edges_sweep(self.strength(image), values)
+        twins = [self.with_params(setting) for setting in settings]
+        if any(twin.model is not self.model for twin in twins):
+            return [twin.detect(image) for twin in twins]
+        return thin_edges_sweep(self.strength(image), [t.params["threshold"] for t in twins])
 
     def fingerprint(self) -> str:
         # Another optimisation level sums in another order: results must not share a key.
@@ -474,6 +496,8 @@ class OnnxDetector(SoftMapDetector):
     threads : int, optional
         onnxruntime intra-op threads.
     """
+
+    defaults_chosen = "the model's TOML file (its threshold) as given; nothing tuned"
 
     def __init__(self, *, model, threshold: float = 0.5, threads: int = 1):
         check_number(threshold, name="threshold")

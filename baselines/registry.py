@@ -12,9 +12,19 @@ from collections.abc import Callable
 
 import numpy as np
 
+from bench_common.checks import check_int
 from bench_common.naming import unknown_name_error
 
-__all__ = ["Detector", "available", "describe", "detector_class", "get", "register"]
+__all__ = [
+    "Detector",
+    "available",
+    "describe",
+    "detector_class",
+    "get",
+    "hammersley",
+    "register",
+    "spread_settings",
+]
 
 _REGISTRY: dict[str, type[Detector]] = {}
 
@@ -26,10 +36,12 @@ class Detector(ABC):
     there (``ValueError`` naming the parameter and the value), and store them in
     ``self.params`` so that a run can record exactly what produced a result.
 
+    The tuned protocol asks a detector for :meth:`tune_space` (``budget`` parameter
+    settings, the detector's own first) and scores them with :meth:`detect_sweep`; a
+    detector that does not override :meth:`tune_space` has nothing to tune.
+
     Attributes
     ----------
-    tune_param, tune_grid : str or None, tuple
-        The parameter the tuned protocol sweeps and its candidate values.
     name : str
         The registry name, set by :func:`register`.
     description : str
@@ -41,15 +53,15 @@ class Detector(ABC):
         True when the maps are the same bits on every x86-64 CPU (integer or float64
         arithmetic): the regression check then allows 1e-9. False for ONNX models,
         whose kernels onnxruntime picks by instruction set.
+    defaults_chosen : str
+        How the default parameters were chosen (never on ground truth), for the report.
     """
 
     name: str = ""
     description: str = ""
+    defaults_chosen: str = ""
     strength_range: tuple[float, float] | None = None
     deterministic_across_cpus: bool = True
-    #: The parameter the tuned protocol sweeps (None: not tunable), and its grid.
-    tune_param: str | None = None
-    tune_grid: tuple = ()
 
     def __init__(self, **params):
         self.params = dict(params)
@@ -62,15 +74,37 @@ class Detector(ABC):
     def strength(self, image) -> np.ndarray:
         """Soft edge map of shape (H, W), float32, larger means more edge-like."""
 
-    def detect_sweep(self, image, values) -> list[np.ndarray]:
-        """Contour maps with ``tune_param`` set to each of ``values``.
+    def tune_space(self, budget: int) -> list[dict]:
+        """``budget`` distinct parameter settings for the tuned protocol.
 
-        The default builds one detector per value; detectors whose maps derive from
-        one strength map override it to compute that map once.
+        Each setting is a dict of parameters that overrides :attr:`params`; the first
+        is this detector's own (so tuning can never choose worse than it on the cases
+        it is tuned on). Deterministic: the same detector and budget give the same list.
+
+        Raises
+        ------
+        ValueError
+            ``budget`` is not an integer >= 1, or the method has nothing to tune.
         """
-        if self.tune_param is None:
-            raise ValueError(f"Method {self.name!r} has no tunable parameter.")
-        return [type(self)(**{**self.params, self.tune_param: v}).detect(image) for v in values]
+        check_int(budget, name="budget")
+        raise ValueError(f"Method {self.name!r} has nothing to tune.")
+
+    @property
+    def tunable(self) -> bool:
+        """Whether :meth:`tune_space` gives settings (the class overrides it)."""
+        return type(self).tune_space is not Detector.tune_space
+
+    def with_params(self, setting: dict) -> Detector:
+        """A detector of this class with :attr:`params` overridden by ``setting``."""
+        return type(self)(**{**self.params, **setting})
+
+    def detect_sweep(self, image, settings) -> list[np.ndarray]:
+        """Contour maps of ``image`` under each setting (dicts, see :meth:`tune_space`).
+
+        The default builds one detector per setting; detectors whose maps derive from
+        maps that the settings share override it to compute those once.
+        """
+        return [self.with_params(setting).detect(image) for setting in settings]
 
     def fingerprint(self) -> str:
         """Version of any external artefact (e.g. a model file's SHA-256), else ""."""
@@ -83,6 +117,39 @@ class Detector(ABC):
     def __repr__(self) -> str:
         args = ", ".join(f"{k}={v!r}" for k, v in self.params.items())
         return f"{type(self).__name__}({args})"
+
+
+def spread_settings(own: dict, grid: Callable[[int], list[dict]], budget: int) -> list[dict]:
+    """``budget`` distinct settings: ``own`` first, then the points of ``grid(budget - 1)``.
+
+    A grid point equal to ``own`` is dropped and the grid taken one point finer
+    (``grid(budget)``, cut to length), so that the count is exact whatever ``own`` is.
+    """
+    budget = check_int(budget, name="budget")
+    for size in (budget - 1, budget):
+        settings = [own]
+        for setting in grid(size):
+            if setting not in settings:
+                settings.append(setting)
+        if len(settings) >= budget:
+            return settings[:budget]
+    raise ValueError(f"Invalid budget. The grid has too few distinct points. Got: {budget!r}")
+
+
+def hammersley(count: int) -> np.ndarray:
+    """The 2-D Hammersley set of ``count`` points in [0, 1)^2, shape (count, 2).
+
+    Column 0 is ``(i + 0.5) / count``, column 1 the base-2 radical inverse of ``i``: a
+    deterministic low-discrepancy set of any size, for a budget over two parameters.
+    """
+    index = np.arange(count)
+    inverse = np.zeros(count)
+    digits, scale = index.copy(), 0.5
+    while digits.any():
+        inverse += (digits & 1) * scale
+        digits >>= 1
+        scale /= 2
+    return np.column_stack([(index + 0.5) / max(count, 1), inverse])
 
 
 def _jsonable(value):

@@ -12,7 +12,7 @@ from skimage.filters import threshold_otsu
 from csm.image import as_gray
 
 from .matlab import sobel_thinning
-from .registry import Detector, register
+from .registry import Detector, register, spread_settings
 
 __all__ = ["SobelDetector", "sobel_gradients"]
 
@@ -104,9 +104,10 @@ class SobelDetector(Detector):
     [6]
     """
 
-    # The tuned protocol sweeps a fixed threshold on the magnitude (gray levels).
-    tune_param = "threshold"
-    tune_grid = tuple(float(v) for v in np.round(np.geomspace(8.0, 1024.0, 29), 3))
+    defaults_chosen = (
+        "MATLAB edge(I, 'sobel')'s documented default: threshold 2 x sqrt(mean of the squared "
+        "gradient), thinning on; nothing tuned"
+    )
 
     def __init__(self, *, threshold="matlab", fraction=_DEFAULT_FRACTION, thinning=True):
         if isinstance(threshold, str):
@@ -178,7 +179,28 @@ class SobelDetector(Detector):
             return squared > cutoff
         return sobel_thinning(squared, gx, gy, cutoff)
 
-    def detect_sweep(self, image, values) -> list[np.ndarray]:
-        """Edge maps at fixed thresholds ``values``, from one gradient computation."""
+    def tune_space(self, budget: int) -> list[dict]:
+        """This detector's threshold, then fixed thresholds spaced geometrically in [8, 1024]
+        gray levels (:func:`baselines.registry.spread_settings`)."""
+        own = {"threshold": self.params["threshold"]}
+        if own["threshold"] == "fraction":
+            own["fraction"] = self.params["fraction"]
+        # A fixed threshold takes the default fraction (the constructor's rule).
+        reset = {"fraction": _DEFAULT_FRACTION} if "fraction" in own else {}
+
+        def grid(count):
+            return [
+                {"threshold": float(t), **reset}
+                for t in np.round(np.geomspace(8.0, 1024.0, count), 3)
+            ]
+
+        return spread_settings(own, grid, budget)
+
+    def detect_sweep(self, image, settings) -> list[np.ndarray]:
+        """Edge maps under each setting, from one gradient computation."""
         gx, gy, squared = self._maps(image)
-        return [self._edges(gx, gy, squared, _square(float(v))) for v in values]
+        maps = []
+        for setting in settings:
+            twin = self.with_params(setting)
+            maps.append(twin._edges(gx, gy, squared, twin._cutoff(squared)))
+        return maps

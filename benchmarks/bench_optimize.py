@@ -5,8 +5,8 @@ target: population 50 x 50 generations x 3 configurations on a 512 x 512 image i
 under 5 s of wall time on a 2-core machine, "paper" fitness. Each benchmark stores the
 evaluations per second in ``extra_info``. One generation is timed on both backends of
 the fitness's contour maps (the compiled kernel, ``auto``, and cached numpy tile
-distances), on the 512 x 512 image and on the 36 scenes the ``rational`` preset is
-tuned on (``benchmarks/tune_defaults.py``).
+distances), on the 512 x 512 image and on the 15 scenes the default ``paper-ga`` preset
+is chosen on (``benchmarks/tune_defaults.py``).
 """
 
 from __future__ import annotations
@@ -69,23 +69,24 @@ def test_one_generation_paper(benchmark, image, backend):
 
 
 @pytest.mark.parametrize("backend", ["auto", "numpy"])
-def test_tuning_generation_truth(benchmark, backend):
-    """50 fresh pairs (m x n + n x m, seams) scored on the 36 tuning scenes, as
-    ``benchmarks/tune_defaults.py`` does: tolerance F1, cold block cache."""
+def test_tuning_generation_paper(benchmark, backend):
+    """50 fresh pairs (m x n + n x m, seams) scored on the 60 tuning scenes, as
+    ``benchmarks/tune_defaults.py`` does: the paper's fitness, cold block cache."""
     scenes = tuning_scenes()
+    references = [canny_reference(s["image"]) for s in scenes]
     genes = _genes(np.random.default_rng(0), 50, 1)
 
     def generation():
         objectives = [
             ImageObjective(
                 s["image"],
-                kind="truth",
-                target=s["contour"],
+                kind="paper",
+                target=reference,
                 threshold_mode="raw",
                 seams=True,
                 backend=backend,
             )
-            for s in scenes
+            for s, reference in zip(scenes, references, strict=True)
         ]
         return [np.mean([obj(_decode(row, True)) for obj in objectives]) for row in genes]
 

@@ -1,8 +1,10 @@
 """Cases: the scenes a profile asks for, one code path for every executor.
 
-A case is everything that determines one scene: its group, shape, scene parameters,
-degradation and seed. ``build_cases`` expands a profile's grid in a fixed order, so a
-run's table has the same rows in the same order whoever computes them.
+A case is everything that determines one scene: its group, shape, scene parameters
+(with the group's ground-truth ``contour`` when it is not the default, so that the
+default leaves the cache keys of earlier runs as they were), degradation and seed.
+``build_cases`` expands a profile's grid in a fixed order, so a run's table has the
+same rows in the same order whoever computes them.
 """
 
 from __future__ import annotations
@@ -59,6 +61,8 @@ def build_cases(profile: Profile, *, role: str = "eval") -> list[Case]:
         for shape in group.shapes:
             for value in sweep_values:
                 params = dict(group.params)
+                if group.contour != "inner4":
+                    params["contour"] = group.contour
                 if sweep_name != "none":
                     params[sweep_name] = value
                 for kind, levels in group.degradations:

@@ -13,6 +13,7 @@ Format::
     seeds = [0, 1, 2]              # evaluation seeds
     tuning_seeds = [100, 101]      # seeds for the tuned protocol (never evaluated)
     max_dist = 1.0                 # tolerance of the boundary metrics, pixels
+    tune_budget = 24               # parameter settings the tuned protocol scores per method
 
     [[methods]]                    # one table per method
     name = "canny"                 # registry name
@@ -27,6 +28,17 @@ Format::
     sweep = { rotation = [0, 15] } # optional: one scene parameter swept
     degradations = { gaussian_noise = [0, 10, 20], blur = [1, 2] }
     tune = true                    # optional: the tuned protocol tunes on this group
+    contour = "inner4"             # optional: the ground-truth definition (synthetic.CONTOURS)
+
+    [optimizers]                   # optional: GA vs DE vs random search (optimizers.json)
+    optimizers = ["ga", "de", "random"]   # default all of csm.optimize's optimizers
+    fitnesses = ["paper", "truth"]        # default both
+    population = 50                # budget: population x generations evaluations per run
+    generations = 50
+    configs = 3                    # CSM configurations optimised together
+    seed = 0
+    shapes = ["rectangle", "triangle", "circle"]  # the scenes, at the profile's size
+    scene_seeds = [100]            # default the tuning seeds
 """
 
 from __future__ import annotations
@@ -44,7 +56,7 @@ else:  # pragma: no cover
 from bench_common.checks import check_number
 from bench_common.naming import unknown_name_error
 
-__all__ = ["MethodSpec", "Profile", "SceneGroup", "load_profile", "profile_names"]
+__all__ = ["MethodSpec", "OptimizerSpec", "Profile", "SceneGroup", "load_profile", "profile_names"]
 
 
 @dataclass(frozen=True)
@@ -67,6 +79,34 @@ class SceneGroup:
     sweep: tuple[str, tuple] | None = None
     degradations: tuple[tuple[str, tuple[float, ...]], ...] = (("none", (0.0,)),)
     tune: bool = False
+    contour: str = "inner4"
+
+
+@dataclass(frozen=True)
+class OptimizerSpec:
+    """The optimiser comparison of a profile (``[optimizers]``): every optimiser with every
+    fitness on the same scenes, seed and budget."""
+
+    optimizers: tuple[str, ...]
+    fitnesses: tuple[str, ...]
+    population: int
+    generations: int
+    configs: int
+    seed: int
+    shapes: tuple[str, ...]
+    scene_seeds: tuple[int, ...]
+
+    def to_dict(self) -> dict:
+        return {
+            "optimizers": list(self.optimizers),
+            "fitnesses": list(self.fitnesses),
+            "population": self.population,
+            "generations": self.generations,
+            "configs": self.configs,
+            "seed": self.seed,
+            "shapes": list(self.shapes),
+            "scene_seeds": list(self.scene_seeds),
+        }
 
 
 @dataclass(frozen=True)
@@ -83,6 +123,8 @@ class Profile:
     scenes: tuple[SceneGroup, ...]
     source: str
     text: str
+    optimizers: OptimizerSpec | None = None
+    tune_budget: int = 24
 
     def to_dict(self) -> dict:
         return {
@@ -92,6 +134,7 @@ class Profile:
             "seeds": list(self.seeds),
             "tuning_seeds": list(self.tuning_seeds),
             "max_dist": self.max_dist,
+            "tune_budget": self.tune_budget,
             "methods": [
                 {"name": m.name, "label": m.label, "params": m.params, "tune": m.tune}
                 for m in self.methods
@@ -104,10 +147,12 @@ class Profile:
                     "sweep": None if g.sweep is None else {g.sweep[0]: list(g.sweep[1])},
                     "degradations": {k: list(v) for k, v in g.degradations},
                     "tune": g.tune,
+                    "contour": g.contour,
                 }
                 for g in self.scenes
             ],
             "source": self.source,
+            "optimizers": None if self.optimizers is None else self.optimizers.to_dict(),
         }
 
 
@@ -120,9 +165,15 @@ _TOP_KEYS = {
     "max_dist",
     "methods",
     "scenes",
+    "optimizers",
+    "tune_budget",
 }
 _METHOD_KEYS = {"name", "label", "params", "tune"}
-_SCENE_KEYS = {"group", "shapes", "params", "sweep", "degradations", "tune"}
+_SCENE_KEYS = {"group", "shapes", "params", "sweep", "degradations", "tune", "contour"}
+
+
+#: Parameter settings per tuned method: each is scored on every tuning case.
+MAX_TUNE_BUDGET = 1000
 
 
 def profile_names() -> list[str]:
@@ -168,15 +219,23 @@ def _levels(value, key: str, source: str) -> tuple[float, ...]:
 # fails before any work starts, with the file and the table in the message.
 
 
-def _check_method_params(name: str, params: dict, tune: bool, where: str, source: str) -> None:
+def _check_method_params(
+    name: str, params: dict, tune: bool, budget: int, where: str, source: str
+) -> None:
     import baselines
 
     try:
         detector = baselines.get(name, **params)
     except ValueError as exc:
         raise _fail(source, f"{where}.params: {exc}") from None
-    if tune and detector.tune_param is None:
+    if tune and not detector.tunable:
         raise _fail(source, f"{where}: 'tune' is true, but method {name!r} has nothing to tune")
+    if tune:
+        try:  # every setting of the tuned protocol is a valid detector
+            for setting in detector.tune_space(budget):
+                detector.with_params(setting)
+        except ValueError as exc:
+            raise _fail(source, f"{where}: tuning space: {exc}") from None
 
 
 def _check_scene_params(shapes, params, sweep, size, where: str, source: str) -> None:
@@ -193,6 +252,18 @@ def _check_scene_params(shapes, params, sweep, size, where: str, source: str) ->
                 raise _fail(source, f"{where}.{key} (shape {shape!r}): {exc}") from None
 
 
+def _contour(table: dict, params: dict, sweep, where: str, source: str) -> str:
+    import synthetic
+
+    if "contour" in params or (sweep is not None and sweep[0] == "contour"):
+        raise _fail(source, f"{where}: give the ground-truth definition as the 'contour' key")
+    contour = table.get("contour", "inner4")
+    if not isinstance(contour, str) or contour not in synthetic.CONTOURS:
+        error = unknown_name_error("contour", contour, synthetic.CONTOURS)
+        raise _fail(source, f"{where}: {error}")
+    return contour
+
+
 def _check_levels(kind: str, levels, key: str, source: str) -> None:
     import numpy as np
 
@@ -206,6 +277,76 @@ def _check_levels(kind: str, levels, key: str, source: str) -> None:
             synthetic.degrade(probe, kind, level)
         except ValueError as exc:
             raise _fail(source, f"{key!r}: {exc}") from None
+
+
+_OPTIMIZER_KEYS = {
+    "optimizers",
+    "fitnesses",
+    "population",
+    "generations",
+    "configs",
+    "seed",
+    "shapes",
+    "scene_seeds",
+}
+
+
+def _names(table: dict, key: str, what: str, default, allowed, source: str) -> tuple[str, ...]:
+    """A non-empty list of distinct names from ``allowed``: ``table[key]`` or ``default``."""
+    value = table.get(key, list(default))
+    where = f"optimizers.{key}"
+    if not isinstance(value, list) or not value or len(set(map(str, value))) != len(value):
+        raise _fail(
+            source, f"{where!r} should be a non-empty list of distinct names. Got: {value!r}"
+        )
+    for name in value:
+        if not isinstance(name, str) or name not in allowed:
+            raise _fail(source, f"{where}: {unknown_name_error(what, name, allowed)}")
+    return tuple(value)
+
+
+def _optimizer_spec(table, tuning_seeds, source: str) -> OptimizerSpec:
+    """The ``[optimizers]`` section, every key checked (the limits are csm.optimize's)."""
+    import synthetic
+    from csm.optimize import FITNESSES, LIMITS, OPTIMIZERS
+
+    if not isinstance(table, dict):
+        raise _fail(source, f"'optimizers' should be a table ([optimizers]). Got: {table!r}")
+    _check_keys(table, _OPTIMIZER_KEYS, "[optimizers]", source)
+    numbers = {}
+    # Differential evolution needs a population of 5; generations count the first one.
+    for key, default, low, high in (
+        ("population", 50, 5, LIMITS["population"]),
+        ("generations", 50, 1, LIMITS["generations"]),
+        ("configs", 3, 1, LIMITS["configs"]),
+        ("seed", 0, 0, None),
+    ):
+        value = table.get(key, default)
+        if (
+            isinstance(value, bool)
+            or not isinstance(value, int)
+            or value < low
+            or (high is not None and value > high)
+        ):
+            rule = f">= {low}" if high is None else f"in [{low}, {high}]"
+            raise _fail(source, f"'optimizers.{key}' should be an integer {rule}. Got: {value!r}")
+        numbers[key] = value
+    return OptimizerSpec(
+        optimizers=_names(table, "optimizers", "optimizer", OPTIMIZERS, OPTIMIZERS, source),
+        fitnesses=_names(table, "fitnesses", "fitness", FITNESSES, FITNESSES, source),
+        shapes=_names(
+            table,
+            "shapes",
+            "shape",
+            ("rectangle", "triangle", "circle"),
+            tuple(synthetic.SHAPES),
+            source,
+        ),
+        scene_seeds=_int_list(
+            table.get("scene_seeds", list(tuning_seeds)), "optimizers.scene_seeds", source
+        ),
+        **numbers,
+    )
 
 
 def load_profile(profile) -> Profile:
@@ -273,6 +414,17 @@ def load_profile(profile) -> Profile:
             source, f"'max_dist' should be a finite number > 0. Got: {max_dist!r}"
         ) from None
 
+    tune_budget = data.get("tune_budget", 24)
+    if (
+        isinstance(tune_budget, bool)
+        or not isinstance(tune_budget, int)
+        or not 1 <= tune_budget <= MAX_TUNE_BUDGET
+    ):
+        raise _fail(
+            source,
+            f"'tune_budget' should be an integer in [1, {MAX_TUNE_BUDGET}]. Got: {tune_budget!r}",
+        )
+
     registered = available()
     methods, labels = [], set()
     if not isinstance(data["methods"], list) or not data["methods"]:
@@ -297,7 +449,7 @@ def load_profile(profile) -> Profile:
         tune = table.get("tune", False)
         if not isinstance(tune, bool):
             raise _fail(source, f"{where}: 'tune' should be true or false. Got: {tune!r}")
-        _check_method_params(mname, params, tune, where, source)
+        _check_method_params(mname, params, tune, tune_budget, where, source)
         methods.append(MethodSpec(mname, label, params, tune))
 
     groups, group_names = [], set()
@@ -316,9 +468,9 @@ def load_profile(profile) -> Profile:
         if not isinstance(shapes, list) or not shapes:
             raise _fail(source, f"{where}: 'shapes' should be a non-empty list. Got: {shapes!r}")
         for shape in shapes:
-            if not isinstance(shape, str) or shape not in synthetic.SHAPES:
+            if not isinstance(shape, str) or shape not in synthetic.SCENES:
                 raise _fail(
-                    source, f"{where}: {unknown_name_error('shape', shape, synthetic.SHAPES)}"
+                    source, f"{where}: {unknown_name_error('shape', shape, synthetic.SCENES)}"
                 )
         params = table.get("params", {})
         if not isinstance(params, dict):
@@ -353,9 +505,13 @@ def load_profile(profile) -> Profile:
         tune = table.get("tune", False)
         if not isinstance(tune, bool):
             raise _fail(source, f"{where}: 'tune' should be true or false. Got: {tune!r}")
+        contour = _contour(table, params, sweep, where, source)
         _check_scene_params(shapes, params, sweep, (size[0], size[1]), where, source)
-        groups.append(SceneGroup(group, tuple(shapes), params, sweep, tuple(degs), tune))
+        groups.append(SceneGroup(group, tuple(shapes), params, sweep, tuple(degs), tune, contour))
 
+    optimizers = (
+        _optimizer_spec(data["optimizers"], tuning_seeds, source) if "optimizers" in data else None
+    )
     return Profile(
         name=name,
         description=str(data.get("description", "")),
@@ -367,4 +523,6 @@ def load_profile(profile) -> Profile:
         scenes=tuple(groups),
         source=source,
         text=text,
+        optimizers=optimizers,
+        tune_budget=tune_budget,
     )

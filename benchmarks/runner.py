@@ -13,13 +13,18 @@ Two protocols share the machinery:
 ``default``
     every method with its profile parameters on the evaluation seeds;
 ``tuned``
-    for methods marked ``tune``, the detector's ``tune_param`` is chosen on the
-    tuning seeds (highest mean tolerance F1 over the groups marked ``tune``), then
-    evaluated on the evaluation seeds of those groups.
+    the same rule for every method marked ``tune``: its detector gives the profile's
+    ``tune_budget`` parameter settings (:meth:`baselines.Detector.tune_space`, its own
+    first), each scored on the same tuning cases (the tuning seeds of the groups marked
+    ``tune``); per scene group and per condition (clean, and each degradation level on
+    its own) the setting with the highest mean tolerance F1 is chosen, ties to the first
+    (:func:`choose_settings`), and the evaluation seeds of that group and condition are
+    scored with it.
 """
 
 from __future__ import annotations
 
+import dataclasses
 import hashlib
 import io
 import json
@@ -44,7 +49,7 @@ from .cases import Case, build_cases, render_case
 from .executor import Executor, LocalExecutor
 from .profiles import MethodSpec, Profile
 
-__all__ = ["RunResult", "Task", "execute_task", "run_profile", "CASE_COLUMNS"]
+__all__ = ["RunResult", "Task", "choose_settings", "execute_task", "run_profile", "CASE_COLUMNS"]
 
 CASE_COLUMNS = [
     "protocol",
@@ -60,6 +65,17 @@ CASE_COLUMNS = [
 ]
 RESULTS_FORMAT = 1
 
+#: The columns of ``tuning.csv`` after the case columns: the setting's index in the
+#: method's tuning space, its parameters (JSON) and its scores on the case.
+TUNING_COLUMNS = ["setting", "params", "tol_precision", "tol_recall", "tol_f1"]
+
+#: How the tuned protocol chooses, in the words of metadata.json.
+TUNING_RULE = (
+    "per tuned method, scene group and condition (clean, or one degradation level): of "
+    "the method's tune_budget settings (its own first), the one with the highest mean "
+    "tolerance F1 over that group's tuning cases of that condition; ties to the first"
+)
+
 
 @dataclass(frozen=True)
 class Task:
@@ -69,14 +85,15 @@ class Task:
     case: Case
     method: str
     label: str
-    params: dict
+    params: dict  # the profile's parameters of the method
     protocol: str
     max_dist: float
     code_version: str
     maps_dir: str | None = None
     fingerprint: str = ""
-    grid: tuple = field(default_factory=tuple)
+    grid: tuple = field(default_factory=tuple)  # a sweep's settings (dicts)
     cpu: str = ""  # benchmarks.cache_key.cpu_class of the detector
+    setting: dict = field(default_factory=dict)  # a tuned score's setting, over params
 
     def key(self) -> str:
         """The cache key: :func:`benchmarks.cache_key.cache_key` of this task."""
@@ -91,6 +108,7 @@ class Task:
                 "protocol": self.protocol,
                 "max_dist": self.max_dist,
                 "grid": list(self.grid),
+                "setting": self.setting,
                 "maps": self.maps_dir is not None,
             },
             model=self.fingerprint,
@@ -107,18 +125,25 @@ _DETECTORS: dict[str, baselines.Detector] = {}
 _WARMED: set[tuple[int, tuple]] = set()
 
 
-def _detector(method: str, params: dict, *, fingerprint: str | None = None) -> baselines.Detector:
-    """This process's detector for ``method`` and ``params``.
+def _detector(
+    method: str, params: dict, *, fingerprint: str | None = None, setting: dict | None = None
+) -> baselines.Detector:
+    """This process's detector for ``method`` and ``params``, with ``setting`` over them.
 
     One whose fingerprint is not ``fingerprint`` (a task's) is built anew: its model
-    file changed since this process built it.
+    file changed since this process built it. A setting's detector derives from the
+    one of ``params`` (:meth:`baselines.Detector.with_params`: a model shares its session).
     """
-    key = json.dumps([method, params], sort_keys=True, default=str)
+    key = json.dumps([method, params, setting or {}], sort_keys=True, default=str)
     detector = _DETECTORS.get(key)
     if detector is None or fingerprint not in (None, detector.fingerprint()):
         if detector is not None:
             _WARMED.difference_update({w for w in _WARMED if w[0] == id(detector)})
-        detector = _DETECTORS[key] = baselines.get(method, **params)
+        if setting:
+            base = _detector(method, params, fingerprint=fingerprint)
+            detector = _DETECTORS[key] = base.with_params(setting)
+        else:
+            detector = _DETECTORS[key] = baselines.get(method, **params)
     return detector
 
 
@@ -197,19 +222,21 @@ def execute_task(task: Task) -> list[dict]:
 
     cv2.setNumThreads(1)  # timings are single-threaded, whatever the executor
     scene, image = render_case(task.case)
-    detector = _detector(task.method, task.params, fingerprint=task.fingerprint)
+    detector = _detector(
+        task.method, task.params, fingerprint=task.fingerprint, setting=task.setting
+    )
     check_worker(detector, model=task.fingerprint, cpu=task.cpu)
     base = _case_fields(task)
     if task.kind == "sweep":
         maps = detector.detect_sweep(image, task.grid)
         rows = []
-        for value, edges in zip(task.grid, maps, strict=False):
+        for index, (setting, edges) in enumerate(zip(task.grid, maps, strict=True)):
             scores = metrics.boundary_scores(edges, scene.contour, max_dist=task.max_dist)
             rows.append(
                 {
                     **base,
-                    "param": detector.tune_param,
-                    "value": float(value),
+                    "setting": index,
+                    "params": json.dumps(setting, sort_keys=True),
                     "tol_precision": scores["precision"],
                     "tol_recall": scores["recall"],
                     "tol_f1": scores["f1"],
@@ -326,27 +353,104 @@ class RunResult:
     out: Path
 
 
-def _choose(tuning: pd.DataFrame) -> dict[str, dict]:
-    """The tuned value per method: highest mean tolerance F1; ties go to the first value."""
-    chosen = {}
-    for label, frame in tuning.groupby("label", sort=True):
-        means = frame.groupby("value", sort=False)["tol_f1"].mean()
-        order = list(dict.fromkeys(frame["value"]))  # grid order
-        means = means.reindex(order)
-        best = means.idxmax()
-        chosen[label] = {
-            "param": frame["param"].iloc[0],
-            "value": float(best),
-            "mean_tol_f1": float(means.max()),
-        }
+def _condition(degradation: str, level: float) -> tuple[str, float]:
+    """A case's condition: ``("none", 0.0)`` for every clean case (level 0 of any kind
+    is the clean image, see :func:`benchmarks.cases.render_case`), else its own."""
+    return ("none", 0.0) if degradation == "none" or level == 0 else (degradation, float(level))
+
+
+def _tuning_cases(profile: Profile) -> list[Case]:
+    """The tuning cases, each clean scene once: the level-0 cases of every degradation
+    are one case of condition "none" (the same image, tuned on once)."""
+    cases, seen = [], set()
+    for case in build_cases(profile, role="tune"):
+        degradation, level = _condition(case.degradation, case.level)
+        case = dataclasses.replace(case, degradation=degradation, level=level)
+        key = json.dumps(case.to_dict(), sort_keys=True, default=str)
+        if key not in seen:
+            seen.add(key)
+            cases.append(case)
+    return cases
+
+
+_CASE_KEYS = ["group", "shape", "sweep", "sweep_value", "degradation", "level", "seed"]
+
+
+def choose_settings(tuning: pd.DataFrame, budget: int) -> dict[str, dict]:
+    """The tuned setting of every method per scene group and condition.
+
+    Parameters
+    ----------
+    tuning : pandas.DataFrame
+        ``tuning.csv``'s rows: the case columns, ``label`` and :data:`TUNING_COLUMNS`,
+        one row per (case, method, setting).
+    budget : int
+        The number of settings every method was given.
+
+    Returns
+    -------
+    dict
+        Per label: ``budget`` and ``chosen``, one record per (group, condition) in the
+        order of the rows: ``group``, ``degradation``, ``level`` (``"none"``, 0 for
+        clean), ``setting`` (index), ``params``, ``mean_tol_f1`` (its mean tolerance F1
+        over the cases), ``own_tol_f1`` (the same for setting 0, the method's own) and
+        ``cases``. The rule is :data:`TUNING_RULE`.
+
+    Raises
+    ------
+    ValueError
+        A case without exactly ``budget`` settings, or methods tuned on different cases.
+    """
+    tuning = tuning.copy()
+    conditions = [_condition(d, lv) for d, lv in zip(tuning["degradation"], tuning["level"])]
+    tuning["degradation"] = [d for d, _ in conditions]
+    tuning["level"] = [lv for _, lv in conditions]
+    chosen, cases = {}, {}
+    for label, frame in tuning.groupby("label", sort=False):
+        counts = frame.groupby(_CASE_KEYS, sort=False)["setting"].nunique()
+        if (counts != budget).any() or len(frame) != budget * len(counts):
+            raise ValueError(
+                f"Invalid tuning table. Every case of {label!r} should have {budget} "
+                f"distinct settings. Got: {sorted(set(counts))} (rows {len(frame)})"
+            )
+        cases[label] = set(counts.index)
+        records = []
+        for (group, degradation, level), rows in frame.groupby(
+            ["group", "degradation", "level"], sort=False
+        ):
+            means = rows.groupby("setting", sort=True)["tol_f1"].mean()
+            best = int(means.idxmax())  # the first maximum: ties go to the first setting
+            records.append(
+                {
+                    "group": group,
+                    "degradation": degradation,
+                    "level": float(level),
+                    "setting": best,
+                    "params": json.loads(rows.loc[rows["setting"] == best, "params"].iloc[0]),
+                    "mean_tol_f1": float(means.loc[best]),
+                    "own_tol_f1": float(means.iloc[0]),
+                    "cases": int(rows["seed"].size // budget),
+                }
+            )
+        chosen[label] = {"budget": budget, "chosen": records}
+    reference = next(iter(cases.values()), set())
+    for label, own in cases.items():
+        if own != reference:
+            raise ValueError(
+                f"Invalid tuning table: {label!r} was tuned on other cases than "
+                f"{next(iter(cases))!r} ({len(own ^ reference)} differ); every tuned method "
+                "must be tuned on the same cases"
+            )
     return chosen
 
 
-def _tasks(profile: Profile, cases, methods, *, protocol, kind, code, maps_dir, params_for=None):
+def _tasks(profile: Profile, cases, methods, *, protocol, kind, code, maps_dir, setting_for=None):
+    """One task per (case, method); ``setting_for(spec, case)`` gives a tuned score's
+    setting, and a sweep's settings are the method's tuning space."""
     tasks = []
     for case in cases:
         for spec in methods:
-            params = dict(spec.params) if params_for is None else params_for(spec)
+            params = dict(spec.params)
             detector = _detector(spec.name, params)
             tasks.append(
                 Task(
@@ -362,8 +466,9 @@ def _tasks(profile: Profile, cases, methods, *, protocol, kind, code, maps_dir, 
                     if case.seed == profile.seeds[0] and kind == "score"
                     else None,
                     fingerprint=detector.fingerprint(),
-                    grid=tuple(detector.tune_grid) if kind == "sweep" else (),
+                    grid=tuple(detector.tune_space(profile.tune_budget) if kind == "sweep" else ()),
                     cpu=cpu_class(detector),
+                    setting={} if setting_for is None else setting_for(spec, case),
                 )
             )
     return tasks
@@ -382,7 +487,9 @@ def run_profile(
 
     Writes ``results.csv`` (and ``results.parquet`` with pyarrow), ``tuning.csv``,
     ``metadata.json`` (provenance, profile, metric directions and units, tuned
-    values) and example contour maps under ``maps/``, each atomically. The rows are
+    values, the scene generators' parameters), example contour maps under ``maps/`` and,
+    for a profile with an ``[optimizers]`` section, ``optimizers.json``
+    (:mod:`benchmarks.optimizer_comparison`, reused when unchanged), each atomically. The rows are
     in grid order and identical whatever the executor and worker count, except the
     ``time_s`` column (wall time of ``detect``).
 
@@ -394,7 +501,7 @@ def run_profile(
         refused at once, rather than both runs computing every task).
     """
     for spec in profile.methods:
-        if spec.tune and _detector(spec.name, dict(spec.params)).tune_param is None:
+        if spec.tune and not _detector(spec.name, dict(spec.params)).tunable:
             raise ValueError(f"Method {spec.label!r} has tune = true but nothing to tune.")
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
@@ -420,7 +527,7 @@ def _run_locked(profile: Profile, out: Path, *, executor, force, progress, save_
     started = time.perf_counter()
     try:
         eval_cases = build_cases(profile, role="eval")
-        tune_cases = build_cases(profile, role="tune")
+        tune_cases = _tuning_cases(profile)
         tuned_methods = [m for m in profile.methods if m.tune]
 
         tasks = _tasks(
@@ -453,14 +560,20 @@ def _run_locked(profile: Profile, out: Path, *, executor, force, progress, save_
         n_default = sum(1 for _ in tasks)
         default_rows = rows[:n_default]
         tuning = pd.DataFrame(rows[n_default:])
-        chosen = _choose(tuning) if len(tuning) else {}
+        chosen = choose_settings(tuning, profile.tune_budget) if len(tuning) else {}
+        index = {
+            (label, r["group"], r["degradation"], r["level"]): r["setting"]
+            for label, t in chosen.items()
+            for r in t["chosen"]
+        }
+        spaces = {task.label: task.grid for task in sweep_tasks}
+
+        def tuned_setting(spec: MethodSpec, case: Case) -> dict:
+            key = (spec.label, case.group, *_condition(case.degradation, case.level))
+            return spaces[spec.label][index[key]]
 
         tuned_groups = {g.group for g in profile.scenes if g.tune}
         tuned_cases = [c for c in eval_cases if c.group in tuned_groups]
-
-        def tuned_params(spec: MethodSpec) -> dict:
-            return {**spec.params, chosen[spec.label]["param"]: chosen[spec.label]["value"]}
-
         tuned_tasks = _tasks(
             profile,
             tuned_cases,
@@ -469,7 +582,7 @@ def _run_locked(profile: Profile, out: Path, *, executor, force, progress, save_
             kind="score",
             code=code,
             maps_dir=None,
-            params_for=tuned_params,
+            setting_for=tuned_setting,
         )
         tuned_rows = _run_cached(
             tuned_tasks,
@@ -483,6 +596,12 @@ def _run_locked(profile: Profile, out: Path, *, executor, force, progress, save_
     finally:
         if own_executor:
             executor.close()
+    if profile.optimizers is not None:  # before metadata.json, which marks a complete run
+        from .optimizer_comparison import run_comparison
+
+        run_comparison(
+            profile.optimizers, size=profile.size, out=out, force=force, progress=progress
+        )
 
     table = pd.DataFrame(default_rows + tuned_rows)
     metric_names = [c for c in table.columns if c not in CASE_COLUMNS and c != "time_s"]
@@ -502,16 +621,29 @@ def _run_locked(profile: Profile, out: Path, *, executor, force, progress, save_
                 "method": m.name,
                 "params": _detector(m.name, dict(m.params)).params,
                 "description": baselines.describe()[m.name],
+                "defaults_chosen": baselines.detector_class(m.name).defaults_chosen,
             }
             for m in profile.methods
         },
         "tuned": chosen,
+        "tuning": {
+            "budget": profile.tune_budget,
+            "seeds": list(profile.tuning_seeds),
+            "groups": [g.group for g in profile.scenes if g.tune],
+            "methods": [m.label for m in tuned_methods],
+            "rule": TUNING_RULE,
+        },
         # What a report needs to label the degradation axes, so it never imports synthetic.
         "degradations": {
             kind: {"unit": synthetic.DEGRADATIONS[kind].unit}
             for group in profile.scenes
             for kind, _ in group.degradations
             if kind in synthetic.DEGRADATIONS
+        },
+        # The generators' own parameters, so that a report describes the scenes from them.
+        "scenes": {
+            g.group: synthetic.describe_scenes(g.shapes, size=profile.size, contour=g.contour)
+            for g in profile.scenes
         },
         "metrics": {
             name: {
@@ -577,8 +709,30 @@ _METADATA_TYPES = {
     },
     "provenance": {"git": {"commit": str}, "models": dict, "packages": dict},
     "methods": {"*": {"method": str, "params": dict}},
-    "tuned": {"*": {"param": str, "value": float}},
+    "tuned": {
+        "*": {
+            "budget": int,
+            "chosen": [
+                {
+                    "group": str,
+                    "degradation": str,
+                    "level": float,
+                    "setting": int,
+                    "params": dict,
+                    "mean_tol_f1": float,
+                }
+            ],
+        }
+    },
+    "tuning": {"budget": int, "seeds": [int], "groups": [str], "methods": [str]},
     "degradations": {"*": {"unit": str}},
+    "scenes": {
+        "*": {
+            "size": (int, int),
+            "contour": {"name": str, "definition": str},
+            "shapes": {"*": {"description": str, "gray_levels": {"*": float}, "drawn": dict}},
+        }
+    },
 }
 _TYPE_NAMES = {int: "an integer", float: "a number", str: "a string", list: "an array"}
 

@@ -21,10 +21,13 @@ from benchmarks.runner import CASE_COLUMNS, read_results
 
 from . import figures as F
 from . import tables as T
-from .claims import evaluate_claims
+from .claims import VIEWS as CLAIM_VIEWS
+from .claims import evaluate_claims, tally
 from .document import Bullets, Figure, Heading, Paragraph, Table, fmt_number, render_markdown
 from .html import render_html
+from .navigation import navigation_tuned
 from .paper import CITATION, PAPER_SHAPES, load_paper_table1, paper_as_results
+from .table1c import table1c
 
 __all__ = ["REQUIRED_COLUMNS", "SECTIONS", "build_report", "load_results"]
 
@@ -166,6 +169,83 @@ def _intro(ctx: _Context) -> list:
     ]
 
 
+def _num(value) -> str:
+    """A generator parameter for the text: pixels to 0.1, other numbers as they are."""
+    return f"{round(value, 1):g}" if isinstance(value, float) else str(value)
+
+
+def _drawn_text(name: str, draw: dict, group: dict) -> str:
+    """One drawn parameter of a generator, or what the profile's group does with it."""
+    sweep = group.get("sweep") or {}
+    if name in sweep:
+        return f"{name} swept over {sweep[name]} by the profile"
+    if name in group.get("params", {}):
+        return f"{name} = {group['params'][name]!r}, fixed by the profile"
+    unit = draw.get("unit", "")
+    unit = "\u00b0" if unit == "degrees" else f" {unit}"
+    if "range" in draw:
+        return f"{name} {_num(draw['range'][0])}-{_num(draw['range'][1])}{unit}"
+    low, high = draw.get("fraction", [np.nan, np.nan])
+    of = str(draw.get("of", "?")).replace("_", " ")
+    return f"{name} {low:.3g}-{high:.3g} x the {of}"
+
+
+def _shape_text(name: str, shape: dict, group: dict) -> str:
+    """A generator's description from the parameters the run recorded."""
+    levels = ", ".join(f"{k} {v}" for k, v in shape.get("gray_levels", {}).items())
+    drawn = [_drawn_text(k, d, group) for k, d in shape.get("drawn", {}).items()]
+    description = shape.get("description", "").rstrip(".")
+    parts = [f"`{name}`: {description}", f"gray levels fixed ({levels})"]
+    if drawn:
+        parts.append("drawn uniformly from the seed: " + ", ".join(drawn))
+    steps = shape.get("steps")
+    if steps:
+        low, high = steps.get("range", ["?", "?"])
+        parts.append(
+            f"steps {low}-{high} (at most one per {steps.get('at_most_one_per_rows', '?')} rows)"
+        )
+    position = shape.get("position")
+    if position:
+        parts.append(
+            f"centre {position.get('rule', 'drawn')}: x in {position.get('x')}, "
+            f"y in {position.get('y')}"
+        )
+    fixed = {k: v for k, v in shape.get("fixed", {}).items() if k not in group.get("params", {})}
+    if fixed:
+        parts.append("fixed: " + ", ".join(f"{k} = {v!r}" for k, v in fixed.items()))
+    return "; ".join(parts) + "."
+
+
+def _scenes(ctx: _Context) -> list:
+    blocks = [Heading("Scenes")]
+    described = ctx.metadata.get("scenes")
+    if not described:
+        return blocks + [_missing("the scene generators' parameters (`scenes` in metadata.json)")]
+    groups = {g.get("group"): g for g in ctx.profile.get("scenes", [])}
+    order = [g for g in groups if g in described] + [g for g in described if g not in groups]
+    blocks.append(
+        Paragraph(
+            "Every scene is drawn by `synthetic.make_scene` from its seed, one per evaluation "
+            "seed; the parameters below are the generators' own, as the run recorded them. "
+            "Degradations are applied to the drawn image; the ground truth is exact from the "
+            "geometry."
+        )
+    )
+    for name in order:
+        entry, group = described[name], groups.get(name, {})
+        contour = entry.get("contour", {})
+        size = "x".join(str(v) for v in entry.get("size", []))
+        blocks.append(
+            Paragraph(
+                f"Group `{name}`, {size} images. Ground truth `{contour.get('name', '?')}`: "
+                f"{contour.get('definition', 'not recorded')}."
+            )
+        )
+        shapes = entry.get("shapes", {})
+        blocks.append(Bullets(tuple(_shape_text(k, v, group) for k, v in shapes.items())))
+    return blocks
+
+
 def _table1_paper(ctx: _Context) -> list:
     blocks = [Heading("Table 1 (a): the paper's protocol")]
     frame = T.table1_paper(ctx.table, ctx.paper, ctx.labels)
@@ -197,7 +277,10 @@ def _table1_paper(ctx: _Context) -> list:
         Paragraph(
             "Pixel-exact matching (a detected pixel counts only on a ground-truth contour "
             "pixel), one clean scene per shape (the first evaluation seed), each method with "
-            "its profile parameters: MATLAB-parity thresholds for Sobel and Canny. \u0394 = "
+            "its profile parameters, none chosen on ground truth: MATLAB-parity thresholds "
+            "for Sobel and Canny, CSM's and SM's from the paper's own GA and fitness on "
+            "images no profile evaluates, HED at its decision boundary (how each was "
+            "chosen: the Methods table under Provenance). \u0394 = "
             "ours minus the paper's. Times are ours on this machine and the paper's on its "
             "own; compare ratios, not seconds."
         ),
@@ -209,6 +292,36 @@ def _table1_paper(ctx: _Context) -> list:
         ),
     ]
     return blocks
+
+
+def _condition_text(degradation: str, level: float) -> str:
+    return "clean" if degradation == "none" or level == 0 else f"{degradation} {level:g}"
+
+
+def _tuned_setting(tuned: dict, label: str, *, group: str = "shapes") -> str:
+    """The parameters a tuned method uses on the clean scenes of ``group`` (JSON), or ""."""
+    for record in tuned.get(label, {}).get("chosen", []):
+        if record["group"] == group and record["degradation"] == "none":
+            return json.dumps(record["params"], sort_keys=True)
+    return ""
+
+
+def _tuning_text(ctx: _Context) -> str:
+    """What the tuned protocol tuned on what, from metadata.json's ``tuning``."""
+    tuning = ctx.metadata.get("tuning")
+    if not tuning:
+        return "Each method's parameters tuned on the tuning seeds (highest mean tolerance F1). "
+    groups = ", ".join(f"`{g}`" for g in tuning["groups"])
+    return (
+        f"Every tuned method ({', '.join(tuning['methods'])}) scored the same budget of "
+        f"{tuning['budget']} parameter settings, its own defaults first, on the same tuning "
+        f"cases (tuning seeds {tuning['seeds']}, never evaluated). Per scene family "
+        f"({groups}) and per condition (clean, and each degradation level on its own) the "
+        "setting with the highest mean tolerance F1 on that family's tuning cases of that "
+        "condition is kept, ties to the method's own, and scores that family and condition "
+        "on the evaluation seeds. This table: the clean shapes, each method under its "
+        "setting chosen on the clean tuning shapes (column `tuned`). "
+    )
 
 
 def _table1_fair(ctx: _Context) -> list:
@@ -227,10 +340,7 @@ def _table1_fair(ctx: _Context) -> list:
             "method": [_label_of(ctx, lab) for lab in frame["label"]],
             "paper row": frame["paper_method"],
             "seeds": frame["n"],
-            "tuned": [
-                f"{tuned[lab]['param']} = {tuned[lab]['value']:g}" if lab in tuned else ""
-                for lab in frame["label"]
-            ],
+            "tuned": [_tuned_setting(tuned, lab) for lab in frame["label"]],
             **{
                 name: [
                     f"{_ci(r[m], r[f'{m}_lo'], r[f'{m}_hi'])} (paper "
@@ -251,9 +361,8 @@ def _table1_fair(ctx: _Context) -> list:
     untuned = [lab for lab in ctx.labels if lab not in set(frame["label"])]
     blocks += [
         Paragraph(
-            f"Tolerance matching (one-to-one, within {ctx.profile.get('max_dist', 1.0):g} px), "
-            "each method's threshold parameter tuned on the tuning seeds (highest mean "
-            "tolerance F1) and applied to the held-out evaluation seeds, clean scenes. "
+            f"Tolerance matching (one-to-one, within {ctx.profile.get('max_dist', 1.0):g} px). "
+            + _tuning_text(ctx)
             + INTERVAL_NOTE
             + " The paper's values are pixel-exact; the difference shows how "
             "much of the gap is protocol."
@@ -265,29 +374,27 @@ def _table1_fair(ctx: _Context) -> list:
             "Table 1 under the fair protocol: mean [95% interval] (paper, difference)",
         ),
     ]
-    needed = {"label", "param", "value", "tol_f1"}
+    needed = {"label", "group", "level", "setting", "tol_f1"}
     if not ctx.tuning.empty and needed <= set(ctx.tuning.columns):
-        chosen = {_label_of(ctx, lab): t for lab, t in tuned.items()}
-        blocks.append(
-            ctx.add_figure(
-                "tuning",
-                F.tuning_figure(_named(ctx, ctx.tuning), chosen, colors=ctx.colors),
-                "The tuning sweep: mean tolerance F1 over the tuning seeds against each "
-                "method's parameter; dashed = the value chosen",
-            )
-        )
-        ends = ctx.tuning.groupby("label")["value"].agg(["min", "max"])
-        edge = [
-            f"{lab} ({t['param']} = {t['value']:g})"
+        # The clean tuning shapes, the cases behind this table's settings; x is the
+        # setting's index in the method's tuning space (a setting may set several
+        # parameters: CSM's sizes and threshold, Canny's two thresholds).
+        clean = ctx.tuning[(ctx.tuning["group"] == "shapes") & (ctx.tuning["level"] == 0)]
+        sweep = clean.assign(param="setting (0: its own)", value=clean["setting"])
+        chosen = {
+            _label_of(ctx, lab): {"value": r["setting"]}
             for lab, t in tuned.items()
-            if lab in ends.index and t["value"] in (ends.loc[lab, "min"], ends.loc[lab, "max"])
-        ]
-        if edge:
+            for r in t.get("chosen", [])
+            if r["group"] == "shapes" and r["degradation"] == "none"
+        }
+        if not sweep.empty:
             blocks.append(
-                Paragraph(
-                    "Chosen at an end of its tuning grid (the best value may lie beyond it): "
-                    + ", ".join(edge)
-                    + "."
+                ctx.add_figure(
+                    "tuning",
+                    F.tuning_figure(_named(ctx, sweep), chosen, colors=ctx.colors),
+                    "The tuning sweep on the clean tuning shapes: mean tolerance F1 of each "
+                    "setting of a method's tuning space (0: its own); dashed = the setting "
+                    "chosen (parameters in the Provenance section)",
                 )
             )
     if untuned:
@@ -296,19 +403,28 @@ def _table1_fair(ctx: _Context) -> list:
 
 
 def _claims(ctx: _Context) -> list:
-    frame = evaluate_claims(ctx.table, paper=paper_as_results(ctx.paper))
-    display = frame[["claim", "where", "protocol", "numbers", "result", "paper_table"]].rename(
-        columns={"paper_table": "paper's Table 1"}
+    path = ctx.results_dir / "optimizers.json"
+    optimizers = json.loads(path.read_text()) if path.is_file() else None
+    frame = evaluate_claims(ctx.table, paper=paper_as_results(ctx.paper), optimizers=optimizers)
+    columns = ["kind", "claim", "lines", "test", "verdict", "protocols", "numbers", "paper_table"]
+    display = frame[columns].rename(
+        columns={"lines": "paper line", "paper_table": "paper's Table 1"}
     )
-    counts = frame["result"].value_counts()
+    counts = tally(frame)
+    views = "; ".join(f"{name}: {text}" for name, text in CLAIM_VIEWS.items())
     return [
         Heading("Claims checklist"),
         Paragraph(
-            'Each claim is a check on our data; "reproduced" means the check passes under '
-            "that protocol. The last column applies the same check to the paper's own Table 1 "
-            f'("n/a" where Table 1 lacks the data). Tally: {counts.get("reproduced", 0)} '
-            f"reproduced, {counts.get('not reproduced', 0)} not reproduced, "
-            f"{counts.get('no data', 0)} without data."
+            "One row per claim the paper makes, in our words, with the lines of the paper's "
+            "text where it makes it and the test that decides it. Each test runs under each "
+            f"protocol it applies to ({views}). The verdict counts the protocols with data: "
+            '"reproduced" under every one, "partly reproduced" under some, "not reproduced" '
+            "under none. The last column applies the same test to the paper's own Table 1 "
+            '("n/a" where Table 1 lacks the data). Rows of kind "observation" are facts of '
+            "Table 1, or our hypotheses about it, that the text does not state; the tally "
+            f"leaves them out. Tally of {sum(counts.values())} claims: "
+            + ", ".join(f"{n} {verdict}" for verdict, n in counts.items())
+            + "."
         ),
         ctx.add_table("claims", frame, display, "The paper's claims as checks"),
     ]
@@ -470,7 +586,10 @@ def _maps(ctx: _Context) -> list:
     blocks.append(
         Paragraph(
             "The first evaluation seed: image, ground-truth contour and each method's contour "
-            "map (default parameters) at a few noise levels."
+            "map (default parameters) at a few noise levels. "
+            f"Maps higher than {F.TILE_PIXELS} px are shown reduced by an integer factor, each "
+            "pixel the maximum of its block (the mean for the image), so that every contour "
+            "pixel stays visible."
         )
     )
     table = ctx.table[ctx.table["protocol"] == "default"]
@@ -614,7 +733,10 @@ def _timing(ctx: _Context) -> list:
                 "the same run, on three frames (clean synthetic, the same with noise of "
                 "sigma 10, a photograph), since Canny's cost depends on what a frame holds. "
                 "The ratios compare compiled code with compiled code: CSM's numba kernel "
-                "(uint8 frames) against OpenCV's SIMD C++. "
+                "(uint8 frames) against OpenCV's SIMD C++. `extra_config_to_sobel_pass` is "
+                "what each configuration that 4 adds to 2 costs, in passes of one Sobel "
+                "derivative; `target` marks this suite's own speed targets (not the paper's) "
+                "PASS or FAIL, and `meets_target` whether the row meets all of them. "
                 f"{_timing_source_text(source, prov)}"
             ),
             ctx.add_table(
@@ -680,36 +802,125 @@ def _timing(ctx: _Context) -> list:
     return blocks
 
 
+#: What each fitness of ``csm.optimize`` maximises (the names optimizers.json records).
+FITNESS_DEFINITIONS = {
+    "paper": "the paper's, 0.7 x cosine(contour map, image) + 0.3 x pixel-exact F1 against "
+    "Canny's edges with MATLAB's thresholds",
+    "truth": "F1 with 1 px tolerance against the ground-truth contour",
+}
+
+
+def _optimizer_settings_text(settings: dict) -> str:
+    """The runs' common settings, from the ``settings`` optimizers.json records."""
+    if not settings:
+        return "The file does not record the settings of the runs."
+    size = "x".join(str(v) for v in settings.get("size", []))
+    if "shapes" in settings:
+        on = (
+            f"the mean fitness over the {size} scenes {', '.join(settings['shapes'])} "
+            f"with seeds {settings.get('scene_seeds', '?')}"
+        )
+    else:
+        on = f"the {size} image `{settings.get('image', '?')}`"
+    budget = settings.get("population", 0) * settings.get("generations", 0)
+    return (
+        f"Every optimiser ran with the same seed ({settings.get('seed', '?')}) and budget: "
+        f"{settings.get('generations', '?')} generations of {settings.get('population', '?')} "
+        f"candidates ({budget} fitness evaluations), CSM configurations optimised together: "
+        f"{settings.get('configs', '?')}; on {on}."
+    )
+
+
+def _optimizer_table(final: dict, runs: pd.DataFrame) -> pd.DataFrame:
+    """One row per run of ``final[fitness][optimizer]``, in the order of the curves: the
+    fitness reached, when it was first reached, the time, and the optimum's scores."""
+    rows = []
+    for fitness, optimizer in dict.fromkeys(zip(runs["fitness"], runs["optimizer"])):
+        r = (final.get(fitness) or {}).get(optimizer)
+        if not isinstance(r, dict):
+            continue
+        curve = runs[(runs["optimizer"] == optimizer) & (runs["fitness"] == fitness)]
+        reached = curve.loc[curve["best_fitness"] >= r.get("best", np.inf), "evaluations"]
+        row = {
+            "fitness": fitness,
+            "optimizer": optimizer,
+            "best fitness": r.get("best"),
+            "evaluations": r.get("evaluations"),
+            "best first reached at": int(reached.min()) if len(reached) else None,
+            "time (s)": r.get("elapsed_s"),
+            "cosine to the image": r.get("cosine"),
+        }
+        for target, name in (
+            ("truth", "vs truth"),
+            ("truth_tolerance_1px", "vs truth (1 px)"),
+            ("reference", "vs Canny"),
+        ):
+            scores = (r.get("scores") or {}).get(target)
+            if scores:
+                row.update({f"{m} {name}": scores[m] for m in ("precision", "recall", "f1")})
+        rows.append(row)
+    return pd.DataFrame(rows)
+
+
 def _optimizers(ctx: _Context) -> list:
     blocks = [Heading("Optimizers of the CSM parameters")]
     path = ctx.results_dir / "optimizers.json"
     if not path.is_file():
         return blocks + [
-            _missing("`optimizers.json` (GA vs random search vs differential evolution)")
+            _missing(
+                "`optimizers.json` (GA vs random search vs differential evolution: a profile's "
+                "`[optimizers]` section, or `csm-bench optimize --compare`)"
+            )
         ]
-    # Written by `csm-bench optimize --compare`: {"records": csm.convergence_records(...),
-    # "final": {...}}, one record per (optimizer, evaluations) with the best fitness so far.
+    # Written by benchmarks.optimizer_comparison (the runner and `optimize --compare`).
     data = json.loads(path.read_text())
-    records = data.get("records", []) if isinstance(data, dict) else []
-    runs = pd.DataFrame(records).rename(columns={"best": "best_fitness"})
-    need = {"optimizer", "evaluations", "best_fitness"}
+    data = data if isinstance(data, dict) else {}
+    runs = pd.DataFrame(data.get("records", [])).rename(columns={"best": "best_fitness"})
+    need = {"optimizer", "fitness", "evaluations", "best_fitness"}
     if not need <= set(runs.columns):
         return blocks + [_missing(f"columns {sorted(need - set(runs.columns))} in optimizers.json")]
-    final = runs.sort_values("evaluations", kind="stable").groupby("optimizer", sort=False).tail(1)
+    final = data.get("final")
+    fitnesses = list(dict.fromkeys(runs["fitness"]))
     blocks += [
-        Paragraph("Best fitness found against the number of fitness evaluations."),
+        Paragraph(
+            "Best fitness found so far against the number of fitness evaluations, for each "
+            "optimiser of `csm.optimize` (the paper's genetic algorithm, differential "
+            "evolution, uniform random search) and each fitness: "
+            + "; ".join(f"`{f}`: {FITNESS_DEFINITIONS.get(f, 'as recorded')}" for f in fitnesses)
+            + ". "
+            + _optimizer_settings_text(data.get("settings", {}))
+        ),
         ctx.add_figure(
             "optimizers",
             F.optimizers_figure(runs),
-            "Best fitness against evaluations per optimizer",
-        ),
-        ctx.add_table(
-            "optimizers",
-            runs,
-            final[["optimizer", "evaluations", "best_fitness"]],
-            "Best fitness at the last evaluation count",
+            "Best fitness against evaluations per optimizer, one panel per fitness",
         ),
     ]
+    table = _optimizer_table(final, runs) if isinstance(final, dict) else pd.DataFrame()
+    if not table.empty:
+        defaults = {
+            r.get("default_cosine") for by_opt in final.values() for r in (by_opt or {}).values()
+        }
+        default = (
+            f" CSM's default setting has a cosine of {fmt_number(defaults.pop())} on them."
+            if len(defaults) == 1 and None not in defaults
+            else ""
+        )
+        blocks += [
+            Paragraph(
+                "The optimum of each run scored on the same scenes: its cosine with the "
+                "image (mean), precision, recall and F1 pixel-exact against the ground truth "
+                "and against Canny's edges, and with 1 px tolerance against the ground truth."
+                + default
+                + " Times are wall times on the machine in the Provenance section."
+            ),
+            ctx.add_table(
+                "optimizers",
+                table,
+                table.fillna("\u2014"),
+                "Each optimiser's best fitness, when it first reached it, and its optimum's scores",
+            ),
+        ]
     return blocks
 
 
@@ -757,22 +968,56 @@ def _provenance(ctx: _Context) -> list:
                 "method": m.get("method", ""),
                 "params": json.dumps(m.get("params", {}), sort_keys=True),
                 "description": m.get("description", ""),
+                "defaults chosen": m.get("defaults_chosen", ""),
             }
             for lab, m in meta.get("methods", {}).items()
         ],
-        columns=["label", "method", "params", "description"],
+        columns=["label", "method", "params", "description", "defaults chosen"],
     )
     tuned = pd.DataFrame(
-        [{"label": lab, **t} for lab, t in meta.get("tuned", {}).items()],
-        columns=["label", "param", "value", "mean_tol_f1"],
+        [
+            {
+                "label": lab,
+                "budget": t.get("budget"),
+                "group": r["group"],
+                "condition": _condition_text(r["degradation"], r["level"]),
+                "setting": r["setting"],
+                "params": json.dumps(r["params"], sort_keys=True),
+                "mean_tol_f1": r["mean_tol_f1"],
+                "own_tol_f1": r.get("own_tol_f1"),
+            }
+            for lab, t in meta.get("tuned", {}).items()
+            for r in t.get("chosen", [])
+        ],
+        columns=[
+            "label",
+            "budget",
+            "group",
+            "condition",
+            "setting",
+            "params",
+            "mean_tol_f1",
+            "own_tol_f1",
+        ],
     )
     return [
         Heading("Provenance"),
         ctx.add_table("provenance", kv, kv, "What produced these results"),
         ctx.add_table("packages", packages, packages, "Package versions"),
-        ctx.add_table("methods", methods, methods, "Methods and their full parameters"),
         ctx.add_table(
-            "tuned", tuned, tuned, "Tuned thresholds (chosen on the tuning seeds; none if empty)"
+            "methods",
+            methods,
+            methods,
+            "Methods, their full parameters and how their defaults were chosen (never on "
+            "ground truth; a profile's params override them)",
+        ),
+        ctx.add_table(
+            "tuned",
+            tuned,
+            tuned,
+            "Tuned settings per method, scene family and condition, chosen on the tuning "
+            "seeds (mean tolerance F1 there, and that of the method's own setting); none if "
+            "empty",
         ),
     ]
 
@@ -796,9 +1041,9 @@ def _differences(ctx: _Context) -> list:
         f"Image size: ours {size[0]}x{size[1]} synthetic scenes; the paper does not state the "
         "size of its rectangle, triangle and circle images.",
         "Scenes: the paper's shapes are single images with known contour coordinates; ours "
-        "are generated by `synthetic` with seeded random position, size and gray levels, one "
-        "scene per evaluation seed, with exact ground truth. The paper's protocol uses the "
-        "first seed only; the fair protocol every seed.",
+        "are drawn by `synthetic` from a seed, one scene per evaluation seed, with exact "
+        "ground truth (their parameters are in the Scenes section). The paper's protocol "
+        "uses the first seed only; the fair protocol every seed.",
         "Noise and degradations: the paper's Figure 14 does not state its noise model or "
         "levels; ours (" + " | ".join(levels) + ") with the units in the run's `metadata.json`.",
         "Parameters the paper does not state for Table 1: CSM's submatrix sizes and "
@@ -825,14 +1070,17 @@ def _differences(ctx: _Context) -> list:
 #: The sections in report order (the introduction has no heading of level 2).
 SECTIONS = (
     _intro,
+    _scenes,
     _table1_paper,
     _table1_fair,
+    table1c,
     _claims,
     _robustness,
     _similarity,
     _prf,
     _maps,
     _shine,
+    navigation_tuned,
     _timing,
     _optimizers,
     _provenance,

@@ -1,23 +1,41 @@
-"""The claims checklist: each claim of the paper as a check that passes or fails.
+"""The claims checklist: one row per claim of the paper, each tested on our results.
 
-A claim is a small pure function ``check(table, *, view) -> Check`` over a results table
-(the layout of ``results.csv``); it finds the methods by their registry name (column
-``method``; the first label of each method when a profile lists one twice). ``view``
-says which rows and which metrics stand for the paper's quantities:
+Every claim is stated in our words, with the lines of ``csm-paper.txt`` where the paper
+makes it and a key phrase of each line (a test in ``tests_shared/`` checks that every
+cited line holds its phrase), and with the test that decides it, thresholds included.
+
+A check is a small pure function. Those over the results table (the layout of
+``results.csv``) are ``check(table, *, view) -> Check``; they find the methods by their
+registry name (column ``method``; the first label of each method when a profile lists
+one twice). ``view`` says which rows and which metrics stand for the paper's quantities:
 
 ``paper``
     default parameters, clean scene, first evaluation seed, pixel-exact metrics
     (the paper's protocol for Table 1);
-``seeds``
+``default``
     default parameters, clean scenes, every evaluation seed, 1-px tolerance metrics;
 ``tuned``
-    thresholds tuned on the tuning seeds, clean scenes, every evaluation seed,
-    1-px tolerance metrics.
+    parameters tuned on the tuning seeds, clean scenes, every evaluation seed, 1-px
+    tolerance metrics;
+``both``
+    default against tuned (claims about what tuning changes), 1-px tolerance;
+``optimizers``
+    the optimiser comparison, ``optimizers.json`` (:mod:`benchmarks.optimizer_comparison`
+    writes it): ``records``, one per generation (the initial population is generation
+    0) of each run, ``{"optimizer", "fitness", "evaluations", "best"}``, and
+    ``final[fitness][optimizer]`` with ``elapsed_s``, ``evaluations``, ``cosine`` (of the
+    optimum's maps with the images), ``default_cosine`` (of CSM's default setting) and
+    ``scores["reference"]`` (the optimum's precision, recall and F1 against the Canny
+    reference). The genetic algorithm's claims read the GA run with the paper's fitness;
+    their checks are ``check(optimizers, *, view)``.
 
-A check without the data it needs (a missing group, method or column) returns
+A check without the data it needs (a missing group, method, column or file) returns
 ``passed=None`` ("no data") instead of failing. :func:`evaluate_claims` runs every claim
-under each of its views, and also on the paper's own Table 1 where the claim is about
-Table 1, so the checklist shows whether the paper's numbers support the paper's words.
+under each of its views and gives one verdict per claim over the views with data:
+"reproduced" (under every one), "partly reproduced" (under some), "not reproduced"
+(under none) or "no data". It also applies each check to the paper's own Table 1 where
+the claim can be read there. Rows of kind "observation" are facts of Table 1 (or our
+hypotheses about it) that the paper's text does not state; :func:`tally` leaves them out.
 """
 
 from __future__ import annotations
@@ -29,21 +47,50 @@ import numpy as np
 import pandas as pd
 
 from .paper import PAPER_SHAPES, paper_as_results
-from .tables import clean_rows
+from .tables import SCENE_KEYS, clean_rows, first_seed
 
-__all__ = ["CLAIMS", "VIEWS", "Check", "Claim", "evaluate_claims"]
+__all__ = ["CLAIMS", "KINDS", "VERDICTS", "VIEWS", "Check", "Claim", "evaluate_claims", "tally"]
 
 VIEWS = {
-    "paper": "paper: default parameters, pixel-exact, clean, first seed",
-    "seeds": "default parameters, 1-px tolerance, clean, mean over seeds",
-    "tuned": "tuned thresholds, 1-px tolerance, clean, mean over seeds",
+    "paper": "the paper's protocol (default parameters, pixel-exact, clean, first seed)",
+    "default": "default parameters, 1-px tolerance, clean, mean over seeds",
+    "tuned": "tuned parameters, 1-px tolerance, clean, mean over seeds",
+    "both": "default against tuned parameters, 1-px tolerance, clean, mean over seeds",
+    "optimizers": "the optimiser comparison (optimizers.json)",
 }
+_TABLE_VIEWS = ("paper", "default", "tuned")
 
-#: "About as fast": within this factor either way.
-SPEED_FACTOR = 2.0
+KINDS = ("claim", "observation")
+VERDICTS = ("reproduced", "partly reproduced", "not reproduced", "no data")
+
+#: "Approximately the same accuracy": |F1(CSM) - median F1 of the others| at most this.
+SAME_ACCURACY_BAND = 0.05
+#: "Significantly improves" / "unlike CSM": an F1 margin of at least this.
+SIGNIFICANT_MARGIN = 0.05
+#: "Reliably detects", "high accuracy", "effective": a score of at least this.
+HIGH_SCORE = 0.8
+#: "None of the methods is effective": every F1 below this.
+INEFFECTIVE_F1 = 0.5
+#: GA: converged once the best fitness is within this of its final value...
+GA_CONVERGED_WITHIN = 0.005
+#: ...and stays there for at least this many generations (else still improving).
+GA_PLATEAU = 10
+GA_GENERATIONS = (30, 50)
+#: GA at the optimum: "only recall reaches high values, ... the F1-score is small".
+GA_RECALL_HIGH, GA_F1_LOW = 0.7, 0.5
+#: GA time: "from several minutes to 1.5 h", in seconds.
+GA_TIME_RANGE_S = (60.0, 5400.0)
 CANNY_PRECISION_MAX = 0.01
 MATLAB_DEFAULT_PRECISION_MAX = 0.05
 MATLAB_TUNED_PRECISION_MIN = 0.5
+
+#: The scenes of horizontal and vertical structures, and the shapes rotated off them.
+NAVIGATION = {"groups": ["navigation"], "shapes": ["staircase", "door"]}
+STAIRCASE = {"groups": ["navigation"], "shapes": ["staircase"]}
+ROTATED = 45.0
+#: The column prefix of cross-method Jaccard: ``cross_jaccard_<label>`` on a method's
+#: row is the Jaccard of its map with that label's map on the same case.
+CROSS_JACCARD = "cross_jaccard_"
 
 
 @dataclass(frozen=True)
@@ -56,14 +103,24 @@ class Check:
 
 @dataclass(frozen=True)
 class Claim:
-    """A claim of the paper, where it is made, and its check."""
+    """A claim of the paper, where it is made, how it is tested, and its check.
+
+    ``cited`` holds ``(line, key phrase)`` pairs: the 1-based line of ``csm-paper.txt``
+    and a phrase of that line that states the claim.
+    """
 
     key: str
     text: str
-    where: str
+    test: str
+    cited: tuple[tuple[int, str], ...]
     check: Callable[..., Check]
     views: tuple[str, ...]
-    protocol: str = ""  # overrides the view's description (cross-protocol claims)
+    kind: str = "claim"
+    source: str = "results"  # or "optimizers": the check reads optimizers.json
+
+    @property
+    def lines(self) -> str:
+        return ", ".join(str(line) for line, _ in self.cited)
 
 
 def _no_data(what: str) -> Check:
@@ -77,16 +134,46 @@ def _metric(view: str, name: str) -> str:
     return name
 
 
+def _check_view(view: str) -> None:
+    if view not in _TABLE_VIEWS:
+        raise ValueError(f"Invalid view. Should be one of {list(_TABLE_VIEWS)}. Got: {view!r}")
+
+
+def _first_labels(rows: pd.DataFrame) -> pd.DataFrame:
+    """The rows of each method's first label (a profile may list a method twice)."""
+    first = rows.drop_duplicates("method").set_index("method")["label"]
+    return rows[rows["label"] == rows["method"].map(first)]
+
+
 def _rows(table: pd.DataFrame, view: str, **select) -> pd.DataFrame:
-    if view not in VIEWS:
-        raise ValueError(f"Invalid view. Should be one of {sorted(VIEWS)}. Got: {view!r}")
+    """The clean rows standing for ``view``."""
+    _check_view(view)
     protocol = "tuned" if view == "tuned" else "default"
     rows = clean_rows(table, protocol=protocol, only_first_seed=view == "paper", **select)
-    first_label = rows.drop_duplicates("method").set_index("method")["label"]
-    return rows[rows["label"] == rows["method"].map(first_label)]
+    return _first_labels(rows)
 
 
-def _by_method(rows: pd.DataFrame, column: str, index: str | None = None):
+def _condition_rows(table: pd.DataFrame, view: str) -> pd.DataFrame:
+    """Every row of the view's protocol, clean and degraded, each scene once."""
+    _check_view(view)
+    protocol = "tuned" if view == "tuned" else "default"
+    rows = table[table["protocol"] == protocol]
+    if view == "paper":
+        rows = rows[rows["seed"] == first_seed(table[table["protocol"] == "default"])]
+    rows = rows.assign(degradation=rows["degradation"].where(rows["level"] != 0, "none"))
+    return _first_labels(rows.drop_duplicates(subset=[*SCENE_KEYS, "label"], keep="first"))
+
+
+def _strongest(rows: pd.DataFrame, degradation: str) -> tuple[pd.DataFrame, float]:
+    """The rows of ``degradation`` at its highest level, and that level."""
+    rows = rows[rows["degradation"] == degradation]
+    if rows.empty:
+        return rows, float("nan")
+    level = float(rows["level"].max())
+    return rows[rows["level"] == level], level
+
+
+def _by_method(rows: pd.DataFrame, column: str, index=None):
     """Mean of ``column`` per method (Series), or per ``index`` x method (DataFrame)."""
     if column not in rows.columns or rows.empty:
         return None
@@ -101,25 +188,359 @@ def _fmt(values) -> str:
     return ", ".join(f"{k} {v:.3g}" for k, v in values.items())
 
 
+def _rank(values: pd.Series, method: str) -> int:
+    """1 + the number of methods scoring strictly higher than ``method``."""
+    return 1 + int((values.drop(method) > values[method]).sum())
+
+
 def _shape_table(table, view, name, need):
     """Per-shape means of metric ``name`` for Table 1's shapes; None if incomplete."""
     rows = _rows(table, view, groups=["shapes"], shapes=PAPER_SHAPES)
     col = _metric(view, name)
     wide = _by_method(rows, col, index="shape")
     if wide is None:
-        return None, f"no {col} on the shapes"
+        return None, f"{col} on the shapes"
     missing = [m for m in need if m not in wide.columns]
     absent = [s for s in PAPER_SHAPES if s not in wide.index]
     if missing or absent:
         return None, f"{col} of {', '.join(missing + absent)}"
-    shapes = list(PAPER_SHAPES)
-    return wide.loc[shapes], col
+    return wide.loc[list(PAPER_SHAPES)], col
 
 
 def _per_shape_numbers(wide, col) -> str:
-    return "; ".join(f"{shape}: {_fmt(wide.loc[shape].dropna())}" for shape in wide.index) + (
-        f" ({col})"
+    shapes = "; ".join(f"{shape}: {_fmt(wide.loc[shape].dropna())}" for shape in wide.index)
+    return f"{shapes} ({col})"
+
+
+# ------------------------------------------------------------ similarity to the image
+
+
+def highest_cosine_steps(table: pd.DataFrame, *, view: str) -> Check:
+    """CSM's cosine to the image is the highest on the staircase; the chance level beside."""
+    rows = _rows(table, view, **STAIRCASE)
+    cosine = _by_method(rows, "cosine")
+    if cosine is None or "csm" not in cosine.index or len(cosine) < 2:
+        return _no_data("cosine of CSM and another method on the staircase")
+    numbers = f"cosine: {_fmt(cosine)}"
+    excess = _by_method(rows, "cosine_excess")
+    if excess is not None:
+        numbers += (
+            f"; as many pixels at random: {_fmt(cosine - excess)}; above that: {_fmt(excess)}"
+            f" (highest above chance: {excess.idxmax()})"
+        )
+    return Check(bool(cosine["csm"] > cosine.drop("csm").max()), numbers)
+
+
+def jaccard_below_sobel(table: pd.DataFrame, *, view: str) -> Check:
+    """CSM's Jaccard with the reference edges is below Sobel's on the staircase."""
+    means = _by_method(_rows(table, view, **STAIRCASE), "jaccard")
+    if means is None or not {"csm", "sobel"} <= set(means.index):
+        return _no_data("jaccard of CSM and Sobel on the staircase")
+    return Check(bool(means["csm"] < means["sobel"]), f"jaccard: {_fmt(means)}")
+
+
+def cross_jaccard_csm_sobel(table: pd.DataFrame, *, view: str) -> Check:
+    """Of every pair of methods, CSM and Sobel have the highest mutual Jaccard."""
+    rows = _rows(table, view, **STAIRCASE)
+    columns = [c for c in rows.columns if c.startswith(CROSS_JACCARD)]
+    labels = dict(zip(rows["label"], rows["method"], strict=False))
+    pairs = {}
+    for column in columns:
+        other = labels.get(column[len(CROSS_JACCARD) :])
+        means = _by_method(rows, column)
+        for method, value in [] if other is None else means.items():
+            if method != other and np.isfinite(value):
+                pairs.setdefault(tuple(sorted((method, other))), []).append(value)
+    if ("csm", "sobel") not in pairs or len(pairs) < 2:
+        return _no_data(
+            f"Jaccard between the methods' maps on the staircase ({CROSS_JACCARD}<label> columns)"
+        )
+    means = pd.Series({f"{a}-{b}": float(np.mean(v)) for (a, b), v in pairs.items()})
+    return Check(bool(means.idxmax() == "csm-sobel"), f"cross-Jaccard: {_fmt(means)}")
+
+
+# ------------------------------------------------------------------------ accuracy
+
+
+def comparable_accuracy(table: pd.DataFrame, *, view: str) -> Check:
+    """On each shape, CSM's F1 is within the band of the median of the others' F1."""
+    wide, col = _shape_table(table, view, "f1", ["csm"])
+    if wide is None:
+        return _no_data(col)
+    if wide.shape[1] < 2:
+        return _no_data("only one method")
+    median = wide.drop(columns="csm").median(axis=1)
+    delta = wide["csm"] - median
+    numbers = "; ".join(
+        f"{s}: csm {wide.loc[s, 'csm']:.3g}, median of the others {median[s]:.3g}, "
+        f"\u0394 {delta[s]:+.3f}"
+        for s in wide.index
     )
+    return Check(bool((delta.abs() <= SAME_ACCURACY_BAND).all()), f"{numbers} ({col})")
+
+
+def no_single_best(table: pd.DataFrame, *, view: str) -> Check:
+    """No method is among the best on every scene and condition of the view that it ran."""
+    wide = _condition_table(table, view)
+    if wide is None or wide.shape[1] < 2 or len(wide) < 2:
+        return _no_data("two methods on two scenes or conditions")
+    best, ran = wide.eq(wide.max(axis=1), axis=0), wide.notna()
+    everywhere = [m for m in wide.columns if best[m][ran[m]].all()]
+    share = (best.sum() / ran.sum()).sort_values(ascending=False)
+    numbers = f"{len(wide)} scenes and conditions; best on a share of those it ran: {_fmt(share)}"
+    return Check(not everywhere, numbers + f" ({_metric(view, 'f1')})")
+
+
+def csm_sometimes_best(table: pd.DataFrame, *, view: str) -> Check:
+    """CSM's F1 is strictly above every other method's on at least one scene or condition."""
+    wide = _condition_table(table, view)
+    if wide is None or "csm" not in wide.columns or wide.shape[1] < 2:
+        return _no_data("CSM and another method on the same scenes")
+    ahead = wide["csm"] > wide.drop(columns="csm").max(axis=1)
+    where = [" ".join(str(v) for v in key if v not in ("none", 0.0)) for key in wide.index[ahead]]
+    numbers = f"CSM ahead on {int(ahead.sum())} of {len(wide)} scenes and conditions"
+    if where:
+        numbers += ": " + "; ".join(where[:6]) + ("; ..." if len(where) > 6 else "")
+    return Check(bool(ahead.any()), numbers + f" ({_metric(view, 'f1')})")
+
+
+def _condition_table(table, view):
+    """Mean F1 per (scene, condition) x method over every row of the view's protocol.
+
+    NaN where a method did not run; only the scenes and conditions that two methods ran.
+    """
+    rows = _condition_rows(table, view)
+    index = ["group", "shape", "sweep_value", "degradation", "level"]
+    wide = _by_method(rows, _metric(view, "f1"), index=index)
+    return None if wide is None else wide[wide.notna().sum(axis=1) >= 2]
+
+
+def large_gradients_effective(table: pd.DataFrame, *, view: str) -> Check:
+    """CSM, Sobel and Canny each reach the high F1 on every clean shape."""
+    need = ["csm", "sobel", "canny"]
+    wide, col = _shape_table(table, view, "f1", need)
+    if wide is None:
+        return _no_data(col)
+    worst = wide[need].min()
+    numbers = f"lowest over the shapes: {_fmt(worst)} ({col})"
+    return Check(bool((worst >= HIGH_SCORE).all()), numbers)
+
+
+def blur_defeats_all(table: pd.DataFrame, *, view: str) -> Check:
+    """At the strongest blur of the profile, every method's F1 is below the effective band."""
+    rows, level = _strongest(_condition_rows(table, view), "blur")
+    col = _metric(view, "f1")
+    blurred = _by_method(rows, col)
+    if blurred is None:
+        return _no_data("blurred scenes")
+    clean = _by_method(_rows(table, view, groups=rows["group"].unique()), col)
+    numbers = f"blur {level:g}: {_fmt(blurred)}"
+    if clean is not None:
+        numbers += f"; clean: {_fmt(clean)}"
+    return Check(bool((blurred < INEFFECTIVE_F1).all()), f"{numbers} ({col})")
+
+
+# ------------------------------------------------- horizontal and vertical structures
+
+
+def horizontal_vertical(table: pd.DataFrame, *, view: str) -> Check:
+    """CSM ranks better among the methods on staircase/door than on shapes rotated 45 deg.
+
+    When CSM ranks first on both, its margin over the second decides: the claim holds
+    when it leads by more on staircase and door. Equal lower ranks do not show it.
+    """
+    col = _metric(view, "f1")
+    nav = _by_method(_rows(table, view, **NAVIGATION), col)
+    rot = _rows(table, view, groups=["orientation"])
+    rot = rot[(rot["sweep"] == "rotation") & (rot["sweep_value"] == ROTATED)]
+    rotated = _by_method(rot, col)
+    common = [] if nav is None or rotated is None else nav.index.intersection(rotated.index)
+    if "csm" not in common or len(common) < 2:
+        return _no_data(f"CSM and another method on staircase/door and at rotation {ROTATED:g}")
+    nav, rotated = nav[common], rotated[common]  # ranks among the same methods
+    ranks = {
+        "staircase/door": (nav, _rank(nav, "csm")),
+        "rotated": (rotated, _rank(rotated, "csm")),
+    }
+    margin = {k: float(s["csm"] - s.drop("csm").max()) for k, (s, _) in ranks.items()}
+    (_, r_nav), (_, r_rot) = ranks.values()
+    ok = r_nav < r_rot or (r_nav == r_rot == 1 and margin["staircase/door"] > margin["rotated"])
+    numbers = "; ".join(
+        f"{k}: CSM rank {r} of {len(s)}, margin {margin[k]:+.3f} ({_fmt(s)})"
+        for k, (s, r) in ranks.items()
+    )
+    return Check(bool(ok), f"{numbers} ({col}; rotated = orientation group at {ROTATED:g} deg)")
+
+
+def stairs_reliable(table: pd.DataFrame, *, view: str) -> Check:
+    """CSM finds most of the clean staircase's contour (recall at least the high score)."""
+    col = _metric(view, "recall")
+    means = _by_method(_rows(table, view, **STAIRCASE), col)
+    if means is None or "csm" not in means.index:
+        return _no_data("CSM on the staircase")
+    return Check(bool(means["csm"] >= HIGH_SCORE), f"{_fmt(means)} ({col})")
+
+
+# --------------------------------------------------------------------- CSM against SM
+
+
+def csm_improves_on_sm(table: pd.DataFrame, *, view: str) -> Check:
+    """CSM's F1 beats SM's by the margin on most clean scenes."""
+    col = _metric(view, "f1")
+    wide = _by_method(_rows(table, view), col, index=["group", "shape", "sweep_value"])
+    if wide is None or not {"csm", "sm"} <= set(wide.columns):
+        return _no_data("CSM and SM on the same scenes")
+    wide = wide[["csm", "sm"]].dropna()
+    better = wide["csm"] - wide["sm"] >= SIGNIFICANT_MARGIN
+    numbers = (
+        f"CSM ahead by >= {SIGNIFICANT_MARGIN:g} on {int(better.sum())} of {len(wide)} clean "
+        f"scenes; mean {wide['csm'].mean():.3g} against {wide['sm'].mean():.3g} ({col})"
+    )
+    return Check(bool(better.sum() > len(wide) / 2), numbers)
+
+
+def sm_fails_complex(table: pd.DataFrame, *, view: str) -> Check:
+    """SM's F1 on the triangle and the circle is below CSM's by the margin."""
+    col = _metric(view, "f1")
+    shapes = ["triangle", "circle"]
+    rows = _rows(table, view, groups=["shapes"], shapes=shapes)
+    wide = _by_method(rows, col, index="shape")
+    if wide is None or not {"csm", "sm"} <= set(wide.columns) or len(wide) < len(shapes):
+        return _no_data("CSM and SM on the triangle and the circle")
+    ok = (wide["csm"] - wide["sm"] >= SIGNIFICANT_MARGIN).all()
+    return Check(bool(ok), _per_shape_numbers(wide[["csm", "sm"]], col))
+
+
+def sm_filters_clutter(table: pd.DataFrame, *, view: str) -> Check:
+    """On the noisiest staircase and door, SM's precision is above Sobel's and Canny's."""
+    rows = _condition_rows(table, view)
+    rows = rows[rows["group"].isin(NAVIGATION["groups"]) & rows["shape"].isin(NAVIGATION["shapes"])]
+    rows, level = _strongest(rows, "gaussian_noise")
+    col = _metric(view, "precision")
+    means = _by_method(rows, col)
+    if means is None or not {"sm", "sobel", "canny"} <= set(means.index):
+        return _no_data("SM, Sobel and Canny on noisy staircase/door scenes")
+    ok = means["sm"] > max(means["sobel"], means["canny"])
+    return Check(bool(ok), f"noise sigma {level:g}: {_fmt(means)} ({col})")
+
+
+# ------------------------------------------------------------------------ tuning
+
+
+def _both_protocols(table: pd.DataFrame, **select) -> pd.DataFrame | None:
+    """Clean tol-F1 per scene, seed and method under both protocols, where both ran."""
+    default = _first_labels(clean_rows(table, protocol="default", **select))
+    tuned = _first_labels(clean_rows(table, protocol="tuned", **select))
+    if "tol_f1" not in table.columns or default.empty or tuned.empty:
+        return None
+    keys = ["group", "shape", "sweep", "sweep_value", "seed", "method"]
+    both = default[[*keys, "tol_f1"]].merge(
+        tuned[[*keys, "tol_f1"]], on=keys, suffixes=("_default", "_tuned")
+    )
+    return None if both.empty else both
+
+
+def adjustable_advantage(table: pd.DataFrame, *, view: str = "both") -> Check:
+    """Tuning gains CSM more tolerance F1 than any other method, on the scenes both ran."""
+    both = _both_protocols(table)
+    if both is None:
+        return _no_data("the same clean scenes under both protocols")
+    gain = both.assign(gain=both["tol_f1_tuned"] - both["tol_f1_default"])
+    gain = gain.groupby("method", sort=False)["gain"].mean()
+    if "csm" not in gain.index or len(gain) < 2:
+        return _no_data("CSM and another method under both protocols")
+    ok = gain["csm"] > 0 and gain["csm"] > gain.drop("csm").max()
+    return Check(bool(ok), f"tuned minus default tol_f1: {_fmt(gain)}")
+
+
+def preadjusted_high(table: pd.DataFrame, *, view: str = "tuned") -> Check:
+    """Tuned CSM reaches the high tolerance F1 on both the staircase and the door."""
+    col = _metric(view, "f1")
+    wide = _by_method(_rows(table, view, **NAVIGATION), col, index="shape")
+    if wide is None or "csm" not in wide.columns or len(wide) < len(NAVIGATION["shapes"]):
+        return _no_data("tuned CSM on the staircase and the door")
+    return Check(bool((wide["csm"] >= HIGH_SCORE).all()), f"CSM: {_fmt(wide['csm'])} ({col})")
+
+
+# ------------------------------------------------------------ the genetic algorithm
+
+
+def _ga(optimizers) -> tuple[list[float], dict]:
+    """The paper-fitness GA run: best fitness per generation, and its ``final`` entry.
+
+    The entry's reference scores (``scores["reference"]``: precision, recall and F1
+    against the Canny reference) are merged into it. Both are empty when absent.
+    """
+    if not isinstance(optimizers, dict):
+        return [], {}
+    best = [
+        float(r["best"])
+        for r in optimizers.get("records") or []
+        if isinstance(r, dict)
+        and (r.get("optimizer"), r.get("fitness")) == ("ga", "paper")
+        and r.get("best") is not None
+    ]
+    final = ((optimizers.get("final") or {}).get("paper") or {}).get("ga")
+    if not isinstance(final, dict):
+        return best, {}
+    reference = (final.get("scores") or {}).get("reference") or {}
+    return best, {**final, **reference}
+
+
+def ga_converges(optimizers, *, view: str = "optimizers") -> Check:
+    """The GA's best fitness settles between generation 30 and 50."""
+    best, _ = _ga(optimizers)
+    if not best:
+        return _no_data("GA records in optimizers.json")
+    last = len(best) - 1  # generations after the initial population (generation 0)
+    settled = next(g for g, b in enumerate(best) if b >= best[-1] - GA_CONVERGED_WITHIN)
+    low, high = GA_GENERATIONS
+    numbers = (
+        f"best fitness within {GA_CONVERGED_WITHIN:g} of its final {best[-1]:.4f} from "
+        f"generation {settled} of {last}"
+    )
+    if last - settled < GA_PLATEAU:  # still improving near the end
+        if last < high:
+            return _no_data(f"the GA still improves at generation {last} ({numbers})")
+        return Check(False, numbers + f"; still improving after generation {high}")
+    return Check(low <= settled <= high, numbers)
+
+
+def ga_closer_to_image(optimizers, *, view: str = "optimizers") -> Check:
+    """The GA's optimum has a higher cosine to the image than CSM's default setting."""
+    _, final = _ga(optimizers)
+    if "cosine" not in final or "default_cosine" not in final:
+        return _no_data("cosine and default_cosine of the GA run in optimizers.json")
+    cosine, default = float(final["cosine"]), float(final["default_cosine"])
+    return Check(
+        cosine > default, f"cosine at the optimum {cosine:.4g}, at the default {default:.4g}"
+    )
+
+
+def ga_recall_high_f1_low(optimizers, *, view: str = "optimizers") -> Check:
+    """At the GA's optimum, recall against the reference is high and F1 low."""
+    _, final = _ga(optimizers)
+    if "recall" not in final or "f1" not in final:
+        return _no_data("recall and f1 of the GA optimum in optimizers.json")
+    recall, f1 = float(final["recall"]), float(final["f1"])
+    ok = recall >= GA_RECALL_HIGH and f1 <= GA_F1_LOW
+    return Check(ok, f"recall {recall:.3g}, F1 {f1:.3g} against the reference edges")
+
+
+def ga_takes_minutes(optimizers, *, view: str = "optimizers") -> Check:
+    """Our GA run takes from a minute to 1.5 h, as the paper's does."""
+    _, final = _ga(optimizers)
+    if "elapsed_s" not in final:
+        return _no_data("elapsed_s of the GA run in optimizers.json")
+    seconds = float(final["elapsed_s"])
+    low, high = GA_TIME_RANGE_S
+    numbers = f"ours: {seconds:.3g} s"
+    if final.get("evaluations"):
+        numbers += f" for {int(final['evaluations'])} fitness evaluations"
+    return Check(low <= seconds <= high, numbers + "; the paper: several minutes to 1.5 h")
+
+
+# ------------------------------------------------- observations about Table 1
 
 
 def sobel_highest_f1(table: pd.DataFrame, *, view: str) -> Check:
@@ -142,90 +563,8 @@ def canny_precision_low(table: pd.DataFrame, *, view: str) -> Check:
     return Check(bool((wide["canny"] < CANNY_PRECISION_MAX).all()), numbers)
 
 
-def csm_f1_between(table: pd.DataFrame, *, view: str) -> Check:
-    """Canny's F1 < CSM's F1 < Sobel's F1 on each of the three shapes."""
-    wide, col = _shape_table(table, view, "f1", ["csm", "sobel", "canny"])
-    if wide is None:
-        return _no_data(col)
-    ok = (wide["canny"] < wide["csm"]) & (wide["csm"] < wide["sobel"])
-    return Check(bool(ok.all()), _per_shape_numbers(wide[["canny", "csm", "sobel"]], col))
-
-
-def _clean_scene_means(table, view, column):
-    rows = _rows(table, view)
-    rows = rows[rows["sweep"] == "none"]
-    return _by_method(rows, column)
-
-
-def csm_highest_cosine(table: pd.DataFrame, *, view: str) -> Check:
-    """CSM's cosine similarity to the image, averaged over the clean scenes, is the highest."""
-    means = _clean_scene_means(table, view, "cosine")
-    if means is None or "csm" not in means.index or len(means) < 2:
-        return _no_data("cosine of CSM and another method")
-    others = means.drop("csm").max()
-    return Check(bool(means["csm"] > others), _fmt(means) + " (cosine)")
-
-
-def csm_jaccard_below_sobel(table: pd.DataFrame, *, view: str) -> Check:
-    """CSM's Jaccard similarity with the reference edges is below Sobel's."""
-    means = _clean_scene_means(table, view, "jaccard")
-    if means is None or not {"csm", "sobel"} <= set(means.index):
-        return _no_data("jaccard of CSM and Sobel")
-    return Check(bool(means["csm"] < means["sobel"]), _fmt(means) + " (jaccard)")
-
-
-def csm_about_as_fast_as_sobel(table: pd.DataFrame, *, view: str) -> Check:
-    """Median time of CSM within a factor 2 of Sobel's (either way)."""
-    rows = _rows(table, view)
-    times = rows.groupby("method", sort=False)["time_s"].median() if "time_s" in rows else None
-    if times is None or not {"csm", "sobel"} <= set(times.index) or times["sobel"] <= 0:
-        return _no_data("time_s of CSM and Sobel")
-    ratio = float(times["csm"] / times["sobel"])
-    ok = 1 / SPEED_FACTOR <= ratio <= SPEED_FACTOR
-    return Check(
-        ok,
-        f"median time csm {times['csm']:.3g} s, sobel {times['sobel']:.3g} s, "
-        f"ratio {ratio:.2f} (about = within x{SPEED_FACTOR:g})",
-    )
-
-
-def _csm_f1(rows, col):
-    rows = rows[rows["method"] == "csm"]
-    return None if rows.empty or col not in rows else rows.groupby("sweep_value")[col].mean()
-
-
-def csm_horizontal_vertical(table: pd.DataFrame, *, view: str) -> Check:
-    """CSM's F1 at rotation 0 and on the staircase/door exceeds its F1 at 45 degrees."""
-    col = _metric(view, "f1")
-    rot = _rows(table, view, groups=["orientation"])
-    by_angle = _csm_f1(rot[rot["sweep"] == "rotation"], col)
-    nav = _rows(table, view, groups=["navigation"], shapes=["staircase", "door"])
-    nav = nav[nav["method"] == "csm"]
-    if by_angle is None or not {0.0, 45.0} <= set(by_angle.index) or nav.empty:
-        return _no_data("CSM at rotation 0 and 45 and on staircase/door")
-    at0, at45, on_nav = by_angle[0.0], by_angle[45.0], float(nav[col].mean())
-    ok = at0 > at45 and on_nav > at45
-    return Check(
-        bool(ok),
-        f"CSM {col}: rotation 0 {at0:.3g}, rotation 45 {at45:.3g}, staircase/door {on_nav:.3g}",
-    )
-
-
-def csm_beats_sobel_staircase(table: pd.DataFrame, *, view: str) -> Check:
-    """CSM's F1 on the clean staircase exceeds Sobel's."""
-    col = _metric(view, "f1")
-    means = _by_method(_rows(table, view, groups=["navigation"], shapes=["staircase"]), col)
-    if means is None or not {"csm", "sobel"} <= set(means.index):
-        return _no_data("staircase scores of CSM and Sobel")
-    return Check(bool(means["csm"] > means["sobel"]), _fmt(means) + f" ({col})")
-
-
-def canny_matlab_thresholds(table: pd.DataFrame, *, view: str = "tuned") -> Check:
-    """Default Canny pixel precision < 0.05 but tuned Canny tolerance precision > 0.5.
-
-    The hypothesis: Canny's low precision in Table 1 comes from MATLAB's automatic
-    thresholds, not from Canny. Clean shapes, mean over every evaluation seed.
-    """
+def canny_matlab_thresholds(table: pd.DataFrame, *, view: str = "both") -> Check:
+    """Default Canny pixel precision < 0.05 but tuned Canny tolerance precision > 0.5."""
     shapes = {"groups": ["shapes"], "shapes": PAPER_SHAPES}
     default = clean_rows(table, protocol="default", **shapes)
     tuned = clean_rows(table, protocol="tuned", **shapes)
@@ -237,83 +576,245 @@ def canny_matlab_thresholds(table: pd.DataFrame, *, view: str = "tuned") -> Chec
     return Check(bool(ok), f"default precision {p_default:.3g}, tuned tol_precision {p_tuned:.3g}")
 
 
+_ALL = _TABLE_VIEWS
+
 CLAIMS: tuple[Claim, ...] = (
     Claim(
+        "highest_cosine_steps",
+        "CSM's contours of the steps are the most similar to the image: the highest cosine "
+        "(smallest angle) of the methods",
+        "cosine of CSM above every other method's on the staircase; the cosine of as many "
+        "pixels placed at random, and the excess over it, beside",
+        (
+            (13, "highest similarity of contours to the original image of steps"),
+            (202, "closest to the contours of the original image by the cosine criterion"),
+            (204, "most similar matrices of contours to the original image"),
+        ),
+        highest_cosine_steps,
+        _ALL,
+    ),
+    Claim(
+        "jaccard_below_sobel",
+        "CSM's Jaccard similarity with the reference edges is lower than Sobel's",
+        "jaccard of CSM below Sobel's on the staircase (reference: the true contour; the "
+        "paper's: Canny's edges)",
+        ((202, "lower than that of the Sobel method"),),
+        jaccard_below_sobel,
+        _ALL,
+    ),
+    Claim(
+        "cross_jaccard_csm_sobel",
+        "The Jaccard similarity between CSM's and Sobel's contours is the highest between "
+        "any two methods",
+        "mean Jaccard of each pair of methods' maps on the staircase; CSM-Sobel the highest",
+        ((202, "cross Jaccard similarity of the combined method with the Sobel method"),),
+        cross_jaccard_csm_sobel,
+        _ALL,
+    ),
+    Claim(
+        "comparable_accuracy",
+        "CSM's accuracy on the rectangle, triangle and circle is about the same as the other "
+        "methods'",
+        f"on each shape, |F1 of CSM - median F1 of the other methods| <= {SAME_ACCURACY_BAND:g}",
+        (
+            (13, "comparable to the accuracy of such methods"),
+            (210, "approximately the same accuracy as other methods"),
+            (264, "close in quality of results to other methods"),
+        ),
+        comparable_accuracy,
+        _ALL,
+    ),
+    Claim(
+        "horizontal_vertical",
+        "CSM has its advantage where objects are made of horizontal and vertical elements",
+        f"CSM's rank by F1 among the methods on staircase and door better than on the shapes "
+        f"rotated {ROTATED:g} deg (first on both: a larger lead on staircase and door)",
+        (
+            (109, "detects vertically and horizontally oriented objects well"),
+            (264, "horizontally and vertically oriented elements"),
+        ),
+        horizontal_vertical,
+        _ALL,
+    ),
+    Claim(
+        "stairs_reliable",
+        "In simple conditions CSM reliably finds the horizontal and vertical elements of stairs",
+        f"CSM's recall on the clean staircase >= {HIGH_SCORE:g}",
+        ((79, "reliably detects horizontal and vertical elements of stairs"),),
+        stairs_reliable,
+        _ALL,
+    ),
+    Claim(
+        "csm_improves_on_sm",
+        "CSM, as a rule, significantly improves on the plain submatrix method (SM)",
+        f"CSM's F1 at least {SIGNIFICANT_MARGIN:g} above SM's on most clean scenes",
+        ((103, "significantly improves the result"),),
+        csm_improves_on_sm,
+        _ALL,
+    ),
+    Claim(
+        "sm_fails_complex",
+        "SM, unlike CSM, cannot find the contours of objects of complex shape",
+        f"SM's F1 at least {SIGNIFICANT_MARGIN:g} below CSM's on the triangle and the circle",
+        (
+            (77, "Qualitative determination of the entire contour of an object of complex"),
+            (105, "not being able to determine the contours of objects of complex shape"),
+        ),
+        sm_fails_complex,
+        _ALL,
+    ),
+    Claim(
+        "sm_filters_clutter",
+        "SM filters out image elements other than the object's contour, where other methods "
+        "keep them",
+        "SM's precision above Sobel's and Canny's on staircase and door at the strongest "
+        "noise (the scenes hold no clutter; noise stands for it)",
+        ((105, "filtering properties"),),
+        sm_filters_clutter,
+        _ALL,
+    ),
+    Claim(
+        "blur_defeats_all",
+        "Without clear contours (blurred images) no method is effective",
+        f"every method's F1 below {INEFFECTIVE_F1:g} at the strongest blur of the profile",
+        (
+            (109, "none of the three methods is effective"),
+            (258, "For blurred images, the problem of qualitatively determining contours"),
+        ),
+        blur_defeats_all,
+        _ALL,
+    ),
+    Claim(
+        "large_gradients_effective",
+        "All three methods (CSM, Sobel, Canny) are effective where intensity gradients are large",
+        f"F1 of CSM, Sobel and Canny >= {HIGH_SCORE:g} on each clean shape (steps of fixed, "
+        "large contrast)",
+        ((256, "All three methods are effective when there are large gradients"),),
+        large_gradients_effective,
+        _ALL,
+    ),
+    Claim(
+        "no_single_best",
+        "No one method is the best choice in all conditions",
+        "no method has the highest F1 on every scene and condition (clean and degraded)",
+        ((210, "not possible to unambiguously choose any one method"),),
+        no_single_best,
+        _ALL,
+    ),
+    Claim(
+        "csm_sometimes_best",
+        "In some situations CSM is more effective than the other methods",
+        "CSM's F1 above every other method's on at least one scene or condition",
+        ((258, "in some situations, the method of combined submatrices is more effective"),),
+        csm_sometimes_best,
+        _ALL,
+    ),
+    Claim(
+        "adjustable_advantage",
+        "CSM's advantage is that its submatrix sizes and threshold can be adjusted for better "
+        "contours",
+        "the gain in F1 from default to tuned parameters (same scenes) larger for CSM than "
+        "for any other method",
+        ((210, "ability to adjust the size of the submatrix and the threshold"),),
+        adjustable_advantage,
+        ("both",),
+    ),
+    Claim(
+        "preadjusted_high",
+        "Adjusted beforehand (a known route), CSM's sizes and threshold give high accuracy",
+        f"tuned CSM's F1 >= {HIGH_SCORE:g} on both the staircase and the door",
+        ((210, "high contour detection accuracy can be achieved by pre-adjusting"),),
+        preadjusted_high,
+        ("tuned",),
+    ),
+    Claim(
+        "ga_converges",
+        "The genetic algorithm usually converges in 30-50 generations",
+        f"the GA's best fitness within {GA_CONVERGED_WITHIN:g} of its final value from a "
+        f"generation in [{GA_GENERATIONS[0]}, {GA_GENERATIONS[1]}], and no further gain for "
+        f"{GA_PLATEAU} generations",
+        ((151, "30\u201350 generations to converge"),),
+        ga_converges,
+        ("optimizers",),
+        source="optimizers",
+    ),
+    Claim(
+        "ga_closer_to_image",
+        "Optimisation brings the contours closer to the image",
+        "cosine to the image of the GA's optimum above that of CSM's default setting",
+        ((155, "the optimization brings the staircase contours closer to the original image"),),
+        ga_closer_to_image,
+        ("optimizers",),
+        source="optimizers",
+    ),
+    Claim(
+        "ga_recall_high_f1_low",
+        "At the GA's optimum only recall is high; F1 is small",
+        f"recall >= {GA_RECALL_HIGH:g} and F1 <= {GA_F1_LOW:g} of the optimum against the "
+        "reference edges",
+        ((163, "Only recall reaches high"), (178, "the F1-score, is small for this case")),
+        ga_recall_high_f1_low,
+        ("optimizers",),
+        source="optimizers",
+    ),
+    Claim(
+        "ga_takes_minutes",
+        "The GA takes from several minutes to 1.5 h, too long for real time",
+        "our GA run's wall time in [1 min, 1.5 h]",
+        ((178, "from several minutes to 1.5 h"),),
+        ga_takes_minutes,
+        ("optimizers",),
+        source="optimizers",
+    ),
+    Claim(
         "sobel_highest_f1",
-        "Sobel has the highest F1 on all three shapes",
-        "Table 1",
+        "Sobel has the highest F1 on all three shapes (Table 1; the text does not say so)",
+        "Sobel's F1 above every other method's on each shape",
+        ((236, "0.6647"), (241, "0.6645"), (246, "0.7488")),
         sobel_highest_f1,
-        ("paper", "seeds", "tuned"),
+        _ALL,
+        kind="observation",
     ),
     Claim(
         "canny_precision_low",
-        f"Canny's precision is below {CANNY_PRECISION_MAX:g}",
-        "Table 1",
+        "Canny's precision is below 0.01 on all three shapes (Table 1; the text does not say so)",
+        f"Canny's precision < {CANNY_PRECISION_MAX:g} on each shape",
+        ((237, "0.0034"), (242, "0.0049"), (247, "0.0065")),
         canny_precision_low,
-        ("paper", "seeds", "tuned"),
-    ),
-    Claim(
-        "csm_f1_between",
-        "CSM's F1 lies between Canny's and Sobel's on all three shapes",
-        'Table 1; section 6 ("approximately the same accuracy")',
-        csm_f1_between,
-        ("paper", "seeds", "tuned"),
-    ),
-    Claim(
-        "csm_highest_cosine",
-        "CSM has the highest cosine similarity to the original image",
-        "Figures 10-11, section 6",
-        csm_highest_cosine,
-        ("paper", "seeds"),
-    ),
-    Claim(
-        "csm_jaccard_below_sobel",
-        "CSM's Jaccard similarity with the reference edges is lower than Sobel's",
-        "Figure 10, section 6",
-        csm_jaccard_below_sobel,
-        ("paper", "seeds"),
-    ),
-    Claim(
-        "csm_about_as_fast_as_sobel",
-        f"CSM is about as fast as Sobel (within a factor {SPEED_FACTOR:g})",
-        "Table 1, Time (s)",
-        csm_about_as_fast_as_sobel,
-        ("paper", "seeds"),
-    ),
-    Claim(
-        "csm_horizontal_vertical",
-        "CSM is recommended for horizontal/vertical structures: its F1 at rotation 0 and "
-        "on staircase/door exceeds its F1 at 45 degrees",
-        "Recommendations; section 7",
-        csm_horizontal_vertical,
-        ("paper", "seeds"),
-    ),
-    Claim(
-        "csm_beats_sobel_staircase",
-        "CSM beats Sobel on the staircase",
-        "Recommendations; abstract (steps)",
-        csm_beats_sobel_staircase,
-        ("paper", "seeds"),
+        _ALL,
+        kind="observation",
     ),
     Claim(
         "canny_matlab_thresholds",
-        "Canny's low precision is explained by MATLAB's automatic thresholds: default "
-        f"Canny precision < {MATLAB_DEFAULT_PRECISION_MAX:g} but tuned Canny tolerance "
-        f"precision > {MATLAB_TUNED_PRECISION_MIN:g}",
-        "our hypothesis about Table 1 (not the paper's)",
+        "Our hypothesis: Canny's low precision in Table 1 comes from MATLAB's automatic "
+        "thresholds, not from Canny",
+        f"default Canny pixel precision < {MATLAB_DEFAULT_PRECISION_MAX:g} but tuned Canny "
+        f"tolerance precision > {MATLAB_TUNED_PRECISION_MIN:g} (clean shapes)",
+        ((237, "0.0034"),),
         canny_matlab_thresholds,
-        ("tuned",),
-        protocol="default (pixel) vs tuned (1 px), mean over seeds",
+        ("both",),
+        kind="observation",
     ),
 )
 
 
-def _verdict(passed: bool | None, yes: str, no: str) -> str:
-    return "no data" if passed is None else (yes if passed else no)
+def _verdict(results: list[bool | None]) -> str:
+    known = [r for r in results if r is not None]
+    if not known:
+        return "no data"
+    if all(known):
+        return "reproduced"
+    return "partly reproduced" if any(known) else "not reproduced"
 
 
-def evaluate_claims(table: pd.DataFrame, *, claims=CLAIMS, paper=None) -> pd.DataFrame:
-    """Every claim under each of its views, with the verdict on the paper's Table 1.
+def _word(passed: bool | None) -> str:
+    return "no data" if passed is None else ("reproduced" if passed else "not reproduced")
+
+
+def evaluate_claims(
+    table: pd.DataFrame, *, claims=CLAIMS, paper=None, optimizers=None
+) -> pd.DataFrame:
+    """Every claim under each of its views: one row per claim.
 
     Parameters
     ----------
@@ -324,33 +825,58 @@ def evaluate_claims(table: pd.DataFrame, *, claims=CLAIMS, paper=None) -> pd.Dat
     paper : pandas.DataFrame, optional
         Table 1 as returned by :func:`reports.paper.paper_as_results` (default: the
         shipped one).
+    optimizers : dict, optional
+        The optimiser comparison (``optimizers.json``), for the genetic algorithm's
+        claims; without it they have no data.
 
     Returns
     -------
     pandas.DataFrame
-        Columns ``key, claim, where, protocol, numbers, result, passed, paper_table``.
-        ``result`` is "reproduced", "not reproduced" or "no data"; ``paper_table`` says
-        whether the paper's own Table 1 passes the same check ("holds", "fails" or
-        "n/a" when Table 1 lacks the data).
+        Columns ``key, kind, claim, test, lines, phrases, verdict, protocols, numbers,
+        paper_table``. ``verdict`` is one of :data:`VERDICTS` over the views with data;
+        ``protocols`` gives each view's result and ``numbers`` each view's figures
+        ("view: ..." joined by " | "); ``paper_table`` says whether the paper's own
+        Table 1 passes the same check ("holds", "fails" or "n/a" where Table 1 lacks
+        the data).
     """
     paper = paper_as_results() if paper is None else paper
     out = []
     for claim in claims:
+        data = optimizers if claim.source == "optimizers" else table
+        checks = {view: claim.check(data, view=view) for view in claim.views}
         on_paper = claim.check(paper, view="paper") if "paper" in claim.views else None
-        for view in claim.views:
-            check = claim.check(table, view=view)
-            out.append(
-                {
-                    "key": claim.key,
-                    "claim": claim.text,
-                    "where": claim.where,
-                    "protocol": claim.protocol or VIEWS[view],
-                    "numbers": check.numbers,
-                    "result": _verdict(check.passed, "reproduced", "not reproduced"),
-                    "passed": np.nan if check.passed is None else check.passed,
-                    "paper_table": "n/a"
-                    if on_paper is None or on_paper.passed is None
-                    else _verdict(on_paper.passed, "holds", "fails"),
-                }
-            )
+        out.append(
+            {
+                "key": claim.key,
+                "kind": claim.kind,
+                "claim": claim.text,
+                "test": claim.test,
+                "lines": claim.lines,
+                "phrases": " / ".join(phrase for _, phrase in claim.cited),
+                "verdict": _verdict([c.passed for c in checks.values()]),
+                "protocols": "; ".join(f"{v}: {_word(c.passed)}" for v, c in checks.items()),
+                "numbers": " | ".join(f"{v}: {c.numbers}" for v, c in checks.items()),
+                "paper_table": "n/a"
+                if on_paper is None or on_paper.passed is None
+                else ("holds" if on_paper.passed else "fails"),
+            }
+        )
     return pd.DataFrame(out)
+
+
+def tally(frame: pd.DataFrame) -> dict[str, int]:
+    """How many claims (not observations) have each verdict, each claim counted once.
+
+    Parameters
+    ----------
+    frame : pandas.DataFrame
+        As returned by :func:`evaluate_claims`.
+
+    Returns
+    -------
+    dict of str to int
+        One entry per verdict of :data:`VERDICTS`, in that order.
+    """
+    claims = frame[frame["kind"] == "claim"].drop_duplicates("key")
+    counts = claims["verdict"].value_counts()
+    return {verdict: int(counts.get(verdict, 0)) for verdict in VERDICTS}

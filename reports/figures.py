@@ -24,6 +24,8 @@ __all__ = [
     "png_bytes",
     "robustness_figure",
     "rotation_figure",
+    "thumbnail",
+    "thumbnail_factor",
     "tuning_figure",
 ]
 
@@ -178,28 +180,81 @@ def prf_figure(table1: pd.DataFrame, *, colors: dict) -> Figure:
     return fig
 
 
+#: Contour-map tiles are drawn at most this many pixels high: a larger map is reduced by
+#: an integer factor (:func:`thumbnail_factor`), never resampled by the renderer.
+TILE_PIXELS = 160
+_ROW_TITLES_PX, _COLUMN_TITLES_PX, _MARGIN_PX = 130, 40, 6
+
+
+def thumbnail_factor(height: int) -> int:
+    """The integer factor by which the mosaic reduces a map of ``height`` rows."""
+    if isinstance(height, bool) or not isinstance(height, (int, np.integer)) or height < 1:
+        raise ValueError(f"Invalid height. Should be an integer >= 1. Got: {height!r}")
+    return max(1, -(-int(height) // TILE_PIXELS))
+
+
+def thumbnail(image: np.ndarray, factor: int) -> np.ndarray:
+    """``image`` (2-D uint8) reduced ``factor`` times along each axis, one output pixel per
+    ``factor`` x ``factor`` block.
+
+    A contour map (only 0 and 255) takes each block's maximum, so every contour pixel
+    lights the pixel of its block: no 1-px line or isolated pixel is lost. Any other
+    image takes each block's mean. A last partial block repeats the edge row or column.
+    """
+    if isinstance(factor, bool) or not isinstance(factor, (int, np.integer)) or factor < 1:
+        raise ValueError(f"Invalid factor. Should be an integer >= 1. Got: {factor!r}")
+    image = np.asarray(image)
+    if image.ndim != 2 or image.dtype != np.uint8:
+        raise ValueError(
+            f"Invalid image. Should be a 2-D uint8 array. Got: {image.dtype} {image.shape}"
+        )
+    if factor == 1:
+        return image
+    h, w = image.shape
+    pad = ((0, -h % factor), (0, -w % factor))
+    blocks = np.pad(image, pad, mode="edge").reshape(
+        -(-h // factor), factor, -(-w // factor), factor
+    )
+    if np.isin(image, (0, 255)).all():
+        return blocks.max(axis=(1, 3))
+    return np.rint(blocks.mean(axis=(1, 3))).astype(np.uint8)
+
+
 def maps_figure(grid: list[tuple[str, list[tuple[str, np.ndarray | None]]]]) -> Figure:
     """Figure 12: rows of (row title, [(column title, image or None)]), one mosaic.
 
-    The images are tiled into one array drawn once (an axes per image would cost far
-    more to lay out); a missing image is a mid-gray tile.
+    Every tile is reduced by the same integer factor (:func:`thumbnail`: a block maximum
+    for contour maps) and the mosaic is drawn pixel for pixel (``figimage``, no
+    resampling), so every contour pixel of a map shows in the PNG. A missing image is
+    a mid-gray tile; the tiles take the first image's size.
     """
     images = [im for _, cells in grid for _, im in cells if im is not None]
-    th, tw = images[0].shape[:2] if images else (64, 64)
+    factor = thumbnail_factor(images[0].shape[0]) if images else 1
+    tiles = [
+        [None if im is None else thumbnail(im, factor) for _, im in cells] for _, cells in grid
+    ]
+    shown = [t for row in tiles for t in row if t is not None]
+    th, tw = shown[0].shape[:2] if shown else (64, 64)
     ncols = max(len(cells) for _, cells in grid)
-    gap = max(2, th // 32)
+    gap = 4
     mosaic = np.full((len(grid) * (th + gap) - gap, ncols * (tw + gap) - gap), 255, np.uint8)
-    for i, (_, cells) in enumerate(grid):
-        for j, (_, image) in enumerate(cells):
-            tile = np.full((th, tw), 128, np.uint8) if image is None else image[:th, :tw]
+    for i, row in enumerate(tiles):
+        for j, tile in enumerate(row):
+            tile = np.full((th, tw), 128, np.uint8) if tile is None else tile[:th, :tw]
             y, x = i * (th + gap), j * (tw + gap)
             mosaic[y : y + tile.shape[0], x : x + tile.shape[1]] = tile
-    scale = 1.25 / th  # inches per pixel row: tiles 1.25 in high
-    fig = Figure(figsize=(mosaic.shape[1] * scale + 1.3, mosaic.shape[0] * scale + 0.5), dpi=100)
+    mh, mw = mosaic.shape
+    fw, fh = _ROW_TITLES_PX + mw + _MARGIN_PX, _COLUMN_TITLES_PX + mh + _MARGIN_PX
+    fig = Figure(figsize=(fw / 100, fh / 100), dpi=100)  # png_bytes saves at 100 dpi
     FigureCanvasAgg(fig)
-    w, h = fig.get_size_inches()
-    ax = fig.add_axes((1.2 / w, 0.05 / h, 1 - 1.25 / w, 1 - 0.45 / h))
-    ax.imshow(mosaic, cmap="gray", vmin=0, vmax=255, interpolation="nearest")
+    fig.figimage(
+        mosaic, xo=_ROW_TITLES_PX, yo=_MARGIN_PX, origin="upper", cmap="gray", vmin=0, vmax=255
+    )
+    # An empty, transparent axes over the mosaic carries the titles.
+    ax = fig.add_axes((_ROW_TITLES_PX / fw, _MARGIN_PX / fh, mw / fw, mh / fh))
+    ax.patch.set_visible(False)
+    ax.set_xlim(0, mw)
+    ax.set_ylim(mh, 0)
     titles = [title for title, _ in max((cells for _, cells in grid), key=len)]
     ax.set_xticks([j * (tw + gap) + tw / 2 for j in range(ncols)], titles, fontsize=8)
     ax.xaxis.tick_top()
@@ -244,21 +299,33 @@ def rotation_figure(summary: pd.DataFrame, *, colors: dict) -> Figure:
 
 
 def optimizers_figure(runs: pd.DataFrame) -> Figure:
-    """Best fitness against evaluations per optimizer (mean over repeats, min-max band)."""
-    fig, axes = _figure(1, 1, width=5.0, height=3.4)
-    ax = axes[0, 0]
-    for k, (name, frame) in enumerate(runs.groupby("optimizer", sort=False)):
-        stats = frame.groupby("evaluations")["best_fitness"].agg(["mean", "min", "max"])
-        color = _PALETTE[k % len(_PALETTE)]
-        ax.plot(stats.index, stats["mean"], marker="o", ms=3, color=color, label=str(name))
-        if (stats["max"] > stats["min"]).any():
-            ax.fill_between(
-                stats.index, stats["min"], stats["max"], color=color, alpha=0.18, linewidth=0
-            )
-    ax.set_xlabel("fitness evaluations")
-    ax.set_ylabel("best fitness")
-    ax.grid(alpha=0.3)
-    ax.legend(fontsize=8)
+    """Best fitness against evaluations, one panel per fitness, one line per optimizer.
+
+    ``runs`` has ``optimizer``, ``fitness``, ``evaluations`` and ``best_fitness``; several
+    runs of one optimizer and fitness are drawn as their mean with a min-max band.
+    """
+    fitnesses = list(dict.fromkeys(runs["fitness"]))
+    fig, axes = _figure(1, len(fitnesses), width=4.2, height=3.2)
+    colors = {
+        name: _PALETTE[k % len(_PALETTE)] for k, name in enumerate(dict.fromkeys(runs["optimizer"]))
+    }
+    for j, fitness in enumerate(fitnesses):
+        ax = axes[0, j]
+        rows = runs[runs["fitness"] == fitness]
+        for name, frame in rows.groupby("optimizer", sort=False):
+            stats = frame.groupby("evaluations")["best_fitness"].agg(["mean", "min", "max"])
+            color = colors[name]
+            ax.plot(stats.index, stats["mean"], marker="o", ms=2, color=color, label=str(name))
+            if (stats["max"] > stats["min"]).any():
+                ax.fill_between(
+                    stats.index, stats["min"], stats["max"], color=color, alpha=0.18, linewidth=0
+                )
+        ax.set_title(f"{fitness} fitness", fontsize=9)
+        ax.set_xlabel("fitness evaluations")
+        ax.grid(alpha=0.3)
+        if j == 0:
+            ax.set_ylabel("best fitness so far")
+        ax.legend(fontsize=7)
     return fig
 
 

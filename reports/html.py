@@ -25,8 +25,8 @@ th, td { border: 1px solid #ccc; padding: .25rem .5rem; vertical-align: top; }
 th { background: #f0f0f0; text-align: left; }
 td.num { text-align: right; font-variant-numeric: tabular-nums; }
 caption { caption-side: top; text-align: left; font-style: italic; padding: .3rem 0; }
-figure { margin: 1rem 0; }
-figure img { max-width: 100%; border: 1px solid #ddd; }
+figure { margin: 1rem 0; overflow-x: auto; }
+figure img { border: 1px solid #ddd; } /* at its own size: a scaled map loses thin lines */
 figcaption { font-style: italic; font-size: .9rem; }
 code { background: #f4f4f4; padding: 0 .2rem; }
 nav ol { columns: 2; }

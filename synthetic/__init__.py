@@ -1,18 +1,29 @@
 """Synthetic scenes with exact ground truth, their degradations and their files.
 
+Flat shapes (:mod:`synthetic.shapes`) and urban obstacles seen by a chest-height camera
+(:mod:`synthetic.street`, built from :mod:`synthetic.obstacles`, :mod:`synthetic.pinhole`,
+:mod:`synthetic.raycast` and :mod:`synthetic.materials`) come from one function,
+:func:`make_scene`; :mod:`synthetic.walk` makes walking sequences of the obstacles.
+Image degradations (:mod:`synthetic.degrade`, body-camera ones in :mod:`synthetic.sensor`)
+leave the ground truth unchanged.
+
 Knows no detector and writes no file: :func:`scene_files` returns bytes for the
 caller (the ``csm-bench generate`` command) to write.
 """
 
 from .dataset import FORMAT_VERSION, degrade_scene, read_scene, scene_files
 from .degrade import DEGRADATIONS, Degradation, apply_degradations, degrade
-from .scene import MIN_SIZE, Scene, make_scene
+from .describe import describe_scenes
+from .raster import CONTOURS
+from .scene import MIN_SIZE, SCENES, Scene, make_scene
 from .shapes import SHAPES, ShapeSpec
 
 __all__ = [
+    "CONTOURS",
     "DEGRADATIONS",
     "FORMAT_VERSION",
     "MIN_SIZE",
+    "SCENES",
     "SHAPES",
     "Degradation",
     "Scene",
@@ -20,6 +31,7 @@ __all__ = [
     "apply_degradations",
     "degrade",
     "degrade_scene",
+    "describe_scenes",
     "make_scene",
     "read_scene",
     "scene_files",

@@ -6,7 +6,9 @@
 
 from __future__ import annotations
 
+import dataclasses
 import json
+import types
 from pathlib import Path
 
 import cv2
@@ -14,12 +16,14 @@ import numpy as np
 
 from .degrade import _check_steps, apply_degradations
 from .scene import Scene
+from .street import StreetScene
 
 __all__ = ["FORMAT", "FORMAT_VERSION", "degrade_scene", "read_scene", "scene_files"]
 
 FORMAT = "csm-bench-scene"
 FORMAT_VERSION = 1
 _SUFFIXES = {"image": ".png", "contour": "_contour.png", "mask": "_mask.png"}
+_STREET_SUFFIXES = {"ground": "_ground.png"}
 
 
 def degrade_scene(scene: Scene, steps, *, seed=0) -> Scene:
@@ -36,16 +40,8 @@ def degrade_scene(scene: Scene, steps, *, seed=0) -> Scene:
     steps = _check_steps(steps)  # a list: an iterator is read once, here
     image = apply_degradations(scene.image, steps, seed=seed)
     steps = tuple((kind, float(level)) for kind, level in steps)
-    return Scene(
-        scene.shape,
-        image,
-        scene.mask,
-        scene.contour,
-        scene.geometry,
-        scene.params,
-        degradations=steps,
-        degradation_seed=int(seed),
-    )
+    # replace() keeps the scene's class (a street scene keeps its parts and ground).
+    return dataclasses.replace(scene, image=image, degradations=steps, degradation_seed=int(seed))
 
 
 def _check_scene(scene) -> None:
@@ -78,7 +74,10 @@ def scene_files(scene: Scene, stem: str) -> dict[str, bytes]:
     -----
     The sidecar holds ``format``, ``version``, ``shape``, ``size`` ([H, W]), ``seed``,
     ``params``, ``degradations`` (list of ``{"kind", "level"}``), ``degradation_seed``,
-    ``geometry`` and ``files`` (the role of each file name).
+    ``geometry`` and ``files`` (the role of each file name). A street scene
+    (:class:`synthetic.street.StreetScene`) also writes ``<stem>_ground.png``, and its
+    sidecar lists each critical part's pixels, nearest part first, as ``parts``:
+    ``[[name, [[row, col], ...]], ...]``.
 
     Examples
     --------
@@ -89,7 +88,9 @@ def scene_files(scene: Scene, stem: str) -> dict[str, bytes]:
     _check_scene(scene)
     if not isinstance(stem, str) or not stem or "/" in stem or "\\" in stem or stem in {".", ".."}:
         raise ValueError(f"Invalid stem. Should be a file name without directory. Got: {stem!r}")
-    names = {role: stem + suffix for role, suffix in _SUFFIXES.items()}
+    street = isinstance(scene, StreetScene)
+    suffixes = {**_SUFFIXES, **(_STREET_SUFFIXES if street else {})}
+    names = {role: stem + suffix for role, suffix in suffixes.items()}
     sidecar = {
         "format": FORMAT,
         "version": FORMAT_VERSION,
@@ -102,19 +103,25 @@ def scene_files(scene: Scene, stem: str) -> dict[str, bytes]:
         "geometry": scene.geometry,
         "files": names,
     }
-    text = json.dumps(sidecar, indent=2, sort_keys=True, allow_nan=False) + "\n"
-    return {
+    files = {
         names["image"]: _png(scene.image),
         names["contour"]: _png(scene.contour.astype(np.uint8) * 255),
         names["mask"]: _png(scene.mask.astype(np.uint8) * 255),
-        f"{stem}.json": text.encode("utf-8"),
     }
+    if street:
+        # A list of pairs, not an object: the sidecar's keys are sorted, the parts' order
+        # (nearest first) is kept.
+        sidecar["parts"] = [[k, np.argwhere(v).tolist()] for k, v in scene.parts.items()]
+        files[names["ground"]] = _png(scene.ground.astype(np.uint8) * 255)
+    text = json.dumps(sidecar, indent=2, sort_keys=True, allow_nan=False) + "\n"
+    return {**files, f"{stem}.json": text.encode("utf-8")}
 
 
 def _sidecar_path(path_or_stem) -> Path:
     path = Path(path_or_stem)
     name = path.name
-    for suffix in (".json", *sorted(_SUFFIXES.values(), key=len, reverse=True)):
+    suffixes = (*_SUFFIXES.values(), *_STREET_SUFFIXES.values())
+    for suffix in (".json", *sorted(suffixes, key=len, reverse=True)):
         if name.endswith(suffix):
             name = name[: -len(suffix)]
             break
@@ -125,8 +132,10 @@ def _tuples(points):
     return [tuple(float(c) for c in p) for p in points]
 
 
-def _geometry(geometry: dict) -> dict:
+def _geometry(geometry: dict | None) -> dict | None:
     # JSON has no tuples: give points back the (x, y) tuples make_scene builds.
+    if geometry is None:  # a street scene
+        return None
     geometry = dict(geometry)
     if "vertices" in geometry:
         geometry["vertices"] = _tuples(geometry["vertices"])
@@ -203,9 +212,23 @@ def read_scene(path_or_stem) -> Scene:
             f"Invalid scene sidecar {str(sidecar_path)!r}: a field is missing or malformed "
             f"({exc!r})."
         ) from None
-    return Scene(
-        image=_read_png(paths["image"], size, binary=False),
-        mask=_read_png(paths["mask"], size, binary=True),
-        contour=_read_png(paths["contour"], size, binary=True),
-        **fields,
-    )
+    arrays = {
+        "image": _read_png(paths["image"], size, binary=False),
+        "mask": _read_png(paths["mask"], size, binary=True),
+        "contour": _read_png(paths["contour"], size, binary=True),
+    }
+    if "parts" not in meta:
+        return Scene(**arrays, **fields)
+    try:
+        ground = _read_png(folder / names["ground"], size, binary=True)
+        parts = {}
+        for name, pixels in meta["parts"]:
+            part = np.zeros(size, bool)
+            rows, cols = np.asarray(pixels, dtype=np.int64).reshape(-1, 2).T
+            part[rows, cols] = True
+            parts[name] = part
+    except (KeyError, TypeError, ValueError, IndexError) as exc:
+        raise ValueError(
+            f"Invalid scene sidecar {str(sidecar_path)!r}: malformed parts ({exc!r})."
+        ) from None
+    return StreetScene(**arrays, **fields, parts=types.MappingProxyType(parts), ground=ground)

@@ -18,6 +18,7 @@ import numpy as np
 from bench_common.checks import is_finite_real
 from bench_common.naming import unknown_name_error
 
+from . import sensor
 from .checks import check_seed
 
 __all__ = ["DEGRADATIONS", "Degradation", "apply_degradations", "degrade"]
@@ -140,6 +141,66 @@ DEGRADATIONS = types.MappingProxyType(
                 True,
                 _jpeg,
             ),
+            # Body-camera degradations (synthetic.sensor): optics and sensor, in linear light.
+            Degradation(
+                "motion_blur_vertical",
+                "pixels (streak length)",
+                (0, 3, 5, 9, 15, 25),
+                "Vertical motion blur from the bob of a walk: a box streak of this length, "
+                "in linear light.",
+                sensor.MAX_MOTION,
+                False,
+                sensor.motion_blur_vertical,
+            ),
+            Degradation(
+                "motion_blur_horizontal",
+                "pixels (streak length)",
+                (0, 3, 5, 9, 15, 25),
+                "Horizontal motion blur from the sway of a walk: a box streak of this length, "
+                "in linear light.",
+                sensor.MAX_MOTION,
+                False,
+                sensor.motion_blur_horizontal,
+            ),
+            Degradation(
+                "defocus",
+                "pixels (disk radius)",
+                (0, 1, 2, 3, 5, 8),
+                "Defocus: a uniform disk of this radius (area-weighted edges), in linear light.",
+                sensor.MAX_DEFOCUS,
+                False,
+                sensor.defocus,
+            ),
+            Degradation(
+                "low_light",
+                f"EV below a {sensor.FULL_WELL:,.0f} e- exposure",
+                (0, 4, 6, 8, 10, 12),
+                f"Poisson photon noise at {sensor.FULL_WELL:,.0f} x 2^-level electrons at white "
+                f"plus {sensor.READ_NOISE:g} e- Gaussian read noise, gain back to full scale, "
+                f"gamma {sensor.GAMMA:g}, 8 bits.",
+                24,
+                False,
+                sensor.low_light,
+            ),
+            Degradation(
+                "over_exposure",
+                "EV above a full exposure",
+                (0, 0.5, 1, 1.5, 2, 3),
+                "Linear light times 2^level, clipped at white (highlights burn out).",
+                16,
+                False,
+                sensor.over_exposure,
+            ),
+            Degradation(
+                "vignetting",
+                "fraction of light lost at the corners",
+                (0, 0.2, 0.4, 0.6, 0.8),
+                "Natural vignetting, cos^4 law, with the focal length that loses this fraction "
+                "of light at the corner pixels.",
+                0.99,
+                False,
+                sensor.vignetting,
+            ),
         ]
     }
 )
@@ -187,8 +248,12 @@ def degrade(image, kind, level, *, seed=0) -> np.ndarray:
     kind : str
         A key of :data:`DEGRADATIONS`: ``gaussian_noise`` (sigma, gray levels),
         ``salt_pepper`` (density in [0, 1]), ``blur`` (sigma in pixels, at most
-        :data:`MAX_BLUR`), ``illumination`` (ramp amplitude, gray levels) or ``jpeg``
-        (100 - quality, integer in [0, 99]).
+        :data:`MAX_BLUR`), ``illumination`` (ramp amplitude, gray levels), ``jpeg``
+        (100 - quality, integer in [0, 99]), or a body-camera kind of
+        :mod:`synthetic.sensor`: ``motion_blur_vertical`` and ``motion_blur_horizontal``
+        (streak length in pixels), ``defocus`` (disk radius in pixels), ``low_light``
+        (EV below a full exposure), ``over_exposure`` (EV above) or ``vignetting``
+        (fraction of light lost at the corners, below 1).
     level : float
         Strength in the kind's unit; 0 is the clean image.
     seed : int or numpy.random.SeedSequence, optional

@@ -11,11 +11,14 @@ rotated edge a centre within ~1e-12 px of the edge may fall on either side.
 
 from __future__ import annotations
 
+import types
 from dataclasses import dataclass
 
 import numpy as np
 
-__all__ = ["Circle", "Polygon", "label_map", "region_contour", "render"]
+from bench_common.naming import unknown_name_error
+
+__all__ = ["CONTOURS", "Circle", "Polygon", "contour_map", "label_map", "region_contour", "render"]
 
 
 @dataclass(frozen=True)
@@ -69,18 +72,90 @@ def region_contour(labels: np.ndarray) -> np.ndarray:
     """Pixels of a region (label > 0) with a 4-neighbour of another label or off the image.
 
     With one region this is the mask pixels having a 4-neighbour outside the mask or
-    lying on the image border.
+    lying on the image border: :func:`contour_map` with ``"inner4"``.
     """
-    # -1 is no label, so every border pixel of a region differs from its padding.
+    return _inner(labels, _FOUR)
+
+
+#: The ground-truth contour definitions of :func:`contour_map`, by name.
+CONTOURS = types.MappingProxyType(
+    {
+        "inner4": "region pixels with a 4-neighbour in another region, the ground or off the image",
+        "perim8": "region pixels with an 8-neighbour in another region, the ground or off the "
+        "image (MATLAB bwperim(BW, 8), off-image pixels being zero)",
+        "outer": "pixels with a 4-neighbour in a region other than their own (ground pixels "
+        "next to the object; both sides of an edge between two regions)",
+        "band2": "inner4 | outer: the two pixels across each 4-neighbour boundary edge",
+    }
+)
+
+_FOUR = ((-1, 0), (1, 0), (0, -1), (0, 1))
+_EIGHT = (*_FOUR, (-1, -1), (-1, 1), (1, -1), (1, 1))
+
+
+def _neighbours(labels: np.ndarray, offsets):
+    """Each neighbour's label map at ``offsets`` (drow, dcol); -1 off the image."""
     padded = np.pad(labels, 1, constant_values=-1)
-    centre = padded[1:-1, 1:-1]
-    differs = (
-        (padded[:-2, 1:-1] != centre)
-        | (padded[2:, 1:-1] != centre)
-        | (padded[1:-1, :-2] != centre)
-        | (padded[1:-1, 2:] != centre)
-    )
+    h, w = labels.shape
+    return [padded[1 + dr : 1 + dr + h, 1 + dc : 1 + dc + w] for dr, dc in offsets]
+
+
+def _inner(labels: np.ndarray, offsets) -> np.ndarray:
+    # -1 is no label, so every border pixel of a region differs from its padding.
+    differs = np.zeros(labels.shape, dtype=bool)
+    for neighbour in _neighbours(labels, offsets):
+        differs |= neighbour != labels
     return differs & (labels > 0)
+
+
+def _outer(labels: np.ndarray) -> np.ndarray:
+    # Off the image (-1) and the ground (0) are no region, so neither marks a pixel.
+    across = np.zeros(labels.shape, dtype=bool)
+    for neighbour in _neighbours(labels, _FOUR):
+        across |= (neighbour > 0) & (neighbour != labels)
+    return across
+
+
+def contour_map(labels: np.ndarray, definition: str = "inner4") -> np.ndarray:
+    """The ground-truth contour of a label map under one of :data:`CONTOURS`.
+
+    Parameters
+    ----------
+    labels : ndarray of int, shape (H, W)
+        0 for the ground, ``k > 0`` for region ``k`` (:func:`label_map`).
+    definition : {"inner4", "perim8", "outer", "band2"}, optional
+        ``"inner4"`` (the default): pixels of a region with a 4-neighbour of another label
+        or off the image. ``"perim8"``: the same with 8-neighbours; for one region this
+        is MATLAB's ``bwperim(mask, 8)``, which erodes the zero-padded mask with a 3 x 3
+        square, so a pixel whose only ground neighbour is diagonal counts and the image
+        border is ground. ``"outer"``: pixels having a 4-neighbour in a region other than
+        their own; the image border adds none. ``"band2"``: ``inner4 | outer``.
+
+    Returns
+    -------
+    ndarray of bool, shape (H, W)
+
+    Notes
+    -----
+    Every definition treats each boundary between two labels alike: at an edge between
+    two regions both sides are marked by all four; against the ground ``inner4`` and
+    ``perim8`` mark the object side, ``outer`` the ground side and ``band2`` both.
+
+    Examples
+    --------
+    >>> labels = np.zeros((5, 5), int); labels[1:4, 1:4] = 1
+    >>> int(contour_map(labels).sum()), int(contour_map(labels, "outer").sum())
+    (8, 12)
+    """
+    if definition == "inner4":
+        return _inner(labels, _FOUR)
+    if definition == "perim8":
+        return _inner(labels, _EIGHT)
+    if definition == "outer":
+        return _outer(labels)
+    if definition == "band2":
+        return _inner(labels, _FOUR) | _outer(labels)
+    raise unknown_name_error("contour", definition, CONTOURS)
 
 
 def render(regions, intensities, background, size, *, antialias: int = 1) -> np.ndarray:

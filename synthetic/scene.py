@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import types
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -10,10 +11,21 @@ from bench_common.checks import is_integer
 from bench_common.naming import unknown_name_error
 
 from .checks import check_seed
-from .raster import region_contour, render
+from .obstacles import OBSTACLES
+from .raster import CONTOURS, contour_map, render
 from .shapes import SHAPES, build_shape
 
-__all__ = ["MIN_SIZE", "Scene", "make_scene"]
+__all__ = ["MIN_SIZE", "SCENES", "Scene", "make_scene"]
+
+#: Every scene generator by name, with its description: the flat shapes of
+#: :data:`synthetic.SHAPES` and the obstacles in perspective of
+#: :data:`synthetic.obstacles.OBSTACLES` (read-only).
+SCENES = types.MappingProxyType(
+    {
+        **{name: spec.description for name, spec in SHAPES.items()},
+        **{name: spec.description for name, spec in OBSTACLES.items()},
+    }
+)
 
 #: Smallest image side a scene is made for.
 MIN_SIZE = 8
@@ -32,7 +44,9 @@ class Scene:
     mask : ndarray of bool, shape (H, W)
         Pixels whose centre lies in the object (any region).
     contour : ndarray of bool, shape (H, W)
-        Object pixels with a 4-neighbour in another region, the ground or off the image.
+        The ground-truth contour under ``params["contour"]`` (:data:`synthetic.CONTOURS`);
+        by default object pixels with a 4-neighbour in another region, the ground or off
+        the image.
     geometry : dict
         The analytic shape: ``{"kind": "polygon", "vertices": [(x, y), ...]}``,
         ``{"kind": "circle", "center": (x, y), "radius": r}`` or, for multi-region
@@ -90,13 +104,20 @@ def _check_size(size) -> tuple[int, int]:
     return int(size[0]), int(size[1])
 
 
-def make_scene(shape, *, size=(256, 256), seed=0, antialias=1, **params) -> Scene:
+def make_scene(shape, *, size=(256, 256), seed=0, antialias=1, contour="inner4", **params) -> Scene:
     """Render a synthetic scene with exact ground truth.
 
     Parameters
     ----------
-    shape : {"rectangle", "triangle", "circle", "staircase", "door"}
-        The generator. ``synthetic.SHAPES[shape].params`` lists its parameters.
+    shape : str
+        A key of :data:`SCENES`. A flat shape (``"rectangle"``, ``"triangle"``,
+        ``"circle"``, ``"staircase"``, ``"door"``; ``synthetic.SHAPES[shape].params``
+        lists its parameters) gives a :class:`Scene`; an obstacle in perspective
+        (``"stairs_up"``, ``"stairs_down"``, ``"curb"``, ``"pole"``, ``"bollard"``,
+        ``"wall_door"``... see :data:`synthetic.obstacles.OBSTACLES`) is rendered by
+        :func:`synthetic.street.make_street`, which takes ``camera``, ``texture``,
+        ``sun``, ``shadows`` and ``rolling_shutter`` too, and gives a
+        :class:`synthetic.street.StreetScene` with the obstacle's critical parts.
     size : (int, int), optional
         ``(height, width)`` of the image, each at least 8.
     seed : int, optional
@@ -104,6 +125,11 @@ def make_scene(shape, *, size=(256, 256), seed=0, antialias=1, **params) -> Scen
     antialias : int, optional
         Samples per axis for supersampled anti-aliasing of ``image``, in [1, 16] (1, the
         default, is none). ``mask`` and ``contour`` do not depend on it.
+    contour : {"inner4", "perim8", "outer", "band2"}, optional
+        The ground-truth contour definition (:func:`synthetic.raster.contour_map`):
+        ``"inner4"``, the default, is described in Notes; ``"perim8"`` counts
+        8-neighbours instead (MATLAB ``bwperim(mask, 8)``), ``"outer"`` marks the pixels
+        across the boundary from the region instead, and ``"band2"`` both sides.
     **params
         Shape parameters (position, size, rotation, gray levels); see Notes.
 
@@ -116,9 +142,10 @@ def make_scene(shape, *, size=(256, 256), seed=0, antialias=1, **params) -> Scen
     Coordinates are ``(x, y)`` = (column, row) with pixel centres at integers. A pixel
     is in a region iff its centre is inside the analytic region or on its boundary
     (see :mod:`synthetic.raster`); overlapping regions go to the later one. ``mask`` is
-    the union of the regions. ``contour`` is the set of pixels of each region having a
-    4-neighbour in a different region, the ground, or outside the image; with a single
-    region, the mask pixels with a 4-neighbour outside the mask or on the image border.
+    the union of the regions. The default ``contour`` (``"inner4"``) is the set of pixels
+    of each region having a 4-neighbour in a different region, the ground, or outside the
+    image; with a single region, the mask pixels with a 4-neighbour outside the mask or on
+    the image border.
     In two-tone scenes both sides of an internal edge (tread/riser, frame/leaf) are
     contour pixels, while against the ground only the object side is.
 
@@ -141,8 +168,14 @@ def make_scene(shape, *, size=(256, 256), seed=0, antialias=1, **params) -> Scen
     >>> bool((again.image == scene.image).all())
     True
     """
+    if isinstance(shape, str) and shape in OBSTACLES:
+        from .street import make_street  # street builds on Scene: imported here, not above
+
+        return make_street(
+            shape, size=size, seed=seed, antialias=antialias, contour=contour, **params
+        )
     if not isinstance(shape, str) or shape not in SHAPES:
-        raise unknown_name_error("shape", shape, SHAPES)
+        raise unknown_name_error("shape", shape, SCENES)
     size = _check_size(size)
     seed = check_seed(seed)
     # More samples than MAX_ANTIALIAS per axis change a gray level by well under one
@@ -152,6 +185,8 @@ def make_scene(shape, *, size=(256, 256), seed=0, antialias=1, **params) -> Scen
         raise ValueError(
             f"Invalid antialias. Should be an integer in [1, {MAX_ANTIALIAS}]. Got: {antialias!r}"
         )
+    if not isinstance(contour, str) or contour not in CONTOURS:
+        raise unknown_name_error("contour", contour, CONTOURS)
     built, used, labels = build_shape(shape, size, np.random.default_rng(seed), params)
     image = render(
         built.regions, built.intensities, built.background, size, antialias=int(antialias)
@@ -160,7 +195,7 @@ def make_scene(shape, *, size=(256, 256), seed=0, antialias=1, **params) -> Scen
         shape=shape,
         image=image,
         mask=labels > 0,
-        contour=region_contour(labels),
+        contour=contour_map(labels, contour),
         geometry=built.geometry,
-        params={**used, "antialias": int(antialias), "seed": seed},
+        params={**used, "antialias": int(antialias), "contour": contour, "seed": seed},
     )

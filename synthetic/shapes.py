@@ -39,6 +39,73 @@ MIDTONE = 120
 MAX_LENGTH = 10**6
 #: Most steps a staircase may have (the drawn ones have 3 to 8).
 MAX_STEPS = 256
+#: Drawn shapes keep this many pixels between their extent and the image border.
+MARGIN = 1.0
+
+
+@dataclass(frozen=True)
+class Draw:
+    """A drawn parameter: ``(low + span * u) * scale`` for ``u`` uniform in ``[0, 1)``.
+
+    ``scale`` names what the fraction is of: ``"room"`` (:func:`_room`, the largest
+    diameter that fits), ``"half_room"``, ``"width-3"``/``"height-3"`` (an image side
+    less the margins), ``"door_height"`` and ``"door_width"`` (the drawn door's own
+    height and width), or ``"degrees"`` (no scale).
+    """
+
+    low: float
+    span: float
+    scale: str
+
+    def value(self, u: float, scale: float = 1.0) -> float:
+        return (self.low + self.span * u) * scale
+
+
+#: The drawn parameters of each generator. The builders draw from these, and
+#: :func:`synthetic.describe_scenes` reports them.
+DRAWN = types.MappingProxyType(
+    {
+        "rectangle": {
+            "width": Draw(0.3, 0.4, "room"),
+            "height": Draw(0.3, 0.4, "room"),
+            "rotation": Draw(0.0, 90.0, "degrees"),
+        },
+        "triangle": {
+            "radius": Draw(0.6, 0.4, "half_room"),
+            "rotation": Draw(0.0, 120.0, "degrees"),
+        },
+        "circle": {"radius": Draw(0.3, 0.6, "half_room")},
+        "staircase": {
+            "width": Draw(0.5, 0.4, "width-3"),
+            "height": Draw(0.5, 0.4, "height-3"),
+        },
+        "door": {
+            "height": Draw(0.6, 0.3, "height-3"),
+            "width": Draw(0.3, 0.2, "door_height"),
+            "frame_width": Draw(0.08, 0.07, "door_width"),
+        },
+    }
+)
+#: Drawn staircases have FEWEST_STEPS + int(STEP_CHOICES * u) steps (3 to 8), at most
+#: one per 4 rows of height.
+FEWEST_STEPS = 3
+STEP_CHOICES = 6
+ROWS_PER_STEP = 4
+#: The gray level of every region and of the ground, per generator (given values may
+#: replace them; nothing draws them).
+LEVELS = types.MappingProxyType(
+    {
+        "rectangle": {"foreground": FOREGROUND, "background": BACKGROUND},
+        "triangle": {"foreground": FOREGROUND, "background": BACKGROUND},
+        "circle": {"foreground": FOREGROUND, "background": BACKGROUND},
+        "staircase": {"tread": FOREGROUND, "riser": MIDTONE, "background": BACKGROUND},
+        "door": {"door": FOREGROUND, "frame": MIDTONE, "background": BACKGROUND},
+    }
+)
+#: Fixed defaults of parameters that nothing draws.
+FIXED = types.MappingProxyType(
+    {"staircase": {"riser_fraction": 0.5, "tilt": 0.0}, "door": {"rotation": 0.0}}
+)
 
 
 @dataclass(frozen=True)
@@ -109,9 +176,16 @@ class _Params:
         """A size in pixels: > 0 (>= 0 with ``zero``) and at most :data:`MAX_LENGTH`."""
         return self.number(name, default, low=0, low_open=not zero, high=MAX_LENGTH)
 
-    def intensity(self, name, default):
+    def intensity(self, name):
         self.levels.add(name)
-        return self.number(name, default, low=0, high=255)
+        return self.number(name, LEVELS[self.shape][name], low=0, high=255)
+
+    def drawn(self, name, u, scale=1.0):
+        """A drawn size or angle (:data:`DRAWN`), or the given value."""
+        return self.number(name, DRAWN[self.shape][name].value(u, scale))
+
+    def drawn_length(self, name, u, scale):
+        return self.length(name, DRAWN[self.shape][name].value(u, scale))
 
     def centre(self, default, size) -> tuple[float, float]:
         """``(cx, cy)``, in the image: a shape centred outside it shows half of itself at
@@ -167,25 +241,25 @@ def _corners(x0, y0, x1, y1):
 
 def _place(u: float, extent: float, dim: int) -> float:
     """A centre coordinate such that ``centre +- extent`` lies in ``[1, dim - 2]``."""
-    low, high = 1.0 + extent, dim - 2.0 - extent
+    low, high = MARGIN + extent, dim - 1 - MARGIN - extent
     return low + u * (high - low) if high >= low else (dim - 1) / 2.0
 
 
 def _room(size) -> float:
     """Largest diameter a drawn shape may have: the span of ``[1, min(H, W) - 2]``."""
-    return min(size) - 3.0
+    return min(size) - 1 - 2 * MARGIN
 
 
 def _rectangle(rng, size, p: _Params) -> Built:
     h, w = size
     u = rng.random(5)
-    width = p.length("width", (0.3 + 0.4 * u[0]) * _room(size))
-    height = p.length("height", (0.3 + 0.4 * u[1]) * _room(size))
-    rotation = p.number("rotation", 90.0 * u[2])
+    width = p.drawn_length("width", u[0], _room(size))
+    height = p.drawn_length("height", u[1], _room(size))
+    rotation = p.drawn("rotation", u[2])
     # Placing by the circumradius makes the centre independent of the rotation.
     radius = math.hypot(width, height) / 2
     cx, cy = p.centre((_place(u[3], radius, w), _place(u[4], radius, h)), size)
-    fg, bg = p.intensity("foreground", FOREGROUND), p.intensity("background", BACKGROUND)
+    fg, bg = p.intensity("foreground"), p.intensity("background")
     _distinct(p.shape, foreground=fg, background=bg)
     vertices = _rotate(_box(cx, cy, width, height), (cx, cy), rotation)
     return Built([Polygon(tuple(vertices))], [fg], bg, {"kind": "polygon", "vertices": vertices})
@@ -194,10 +268,10 @@ def _rectangle(rng, size, p: _Params) -> Built:
 def _triangle(rng, size, p: _Params) -> Built:
     h, w = size
     u = rng.random(4)
-    radius = p.length("radius", (0.6 + 0.4 * u[0]) * _room(size) / 2)
-    rotation = p.number("rotation", 120.0 * u[1])
+    radius = p.drawn_length("radius", u[0], _room(size) / 2)
+    rotation = p.drawn("rotation", u[1])
     cx, cy = p.centre((_place(u[2], radius, w), _place(u[3], radius, h)), size)
-    fg, bg = p.intensity("foreground", FOREGROUND), p.intensity("background", BACKGROUND)
+    fg, bg = p.intensity("foreground"), p.intensity("background")
     _distinct(p.shape, foreground=fg, background=bg)
     apex = [(cx, cy - radius)]
     vertices = [_rotate(apex, (cx, cy), rotation + k * 120.0)[0] for k in range(3)]
@@ -207,9 +281,9 @@ def _triangle(rng, size, p: _Params) -> Built:
 def _circle(rng, size, p: _Params) -> Built:
     h, w = size
     u = rng.random(3)
-    radius = p.length("radius", (0.3 + 0.6 * u[0]) * _room(size) / 2)
+    radius = p.drawn_length("radius", u[0], _room(size) / 2)
     cx, cy = p.centre((_place(u[1], radius, w), _place(u[2], radius, h)), size)
-    fg, bg = p.intensity("foreground", FOREGROUND), p.intensity("background", BACKGROUND)
+    fg, bg = p.intensity("foreground"), p.intensity("background")
     _distinct(p.shape, foreground=fg, background=bg)
     geometry = {"kind": "circle", "center": (cx, cy), "radius": radius}
     return Built([Circle((cx, cy), radius)], [fg], bg, geometry)
@@ -218,20 +292,23 @@ def _circle(rng, size, p: _Params) -> Built:
 def _staircase(rng, size, p: _Params) -> Built:
     h, w = size
     u = rng.random(5)
-    width = p.length("width", (0.5 + 0.4 * u[0]) * (w - 3))
-    height = p.length("height", (0.5 + 0.4 * u[1]) * (h - 3))
+    width = p.drawn_length("width", u[0], w - 1 - 2 * MARGIN)
+    height = p.drawn_length("height", u[1], h - 1 - 2 * MARGIN)
     # At most one step per 4 rows, so every tread and riser keeps pixels of its own.
-    drawn_steps = min(3 + int(6 * u[2]), max(1, int(height // 4)))
+    drawn_steps = FEWEST_STEPS + int(STEP_CHOICES * u[2])
+    drawn_steps = min(drawn_steps, max(1, int(height // ROWS_PER_STEP)))
     # Each step adds two regions, each a pass over the image: the cap keeps a typo (10**9)
     # from running for hours. Steps thinner than a pixel would lose their rows.
     most = min(MAX_STEPS, max(1, math.floor(height)))
     why = f"at most {MAX_STEPS}, and one per pixel of height"
     steps = p.number("steps", drawn_steps, low=1, high=most, integer=True, why=why)
-    riser_fraction = p.number("riser_fraction", 0.5, low=0, high=1, low_open=True, high_open=True)
-    tilt = p.number("tilt", 0.0, low=0, high=1, high_open=True)
+    fixed = FIXED[p.shape]
+    riser_fraction = p.number(
+        "riser_fraction", fixed["riser_fraction"], low=0, high=1, low_open=True, high_open=True
+    )
+    tilt = p.number("tilt", fixed["tilt"], low=0, high=1, high_open=True)
     cx, cy = p.centre((_place(u[3], width / 2, w), _place(u[4], height / 2, h)), size)
-    tread, riser = p.intensity("tread", FOREGROUND), p.intensity("riser", MIDTONE)
-    bg = p.intensity("background", BACKGROUND)
+    tread, riser, bg = p.intensity("tread"), p.intensity("riser"), p.intensity("background")
     _distinct(p.shape, tread=tread, riser=riser)
     _distinct(p.shape, tread=tread, background=bg)
     _distinct(p.shape, riser=riser, background=bg)
@@ -263,12 +340,13 @@ def _staircase(rng, size, p: _Params) -> Built:
 def _door(rng, size, p: _Params) -> Built:
     h, w = size
     u = rng.random(5)
-    rotation = p.number("rotation", 0.0)
-    height = (0.6 + 0.3 * u[0]) * (h - 3)
+    drawn = DRAWN[p.shape]
+    rotation = p.number("rotation", FIXED[p.shape]["rotation"])
+    height = drawn["height"].value(u[0], h - 1 - 2 * MARGIN)
     # Two columns at least, so that a drawn door is never lost between pixel centres.
-    width = min(max((0.3 + 0.2 * u[1]) * height, 2.0), 0.9 * (w - 3))
+    width = min(max(drawn["width"].value(u[1], height), 2.0), 0.9 * (w - 3))
     # At least a pixel, so the jambs show, and at most a quarter of the width.
-    frame_width = min(max(1.0, (0.08 + 0.07 * u[2]) * width), width / 4)
+    frame_width = min(max(1.0, drawn["frame_width"].value(u[2], width)), width / 4)
     if not p.given_any("width", "height", "frame_width"):
         # Shrink a drawn door so that it still fits when rotated.
         ex, ey = _extents(width, height, rotation)
@@ -284,8 +362,7 @@ def _door(rng, size, p: _Params) -> Built:
         )
     ex, ey = _extents(width, height, rotation)
     cx, cy = p.centre((_place(u[3], ex, w), _place(u[4], ey, h)), size)
-    door, frame = p.intensity("door", FOREGROUND), p.intensity("frame", MIDTONE)
-    bg = p.intensity("background", BACKGROUND)
+    door, frame, bg = p.intensity("door"), p.intensity("frame"), p.intensity("background")
     _distinct(p.shape, door=door, background=bg)
     outer = _box(cx, cy, width, height)
     (x0, y0), (x1, y1) = outer[0], outer[2]

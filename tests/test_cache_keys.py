@@ -121,8 +121,9 @@ class TestKey:
             "code_version": "other code",
             "maps_dir": "maps",
             "fingerprint": "sha",
-            "grid": (1.0, 2.0),
+            "grid": ({"threshold": 1.0}, {"threshold": 2.0}),
             "cpu": "x86-avx2",
+            "setting": {"threshold": 3.0},
         }
         assert set(changes) == {f.name for f in fields(Task)}
         keys = {replace(task, **{name: value}).key() for name, value in changes.items()}

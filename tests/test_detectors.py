@@ -10,7 +10,7 @@ from scipy import ndimage
 
 import baselines
 import synthetic
-from baselines.csm_detector import load_preset, preset_names
+from baselines.csm_detector import DEFAULT_PRESET, load_preset, preset_names
 
 # "onnx" needs a user's model description; it has its own tests (test_onnx_model.py).
 METHODS = [name for name in baselines.available() if name != "onnx"]
@@ -70,19 +70,19 @@ class TestEveryDetector:
         again = baselines.get(spec["method"], **spec["params"])
         np.testing.assert_array_equal(again.detect(image), detector.detect(image))
 
-    def test_sweep_equals_one_detector_per_value(self, name, options, noisy_scene):
+    def test_sweep_equals_one_detector_per_setting(self, name, options, noisy_scene):
         _, image = noisy_scene
         detector = baselines.get(name, **options)
-        if detector.tune_param is None:
-            pytest.fail(f"{name} has no tunable parameter: the tuned protocol needs one")
-        values = list(detector.tune_grid[:: max(1, len(detector.tune_grid) // 4)])
-        swept = detector.detect_sweep(image, values)
-        assert len(swept) == len(values)
-        for value, edges in zip(values, swept):
-            single = baselines.get(
-                name, **options, **{**detector.params, detector.tune_param: value}
+        if not detector.tunable:
+            pytest.fail(f"{name} has nothing to tune: the tuned protocol needs a tune_space")
+        settings = detector.tune_space(7)
+        swept = detector.detect_sweep(image, settings)
+        assert len(swept) == len(settings)
+        for setting, edges in zip(settings, swept):
+            single = baselines.get(name, **options, **{**detector.params, **setting})
+            np.testing.assert_array_equal(
+                edges, single.detect(image), err_msg=f"{name} at {setting}"
             )
-            np.testing.assert_array_equal(edges, single.detect(image), err_msg=f"{name} at {value}")
 
     def test_unknown_parameter_is_a_clear_error(self, name, options):
         with pytest.raises(ValueError, match=f"method '{name}'.*bogus"):
@@ -119,7 +119,7 @@ class TestCsmDetector:
         import csm
 
         _, image = noisy_scene
-        preset = load_preset("rational")
+        preset = load_preset(DEFAULT_PRESET)
         scaled = [csm.Config(c.m, c.n, c.threshold * 1.7) for c in preset["configs"]]
         want = csm.combined_edges(
             image, scaled, threshold_mode=preset["threshold_mode"], seams=preset["seams"]
@@ -140,14 +140,14 @@ class TestCsmDetector:
         np.testing.assert_array_equal(detector.strength(image) > 1, detector.detect(image))
 
     def test_presets(self, tmp_path):
-        assert "rational" in preset_names()
+        assert DEFAULT_PRESET in preset_names()
         path = tmp_path / "p.json"
         path.write_text(json.dumps({"configs": [{"m": 3, "n": 5, "threshold": 9}]}))
         assert baselines.get("csm", preset=str(path)).params["configs"] == [
             {"m": 3, "n": 5, "threshold": 9.0}
         ]
-        with pytest.raises(ValueError, match="Unknown CSM preset 'rationl'.*'rational'"):
-            baselines.get("csm", preset="rationl")
+        with pytest.raises(ValueError, match="Unknown CSM preset 'papr-ga'.*'paper-ga'"):
+            baselines.get("csm", preset="papr-ga")
         with pytest.raises(ValueError, match="no such file"):
             baselines.get("csm", preset=str(tmp_path / "missing.json"))
         path.write_text("{not json")
@@ -173,7 +173,24 @@ class TestCsmDetector:
         import csm
 
         image = synthetic.make_scene("circle", size=(32, 32), seed=2).image
-        got = baselines.get("sm", block=(4, 8), threshold=40.0).detect(image)
+        got = baselines.get("sm", block=(4, 8), threshold=40.0, seams=False).detect(image)
         np.testing.assert_array_equal(got, csm.submatrix_edges(image, block=(4, 8), threshold=40.0))
         with pytest.raises(ValueError, match="block"):
             baselines.get("sm", block=(0, 1))
+
+    def test_sm_defaults_come_from_the_csm_search(self):
+        # SM's defaults are the best one-configuration candidate of the search that chose
+        # the csm preset: same images, GA, fitness and budget, no ground truth.
+        import json
+        from importlib import resources
+
+        from baselines.csm_detector import DEFAULT_PRESET
+
+        text = (resources.files("baselines") / "presets" / f"{DEFAULT_PRESET}.json").read_text()
+        singles = [c for c in json.loads(text)["candidates"] if len(c["configs"]) == 1]
+        best = max(singles, key=lambda c: c["fitness"])
+        params = baselines.get("sm").params
+        assert params["block"] == [best["configs"][0]["m"], best["configs"][0]["n"]]
+        assert params["threshold"] == best["configs"][0]["threshold"]
+        assert params["seams"] is best["seams"]
+        assert all(best["fitness"] >= c["fitness"] for c in singles)

@@ -526,8 +526,8 @@ class TestDetectors:
         image = _fill((12, 14), np.uint8, "step", 0)
         _check_map(_call(detector.detect, image), image, np.bool_)
         _check_map(_call(detector.strength, image), image, np.float32)
-        if detector.tune_param is not None:
-            maps = _call(detector.detect_sweep, image, detector.tune_grid[:2])
+        if detector.tunable:
+            maps = _call(detector.detect_sweep, image, detector.tune_space(2))
             assert len(maps) == 2
             for edges in maps:
                 _check_map(edges, image, np.bool_)

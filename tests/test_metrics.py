@@ -502,7 +502,8 @@ class TestDistanceScores:
 class TestRegistry:
     NAMES = [
         "precision", "recall", "f1", "iou", "accuracy", "tol_precision", "tol_recall",
-        "tol_f1", "cosine", "angle_deg", "jaccard", "pratt_fom", "mean_dist", "hausdorff",
+        "tol_f1", "cosine", "angle_deg", "cosine_excess", "jaccard", "pratt_fom", "mean_dist",
+        "hausdorff",
     ]  # fmt: skip
 
     def test_names_in_order(self):

@@ -821,35 +821,3 @@ class TestCli:
         assert code == 2
         assert "Cannot read" in capsys.readouterr().err
         assert not (tmp_path / "o").exists()
-
-
-# ------------------------------------------------------------------------ rational values
-
-
-class TestTuneDefaults:
-    def test_small_tuning_run(self):
-        from benchmarks import tune_defaults
-
-        doc = tune_defaults.tune(
-            population=6,
-            generations=2,
-            seeds=(1000,),
-            noise=(0, 20),
-            variants=tune_defaults.VARIANTS[:1],
-            progress=False,
-        )
-        first, second = doc["configs"]
-        assert (second["m"], second["n"], second["threshold"]) == (
-            first["n"],
-            first["m"],
-            first["threshold"],
-        )
-        assert doc["tuning_scenes"]["count"] == 6
-        assert doc["fitness"] == doc["scores"]["mean_tol_f1"]
-        assert set(doc["scores"]["by_noise_sigma"]) == {"0", "20"}
-        assert load_configs(doc)["configs"] == [Config(**c) for c in doc["configs"]]
-
-    def test_tuning_seeds_are_not_evaluation_seeds(self):
-        from benchmarks import tune_defaults
-
-        assert min(tune_defaults.SEEDS) >= 1000

@@ -35,7 +35,7 @@ def _profile(tmp_path, *, method="sobel", tune="false", top="") -> str:
 
 
 class Flat(Detector):
-    """A detector with nothing to tune (the base class's tune_param)."""
+    """A detector with nothing to tune (the base class's tune_space)."""
 
     name = "flat"
 

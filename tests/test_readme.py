@@ -37,8 +37,10 @@ def test_readme_has_the_examples_these_tests_run():
 
 def test_using_it_example_scores_csm_and_canny(tmp_path):
     lines = run_python(python_examples()["Using it"], tmp_path).splitlines()
-    assert len(lines) == 2  # CSM's scores, then Canny's
-    for line in lines:
+    assert len(lines) == 3  # CSM's scores, Canny's, then Canny's parts of a staircase at dusk
+    recall, first = lines[2].split()
+    assert 0 <= float(recall) <= 1 and first in {"True", "False"}
+    for line in lines[:2]:
         scores = ast.literal_eval(line)
         assert set(scores) == {"precision", "recall", "f1"}
         assert all(0 <= v <= 1 for v in scores.values())
@@ -57,7 +59,7 @@ print(json.dumps({
     "listed": "laplace" in baselines.available(),
     "dtype": str(edges.dtype),
     "columns": sorted({int(c) for c in np.nonzero(edges)[1]}),
-    "sweep": len(detector.detect_sweep(image, [5.0, 50.0])),
+    "sweep": len(detector.detect_sweep(image, detector.tune_space(2))),
 }))
 """
     out = run_python(python_examples()["Adding a method"] + check, tmp_path)

@@ -514,9 +514,10 @@ size = [48, 48]
 seeds = [0]
 tuning_seeds = [100]
 
+# Explicit configurations: whether the perturbation moves a map must not hang on a preset.
 [[methods]]
 name = "csm"
-params = {{ threshold_scale = {scale} }}
+params = {{ configs = [[2, 16, 60.0], [16, 2, 60.0]], threshold_scale = {scale} }}
 
 [[scenes]]
 group = "shapes"

@@ -16,14 +16,7 @@ from benchmarks.cli import main
 from benchmarks.runner import read_results, write_results
 from reports import build_report
 from reports.build import REQUIRED_COLUMNS, load_results
-from reports.claims import (
-    CLAIMS,
-    canny_matlab_thresholds,
-    csm_about_as_fast_as_sobel,
-    csm_horizontal_vertical,
-    evaluate_claims,
-    sobel_highest_f1,
-)
+from reports.claims import CLAIMS
 from reports.document import fmt_number, markdown_table
 from reports.paper import load_paper_table1, paper_as_results
 from reports.tables import clean_rows, summarize
@@ -47,14 +40,17 @@ METRICS = [
     "hausdorff",
 ]
 SECTIONS = [
+    "Scenes",
     "Table 1 (a): the paper's protocol",
     "Table 1 (b): a fair protocol",
+    "Table 1 (c): under the conditions that best reproduce the paper",
     "Claims checklist",
     "Robustness to degradations (Figure 14)",
     "Similarity to the image and to the reference edges (Figures 10-11)",
     "Precision, recall and F1 per shape (Figure 13)",
     "Contour maps (Figure 12)",
     "Where CSM should shine: horizontal and vertical structures",
+    "Navigation scenes: defaults against tuned",
     "Timing",
     "Optimizers of the CSM parameters",
     "Provenance",
@@ -192,7 +188,31 @@ def _metadata(table: pd.DataFrame) -> dict:
         "methods": {
             m: {"method": m, "params": {"threshold": 1}, "description": m} for m in METHODS
         },
-        "tuned": {m: {"param": "threshold", "value": 2.0, "mean_tol_f1": 0.5} for m in METHODS},
+        "tuned": {
+            m: {
+                "budget": 4,
+                "chosen": [
+                    {
+                        "group": "shapes",
+                        "degradation": "none",
+                        "level": 0.0,
+                        "setting": 1,
+                        "params": {"threshold": 2.0},
+                        "mean_tol_f1": 0.5,
+                        "own_tol_f1": 0.4,
+                        "cases": 3,
+                    }
+                ],
+            }
+            for m in METHODS
+        },
+        "tuning": {
+            "budget": 4,
+            "seeds": [100],
+            "groups": ["shapes"],
+            "methods": list(METHODS),
+            "rule": "crafted",
+        },
         "degradations": {"gaussian_noise": {"unit": "sigma (gray levels)"}},
         "metrics": {},
         "time_s": {"higher_is_better": False, "unit": "s", "description": "time"},
@@ -213,7 +233,16 @@ def results_dir(tmp_path_factory):
     out = tmp_path_factory.mktemp("results")
     table = _table()
     tuning = pd.DataFrame(
-        {"label": ["csm"], "param": ["threshold"], "value": [1.0], "tol_f1": [0.5]}
+        {
+            "group": "shapes",
+            "degradation": "none",
+            "level": 0.0,
+            "seed": 100,
+            "label": "csm",
+            "setting": [0, 1, 2, 3],
+            "params": ['{"threshold": 1.0}', '{"threshold": 2.0}', "{}", "{}"],
+            "tol_f1": [0.4, 0.5, 0.3, 0.2],
+        }
     )
     write_results(out, table, tuning, _metadata(table))
     folder = out / "maps" / "shapes" / "rectangle_none0_gaussian_noise0"
@@ -309,63 +338,6 @@ class TestSummarize:
         assert (rows["degradation"] == "none").all()
 
 
-def _shapes(scores: dict, *, protocol="default", metric_overrides=None) -> pd.DataFrame:
-    rows = [_row(protocol, "shapes", s, m, seed=0, score=scores[m]) for s in SHAPES for m in scores]
-    frame = pd.DataFrame(rows)
-    for col, value in (metric_overrides or {}).items():
-        frame[col] = value
-    return frame
-
-
-class TestClaims:
-    def test_sobel_highest_true(self):
-        check = sobel_highest_f1(_shapes(BASE), view="paper")
-        assert check.passed is True
-        assert "rectangle" in check.numbers
-
-    def test_sobel_highest_false(self):
-        check = sobel_highest_f1(_shapes({**BASE, "hed": 0.9}), view="paper")
-        assert check.passed is False
-
-    def test_missing_method_is_no_data(self):
-        check = sobel_highest_f1(_shapes({"csm": 0.5, "canny": 0.2}), view="paper")
-        assert check.passed is None and check.numbers.startswith("no data")
-
-    def test_unknown_view(self):
-        with pytest.raises(ValueError, match="Invalid view"):
-            sobel_highest_f1(_shapes(BASE), view="nope")
-
-    def test_speed_within_factor_two(self):
-        table = _shapes(BASE)
-        assert csm_about_as_fast_as_sobel(table, view="paper").passed is True  # 2 ms vs 1 ms
-        table.loc[table["method"] == "csm", "time_s"] = 0.0021
-        assert csm_about_as_fast_as_sobel(table, view="paper").passed is False
-
-    def test_matlab_hypothesis(self):
-        default = _shapes({"canny": 0.01})
-        tuned = _shapes({"canny": 0.9}, protocol="tuned")
-        assert canny_matlab_thresholds(pd.concat([default, tuned])).passed is True
-        tuned_low = _shapes({"canny": 0.3}, protocol="tuned")
-        assert canny_matlab_thresholds(pd.concat([default, tuned_low])).passed is False
-        assert canny_matlab_thresholds(default).passed is None
-
-    def test_horizontal_vertical(self):
-        table = _table()
-        assert csm_horizontal_vertical(table, view="seeds").passed is True
-        flat = table.copy()
-        flat.loc[(flat["method"] == "csm") & (flat["sweep_value"] == 45), "tol_f1"] = 0.99
-        assert csm_horizontal_vertical(flat, view="seeds").passed is False
-
-    def test_evaluate_on_paper_table(self):
-        out = evaluate_claims(_table()).set_index(["key", "protocol"])
-        paper_view = out.xs("sobel_highest_f1", level="key").iloc[0]
-        assert paper_view["result"] == "reproduced" and paper_view["paper_table"] == "holds"
-        # the paper's own times: CSM is ~3x slower than Sobel on triangle and circle
-        speed = out.xs("csm_about_as_fast_as_sobel", level="key").iloc[0]
-        assert speed["paper_table"] == "fails"
-        assert len(out) == sum(len(c.views) for c in CLAIMS)
-
-
 class TestBuildReport:
     def test_degradation_units_come_from_the_metadata(self, results_dir, tmp_path, monkeypatch):
         import reports.figures
@@ -444,8 +416,17 @@ class TestBuildReport:
     def test_claims_table(self, built):
         md = built[0]["markdown"].read_text()
         rows = _md_table(md, "The paper's claims as checks")
-        assert rows[0] == ["claim", "where", "protocol", "numbers", "result", "paper's Table 1"]
-        assert len(rows) - 1 == sum(len(c.views) for c in CLAIMS)
+        assert rows[0] == [
+            "kind",
+            "claim",
+            "paper line",
+            "test",
+            "verdict",
+            "protocols",
+            "numbers",
+            "paper's Table 1",
+        ]
+        assert len(rows) - 1 == len(CLAIMS)  # one row per claim (tests/test_claims.py)
 
     def test_csv_matches_display(self, built):
         _, out = built
@@ -473,10 +454,8 @@ class TestBuildReport:
         md = build_report(tmp_path)["markdown"].read_text()
         assert "Not in this results directory: cosine, angle_deg and jaccard" in md
         claims = _md_table(md, "The paper's claims as checks")
-        assert [r[4] for r in claims if r[0].startswith("CSM has the highest cosine")] == [
-            "no data",
-            "no data",
-        ]
+        cosine = [r for r in claims if r[1].startswith("CSM's contours of the steps")]
+        assert [r[4] for r in cosine] == ["no data"]
 
     def test_timing_and_optimizers_json(self, tmp_path):
         table = _table(groups=("shapes",))
@@ -486,8 +465,9 @@ class TestBuildReport:
                 [{"method": "csm", "size": "640x480", "time_s": 0.001, "ratio_to_canny": 0.4}]
             )
         )
-        # The format `csm-bench optimize --compare` writes.
+        # The format of benchmarks.optimizer_comparison (`csm-bench optimize --compare`).
         import csm
+        from benchmarks.optimizer_comparison import comparison_summary
 
         image = np.zeros((24, 24), np.uint8)
         image[6:18, 6:18] = 200
@@ -495,9 +475,7 @@ class TestBuildReport:
             csm.optimize(image, configs=1, population=6, generations=3, optimizer=o, seed=0)
             for o in ("ga", "random")
         ]
-        (tmp_path / "optimizers.json").write_text(
-            json.dumps({"records": csm.convergence_records(*results), "final": {}})
-        )
+        (tmp_path / "optimizers.json").write_text(json.dumps(comparison_summary(results, image)))
         paths = build_report(tmp_path)
         md = paths["markdown"].read_text()
         assert "| csm | 640x480 | 0.0010 | 0.4000 |" in md
@@ -672,7 +650,9 @@ class TestReadResults:
             ("methods.csm", None, "an object"),
             ("methods.csm.params", [1], "an object"),
             ("tuned.csm", 2.0, "an object"),
-            ("tuned.csm.value", "high", "a number"),
+            ("tuned.csm.budget", "4", "an integer"),
+            ("tuned.csm.chosen.0.params", [2.0], "an object"),
+            ("tuning.seeds.0", "100", "an integer"),
             ("degradations.gaussian_noise.unit", 3, "a string"),
         ],
     )
@@ -756,8 +736,8 @@ class TestCli:
             (results / "metadata.json").write_text("{")
             needle = "metadata.json"
         else:
-            _written(results, tuned={"csm": {"param": "threshold", "value": "high"}})
-            needle = "'tuned.csm.value' should be a number. Got: 'high'"
+            _written(results, tuned={"csm": {"budget": "high"}})
+            needle = "'tuned.csm.budget' should be an integer. Got: 'high'"
         assert main(["report", str(results), "--out", str(tmp_path / "report")]) == 2
         captured = capsys.readouterr()
         assert captured.out == ""

@@ -285,7 +285,7 @@ class TestScene:
         s = make_scene(shape, size=(40, 56), seed=5, antialias=2)
         params = json.loads(json.dumps(s.params))
         assert params == s.params
-        assert set(params) == set(SHAPES[shape].params) | {"seed", "antialias"}
+        assert set(params) == set(SHAPES[shape].params) | {"seed", "antialias", "contour"}
         again = make_scene(shape, size=s.size, **params)
         np.testing.assert_array_equal(again.image, s.image)
         np.testing.assert_array_equal(again.mask, s.mask)
@@ -409,7 +409,8 @@ class TestSceneErrors:
             make_scene("cirle")
         assert str(err.value) == (
             "Unknown shape 'cirle'. Did you mean 'circle'? "
-            "Available: circle, door, rectangle, staircase, triangle"
+            "Available: bollard, circle, curb, door, pillar, pole, rectangle, staircase, "
+            "stairs_down, stairs_up, triangle, wall_door"
         )
 
     def test_unknown_param(self):
@@ -599,6 +600,12 @@ class TestDegradations:
             "blur",
             "illumination",
             "jpeg",
+            "motion_blur_vertical",
+            "motion_blur_horizontal",
+            "defocus",
+            "low_light",
+            "over_exposure",
+            "vignetting",
         }
         for name, spec in DEGRADATIONS.items():
             assert spec.name == name and spec.unit and spec.description
@@ -712,8 +719,8 @@ class TestDegradations:
     def test_unknown_kind(self):
         with pytest.raises(
             ValueError,
-            match=r"Unknown degradation 'noise'\..*Available: blur, "
-            r"gaussian_noise, illumination, jpeg, salt_pepper",
+            match=r"Unknown degradation 'noise'\. Did you mean 'gaussian_noise'\? Available: blur, "
+            r"defocus, gaussian_noise, illumination, jpeg, low_light, ",
         ):
             degrade(_flat(), "noise", 1)
         with pytest.raises(ValueError, match=r"Did you mean 'blur'\?"):

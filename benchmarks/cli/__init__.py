@@ -32,6 +32,7 @@ COMMANDS = [
     "eval_bsds",
     "bsds_table",
     "stream",
+    "fit_paper",
 ]
 
 

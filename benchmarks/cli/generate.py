@@ -36,7 +36,9 @@ def add_parser(subparsers) -> argparse.ArgumentParser:
         "--shapes",
         default=DEFAULT_SHAPES,
         metavar="LIST",
-        help=f"comma-separated shapes (default: {DEFAULT_SHAPES}; also staircase, door)",
+        help=f"comma-separated scenes (default: {DEFAULT_SHAPES}; also staircase, door, and "
+        "the obstacles in perspective stairs_up, stairs_down, curb, pole, bollard, "
+        "wall_door, pillar)",
     )
     parser.add_argument("--count", default="1", metavar="N", help="scenes per shape (default: 1)")
     parser.add_argument(
@@ -64,7 +66,9 @@ def add_parser(subparsers) -> argparse.ArgumentParser:
         default=[],
         metavar="KIND=LEVEL",
         help="degradation applied after rendering, repeatable, applied in order "
-        "(kinds: gaussian_noise, salt_pepper, blur, illumination, jpeg)",
+        "(kinds: gaussian_noise, salt_pepper, blur, illumination, jpeg, and the body-camera "
+        "motion_blur_vertical, motion_blur_horizontal, defocus, low_light, over_exposure, "
+        "vignetting)",
     )
     parser.set_defaults(func=run)
     return parser
@@ -132,8 +136,8 @@ def run(args) -> int:
     if not shapes:
         raise CliError(f"Invalid --shapes. Should name at least one shape. Got: {args.shapes!r}")
     for shape in shapes:
-        if shape not in synthetic.SHAPES:
-            raise unknown_name_error("shape", shape, synthetic.SHAPES)
+        if shape not in synthetic.SCENES:
+            raise unknown_name_error("shape", shape, synthetic.SCENES)
     if len(set(shapes)) != len(shapes):  # the same files would be written twice
         raise CliError(f"Invalid --shapes. Should not repeat a shape. Got: {args.shapes!r}")
     count = _integer(args.count, "--count", minimum=1)

@@ -10,8 +10,10 @@ Writes, atomically, into ``--out``:
 * ``contours.png`` -- Figure 7: image, reference, each configuration and their union;
 * ``scores.json`` and ``scores.png`` -- Figure 9: precision, recall, F1 and accuracy of
   the optimum against the reference (and against the truth when given);
-* with ``--compare``: ``optimizers.json`` and ``optimizers.png``, best fitness against
-  evaluations for the GA, random search and differential evolution on the same budget.
+* with ``--compare``: ``optimizers.json`` (the format of
+  :mod:`benchmarks.optimizer_comparison`, which the report reads) and ``optimizers.png``,
+  best fitness against evaluations for the GA, random search and differential evolution
+  on the same budget.
 """
 
 from __future__ import annotations
@@ -192,35 +194,12 @@ def _plot_optimizers(records, path) -> None:
     atomic_save_figure(fig, path)
 
 
-def _run_optimizers(image, optimizers, generations: int, settings: dict) -> dict:
-    """``{name: csm.optimize(...)}`` for each optimiser, with a progress bar each."""
-    from tqdm.auto import tqdm
-
-    import csm
-
-    results = {}
-    for name in optimizers:
-        # The bar opens at the first generation, so argument errors print alone.
-        bars = []
-
-        def advance(_row, name=name, bars=bars):
-            if not bars:
-                bars.append(tqdm(total=generations, desc=f"optimize ({name})", unit="gen"))
-            bars[0].update()
-
-        try:
-            results[name] = csm.optimize(image, optimizer=name, callback=advance, **settings)
-        finally:
-            for bar in bars:
-                bar.close()
-    return results
-
-
 def run(args) -> int:
     import csm
     from bench_common.atomic import atomic_write_json
     from benchmarks.imageio import display_name, read_image
     from benchmarks.metrics import boundary_scores, pixel_scores
+    from benchmarks.optimizer_comparison import comparison_summary, run_optimizers
     from csm._fitness import canny_reference
     from csm.optimize import OPTIMIZERS
 
@@ -262,10 +241,8 @@ def run(args) -> int:
     # process (kill -9 included) and leave Ctrl-C and SIGTERM to it; the fitness is
     # chunked by the worker count either way, so the result is the same.
     with LocalExecutor(workers=args.workers or 1) as pool:
-        results = _run_optimizers(
-            image, optimizers, args.generations, {**settings, "executor": pool}
-        )
-    result = results[args.optimizer]
+        runs = run_optimizers(image, optimizers, {**settings, "executor": pool})
+    result = runs[0]
 
     out = args.out
     summary = result.to_dict()
@@ -292,22 +269,19 @@ def run(args) -> int:
     atomic_write_json(out / "scores.json", scores)
     _plot_scores({k: v for k, v in scores.items() if "accuracy" in v}, out / "scores.png")
     if args.compare:
-        records = csm.convergence_records(*results.values())
-        atomic_write_json(
-            out / "optimizers.json",
-            {
-                "records": records,
-                "final": {
-                    k: {
-                        "fitness": r.fitness,
-                        "evaluations": r.evaluations,
-                        "elapsed_s": r.elapsed_s,
-                    }
-                    for k, r in results.items()
-                },
-            },
-        )
-        _plot_optimizers(records, out / "optimizers.png")
+        comparison = comparison_summary(runs, image, truths=truth, references=reference)
+        comparison["settings"] = {
+            "optimizers": optimizers,
+            "fitnesses": [fitness],
+            "population": args.population,
+            "generations": args.generations,
+            "configs": args.configs,
+            "seed": args.seed,
+            "size": list(gray.shape),
+            "image": display_name(args.image),
+        }
+        atomic_write_json(out / "optimizers.json", comparison)
+        _plot_optimizers(comparison["records"], out / "optimizers.png")
     configs = ", ".join(f"{c.m}x{c.n}@{c.threshold:.1f}" for c in result.configs)
     print(
         f"best {fitness} fitness {result.fitness:.4f} with {configs}: "

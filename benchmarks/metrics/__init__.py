@@ -11,7 +11,9 @@ Families (:data:`METRICS` lists every column with its direction and unit):
 * boundary -- :func:`boundary_scores`: precision, recall, F1 with a one-to-one maximum
   matching within ``max_dist`` (1 px, or the BSDS rule 0.0075 x diagonal).
 * similarity -- :func:`cosine_similarity` and :func:`angle_degrees` of the contour matrix
-  against the image, :func:`jaccard` against reference edges (Figures 10-11).
+  against the image, :func:`jaccard` against reference edges (Figures 10-11), and
+  :func:`cosine_excess`, the cosine above :func:`chance_cosine`, the cosine of as many
+  pixels placed at random (the cosine of a binary map grows with its density).
 * distance -- :func:`pratt_fom`, and :func:`mean_distance` / :func:`hausdorff_distance`
   from detected pixels to the analytic contour.
 
@@ -28,6 +30,7 @@ jaccard (pred vs reference)        1.0         0.0          0.0            yes
 pratt_fom                          1.0         0.0          0.0            yes
 cosine (contour map vs image)      1.0         0.0          0.0            yes
 angle_deg                          0.0         90.0         90.0           no
+cosine_excess                      0.0         0.0          0.0            yes
 mean_dist, hausdorff               0.0 [1]_    diag [2]_    diag [1]_      no
 =================================  ==========  ===========  =============  =================
 
@@ -53,7 +56,14 @@ from .distance import (
 )
 from .pixel import pixel_scores
 from .registry import FAMILIES, METRICS, Metric, get_metric, score_all
-from .similarity import angle_degrees, angle_from_cosine, cosine_similarity, jaccard
+from .similarity import (
+    angle_degrees,
+    angle_from_cosine,
+    chance_cosine,
+    cosine_excess,
+    cosine_similarity,
+    jaccard,
+)
 
 __all__ = [
     "BSDS_FRACTION",
@@ -65,7 +75,9 @@ __all__ = [
     "angle_from_cosine",
     "boundary_scores",
     "bsds_max_dist",
+    "chance_cosine",
     "contour_distances",
+    "cosine_excess",
     "cosine_similarity",
     "distance_scores",
     "get_metric",

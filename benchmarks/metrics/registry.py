@@ -10,7 +10,7 @@ from ._checks import check_edge_map, check_pair, check_same_shape
 from .boundary import boundary_scores
 from .distance import distance_scores
 from .pixel import pixel_scores
-from .similarity import angle_from_cosine, cosine_similarity, jaccard
+from .similarity import angle_from_cosine, chance_cosine, cosine_similarity, jaccard
 
 __all__ = ["FAMILIES", "METRICS", "Metric", "get_metric", "score_all"]
 
@@ -28,7 +28,8 @@ class Metric:
     higher_is_better : bool
         The direction, for reports and the regression check.
     unit : str
-        ``"fraction"`` (in [0, 1]), ``"degrees"`` or ``"px"``.
+        ``"fraction"`` (in [0, 1]), ``"cosine"`` (a difference of cosines, in [-1, 1]),
+        ``"degrees"`` or ``"px"``.
     description : str
         One line for reports.
     family : str
@@ -60,6 +61,8 @@ _SPECS = [
     ("cosine", True, "fraction", "Cosine between the contour matrix and the image (Fig. 10).",
      "similarity"),
     ("angle_deg", False, "degrees", "Angle between the contour matrix and the image (Fig. 11).",
+     "similarity"),
+    ("cosine_excess", True, "cosine", "Cosine above that of as many pixels placed at random.",
      "similarity"),
     ("jaccard", True, "fraction", "Jaccard similarity with the reference edges (Fig. 10).",
      "similarity"),
@@ -103,8 +106,8 @@ def score_all(pred, gt, *, image, geometry=None, reference=None, max_dist=1.0) -
     gt : array_like of bool, shape (H, W)
         True contour pixels.
     image : array_like
-        The original image, for ``cosine`` and ``angle_deg`` (2-D or RGB, any dtype
-        :func:`csm.image.as_gray` accepts), of the same (H, W).
+        The original image, for ``cosine``, ``angle_deg`` and ``cosine_excess`` (2-D or
+        RGB, any dtype :func:`csm.image.as_gray` accepts), of the same (H, W).
     geometry : dict, optional
         The scene's analytic contour (see :func:`benchmarks.metrics.contour_distances`).
         When None, ``mean_dist`` and ``hausdorff`` are measured to the centres of the
@@ -141,6 +144,7 @@ def score_all(pred, gt, *, image, geometry=None, reference=None, max_dist=1.0) -
         **{f"tol_{key}": value for key, value in tol.items()},
         "cosine": cosine,
         "angle_deg": angle_from_cosine(cosine),
+        "cosine_excess": cosine - chance_cosine(pred, image),
         "jaccard": jaccard(pred, reference),
         **distance_scores(pred, gt, geometry=geometry),
     }

@@ -1,4 +1,8 @@
-"""The paper's Figure 10-11 measures: cosine and angle to the image, Jaccard to reference edges."""
+"""The paper's Figure 10-11 measures: cosine and angle to the image, Jaccard to reference edges.
+
+With the cosine's reference of the same edge density: :func:`chance_cosine` and
+:func:`cosine_excess`.
+"""
 
 from __future__ import annotations
 
@@ -12,7 +16,14 @@ from csm.image import as_gray
 from ._checks import check_pair, check_same_shape
 from ._counts import iou_from
 
-__all__ = ["angle_degrees", "angle_from_cosine", "cosine_similarity", "jaccard"]
+__all__ = [
+    "angle_degrees",
+    "angle_from_cosine",
+    "chance_cosine",
+    "cosine_excess",
+    "cosine_similarity",
+    "jaccard",
+]
 
 
 def _check_contour_map(contour_map) -> np.ndarray:
@@ -67,14 +78,117 @@ def cosine_similarity(contour_map, image) -> float:
     >>> cosine_similarity(np.array([[1, 0], [0, 0]]), np.array([[255, 0], [0, 0]], np.uint8))
     1.0
     """
-    a = _check_contour_map(contour_map)
-    b = as_gray(image).astype(np.float64, copy=False)
-    check_same_shape(b, name="image", like=a, like_name="contour_map")
-    a, b = a.ravel(), b.ravel()
+    a, b = _flat_pair(contour_map, image)
     norm_a, norm_b = float(np.linalg.norm(a)), float(np.linalg.norm(b))
     if norm_a == 0.0 or norm_b == 0.0:
         return float(norm_a == norm_b)
     return float(np.clip(np.dot(a, b) / (norm_a * norm_b), -1.0, 1.0))
+
+
+def _flat_pair(contour_map, image) -> tuple[np.ndarray, np.ndarray]:
+    """The contour matrix and the gray image, checked, as flat float64 vectors."""
+    a = _check_contour_map(contour_map)
+    b = as_gray(image).astype(np.float64, copy=False)
+    check_same_shape(b, name="image", like=a, like_name="contour_map")
+    return a.ravel(), b.ravel()
+
+
+def chance_cosine(contour_map, image) -> float:
+    """The cosine that the same map with its pixels placed at random has on average.
+
+    The reference of the same edge density for :func:`cosine_similarity`: a map that
+    flags k pixels anywhere scores about ``sqrt(k) mean(image) / |image|`` by chance,
+    so the cosine of two maps can only be compared beside the density of each.
+
+    Parameters
+    ----------
+    contour_map, image : array_like
+        As for :func:`cosine_similarity`.
+
+    Returns
+    -------
+    float
+        The expectation of ``cosine_similarity(P(contour_map), image)`` over a uniformly
+        random permutation P of the map's pixels; for a binary map with k flagged pixels,
+        the expected cosine of a uniformly random k-pixel map. In [-1, 1] (in [0, 1] for
+        non-negative maps). An all-zero map or image gives what
+        :func:`cosine_similarity` gives it (every permutation scores the same).
+
+    Raises
+    ------
+    ValueError
+        If either input is invalid or their (H, W) differ.
+
+    Notes
+    -----
+    Let ``a`` be the map and ``b`` the gray image, flattened, with N pixels, and
+    ``cos(a, b) = <a, b> / (|a| |b|)`` as :func:`cosine_similarity` computes it. A
+    permutation keeps the norm, ``|P a| = |a|``, so only the dot product is random, and
+    every pixel of ``P a`` takes each value of ``a`` with probability 1/N::
+
+        E[cos(P a, b)] = E[<P a, b>] / (|a| |b|)
+                       = sum_i mean(a) b_i / (|a| |b|)
+                       = sum(a) sum(b) / (N |a| |b|).
+
+    The expectation is exact (no approximation of a ratio of random variables). For a
+    binary map with k ones, ``sum(a) = k`` and ``|a| = sqrt(k)``, so the reference is
+    ``sqrt(k) mean(b) / |b|``: it grows as the square root of the number of flagged
+    pixels, and a full map (k = N) scores ``sum(b) / (sqrt(N) |b|)``, which is its own
+    cosine. The result is clipped to [-1, 1] against rounding (Cauchy-Schwarz bounds it).
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> image = np.array([[200, 0], [0, 0]], np.uint8)
+    >>> chance_cosine(np.array([[1, 0], [0, 0]]), image)  # 1 of 4 pixels: sqrt(1) * 50 / 200
+    0.25
+    >>> chance_cosine(np.ones((2, 2)), image) == cosine_similarity(np.ones((2, 2)), image)
+    True
+    """
+    a, b = _flat_pair(contour_map, image)
+    norm_a, norm_b = float(np.linalg.norm(a)), float(np.linalg.norm(b))
+    if norm_a == 0.0 or norm_b == 0.0:
+        return float(norm_a == norm_b)
+    expected = float(a.sum()) * float(b.sum()) / (a.size * norm_a * norm_b)
+    return float(np.clip(expected, -1.0, 1.0))
+
+
+def cosine_excess(contour_map, image) -> float:
+    """The cosine of the map to the image above the cosine of its density by chance.
+
+    Parameters
+    ----------
+    contour_map, image : array_like
+        As for :func:`cosine_similarity`.
+
+    Returns
+    -------
+    float
+        ``cosine_similarity(contour_map, image) - chance_cosine(contour_map, image)``,
+        in [-1, 1]. Positive when the flagged pixels sit on brighter pixels of the image
+        than the same number of pixels placed at random; 0 for a full map, an empty map
+        or a black image.
+
+    Raises
+    ------
+    ValueError
+        If either input is invalid or their (H, W) differ.
+
+    Notes
+    -----
+    The paper's cosine grows with the number of pixels a binary map flags (see
+    :func:`chance_cosine`), so a denser map scores higher whatever its contours. The
+    difference with the chance level keeps the cosine's scale and sign and is defined
+    for every map, an empty one included (a ratio would not be).
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> image = np.array([[200, 0], [0, 0]], np.uint8)
+    >>> cosine_excess(np.array([[1, 0], [0, 0]]), image)  # cosine 1.0, chance 0.25
+    0.75
+    """
+    return cosine_similarity(contour_map, image) - chance_cosine(contour_map, image)
 
 
 def angle_degrees(contour_map, image) -> float:

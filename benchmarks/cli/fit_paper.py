@@ -1,0 +1,89 @@
+"""``csm-bench fit-paper``: the conditions under which the paper's Table 1 comes out.
+
+Writes, atomically, into ``--out``:
+
+* ``fit_paper_conditions.csv`` -- every condition of the grid: its Sobel and Canny
+  precision and recall per shape, how many of the paper's values it reproduces within
+  the tolerance and the sum of its absolute errors;
+* ``fit_paper.json`` -- the best condition, its values cell by cell against the paper's,
+  K of 12, the ranking rule, the grid, and the CSM setting closest to the paper's CSM
+  rows under the best condition.
+
+The paper's values are read here (``reports.paper``) and handed to
+:func:`benchmarks.fit_paper.fit_paper`, which knows no report.
+"""
+
+from __future__ import annotations
+
+import time
+from pathlib import Path
+
+from .common import check_out_dir, locked_out
+
+HELP = "Search the conditions (ground truth, size, noise, thinning) that reproduce Table 1."
+
+CONDITIONS_CSV = "fit_paper_conditions.csv"
+FIT_JSON = "fit_paper.json"
+
+
+def add_parser(subparsers) -> None:
+    p = subparsers.add_parser("fit-paper", help=HELP, description=HELP)
+    p.add_argument("--out", required=True, type=Path, help="output directory")
+    p.add_argument(
+        "--grid",
+        default="paper",
+        help="a shipped grid name (paper, small) or a TOML file of the same form "
+        "(default: paper, benchmarks/grids/paper.toml)",
+    )
+    p.add_argument(
+        "--workers", type=int, default=None, help="worker processes (default: all cores)"
+    )
+    p.add_argument("--no-progress", action="store_true", help="hide the progress bars")
+    p.set_defaults(func=run)
+
+
+def paper_target() -> dict:
+    """Table 1 as ``{shape: {method: {metric: value}}}`` with our method names."""
+    from reports.paper import PAPER_METHOD, load_paper_table1
+
+    ours = {paper: name for name, paper in PAPER_METHOD.items()}
+    target: dict = {}
+    for row in load_paper_table1().itertuples():
+        method = ours[row.method]
+        target.setdefault(row.shape, {})[method] = {
+            "precision": float(row.precision),
+            "recall": float(row.recall),
+        }
+    return target
+
+
+def run(args) -> int:
+    from bench_common.atomic import atomic_write_csv, atomic_write_json
+
+    from ..executor import LocalExecutor
+    from ..fit_paper import fit_paper, load_grid
+
+    grid = load_grid(args.grid)
+    out = check_out_dir(args.out)
+    target = paper_target()
+    start = time.perf_counter()
+    with LocalExecutor(workers=args.workers) as executor, locked_out(out):
+        fit = fit_paper(grid, target, executor=executor, progress=not args.no_progress)
+        fit["elapsed_s"] = time.perf_counter() - start
+        fit["workers"] = executor.workers
+        atomic_write_csv(out / CONDITIONS_CSV, fit.pop("rows"))
+        atomic_write_json(out / FIT_JSON, fit)
+    best = fit["best"]
+    print(f"{len(grid.conditions())} conditions in {fit['elapsed_s']:.1f} s -> {out}")
+    if fit["csm"] is not None:
+        csm = fit["csm"]["best"]
+        print(
+            f"csm under the best condition: configs={csm['configs']} reproduced="
+            f"{csm['reproduced']}/{csm['cells_compared']} within {grid.tolerance:g} "
+            f"(sum of absolute errors {csm['abs_error_sum']:.4f})"
+        )
+    print(
+        f"best: {best['label']} reproduced={best['reproduced']}/{best['cells_compared']} "
+        f"within {grid.tolerance:g}"
+    )
+    return 0

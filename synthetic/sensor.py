@@ -1,0 +1,146 @@
+"""Body-camera degradations: what a chest-worn camera does to a frame while its wearer walks.
+
+These are models of the optics and the sensor, so they work in linear light: the 8-bit
+frame is decoded with a display gamma of :data:`GAMMA`, degraded, and encoded again (the
+caller rounds and clips to 8 bits). Each function has the signature of
+:attr:`synthetic.Degradation.apply`: ``(image as float64 gray levels, level, rng) ->
+float64 gray levels``. None of them moves the geometry, so the ground truth of a scene
+stays exact.
+
+References
+----------
+.. [1] S. W. Hasinoff, F. Durand and W. T. Freeman, "Noise-optimal capture for high
+       dynamic range photography", CVPR 2010 (the Poisson-Gaussian sensor model).
+.. [2] M. Aggarwal, H. Hua and N. Ahuja, "On cosine-fourth and vignetting effects in real
+       lenses", ICCV 2001.
+"""
+
+from __future__ import annotations
+
+import cv2
+import numpy as np
+
+__all__ = [
+    "FULL_WELL",
+    "GAMMA",
+    "MAX_DEFOCUS",
+    "MAX_MOTION",
+    "READ_NOISE",
+    "defocus",
+    "low_light",
+    "motion_blur_horizontal",
+    "motion_blur_vertical",
+    "over_exposure",
+    "vignetting",
+]
+
+#: Display gamma between the 8-bit frame and linear light.
+GAMMA = 2.2
+#: Photo-electrons collected at white for a well-exposed frame (a small wearable sensor's
+#: pixel holds a few thousand to about ten thousand).
+FULL_WELL = 10_000.0
+#: Read noise of the sensor, in electrons (standard deviation).
+READ_NOISE = 2.0
+#: Longest motion-blur streak, in pixels: a third of a second of walking sway at 640 px.
+MAX_MOTION = 101.0
+#: Largest defocus disk radius, in pixels.
+MAX_DEFOCUS = 50.0
+
+
+def _linear(image: np.ndarray) -> np.ndarray:
+    return (image / 255.0) ** GAMMA
+
+
+def _encoded(linear: np.ndarray) -> np.ndarray:
+    return 255.0 * np.clip(linear, 0.0, 1.0) ** (1.0 / GAMMA)
+
+
+def _filtered(image: np.ndarray, kernel: np.ndarray) -> np.ndarray:
+    # Blur integrates light, so it runs on linear values; mirrored borders as for "blur".
+    out = cv2.filter2D(
+        _linear(image).astype(np.float32),
+        -1,
+        kernel.astype(np.float32),
+        borderType=cv2.BORDER_REFLECT_101,
+    )
+    return _encoded(out.astype(np.float64))
+
+
+def _streak(length: float) -> np.ndarray:
+    """A centred 1-D box of ``length`` pixels, with fractional weights at both ends."""
+    cells = 2 * int(np.ceil((length - 1) / 2)) + 1  # odd, so the streak stays centred
+    centres = np.arange(cells) - cells // 2
+    # Overlap of each cell [c - 1/2, c + 1/2] with the streak [-length/2, length/2].
+    weights = np.clip(
+        np.minimum(centres + 0.5, length / 2) - np.maximum(centres - 0.5, -length / 2), 0, 1
+    )
+    return weights / weights.sum()
+
+
+def motion_blur_vertical(image, length, rng):
+    """Vertical motion blur of ``length`` pixels: the camera bobbing with each step."""
+    return _filtered(image, _streak(length)[:, None])
+
+
+def motion_blur_horizontal(image, length, rng):
+    """Horizontal motion blur of ``length`` pixels: the lateral sway of a walk."""
+    return _filtered(image, _streak(length)[None, :])
+
+
+def _disk(radius: float, supersample: int = 16) -> np.ndarray:
+    """A normalised disk of ``radius`` pixels, each cell weighted by the area it covers."""
+    half = int(np.ceil(radius - 0.5)) if radius > 0.5 else 0
+    side = 2 * half + 1
+    # Sample points at the centres of a supersample x supersample grid inside each cell.
+    offsets = (np.arange(supersample) + 0.5) / supersample - 0.5
+    grid = np.arange(side) - half
+    ys = (grid[:, None] + offsets[None, :]).reshape(-1)
+    inside = ys[:, None] ** 2 + ys[None, :] ** 2 <= radius**2
+    cover = inside.reshape(side, supersample, side, supersample).mean(axis=(1, 3))
+    if cover.sum() == 0:  # a radius below the sampling: a point
+        cover[half, half] = 1.0
+    return cover / cover.sum()
+
+
+def defocus(image, radius, rng):
+    """Defocus: the image convolved with a uniform disk of ``radius`` pixels."""
+    return _filtered(image, _disk(radius))
+
+
+def low_light(image, stops, rng):
+    """Poisson-Gaussian sensor noise after an exposure ``stops`` EV below a full one.
+
+    White collects ``FULL_WELL * 2**-stops`` photo-electrons; each pixel's count is drawn
+    from a Poisson law, read noise of :data:`READ_NOISE` electrons is added, and the
+    camera's gain brings white back to full scale before gamma and 8-bit quantisation.
+    """
+    scale = FULL_WELL * 2.0 ** (-stops)
+    electrons = rng.poisson(_linear(image) * scale).astype(np.float64)
+    electrons += rng.normal(0.0, READ_NOISE, size=image.shape)
+    return _encoded(electrons / scale)
+
+
+def over_exposure(image, stops, rng):
+    """An exposure ``stops`` EV too long: linear light times 2**stops, clipped at white."""
+    return _encoded(_linear(image) * 2.0**stops)
+
+
+def vignetting(image, loss, rng):
+    """Natural vignetting (cos^4 law) that loses a fraction ``loss`` of light at the corners.
+
+    The pixel at radius ``r`` from the centre keeps ``cos(theta)**4`` of its light, with
+    ``tan(theta) = r / f``; the focal length ``f`` is the one that makes the corner pixels
+    (the farthest pixel centres) keep exactly ``1 - loss``.
+    """
+    h, w = image.shape
+    y = np.arange(h) - (h - 1) / 2
+    x = np.arange(w) - (w - 1) / 2
+    r2 = y[:, None] ** 2 + x[None, :] ** 2
+    corner2 = r2.max()
+    if corner2 == 0:  # a single pixel is the centre
+        return image.copy()
+    # cos^4(atan(t)) = 1 / (1 + t^2)^2, so the corner keeps 1 - loss when
+    # t_corner^2 = 1 / sqrt(1 - loss) - 1.
+    t_corner2 = 1.0 / np.sqrt(1.0 - loss) - 1.0
+    keep = 1.0 / (1.0 + r2 / corner2 * t_corner2) ** 2
+    return _encoded(_linear(image) * keep)

@@ -1,0 +1,175 @@
+"""Body-camera degradations (synthetic.sensor), through synthetic.degrade."""
+
+import numpy as np
+import pytest
+
+from synthetic import DEGRADATIONS, degrade, make_scene, sensor
+
+
+def _step(axis: int, size=(64, 64), low=40, high=200) -> np.ndarray:
+    """A step edge across ``axis``: rows (axis 0) or columns (axis 1) change at the middle."""
+    image = np.full(size, low, np.uint8)
+    if axis == 0:
+        image[size[0] // 2 :] = high
+    else:
+        image[:, size[1] // 2 :] = high
+    return image
+
+
+def _linear(image):
+    return (image.astype(float) / 255) ** sensor.GAMMA
+
+
+class TestMotionBlur:
+    @pytest.mark.parametrize("kind", ["motion_blur_vertical", "motion_blur_horizontal"])
+    @pytest.mark.parametrize("value", [0, 77, 255])
+    def test_flat_image_unchanged(self, kind, value):
+        flat = np.full((20, 30), value, np.uint8)
+        np.testing.assert_array_equal(degrade(flat, kind, 9), flat)
+
+    def test_vertical_blurs_rows_only(self):
+        across = _step(axis=0)  # a horizontal edge: rows change
+        along = _step(axis=1)  # a vertical edge: columns change
+        np.testing.assert_array_equal(degrade(along, "motion_blur_vertical", 9), along)
+        out = degrade(across, "motion_blur_vertical", 9)
+        # A 9-pixel streak spreads the edge over 8 rows around it, and no further.
+        changed = np.flatnonzero((out != across).any(axis=1))
+        assert changed.min() >= 32 - 4 and changed.max() <= 32 + 3 and len(changed) == 8
+        assert (np.diff(out[:, 0].astype(int)) >= 0).all()  # monotone across the edge
+
+    def test_horizontal_is_the_transpose(self):
+        image = make_scene("triangle", size=(48, 40), seed=2).image
+        np.testing.assert_array_equal(
+            degrade(image, "motion_blur_horizontal", 7.5),
+            degrade(np.ascontiguousarray(image.T), "motion_blur_vertical", 7.5).T,
+        )
+
+    @pytest.mark.parametrize("length", [0.5, 1, 2.5, 4, 9, 25.25])
+    def test_streak_weights(self, length):
+        weights = sensor._streak(length)
+        assert len(weights) % 2 == 1 and weights.sum() == pytest.approx(1)
+        np.testing.assert_allclose(weights, weights[::-1])  # centred
+        # The box covers `length` pixels: every full cell weighs 1/length.
+        assert weights.max() == pytest.approx(1 / max(length, 1))
+
+    def test_mean_light_kept_in_linear_units(self):
+        image = make_scene("circle", size=(64, 64), seed=1).image
+        out = degrade(image, "motion_blur_vertical", 15)
+        # The streak integrates light: the mean of linear values barely moves (mirrored
+        # borders and 8-bit rounding are the only differences).
+        assert abs(_linear(out).mean() - _linear(image).mean()) < 2e-3
+
+
+class TestDefocus:
+    @pytest.mark.parametrize("radius", [0.3, 1, 2.5, 8])
+    def test_disk_weights(self, radius):
+        disk = sensor._disk(radius)
+        assert disk.shape[0] == disk.shape[1] and disk.shape[0] % 2 == 1
+        assert disk.sum() == pytest.approx(1)
+        np.testing.assert_allclose(disk, disk.T)
+        np.testing.assert_allclose(disk, disk[::-1, ::-1])
+        # Area-weighted: the covered area is pi r^2 (within the supersampling error).
+        if radius >= 1:
+            area = disk / disk.max()
+            assert area.sum() == pytest.approx(np.pi * radius**2, rel=0.03)
+
+    def test_point_spreads_into_a_disk(self):
+        image = np.zeros((41, 41), np.uint8)
+        image[20, 20] = 255
+        out = degrade(image, "defocus", 5)
+        lit = np.argwhere(out > 0)
+        radius = np.hypot(*(lit - 20).T).max()
+        assert 4.5 <= radius <= 6.0
+        assert out[20, 20] < 255
+
+    def test_isotropic(self):
+        image = make_scene("rectangle", size=(48, 48), seed=0).image
+        np.testing.assert_array_equal(
+            degrade(image, "defocus", 3).T, degrade(np.ascontiguousarray(image.T), "defocus", 3)
+        )
+
+
+class TestLowLight:
+    def test_noise_follows_poisson_gaussian_model(self):
+        flat = np.full((256, 256), 128, np.uint8)
+        stops = 8
+        out = degrade(flat, "low_light", stops, seed=0)
+        lin = _linear(flat)[0, 0]
+        scale = sensor.FULL_WELL * 2.0**-stops
+        expected_std = np.sqrt(lin * scale + sensor.READ_NOISE**2) / scale  # linear units
+        measured = _linear(out)
+        assert abs(measured.mean() - lin) < 0.1 * expected_std + 2e-3
+        # 8-bit quantisation adds a little; the shot and read noise dominate at 8 EV.
+        assert measured.std() == pytest.approx(expected_std, rel=0.1)
+
+    def test_more_stops_more_noise(self):
+        image = make_scene("circle", size=(64, 64), seed=0).image
+        spread = [
+            np.abs(degrade(image, "low_light", s, seed=1).astype(int) - image).mean()
+            for s in (2, 6, 10)
+        ]
+        assert spread[0] < spread[1] < spread[2]
+
+    def test_seeded(self):
+        image = make_scene("circle", size=(32, 32), seed=0).image
+        a = degrade(image, "low_light", 8, seed=5)
+        np.testing.assert_array_equal(a, degrade(image, "low_light", 8, seed=5))
+        assert (a != degrade(image, "low_light", 8, seed=6)).any()
+
+
+class TestOverExposure:
+    def test_clips_highlights_exactly(self):
+        ramp = np.tile(np.arange(256, dtype=np.uint8), (2, 1))
+        out = degrade(ramp, "over_exposure", 1)
+        # Pixels whose linear value doubled reaches white are clipped; the rest brighten.
+        white = _linear(ramp) * 2 >= 1
+        assert (out[white] == 255).all()
+        assert (out >= ramp).all()
+        # Every gray level past the darkest few (which round back to themselves) brightens.
+        lit = ~white & (ramp >= 8)
+        assert (out[lit] > ramp[lit]).all()
+        assert (np.diff(out[0].astype(int)) >= 0).all()
+
+    def test_known_value(self):
+        # Gray 128 is linear 0.2195; twice that is 0.4390, encoded as 255 * 0.439^(1/2.2).
+        out = degrade(np.full((2, 2), 128, np.uint8), "over_exposure", 1)
+        assert out[0, 0] == round(255 * (2 * (128 / 255) ** 2.2) ** (1 / 2.2))
+
+
+class TestVignetting:
+    @pytest.mark.parametrize("loss", [0.2, 0.5, 0.8])
+    def test_corners_lose_the_stated_fraction(self, loss):
+        white = np.full((31, 41), 255, np.uint8)
+        out = degrade(white, "vignetting", loss)
+        corners = out[[0, 0, -1, -1], [0, -1, 0, -1]]
+        expected = round(255 * (1 - loss) ** (1 / sensor.GAMMA))
+        assert (corners == expected).all()
+        assert out[15, 20] == 255  # the centre keeps all its light
+        # Light falls off monotonically from the centre along a row.
+        assert (np.diff(out[15, 20:].astype(int)) <= 0).all()
+
+    def test_single_pixel(self):
+        one = np.full((1, 1), 200, np.uint8)
+        np.testing.assert_array_equal(degrade(one, "vignetting", 0.5), one)
+
+
+class TestLevels:
+    @pytest.mark.parametrize(
+        "kind",
+        [
+            "motion_blur_vertical",
+            "motion_blur_horizontal",
+            "defocus",
+            "low_light",
+            "over_exposure",
+            "vignetting",
+        ],
+    )
+    def test_above_maximum_is_refused(self, kind):
+        spec = DEGRADATIONS[kind]
+        with pytest.raises(ValueError, match=rf"Invalid level for {kind}\..*Got: "):
+            degrade(np.zeros((4, 4), np.uint8), kind, spec.maximum * 1.5 + 1)
+
+    def test_vignetting_of_one_is_refused(self):
+        with pytest.raises(ValueError, match=r"Invalid level for vignetting.*Got: 1"):
+            degrade(np.zeros((4, 4), np.uint8), "vignetting", 1)

@@ -1,0 +1,306 @@
+"""Urban obstacle scenes in perspective (synthetic.street, synthetic.pinhole, synthetic.materials)."""
+
+import math
+
+import numpy as np
+import pytest
+from scipy.spatial import ConvexHull
+
+from synthetic import materials, raycast, street
+from synthetic.obstacles import OBSTACLES, Cylinder, circle
+from synthetic.pinhole import NEAR, Camera
+from synthetic.raster import Polygon, label_map
+from synthetic.sensor import GAMMA
+from synthetic.street import make_street
+
+SMALL = (120, 160)
+
+
+def _scene(shape, **kwargs):
+    kwargs = {"size": SMALL, "antialias": 1, **kwargs}
+    return make_street(shape, **kwargs)
+
+
+class TestCamera:
+    def test_optical_axis_hits_the_principal_point(self):
+        camera = Camera(height=1.3, pitch=15)
+        ahead = 1.3 / math.tan(math.radians(15))  # where the optical axis meets the ground
+        x, y = camera.project([[0.0, ahead, 0.0]], (480, 640))[0]
+        assert x == pytest.approx(319.5) and y == pytest.approx(239.5)
+
+    def test_field_of_view_spans_the_image(self):
+        camera = Camera(pitch=0.0, hfov=60.0)
+        depth = 5.0
+        half = depth * math.tan(math.radians(30))
+        xs = camera.project([[-half, depth, 1.3], [half, depth, 1.3]], (480, 640))[:, 0]
+        np.testing.assert_allclose(xs, [-0.5, 639.5])
+
+    def test_rays_project_back(self):
+        camera = Camera(pitch=20, roll=5, x=0.3, y=-1.0)
+        x, y = np.array([0.0, 100.5, 639.0]), np.array([0.0, 240.0, 479.0])
+        points = camera.centre + 3.0 * camera.rays(x, y, (480, 640))
+        np.testing.assert_allclose(
+            camera.project(points, (480, 640)), np.stack([x, y], 1), atol=1e-9
+        )
+
+    def test_clipping_keeps_only_points_in_front(self):
+        camera = Camera(pitch=0.0)
+        square = [[-1, -1, 0], [1, -1, 0], [1, 3, 0], [-1, 3, 0]]
+        clipped = camera.clip_polygon(square)
+        assert (camera.depth(clipped) >= NEAR - 1e-12).all()
+        assert len(clipped) == 4 and camera.depth(clipped).max() == pytest.approx(3.0)
+        assert camera.clip_segment([0, -2, 0], [0, -1, 0]) is None
+
+    @pytest.mark.parametrize(
+        "name, value", [("height", 0.0), ("pitch", 95.0), ("hfov", float("nan")), ("roll", 90)]
+    )
+    def test_bad_values(self, name, value):
+        with pytest.raises(ValueError, match=rf"Invalid camera {name}\..*Got: {value!r}"):
+            Camera(**{name: value})
+
+
+class TestMaterials:
+    @pytest.mark.parametrize("name", sorted(materials.MATERIALS))
+    def test_no_texture_is_the_mean_reflectance(self, name):
+        material = materials.MATERIALS[name]
+        texture = material.build(np.random.default_rng(0), 0.0)
+        s, t = np.meshgrid(np.linspace(0, 3, 50), np.linspace(0, 2, 40))
+        np.testing.assert_allclose(texture(s, t), material.reflectance)
+
+    def test_plausible_reflectances(self):
+        ranges = {"asphalt": (0.05, 0.20), "concrete": (0.25, 0.40), "brick": (0.20, 0.40)}
+        for name, (low, high) in ranges.items():
+            assert low <= materials.MATERIALS[name].reflectance <= high
+
+    def test_brick_mortar_courses(self):
+        texture = materials.MATERIALS["brick"].build(np.random.default_rng(0), 1.0)
+        pitch = materials.BRICK[1] + materials.MORTAR
+        # Mid-course points are brick (darker than mortar), joint points are mortar.
+        mortar = texture(np.full(5, 0.1), np.arange(5) * pitch + materials.MORTAR / 2)
+        brick = texture(np.full(5, 0.1), np.arange(5) * pitch + pitch / 2 + 0.005)
+        assert (mortar > brick).all()
+
+    def test_seeded_and_stationary(self):
+        build = materials.MATERIALS["asphalt"].build
+        s, t = np.meshgrid(np.linspace(0, 1, 30), np.linspace(0, 1, 30))
+        a = build(np.random.default_rng(3), 1.0)(s, t)
+        np.testing.assert_array_equal(a, build(np.random.default_rng(3), 1.0)(s, t))
+        assert (a != build(np.random.default_rng(4), 1.0)(s, t)).any()
+
+
+class TestStreetScene:
+    @pytest.mark.parametrize("shape", sorted(OBSTACLES))
+    def test_smoke(self, shape):
+        scene = _scene(shape)
+        assert scene.image.shape == SMALL and scene.image.dtype == np.uint8
+        assert scene.contour.dtype == bool and scene.mask.dtype == bool and scene.mask.any()
+        assert scene.parts and all(part.any() for part in scene.parts.values()), {
+            k: int(v.sum()) for k, v in scene.parts.items()
+        }
+        for part in scene.parts.values():
+            assert not (part & ~scene.contour).any()  # parts are contour pixels
+        assert not scene.image.flags.writeable
+
+    @pytest.mark.parametrize("shape", sorted(OBSTACLES))
+    @pytest.mark.parametrize("skew", [0.0, 25.0])
+    def test_regions_are_the_projected_outlines_painted_far_to_near(self, shape, skew):
+        # The rule of the 2-D shapes: a pixel is in a region iff its centre is inside the
+        # projected outline, later regions over earlier ones. Checked against the rays'
+        # z-buffer, row by row under a rolling shutter (each row's own camera).
+        camera = Camera()
+        scene = _scene(shape, camera=camera, rolling_shutter=skew)
+        layout = OBSTACLES[shape].build({**scene.params}, camera)
+        view = raycast.View(camera, SMALL, sweep=skew / camera.focal(SMALL[1]))
+        painted = np.zeros(SMALL, int)
+        rows = [0] if skew == 0 else range(0, SMALL[0], 17)  # every row has its own camera
+        for item in layout.items:
+            if not raycast.faces_camera(item, camera):
+                continue
+            if isinstance(item, Cylinder):
+                points = np.concatenate(
+                    [circle(item.centre, item.radius, z) for z in (0, item.height)]
+                )
+            else:
+                points = item.vertices
+            for row in rows:
+                # The points as the mid camera sees them from this row's camera, clipped
+                # to that camera's near plane.
+                turned = raycast._turn(points - camera.centre, -view._angle(row)) + camera.centre
+                if isinstance(item, Cylinder):
+                    turned = turned[camera.depth(turned) >= NEAR]
+                else:
+                    turned = camera.clip_polygon(turned)
+                xy = camera.project(turned, SMALL)
+                outline = Polygon(tuple(map(tuple, xy[ConvexHull(xy).vertices])))
+                region = label_map([outline], SMALL) > 0
+                if skew:
+                    region[np.arange(SMALL[0]) != row] = False
+                painted[region] = scene.surface_names.index(item.surface)
+        # Centres within ~1e-9 px of an outline may go either way.
+        checked = slice(None) if skew == 0 else list(rows)
+        agree = (painted[checked] == scene.surfaces[checked]).mean()
+        assert agree > 0.999, agree
+
+    def test_known_gray_level_without_texture_or_shadows(self):
+        scene = _scene("curb", texture=0.0, shadows=False, sun=(60.0, 0.0))
+        sun_z = math.sin(math.radians(60))
+        for name, material in (("road", "asphalt"), ("sidewalk", "concrete")):
+            rho = materials.MATERIALS[material].reflectance
+            expected = round(
+                255 * (rho * (street.AMBIENT + street.DIRECT * sun_z) / street.WHITE) ** (1 / GAMMA)
+            )
+            pixels = scene.image[scene.surfaces == scene.surface_names.index(name)]
+            assert (pixels == expected).all(), (name, np.unique(pixels), expected)
+
+    def test_truth_does_not_depend_on_texture_light_or_antialias(self):
+        base = _scene("stairs_up", seed=1)
+        for kwargs in (
+            {"texture": 0.0},
+            {"sun": (20.0, -60.0)},
+            {"shadows": False},
+            {"antialias": 3},
+            {"seed": 9},
+        ):
+            other = _scene("stairs_up", **{"seed": 1, **kwargs})
+            np.testing.assert_array_equal(other.contour, base.contour)
+            assert all((other.parts[k] == base.parts[k]).all() for k in base.parts)
+
+    def test_seeded(self):
+        a, b = _scene("wall_door", seed=2), _scene("wall_door", seed=2)
+        np.testing.assert_array_equal(a.image, b.image)
+        assert (a.image != _scene("wall_door", seed=3).image).any()
+
+    def test_frame_border_is_no_edge(self):
+        scene = _scene("curb")
+        assert not scene.contour[0].any()  # the top row is all facade
+
+    def test_stair_nosings_nearest_first(self):
+        scene = _scene("stairs_up")
+        rows = [np.nonzero(part)[0].mean() for part in scene.parts.values()]
+        assert rows == sorted(rows, reverse=True)  # nearer is lower in the image
+
+    def test_pole_sides(self):
+        scene = _scene("pole", lateral=0.2)
+        left = np.nonzero(scene.parts["left_side"])[1].mean()
+        right = np.nonzero(scene.parts["right_side"])[1].mean()
+        assert left < right
+
+    def test_shadows_darken(self):
+        lit = _scene("pillar", shadows=False, texture=0.0)
+        shaded = _scene("pillar", shadows=True, texture=0.0)
+        ground = lit.surfaces == lit.surface_names.index("ground")
+        darker = shaded.image[ground] < lit.image[ground]
+        assert darker.any() and not (shaded.image[ground] > lit.image[ground]).any()
+
+    def test_contour_definitions(self):
+        inner = _scene("wall_door").contour
+        outer = _scene("wall_door", contour="outer").contour
+        np.testing.assert_array_equal(_scene("wall_door", contour="band2").contour, inner | outer)
+        perim = _scene("wall_door", contour="perim8").contour
+        assert (perim >= inner).all() and perim.sum() > inner.sum()
+
+    def test_street_contour_marks_the_nearer_side(self):
+        surfaces = np.zeros((4, 6), int)
+        surfaces[:, 3:] = 1
+        distance = np.where(surfaces == 1, 5.0, 9.0)  # the right surface is nearer
+        inner = street.street_contour(surfaces, distance, "inner4")
+        expected = np.zeros_like(inner)
+        expected[:, 3] = True
+        np.testing.assert_array_equal(inner, expected)
+        outer = street.street_contour(surfaces, distance, "outer")
+        np.testing.assert_array_equal(outer, np.roll(expected, -1, axis=1))
+        band = street.street_contour(surfaces, distance, "band2")
+        np.testing.assert_array_equal(band, inner | outer)
+        # A tie goes to the left (or upper) pixel; the frame's border is no edge.
+        tie = street.street_contour(surfaces, np.ones((4, 6)), "inner4")
+        np.testing.assert_array_equal(tie, np.roll(expected, -1, axis=1))
+        assert not street.street_contour(np.zeros((4, 6), int), distance, "inner4").any()
+
+    def test_street_contour_perim8_adds_diagonal_neighbours(self):
+        surfaces = np.zeros((3, 3), int)
+        surfaces[2, 2] = 1
+        distance = np.where(surfaces == 1, 1.0, 2.0)
+        perim = street.street_contour(surfaces, distance, "perim8")
+        inner = street.street_contour(surfaces, distance, "inner4")
+        assert perim[2, 2] and inner[2, 2] and perim.sum() == inner.sum() == 1
+        far = np.where(surfaces == 1, 2.0, 1.0)  # now the corner pixel is behind
+        assert street.street_contour(surfaces, far, "perim8").sum() == 3  # 2 sides + diagonal
+        assert street.street_contour(surfaces, far, "inner4").sum() == 2
+
+    def test_params_recorded(self):
+        scene = _scene("stairs_up", steps=3, rise=0.15)
+        assert scene.params["steps"] == 3 and scene.params["rise"] == 0.15
+        assert scene.params["camera"]["height"] == 1.3 and list(scene.parts) == [
+            "nosing_1",
+            "nosing_2",
+            "nosing_3",
+        ]
+
+
+class TestStreetErrors:
+    def test_unknown_shape(self):
+        with pytest.raises(ValueError, match=r"Unknown shape 'stairs'\. Did you mean"):
+            make_street("stairs")
+
+    def test_unknown_parameter(self):
+        with pytest.raises(ValueError, match=r"Unknown parameter 'step'.*Did you mean 'steps'"):
+            make_street("stairs_up", step=3)
+
+    @pytest.mark.parametrize(
+        "kwargs, pattern",
+        [
+            ({"steps": 2.5}, r"Invalid steps for shape 'stairs_up'\. Should be an integer"),
+            ({"rise": 1.0}, r"Invalid rise for shape 'stairs_up'.*Got: 1\.0"),
+            ({"texture": -1}, r"Invalid texture\..*Got: -1"),
+            ({"sun": (0.0, 0.0)}, r"Invalid sun elevation\..*Got: 0\.0"),
+            ({"size": (4, 4)}, r"Invalid size\..*Got: \(4, 4\)"),
+            ({"antialias": 0}, r"Invalid antialias\..*Got: 0"),
+            ({"camera": "chest"}, r"Invalid camera\..*Got: 'chest'"),
+            ({"shadows": 1}, r"Invalid shadows\..*Got: 1"),
+            ({"contour": "inner"}, r"Unknown contour 'inner'"),
+            ({"seed": -1}, r"Invalid seed"),
+        ],
+    )
+    def test_bad_values(self, kwargs, pattern):
+        with pytest.raises(ValueError, match=pattern):
+            make_street("stairs_up", **{"size": SMALL, **kwargs})
+
+
+class TestMakeSceneAndFiles:
+    def test_make_scene_renders_obstacles(self):
+        import synthetic
+
+        scene = synthetic.make_scene("curb", size=SMALL, seed=3, texture=0.5)
+        assert isinstance(scene, street.StreetScene) and scene.geometry is None
+        again = synthetic.make_scene("curb", size=scene.size, **scene.params)
+        np.testing.assert_array_equal(again.image, scene.image)
+        np.testing.assert_array_equal(again.contour, scene.contour)
+        assert "curb" in synthetic.SCENES and "circle" in synthetic.SCENES
+
+    def test_degrading_keeps_parts_and_truth(self):
+        import synthetic
+
+        scene = synthetic.make_scene("stairs_up", size=SMALL)
+        worse = synthetic.degrade_scene(scene, [("motion_blur_vertical", 5)], seed=1)
+        assert isinstance(worse, street.StreetScene)
+        np.testing.assert_array_equal(worse.contour, scene.contour)
+        assert worse.parts is scene.parts
+        assert (worse.image != scene.image).any()
+
+    def test_files_round_trip(self, tmp_path):
+        import synthetic
+
+        scene = synthetic.degrade_scene(
+            synthetic.make_scene("pole", size=SMALL), [("low_light", 6)], seed=2
+        )
+        for name, data in synthetic.scene_files(scene, "pole_0000").items():
+            (tmp_path / name).write_bytes(data)
+        assert (tmp_path / "pole_0000_ground.png").is_file()
+        back = synthetic.read_scene(tmp_path / "pole_0000.json")
+        assert isinstance(back, street.StreetScene) and back.geometry is None
+        np.testing.assert_array_equal(back.image, scene.image)
+        np.testing.assert_array_equal(back.ground, scene.ground)
+        assert list(back.parts) == list(scene.parts)
+        for name in scene.parts:
+            np.testing.assert_array_equal(back.parts[name], scene.parts[name])
+        assert back.params == scene.params and back.degradations == scene.degradations
