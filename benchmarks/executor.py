@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import multiprocessing
 import os
+import select
 import signal
 import sys
 import threading
@@ -20,7 +21,14 @@ from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
 from bench_common.checks import check_int
 from bench_common.naming import unknown_name_error
 
-__all__ = ["EXECUTORS", "DaskExecutor", "Executor", "LocalExecutor", "make_executor"]
+__all__ = [
+    "EXECUTORS",
+    "DaskExecutor",
+    "Executor",
+    "LocalExecutor",
+    "make_executor",
+    "worker_context",
+]
 
 
 def _check_workers(workers) -> int:
@@ -73,6 +81,21 @@ PARENT_POLL_S = 1.0
 _PR_SET_PDEATHSIG = 1  # from <linux/prctl.h>
 
 
+def worker_context():
+    """The multiprocessing context of every worker pool: a fork server where there is one.
+
+    A worker forked straight from a process that has run OpenCV's, numba's or
+    onnxruntime's thread pools inherits their locks but not their threads, and can hang
+    for ever in its first call (OpenCV's ``setNumThreads`` waiting on a condition variable
+    of a thread that does not exist in the child). A fork server is a fresh process that
+    has run none of them, so its workers start clean, at the cost of importing the
+    project once per worker. Elsewhere (Windows) the platform's default, spawn, is clean
+    already.
+    """
+    methods = multiprocessing.get_all_start_methods()
+    return multiprocessing.get_context("forkserver" if "forkserver" in methods else None)
+
+
 def _init_worker(creator: int, start_method: str) -> None:
     """Initialiser of a pool worker: leave signals to the parent, and die with it.
 
@@ -90,6 +113,11 @@ def _init_worker(creator: int, start_method: str) -> None:
         threading.Thread(
             target=_exit_when_orphaned, args=(parent,), daemon=True, name="parent-watch"
         ).start()
+    if start_method == "forkserver":
+        # The fork server outlives the creator as long as a worker lives (each holds its
+        # "alive" pipe open), so dying with the fork server is not enough: watch the
+        # creator itself.
+        threading.Thread(target=_exit_with(creator), daemon=True, name="creator-watch").start()
     # A parent killed before the above was armed is caught here, since nothing would
     # tell this worker later.
     if os.getppid() != parent or (start_method != "forkserver" and parent != creator):
@@ -133,6 +161,39 @@ def _exit_when_orphaned(parent: int, *, interval: float = PARENT_POLL_S) -> None
     os._exit(1)
 
 
+def _exit_with(pid: int) -> Callable[[], None]:
+    """A function that waits for process ``pid`` to end, then exits this process.
+
+    A pidfd (Linux 5.3 and later) wakes it the moment ``pid`` ends; elsewhere it polls
+    every :data:`PARENT_POLL_S`. POSIX only (fork-server workers), as ``os.kill(pid, 0)``
+    would end ``pid`` on Windows.
+    """
+
+    def watch() -> None:
+        try:
+            handle = os.pidfd_open(pid)
+        except ProcessLookupError:
+            os._exit(1)
+        except (AttributeError, OSError):  # no pidfd here: poll
+            while _exists(pid):
+                time.sleep(PARENT_POLL_S)
+            os._exit(1)
+        select.select([handle], [], [])
+        os._exit(1)
+
+    return watch
+
+
+def _exists(pid: int) -> bool:
+    try:
+        os.kill(pid, 0)
+    except ProcessLookupError:
+        return False
+    except PermissionError:  # alive, owned by someone else
+        return True
+    return True
+
+
 class LocalExecutor(Executor):
     """In-process for one worker, else a ``ProcessPoolExecutor`` with ``workers`` processes.
 
@@ -157,7 +218,7 @@ class LocalExecutor(Executor):
                 yield index, fn(item)
             return
         if self._pool is None:
-            context = multiprocessing.get_context()
+            context = worker_context()
             self._pool = ProcessPoolExecutor(
                 max_workers=self.workers,
                 mp_context=context,

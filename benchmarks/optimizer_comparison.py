@@ -11,7 +11,9 @@ writes ``optimizers.json`` (the report's optimiser section reads it):
     ``final[fitness][optimizer]``, one entry per run: ``best`` (the fitness reached),
     ``evaluations``, ``elapsed_s``, the optimum (``configs``, ``threshold_mode``,
     ``seams``), ``cosine``, the mean cosine of its contour map with the image, beside
-    ``default_cosine``, that of CSM's default setting (``baselines.get("csm")``), and
+    ``default_cosine``, that of CSM's default setting (``baselines.get("csm")``),
+    ``initial_cosine``, that of the best of the run's initial population (where the
+    search started; None if the constraint rejected it all), and
     ``scores``, its mean precision, recall and F1 on the scenes: pixel-exact against
     the Canny reference of the paper's fitness (``reference``) and against the ground
     truth (``truth``), and with 1 px tolerance against the ground truth
@@ -87,7 +89,15 @@ def _run_entry(result, images, targets: dict, default_cosine: float) -> dict:
     from benchmarks.metrics import cosine_similarity
 
     options = {"threshold_mode": result.threshold_mode, "seams": result.seams}
-    maps = [csm.combined_edges(image, result.configs, **options) for image in images]
+
+    def maps_of(configs) -> list:
+        return [csm.combined_edges(image, configs, **options) for image in images]
+
+    def mean_cosine(maps) -> float:
+        return float(np.mean([cosine_similarity(e, i) for e, i in zip(maps, images)]))
+
+    maps = maps_of(result.configs)
+    initial = result.initial
     return {
         "best": result.fitness,
         "evaluations": result.evaluations,
@@ -95,8 +105,10 @@ def _run_entry(result, images, targets: dict, default_cosine: float) -> dict:
         "configs": [c.to_dict() for c in result.configs],
         "threshold_mode": result.threshold_mode,
         "seams": result.seams,
-        "cosine": float(np.mean([cosine_similarity(e, i) for e, i in zip(maps, images)])),
+        "cosine": mean_cosine(maps),
         "default_cosine": default_cosine,
+        # Where the search started: the best of its initial population.
+        "initial_cosine": None if initial is None else mean_cosine(maps_of(initial["configs"])),
         "scores": {
             name: _mean([score(e, t) for e, t in zip(maps, found, strict=True)])
             for name, (found, score) in targets.items()

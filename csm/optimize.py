@@ -20,6 +20,7 @@ from __future__ import annotations
 
 import json
 import math
+import multiprocessing
 import numbers
 import os
 import time
@@ -102,6 +103,10 @@ class OptimizeResult:
     local_maxima : list of dict
         The GA's memory: distinct best individuals met when the search stalled, and
         the final best; ``{"fitness": float, "configs": [dict, ...]}``, best first.
+    initial : dict or None
+        The best of the first batch (the initial population), before any search step:
+        ``{"fitness": float, "configs": [dict, ...]}``; what the optimisation started
+        from. None when the constraint rejected the whole batch.
     optimizer, fitness_name, threshold_mode, seams, symmetric, seed, bounds
         The settings that produced the result.
     """
@@ -112,6 +117,7 @@ class OptimizeResult:
     evaluations: int
     elapsed_s: float
     local_maxima: list = field(default_factory=list)
+    initial: dict | None = None
     optimizer: str = "ga"
     fitness_name: str = "paper"
     threshold_mode: str = "raw"
@@ -401,6 +407,7 @@ class _Evaluator:
         self.evaluations = 0
         self.best = -math.inf
         self.best_genes = None
+        self.initial = None  # (fitness, genes): the best of the first batch
         self.history: list[dict] = []  # one record per batch
 
     def __call__(self, pop: np.ndarray) -> np.ndarray:
@@ -424,6 +431,8 @@ class _Evaluator:
         i = int(np.argmax(fitness))
         if fitness[i] > self.best:
             self.best, self.best_genes = float(fitness[i]), pop[i].copy()
+        if not self.history and self.best_genes is not None:
+            self.initial = (self.best, self.best_genes)
         accepted = fitness[np.isfinite(fitness)]
         self.history.append(
             {
@@ -773,7 +782,12 @@ def optimize(
     if executor is None and workers is not None and workers > 1:
         from concurrent.futures import ProcessPoolExecutor
 
-        executor = own_pool = ProcessPoolExecutor(max_workers=workers)
+        # A fork server, not fork: a worker forked from a process that has run OpenCV's
+        # thread pool (the fitness's Canny reference) can hang in its first OpenCV call
+        # (csm imports no other package here, so not benchmarks.executor.worker_context).
+        methods = multiprocessing.get_all_start_methods()
+        context = multiprocessing.get_context("forkserver" if "forkserver" in methods else None)
+        executor = own_pool = ProcessPoolExecutor(max_workers=workers, mp_context=context)
     chunks = workers or getattr(executor, "workers", None) or 2
     # The GA records its own generations (with mutation rate and diversity).
     ev = _Evaluator(
@@ -817,6 +831,12 @@ def optimize(
             {"fitness": f, "configs": [c.to_dict() for c in _configs(g, symmetric)]}
             for f, g in archive
         ],
+        initial=None
+        if ev.initial is None
+        else {
+            "fitness": ev.initial[0],
+            "configs": [c.to_dict() for c in _configs(ev.initial[1], symmetric)],
+        },
         optimizer=optimizer,
         fitness_name=fitness
         if isinstance(fitness, str)

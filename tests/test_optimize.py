@@ -320,6 +320,16 @@ class TestOptimize:
         assert res.local_maxima[0]["fitness"] == res.fitness
         assert res.elapsed_s > 0
 
+    def test_initial_is_where_the_search_started(self, scene):
+        res = optimize(scene, configs=2, population=10, generations=4, seed=0)
+        # The best of the initial population: generation 0's best, scored as the optimum is.
+        assert res.initial["fitness"] == res.history[0]["best"] <= res.fitness
+        start = [Config.coerce(c) for c in res.initial["configs"]]
+        edges = combined_edges(scene, start)
+        ref = canny_reference(scene)
+        expected = 0.7 * cosine_similarity(edges, scene) + 0.3 * pixel_scores(edges, ref)["f1"]
+        assert res.initial["fitness"] == pytest.approx(expected, rel=1e-12)
+
     def test_fitness_is_the_papers_at_the_optimum(self, scene):
         res = optimize(scene, configs=2, population=10, generations=4, seed=0)
         edges = combined_edges(scene, res.configs)
