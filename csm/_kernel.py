@@ -3,22 +3,27 @@
 Two passes, both walking the rows of a frame once for every configuration at a time,
 in contiguous loops over exact integers (a difference of two uint8 is at most 255, its
 square at most 65025) that LLVM vectorises (AVX2: 16 uint16 lanes), with no Python in
-the loops:
+the loops (:class:`RowPlan` says which takes what):
 
 - :func:`csm._rowpass.row_pass` draws most contour maps without a transpose: the
-  vertical lines of the configurations, and their horizontal lines when the tile
-  width is a power of two (any, up to the frame's: levels of pairwise sums) or another
-  width up to 15, two at most (sliding windows). Each direction of a configuration takes it when
-  its cutoffs are below 65535: raw thresholds below 256, the usual case, or rms ones
-  below ``255 / sqrt(tile length)``.
-- The transposed pass here (``_edge_lines``, :class:`RowPlan` says what) draws the rest: a row's squared
-  differences of adjacent columns go into one accumulator row per configuration, and
-  when a configuration's band of ``m`` rows ends its tile sums are compared with an
-  integer cutoff into one row of decisions; a last pass writes every output row, the OR
-  of its bands' decisions. Horizontal lines are the vertical lines of the transposed
-  frame (OpenCV's ``cv2.transpose``; a numba transpose is ten times slower), drawn into
-  a transposed map that is transposed back. Strengths (``_strength_lines``) always take
-  this pass.
+  vertical lines of the configurations (:func:`csm._rowpass.vertical_lines`), and
+  their horizontal lines when every tile width is a power of two (any, up to the
+  frame's: levels of pairwise sums) or another width up to 15, two at most (sliding
+  windows).
+- Otherwise every horizontal line is a vertical line of the transposed frame
+  (OpenCV's ``cv2.transpose``; a numba transpose is ten times slower), drawn by
+  :func:`csm._rowpass.vertical_lines` there into a transposed map that is transposed
+  back, and the frame's own vertical lines are ORed over it: one row loop per band
+  height (two heights share one), whatever the tile width.
+
+Both take sums in uint16 when a direction's cutoffs are below 65535: raw thresholds
+below 256, the usual case, or rms ones below ``255 / sqrt(tile length)``. The other
+directions of configurations go through ``_edge_lines`` (int32 or int64 sums): a row's
+squared differences of adjacent columns go into one accumulator row per
+configuration, and when a configuration's band of ``m`` rows ends its tile sums are
+compared with an integer cutoff into one row of decisions; a last pass writes every
+output row, the OR of its bands' decisions. Strengths (``_strength_lines``) always
+take this pass, the horizontal ones through the transposed frame.
 
 Decisions are the reference's (:mod:`csm.submatrix`) bit for bit: a tile sum ``S`` draws
 a line when ``S > cutoff``, the cutoff being the largest integer whose distance does not
@@ -40,7 +45,7 @@ import numpy as np
 from numba import njit
 
 from ._jit import COMPILED, JIT, add_saturated, band_starts, padded, straddle_masks
-from ._rowpass import row_pass
+from ._rowpass import row_pass, vertical_lines
 
 __all__ = ["COMPILED", "combined_edges", "combined_strength"]
 
@@ -51,8 +56,10 @@ _FLOAT32_MAX = float(np.finfo(np.float32).max)
 #: Tile widths up to this that are not powers of two are summed along the rows
 #: (:func:`csm._rowpass._other_widths`, about 2 log2(n) row loops each, per
 #: configuration), at most :data:`_OTHER_MOST` of them; past either the transposed
-#: frame is faster. At 640x480: 7 columns 117 against 155 us, 15 columns 139 against
-#: 153, 31 columns 172 against 155; three of 15 columns 398 against 251.
+#: frame was faster when these were chosen. Since its band heights share loops, which
+#: is faster depends on them: at 640x480, 2 x 6 + 6 x 2 takes 75 us here against 88
+#: through the transposed frame, 2 x 3 + 3 x 2 56 against 82, but ``n x 16 + 16 x n``
+#: 93 against 83 for 5 columns, 104 against 85 for 7, 120 against 79 for 11.
 _OTHER_WIDEST = 15
 _OTHER_MOST = 2
 
@@ -248,37 +255,35 @@ def _transpose(array: np.ndarray) -> np.ndarray:
     return cv2.transpose(array)
 
 
-def _draw_edges(frame, configs, axis, out, mode, seams, squared_cutoff, float32_threshold):
-    """Draw one direction's lines into ``out``: those of the transposed frame (axis 1,
-    horizontal lines) first, then those of the frame (axis 0) ORed over them."""
+def _draw_edges(frame, configs, axis, out, merge, mode, seams, squared_cutoff, float32_threshold):
+    """Draw (``merge``: OR) the vertical lines of ``frame`` (axis 1: the transposed
+    frame, whose vertical lines are the horizontal ones) into ``out`` with
+    :func:`_edge_lines`, whose sums may be wider than 16 bits."""
     height, width = frame.shape
-    if width == 1:  # no pair of columns, no line
-        if axis == 1:
-            out[:] = 0
-        return
     bands, others, cutoffs, dtype = _plan(
         configs, axis, height, mode, squared_cutoff, float32_threshold
     )
     acc = np.empty((len(configs), padded(width)), dtype=dtype)
-    _edge_lines(frame, bands, others, cutoffs, seams, acc, out, axis == 0)
+    _edge_lines(frame, bands, others, cutoffs, seams, acc, out, merge)
 
 
 class RowPlan(NamedTuple):
     """How :func:`combined_edges` draws each configuration's lines.
 
-    ``vertical``, ``powers`` and ``others`` are the arrays of
-    :func:`csm._rowpass.row_pass` (in its order): the vertical lines of the
-    configurations whose band sums fit in 16 bits, and the horizontal lines of tile
-    widths that are powers of two and of other widths up to :data:`_OTHER_WIDEST`. The
-    configurations left go through the transposed pass: ``slow_vertical`` for their
-    vertical lines, ``slow_horizontal`` for their horizontal ones.
+    ``vertical`` holds the arrays of :func:`csm._rowpass.vertical_lines` for the
+    vertical lines of the configurations whose band sums fit in 16 bits (the others,
+    ``wide_vertical``, take :func:`_edge_lines`). ``powers`` and ``others`` are those of
+    :func:`csm._rowpass.row_pass` for horizontal lines: tile widths that are powers of
+    two, and other widths up to :data:`_OTHER_WIDEST`. If ``transposed``, every
+    horizontal line is drawn instead as a vertical line of the transposed frame
+    (``powers`` and ``others`` are then empty).
     """
 
     vertical: tuple
     powers: tuple
     others: tuple
-    slow_vertical: tuple
-    slow_horizontal: tuple
+    wide_vertical: tuple
+    transposed: bool
 
 
 def _frozen(*arrays) -> tuple:
@@ -288,39 +293,62 @@ def _frozen(*arrays) -> tuple:
 
 
 @functools.lru_cache(maxsize=256)
+def _column_plan(
+    configs: tuple, axis: int, length: int, mode: str, squared_cutoff, float32_threshold
+) -> tuple:
+    """``(arrays, wide)``: the arrays of :func:`csm._rowpass.vertical_lines` for the
+    configurations whose sums along ``axis`` fit in 16 bits (cutoffs below 65535), and
+    the tuple of the others.
+
+    ``axis`` 0: vertical lines, bands of m of the frame's ``length`` rows; 1: horizontal
+    lines, bands of n rows of the transposed frame. Bands are grouped by height,
+    ascending; a group's band sums are built from those of the largest smaller height
+    dividing it, when there is one.
+    """
+    fast, wide, cuts_fast = [], [], []
+    cutoffs = _pass_cutoffs(configs, axis, length, mode, squared_cutoff, float32_threshold)
+    for cfg, cuts in zip(configs, cutoffs, strict=True):
+        if max(cuts) < _UINT16_MAX:
+            fast.append((cfg.m, cfg.n) if axis == 0 else (cfg.n, cfg.m))  # band, across
+            cuts_fast.append(cuts)
+        else:
+            wide.append(cfg)
+    heights = sorted({band for band, _ in fast})
+    sources = [
+        max((k for k, h in enumerate(heights[:g]) if m % h == 0), default=-1)
+        for g, m in enumerate(heights)
+    ]
+    arrays = _frozen(
+        np.array(heights, dtype=np.int64),
+        np.array(sources, dtype=np.int64),
+        np.array([heights.index(band) for band, _ in fast], dtype=np.int64),
+        np.array(cuts_fast, dtype=np.uint16).reshape(len(fast), 2),
+        np.array([across for _, across in fast], dtype=np.int64),
+    )
+    return arrays, tuple(wide)
+
+
+@functools.lru_cache(maxsize=256)
 def _row_plan(
     configs: tuple, height: int, width: int, mode: str, squared_cutoff, float32_threshold
 ) -> RowPlan:
     """Route each configuration's lines (:class:`RowPlan`), with the row pass's arrays.
 
     A cutoff of 65535 or more (raw thresholds of 256 and up) needs sums wider than 16
-    bits: that direction of that configuration takes the transposed pass, as do tiles
-    wider than the frame and widths above :data:`_OTHER_WIDEST` that are not powers of
-    two. Vertical lines are grouped by band height, ascending; a group's band sums are
-    built from those of the largest smaller height dividing it, when there is one.
+    bits. Horizontal lines go through the transposed frame when one configuration's
+    cannot take the row pass: wide sums, tiles wider than the frame, widths above
+    :data:`_OTHER_WIDEST` that are not powers of two, or more than :data:`_OTHER_MOST`
+    such widths. The transposed frame's vertical lines are then cheaper for every
+    other width too: a band height there costs one row loop (none more if a smaller
+    height divides it), the row pass's tile sums one row loop and more.
     """
     rules = (mode, squared_cutoff, float32_threshold)
-    rows, slow_vertical, vcuts = [], [], []
-    for cfg, cuts in zip(configs, _pass_cutoffs(configs, 0, height, *rules), strict=True):
-        (rows if max(cuts) < _UINT16_MAX else slow_vertical).append(cfg)
-        if max(cuts) < _UINT16_MAX:
-            vcuts.append(cuts)
-    heights = sorted({c.m for c in rows})
-    sources = [
-        max((k for k, h in enumerate(heights[:g]) if m % h == 0), default=-1)
-        for g, m in enumerate(heights)
-    ]
-    vertical = _frozen(
-        np.array(heights, dtype=np.int64),
-        np.array(sources, dtype=np.int64),
-        np.array([heights.index(c.m) for c in rows], dtype=np.int64),
-        np.array(vcuts, dtype=np.uint16).reshape(len(rows), 2),
-        np.array([c.n for c in rows], dtype=np.int64),
-    )
-    powers, others, slow_horizontal, pcuts, ocuts = [], [], [], [], []
+    vertical, wide_vertical = _column_plan(configs, 0, height, *rules)
+    powers, others, pcuts, ocuts = [], [], [], []
+    transposed = False
     for cfg, cuts in zip(configs, _pass_cutoffs(configs, 1, width, *rules), strict=True):
         if max(cuts) >= _UINT16_MAX or cfg.n > width:
-            slow_horizontal.append(cfg)
+            transposed = True
         elif cfg.n & (cfg.n - 1) == 0:
             powers.append(cfg)
             pcuts.append(cuts)
@@ -328,10 +356,9 @@ def _row_plan(
             others.append(cfg)
             ocuts.append(cuts)
         else:
-            slow_horizontal.append(cfg)
-    if slow_horizontal or len(others) > _OTHER_MOST:
-        # The frame is transposed anyway (or these are many): the other widths go with it.
-        slow_horizontal, others, ocuts = slow_horizontal + others, [], []
+            transposed = True
+    if transposed or len(others) > _OTHER_MOST:
+        transposed, powers, others, pcuts, ocuts = True, [], [], [], []
     return RowPlan(
         vertical,
         _frozen(
@@ -344,8 +371,8 @@ def _row_plan(
             np.array([c.m for c in others], dtype=np.int64),
             np.array(ocuts, dtype=np.uint16).reshape(len(others), 2),
         ),
-        tuple(slow_vertical),
-        tuple(slow_horizontal),
+        wide_vertical,
+        transposed,
     )
 
 
@@ -355,41 +382,41 @@ def combined_edges(gray, configs, *, threshold_mode, seams, squared_cutoff, floa
     ``configs`` is a tuple of :class:`csm.Config`; ``squared_cutoff`` and
     ``float32_threshold`` are the reference's own, passed in so that both paths decide
     with one rule. The row pass (:func:`csm._rowpass.row_pass`) draws what it can
-    (:class:`RowPlan`); the transposed pass the rest, ORed together.
+    (:class:`RowPlan`); the transposed frame the rest, ORed together.
     """
     gray = np.ascontiguousarray(gray)  # the row pass reads pairs of pixels as one word
     rules = (threshold_mode, seams, squared_cutoff, float32_threshold)
     plan = _row_plan(configs, *gray.shape, threshold_mode, squared_cutoff, float32_threshold)
-    if plan.slow_vertical and plan.slow_horizontal:
-        # Both passes over the transposed frame are run anyway: every configuration
-        # in them costs less than a row pass on top (643 against 313 us on a mix).
-        return _transposed_edges(gray, configs, *rules).view(bool)
-    if plan.slow_horizontal:
-        out = _transposed_edges(gray, plan.slow_horizontal, *rules, vertical=False)
-    else:
-        out = np.empty(gray.shape, dtype=np.uint8)
-    row_pass(
-        gray, *plan.vertical, *plan.powers, *plan.others, seams, out, bool(plan.slow_horizontal)
-    )
-    if plan.slow_vertical:
-        _draw_edges(gray, plan.slow_vertical, 0, out, *rules)
+    if plan.transposed:
+        # The horizontal lines are the vertical lines of the transpose, drawn there and
+        # transposed back; the frame's own vertical lines are ORed over them.
+        horizontal = np.empty(gray.shape[::-1], dtype=np.uint8)
+        _lines(_transpose(gray), configs, 1, horizontal, False, *rules)
+        out = _transpose(horizontal)
+        _lines(gray, configs, 0, out, True, *rules)
+        return out.view(bool)
+    out = np.empty(gray.shape, dtype=np.uint8)
+    row_pass(gray, *plan.vertical, *plan.powers, *plan.others, seams, out)
+    if plan.wide_vertical:
+        _draw_edges(gray, plan.wide_vertical, 0, out, True, *rules)
     return out.view(bool)
 
 
-def _transposed_edges(
-    gray, configs, mode, seams, squared_cutoff, float32_threshold, *, vertical=True
-):
-    """The lines of ``configs`` through the transposed frame: the horizontal lines are
-    the vertical lines of the transpose, drawn there and transposed back; the vertical
-    lines (if ``vertical``) are then ORed in by a pass over the frame."""
-    rules = (mode, seams, squared_cutoff, float32_threshold)
-    frame_t = _transpose(gray)
-    horizontal = np.empty(frame_t.shape, dtype=np.uint8)
-    _draw_edges(frame_t, configs, 1, horizontal, *rules)
-    out = _transpose(horizontal)
-    if vertical:
-        _draw_edges(gray, configs, 0, out, *rules)
-    return out
+def _lines(frame, configs, axis, out, merge, mode, seams, squared_cutoff, float32_threshold):
+    """Write (``merge``: OR) the vertical lines of ``frame`` into ``out``, those of the
+    configurations' ``axis`` (1: ``frame`` is the transposed frame): 16-bit sums by
+    :func:`csm._rowpass.vertical_lines`, wider ones by :func:`_edge_lines`."""
+    height, width = frame.shape
+    if width == 1:  # no pair of columns, no line
+        if not merge:
+            out[:] = 0
+        return
+    arrays, wide = _column_plan(configs, axis, height, mode, squared_cutoff, float32_threshold)
+    if arrays[2].size:
+        vertical_lines(frame, out, *arrays, seams, merge)
+    if wide:
+        rules = (mode, seams, squared_cutoff, float32_threshold)
+        _draw_edges(frame, wide, axis, out, merge or arrays[2].size > 0, *rules)
 
 
 def _strength_map(frame, configs, axis, rms, seams, thresholds):

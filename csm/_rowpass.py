@@ -8,9 +8,9 @@ level of tile widths 2, 4, 8, ... is the pairwise sum of the level below, the wh
 row a step, so every size a configuration uses costs half the one below it. Their
 decisions are spread back over the tile's columns as words of repeated bytes.
 Other tile widths up to 15 (two of them at most) are summed by sliding windows of
-doubling widths (:func:`_other_widths`); wider or more go through :mod:`csm._kernel`'s
-transposed pass, which is faster for them, and so do these when the frame is
-transposed anyway.
+doubling widths (:func:`_other_widths`). Wider or more
+make :mod:`csm._kernel` draw every horizontal line as a vertical line of the
+transposed frame, with :func:`vertical_lines`, which is faster for them.
 
 Every loop is written for LLVM's vectoriser, and three things keep one scalar: a
 test inside it, an array handed to a helper (a reference count in and out per call:
@@ -30,7 +30,7 @@ from numba import njit
 from ._jit import JIT, LANES, add_saturated, band_starts, straddle_masks
 from ._jit import padded as padded_length
 
-__all__ = ["row_pass"]
+__all__ = ["row_pass", "vertical_lines"]
 
 _NEVER = np.uint16(65535)  # no uint16 sum exceeds it: a level no configuration uses
 _LOW = np.uint16(0xFF)
@@ -38,6 +38,8 @@ _EIGHT = np.uint16(8)
 _HALF = np.uint32(0xFFFF)
 _SIXTEEN = np.uint32(16)
 _LIMIT = np.uint32(65535)
+_KEEP = np.uint16(0xFFFF)  # ``sum & _KEEP`` keeps a band sum, ``& _DROP`` starts a new one
+_DROP = np.uint16(0)
 #: Byte-replicating words: ``v * word`` for v in {0, 1} has every byte equal to v.
 _WORD2 = np.uint16(0x0101)
 _WORD4 = np.uint32(0x01010101)
@@ -68,10 +70,8 @@ def _square(a, b):
 
 
 @njit(**JIT)
-def _horizontal_lines(
-    frame, frame16, out, out2, base, hlevel, hbands, hcuts, seams, merge, buffers
-):
-    """Write (``merge``: OR) every row's horizontal lines into ``out``; see row_pass.
+def _horizontal_lines(frame, frame16, out, out2, base, hlevel, hbands, hcuts, seams, buffers):
+    """Write every row's horizontal lines into ``out``; see row_pass.
 
     For each row pair: the sums of level ``base`` (0: one per column; 1, for an even
     width and no configuration one column wide: one per pair of columns), then each coarser level up to the coarsest a
@@ -102,9 +102,8 @@ def _horizontal_lines(
         for c in range(count):
             hrow[c] = 0 if hrow[c] == hbands[c] - 1 else hrow[c] + 1
         if coarsest < 0:
-            if not merge:
-                for j in range(width):
-                    out[i, j] = 0
+            for j in range(width):
+                out[i, j] = 0
             continue
         if base == 0:
             for j in range(width):
@@ -148,15 +147,13 @@ def _horizontal_lines(
                     total = _halves(x)
                     sums[level, k] = total
                     hits8[k] |= np.uint64(total > cutoff) * _WORD8
-            else:
-                per = factor >> 3
+            else:  # sums first (a loop that vectorises), then each word of 8 bytes
                 for k in range(full):
                     x = sums32[level - 1, k]
-                    total = _halves(x)
-                    sums[level, k] = total
-                    hit = np.uint64(total > cutoff) * _WORD8
-                    for t in range(k * per, (k + 1) * per):
-                        hits8[t] |= hit
+                    sums[level, k] = _halves(x)
+                shift = level - base - 3
+                for t in range(full << shift):
+                    hits8[t] |= np.uint64(sums[level, t >> shift] > cutoff) * _WORD8
             if tiles[level, 0] > full:  # the partial last tile, with its own cutoff
                 x = sums32[level - 1, full]
                 total = _halves(x)
@@ -165,17 +162,11 @@ def _horizontal_lines(
                 for t in range(full * factor, (full + 1) * factor):
                     hits[t] |= hit
         # The base level's decisions (_NEVER: no configuration there) with the coarser
-        # ones, written (merge: ORed) a pair of columns at a time when base is 1.
+        # ones, written a pair of columns at a time when base is 1.
         cutoff = cuts[base, 0]
-        if base == 1 and merge:
-            for k in range(width // 2):
-                out2[i, k] |= np.uint16(np.uint8(sums[1, k] > cutoff) | hits[k]) * _WORD2
-        elif base == 1:
+        if base == 1:
             for k in range(width // 2):
                 out2[i, k] = np.uint16(np.uint8(sums[1, k] > cutoff) | hits[k]) * _WORD2
-        elif merge:
-            for j in range(width):
-                out[i, j] |= np.uint8(sums[0, j] > cutoff) | hits[j]
         else:
             for j in range(width):
                 out[i, j] = np.uint8(sums[0, j] > cutoff) | hits[j]
@@ -295,8 +286,10 @@ def _other_widths(frame, out, gwidths, gbands, gcuts, seams):
 
 
 @njit(**JIT)
-def _vertical_lines(frame, out, vbands, vsources, vgroups, vcuts, others, seams):
-    """OR every configuration's vertical lines into ``out``; see row_pass.
+def vertical_lines(frame, out, vbands, vsources, vgroups, vcuts, others, seams, merge):
+    """Write (``merge``: OR) every configuration's vertical lines into ``out``; the
+    arrays as :func:`row_pass` takes them. ``csm._kernel`` also draws the horizontal
+    lines of configurations with these, as the vertical lines of the transposed frame.
 
     Each row's squared column differences go into the band sums of the groups built
     from rows; a band's end decides its configurations' lines into one row of
@@ -316,14 +309,38 @@ def _vertical_lines(frame, out, vbands, vsources, vgroups, vcuts, others, seams)
     acc = np.zeros((groups, padded), dtype=np.uint16)
     vrow = np.zeros(groups, dtype=np.int64)  # i % vbands[g], kept without division
     vband = np.zeros(groups, dtype=np.int64)  # i // vbands[g]
+    roots = np.zeros(max(groups, 1), dtype=np.int64)  # the groups summed from the rows
+    count_roots = 0
+    for g in range(groups):
+        if vsources[g] < 0:
+            roots[count_roots] = g
+            count_roots += 1
     for i in range(height):
+        # Each row's squares into the roots' band sums, two roots a loop (one square
+        # for both). The first row of a band drops the sums before it: ``& _DROP`` in
+        # that row's loop (the mask costs more than the test it saves in other rows).
+        for k in range(0, count_roots - 1, 2):
+            g0, g1 = roots[k], roots[k + 1]
+            if vrow[g0] and vrow[g1]:
+                for j in range(width - 1):
+                    square = _square(frame[i, j + 1], frame[i, j])
+                    acc[g0, j] = add_saturated(acc[g0, j], square)
+                    acc[g1, j] = add_saturated(acc[g1, j], square)
+            else:
+                keep0 = _KEEP if vrow[g0] else _DROP
+                keep1 = _KEEP if vrow[g1] else _DROP
+                for j in range(width - 1):
+                    square = _square(frame[i, j + 1], frame[i, j])
+                    acc[g0, j] = add_saturated(np.uint16(acc[g0, j] & keep0), square)
+                    acc[g1, j] = add_saturated(np.uint16(acc[g1, j] & keep1), square)
+        g0 = roots[max(count_roots - 1, 0)]  # the odd root out, if any
+        if count_roots % 2 and vrow[g0]:
+            for j in range(width - 1):
+                acc[g0, j] = add_saturated(acc[g0, j], _square(frame[i, j + 1], frame[i, j]))
+        elif count_roots % 2:
+            for j in range(width - 1):
+                acc[g0, j] = _square(frame[i, j + 1], frame[i, j])
         for g in range(groups):
-            if vsources[g] < 0 and vrow[g] == 0:
-                for j in range(width - 1):
-                    acc[g, j] = _square(frame[i, j + 1], frame[i, j])
-            elif vsources[g] < 0:
-                for j in range(width - 1):
-                    acc[g, j] = add_saturated(acc[g, j], _square(frame[i, j + 1], frame[i, j]))
             if vrow[g] != vbands[g] - 1 and i != height - 1:
                 continue
             partial = vrow[g] != vbands[g] - 1
@@ -362,8 +379,12 @@ def _vertical_lines(frame, out, vbands, vsources, vgroups, vcuts, others, seams)
             r1 = starts[min(g + 1, groups - 1)] + vband[min(g + 1, groups - 1)]
             r2 = starts[min(g + 2, groups - 1)] + vband[min(g + 2, groups - 1)]
             r3 = starts[min(g + 3, groups - 1)] + vband[min(g + 3, groups - 1)]
-            for j in range(width):
-                out[r, j] |= (vhits[r0, j] | vhits[r1, j]) | (vhits[r2, j] | vhits[r3, j])
+            if g == 0 and not merge:
+                for j in range(width):
+                    out[r, j] = (vhits[r0, j] | vhits[r1, j]) | (vhits[r2, j] | vhits[r3, j])
+            else:
+                for j in range(width):
+                    out[r, j] |= (vhits[r0, j] | vhits[r1, j]) | (vhits[r2, j] | vhits[r3, j])
         for g in range(groups):
             if vrow[g] == vbands[g] - 1:
                 vrow[g] = 0
@@ -388,7 +409,6 @@ def row_pass(
     gcuts,
     seams,
     out,
-    merge,
 ):
     """Draw CSM's lines into ``out`` (uint8, the frame's shape, 1 on a line).
 
@@ -399,9 +419,7 @@ def row_pass(
     width (seams). Horizontal lines of the configurations of power-of-two tile widths:
     ``hlevel[c]`` = log2(n), ``hbands[c]`` its tile height (seams), ``hcuts[c]`` its
     cutoffs (full tile, partial last tile). Horizontal lines of other tile widths:
-    ``gwidths``, ``gbands``, ``gcuts`` the same (:func:`_other_widths`). ``merge``: OR
-    into what ``out`` holds (other configurations' horizontal lines) rather than
-    overwrite it.
+    ``gwidths``, ``gbands``, ``gcuts`` the same (:func:`_other_widths`).
     """
     height, width = frame.shape
     levels = 1
@@ -436,8 +454,8 @@ def row_pass(
         frame16, out2 = frame.view(np.uint16), out.view(np.uint16)
     else:  # base 0: nothing is read or written as pairs of columns
         frame16 = out2 = np.zeros((height, 0), dtype=np.uint16)
-    _horizontal_lines(frame, frame16, out, out2, base, hlevel, hbands, hcuts, seams, merge, buffers)
+    _horizontal_lines(frame, frame16, out, out2, base, hlevel, hbands, hcuts, seams, buffers)
     if gwidths.shape[0] > 0:
         _other_widths(frame, out, gwidths, gbands, gcuts, seams)
     if width > 1:
-        _vertical_lines(frame, out, vbands, vsources, vgroups, vcuts, vwidths, seams)
+        vertical_lines(frame, out, vbands, vsources, vgroups, vcuts, vwidths, seams, True)

@@ -151,17 +151,25 @@ class TestRowPass:
         np.testing.assert_array_equal(plan.powers[0], [1, 4, 0])  # log2 of the powers of two
         np.testing.assert_array_equal(plan.others[0], [3, 15])  # summed along the rows too
         np.testing.assert_array_equal(plan.others[1], [3, 5])
-        assert plan.slow_horizontal == plan.slow_vertical == ()
+        assert plan.wide_vertical == () and not plan.transposed
         np.testing.assert_array_equal(plan.vertical[4], widths)  # the tile widths (seams)
         # 16 columns and more (not a power of two), or wider than the frame, or needing
-        # wide sums, or a third other width: transposed, and the other widths with them.
+        # wide sums, or a third other width: every horizontal line through the
+        # transposed frame, as its vertical lines (wide sums there by _edge_lines).
         extras = (Config(2, 17, 60.0), Config(2, 80, 60.0), Config(2, 4, 300.0))
         for extra in (*extras, Config(2, 5, 60.0)):
             plan = _kernel._row_plan(
                 (*configs, extra), 48, 70, "raw", _squared_cutoff, float32_threshold
             )
-            assert set(plan.slow_horizontal) == {extra, configs[2], configs[4]}
-            assert plan.others[0].size == 0
+            assert plan.transposed
+            assert plan.powers[0].size == plan.others[0].size == 0
+            arrays, wide = _kernel._column_plan(
+                (*configs, extra), 1, 70, "raw", _squared_cutoff, float32_threshold
+            )
+            assert wide == ((extra,) if extra.threshold >= 256 else ())
+            np.testing.assert_array_equal(
+                arrays[4], [c.m for c in (*configs, extra) if c not in wide]
+            )
 
     def test_band_sums_built_from_divisors(self):
         # Heights 16, 8, 4 from 2 (each from the largest smaller divisor), 6 from 3, an
@@ -204,8 +212,8 @@ class TestRowPass:
                 _squared_cutoff,
                 float32_threshold,
             )
-            assert not plan.slow_vertical
-            assert bool(plan.slow_horizontal) == transposed
+            assert not plan.wide_vertical
+            assert plan.transposed == transposed
             for seams in (False, True):
                 assert_same(img, configs, mode=mode, seams=seams)
 
@@ -222,9 +230,25 @@ class TestRowPass:
                 _squared_cutoff,
                 float32_threshold,
             )
-            assert not (plan.slow_vertical or plan.slow_horizontal)
+            assert not (plan.wide_vertical or plan.transposed)
             for seams in (False, True):
                 assert_same(frame, configs, seams=seams)
+
+    def test_the_default_preset_on_the_bench_frames(self):
+        # 29 x 32 + 32 x 29: 29 columns take the transposed frame, where two band
+        # heights of roots share a loop (both directions), as do the frame's.
+        from baselines.csm_detector import load_preset
+        from benchmarks.timing import FRAMES, bench_frame
+
+        preset = load_preset("paper-ga")
+        configs = tuple(preset["configs"])
+        plan = _kernel._row_plan(configs, 480, 640, "raw", _squared_cutoff, float32_threshold)
+        assert plan.transposed and not plan.wide_vertical
+        np.testing.assert_array_equal(plan.vertical[1], [-1, -1])  # both from the rows
+        for frame in FRAMES:
+            image = bench_frame("640x480", frame)
+            for seams in (False, True):
+                assert_same(image, configs, mode=preset["threshold_mode"], seams=seams)
 
     @pytest.mark.parametrize(
         "extra, vertical, horizontal",
@@ -240,8 +264,8 @@ class TestRowPass:
         plan = _kernel._row_plan(
             tuple(map(Config.coerce, configs)), 40, 70, "rms", _squared_cutoff, float32_threshold
         )
-        assert plan.slow_vertical == ((Config.coerce(extra),) if vertical else ())
-        assert plan.slow_horizontal == ((Config.coerce(extra),) if horizontal else ())
+        assert plan.wide_vertical == ((Config.coerce(extra),) if vertical else ())
+        assert plan.transposed == horizontal
         for seams in (False, True):
             assert_same(img, configs, mode="rms", seams=seams)
 
