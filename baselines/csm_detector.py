@@ -18,9 +18,10 @@ import numpy as np
 import csm
 from bench_common.checks import check_number
 from bench_common.naming import unknown_name_error
+from csm.optimize import DEFAULT_BOUNDS
 from csm.submatrix import check_block, check_threshold, float32_threshold
 
-from .registry import Detector, register, spread_settings
+from .registry import Detector, hammersley, register, spread_settings
 
 __all__ = ["DEFAULT_PRESET", "CombinedSubmatrix", "Submatrix", "load_preset", "preset_names"]
 
@@ -106,10 +107,9 @@ class CombinedSubmatrix(Detector):
         "on 15 clean synthetic scenes that no profile evaluates (preset paper-ga)"
     )
 
-    #: The (m x n + n x m) pairs the tuning space adds after the detector's own
-    #: configurations, in this order: long thin tiles (noise averaged along the line),
-    #: then squarer ones.
-    TUNE_PAIRS = ((2, 16), (4, 8), (2, 6), (8, 16))
+    #: The tuning space's contrast range: a pair's threshold, in gray levels per pixel
+    #: of the block's longer side (geometric between the two).
+    TUNE_CONTRAST = (10.0, 160.0)
 
     def __init__(
         self,
@@ -158,6 +158,17 @@ class CombinedSubmatrix(Detector):
         # Every threshold multiplied by threshold_scale: the tuned protocol's knob.
         self._configs = [csm.Config(c.m, c.n, c.threshold * threshold_scale) for c in configs]
 
+    @classmethod
+    def default_params(cls) -> dict:
+        # configs, threshold_mode and seams default to the preset's.
+        preset = load_preset(DEFAULT_PRESET)
+        return {
+            "configs": [c.to_dict() for c in preset["configs"]],
+            "threshold_mode": preset["threshold_mode"],
+            "seams": preset["seams"],
+            "threshold_scale": 1.0,
+        }
+
     def detect(self, image):
         return csm.combined_edges(
             image,
@@ -170,29 +181,33 @@ class CombinedSubmatrix(Detector):
     def tune_space(self, budget: int) -> list[dict]:
         """Block sizes and thresholds together: ``budget`` settings, this detector's first.
 
-        The other ``budget - 1`` are split as evenly as possible over ``k`` families,
-        ``k = round(sqrt((budget - 1) / 2))`` (at most 1 + len(:attr:`TUNE_PAIRS`)):
-        this detector's configurations with ``threshold_scale`` geometric in [1/8, 2],
-        then the pairs of :attr:`TUNE_PAIRS` in order, each ``m x n + n x m`` with one
-        threshold, geometric from 10 to 160 gray levels per pixel of the longer side
-        (times ``sqrt(max(m, n))`` in raw mode). Budget 24: 8 scales and 8 and 7
-        thresholds of 2x16 and 4x8; budget 12: 6 scales and 5 thresholds of 2x16.
+        The other ``budget - 1`` are one joint low-discrepancy sample of ``(m, n,
+        threshold)``, the 3-D Hammersley set (:func:`baselines.registry.hammersley`):
+        each a symmetric pair ``m x n + n x m`` (one configuration when ``m == n``)
+        sharing one threshold; ``m`` and ``n`` integers uniform over the GA's bounds
+        (:data:`csm.optimize.DEFAULT_BOUNDS`, 2 to 32 for either mode); the threshold
+        geometric over :attr:`TUNE_CONTRAST` (10 to 160 gray levels per pixel), times
+        ``sqrt(max(m, n))`` in raw mode. ``threshold_mode`` and ``seams`` stay this
+        detector's. The same budget gives the same settings.
         """
         own = {"configs": self.params["configs"], "threshold_scale": self.params["threshold_scale"]}
+        mode = self.params["threshold_mode"]
+        bounds = DEFAULT_BOUNDS[mode]
+        low, high = self.TUNE_CONTRAST
+
+        def side(u, key):
+            lo, hi = bounds[key]
+            return min(hi, lo + int(u * (hi - lo + 1)))
 
         def grid(count):
-            families = min(1 + len(self.TUNE_PAIRS), max(1, round(np.sqrt(count / 2))))
-            sizes = [count // families + (j < count % families) for j in range(families)]
-            settings = [
-                {"configs": self.params["configs"], "threshold_scale": float(v)}
-                for v in np.round(np.geomspace(0.125, 2.0, sizes[0]), 4)
-            ]
-            for (m, n), size in zip(self.TUNE_PAIRS, sizes[1:]):
-                unit = 1.0 if self.params["threshold_mode"] == "rms" else np.sqrt(max(m, n))
-                for step in np.geomspace(10.0, 160.0, size):
-                    t = float(np.round(step * unit, 3))
-                    configs = [{"m": m, "n": n, "threshold": t}, {"m": n, "n": m, "threshold": t}]
-                    settings.append({"configs": configs, "threshold_scale": 1.0})
+            settings = []
+            for u, v, w in hammersley(count, dims=3):
+                m, n = side(u, "m"), side(v, "n")
+                unit = 1.0 if mode == "rms" else np.sqrt(max(m, n))
+                t = float(np.round(low * (high / low) ** w * unit, 3))
+                blocks = [(m, n)] if m == n else [(m, n), (n, m)]
+                configs = [{"m": a, "n": b, "threshold": t} for a, b in blocks]
+                settings.append({"configs": configs, "threshold_scale": 1.0})
             return settings
 
         return spread_settings(own, grid, budget)
@@ -284,6 +299,12 @@ class Submatrix(Detector):
         super().__init__(
             block=list(block), threshold=threshold, threshold_mode=threshold_mode, seams=seams
         )
+
+    @classmethod
+    def default_params(cls) -> dict:
+        # block, threshold and seams default to the preset search's best single one.
+        default = _sm_default()
+        return {**default, "block": list(default["block"]), "threshold_mode": "raw"}
 
     def detect(self, image):
         return self.strength(image) > float32_threshold(self.params["threshold"])

@@ -7,6 +7,8 @@ call :meth:`Detector.detect` (a one-pixel-wide boolean contour map) or
 
 from __future__ import annotations
 
+import inspect
+import json
 from abc import ABC, abstractmethod
 from collections.abc import Callable
 
@@ -94,6 +96,35 @@ class Detector(ABC):
         """Whether :meth:`tune_space` gives settings (the class overrides it)."""
         return type(self).tune_space is not Detector.tune_space
 
+    @classmethod
+    def default_params(cls) -> dict:
+        """The parameters the constructor's signature gives by default.
+
+        A default of None (resolved at construction, e.g. from a preset) is left out;
+        a class whose defaults are resolved so overrides this.
+        """
+        return {
+            name: p.default
+            for name, p in inspect.signature(cls.__init__).parameters.items()
+            if p.kind is p.KEYWORD_ONLY and p.default is not p.empty and p.default is not None
+        }
+
+    def defaults_text(self) -> str:
+        """:attr:`defaults_chosen`, then the parameters this detector sets otherwise.
+
+        ``"MATLAB ...; nothing tuned; set otherwise: thinning=false"``: the text of the
+        report's Methods table follows the row's parameters, not only the class's.
+        """
+        defaults = {k: _canonical(v) for k, v in self.default_params().items()}
+        changed = [
+            f"{key}={json.dumps(_canonical(value))}"
+            for key, value in self.params.items()
+            if key in defaults and _canonical(value) != defaults[key]
+        ]
+        if not changed:
+            return self.defaults_chosen
+        return f"{self.defaults_chosen}; set otherwise: {', '.join(changed)}"
+
     def with_params(self, setting: dict) -> Detector:
         """A detector of this class with :attr:`params` overridden by ``setting``."""
         return type(self)(**{**self.params, **setting})
@@ -136,20 +167,37 @@ def spread_settings(own: dict, grid: Callable[[int], list[dict]], budget: int) -
     raise ValueError(f"Invalid budget. The grid has too few distinct points. Got: {budget!r}")
 
 
-def hammersley(count: int) -> np.ndarray:
-    """The 2-D Hammersley set of ``count`` points in [0, 1)^2, shape (count, 2).
+#: Bases of the Hammersley set's radical inverses, one per dimension after the first.
+_PRIMES = (2, 3, 5, 7, 11, 13)
 
-    Column 0 is ``(i + 0.5) / count``, column 1 the base-2 radical inverse of ``i``: a
-    deterministic low-discrepancy set of any size, for a budget over two parameters.
+
+def hammersley(count: int, *, dims: int = 2) -> np.ndarray:
+    """The Hammersley set of ``count`` points in [0, 1)^dims, shape (count, dims).
+
+    Column 0 is ``(i + 0.5) / count``, column ``j >= 1`` the radical inverse of ``i`` in
+    the ``j``-th prime (2, 3, 5, ...): a deterministic low-discrepancy set of any size,
+    for a budget over ``dims`` parameters at once.
     """
+    if isinstance(dims, bool) or not isinstance(dims, int) or not 1 <= dims <= len(_PRIMES) + 1:
+        raise ValueError(
+            f"Invalid dims. Should be an integer in [1, {len(_PRIMES) + 1}]. Got: {dims!r}"
+        )
     index = np.arange(count)
-    inverse = np.zeros(count)
-    digits, scale = index.copy(), 0.5
-    while digits.any():
-        inverse += (digits & 1) * scale
-        digits >>= 1
-        scale /= 2
-    return np.column_stack([(index + 0.5) / max(count, 1), inverse])
+    columns = [(index + 0.5) / max(count, 1)]
+    for base in _PRIMES[: dims - 1]:
+        inverse = np.zeros(count)
+        digits, scale = index.copy(), 1.0 / base
+        while digits.any():
+            inverse += (digits % base) * scale
+            digits //= base
+            scale /= base
+        columns.append(inverse)
+    return np.column_stack(columns)
+
+
+def _canonical(value):
+    """A parameter as JSON would give it back (tuples as lists, numpy scalars as Python)."""
+    return json.loads(json.dumps(_jsonable(value)))
 
 
 def _jsonable(value):

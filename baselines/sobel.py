@@ -105,8 +105,8 @@ class SobelDetector(Detector):
     """
 
     defaults_chosen = (
-        "MATLAB edge(I, 'sobel')'s documented default: threshold 2 x sqrt(mean of the squared "
-        "gradient), thinning on; nothing tuned"
+        "MATLAB edge(I, 'sobel')'s documented defaults: threshold 2 x sqrt(mean of the "
+        "squared gradient), thinning; nothing tuned"
     )
 
     def __init__(self, *, threshold="matlab", fraction=_DEFAULT_FRACTION, thinning=True):

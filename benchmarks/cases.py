@@ -5,20 +5,89 @@ A case is everything that determines one scene: its group, shape, scene paramete
 default leaves the cache keys of earlier runs as they were), degradation and seed.
 ``build_cases`` expands a profile's grid in a fixed order, so a run's table has the
 same rows in the same order whoever computes them.
+
+A degradation of a profile is either an image degradation (:data:`synthetic.DEGRADATIONS`,
+the ground truth unchanged) or a scene degradation (:data:`SCENE_DEGRADATIONS`): a scene
+parameter that moves the geometry, so the ground truth moves with it, exactly.
 """
 
 from __future__ import annotations
 
+import types
 import zlib
 from dataclasses import asdict, dataclass, field
 
 import numpy as np
 
 import synthetic
+from synthetic.obstacles import OBSTACLES
+from synthetic.street import MAX_SKEW
 
 from .profiles import Profile
 
-__all__ = ["Case", "build_cases", "render_case"]
+__all__ = [
+    "SCENE_DEGRADATIONS",
+    "Case",
+    "SceneDegradation",
+    "build_cases",
+    "degradation_spec",
+    "render_case",
+]
+
+
+@dataclass(frozen=True)
+class SceneDegradation:
+    """A degradation that is a scene parameter of the same name: it moves the geometry.
+
+    Attributes
+    ----------
+    name : str
+        The profile's key and the scene parameter (``make_scene(shape, **{name: level})``).
+    unit : str
+        What a level measures.
+    maximum : float
+        The largest level (levels are in ``[0, maximum]``; 0 is the clean scene).
+    description : str
+        One line for reports.
+    shapes : tuple of str
+        The scenes that take the parameter.
+    """
+
+    name: str
+    unit: str
+    maximum: float
+    description: str
+    shapes: tuple[str, ...]
+
+
+#: Every scene degradation by name (read-only).
+SCENE_DEGRADATIONS = types.MappingProxyType(
+    {
+        "rolling_shutter": SceneDegradation(
+            "rolling_shutter",
+            "pixels (skew of the image centre from the first row to the last)",
+            MAX_SKEW,
+            "Rolling-shutter skew: the camera turns right during the readout, so each row "
+            "sees the scene from its own camera; the geometry bends and the ground truth "
+            "with it (synthetic.street.make_street's rolling_shutter).",
+            tuple(OBSTACLES),
+        ),
+    }
+)
+
+
+def degradation_spec(kind: str) -> dict:
+    """What metadata.json records of a degradation of a profile: ``unit``, ``range``
+    (``[0, maximum]``, maximum None for no bound), ``description`` and
+    ``moves_geometry`` (a scene degradation: the ground truth moves with it)."""
+    scene = SCENE_DEGRADATIONS.get(kind)
+    spec = scene or synthetic.DEGRADATIONS[kind]
+    return {
+        "unit": spec.unit,
+        "range": [0, spec.maximum],
+        "description": spec.description,
+        "moves_geometry": scene is not None,
+    }
 
 
 @dataclass(frozen=True)
@@ -86,9 +155,16 @@ def build_cases(profile: Profile, *, role: str = "eval") -> list[Case]:
 
 
 def render_case(case: Case):
-    """The scene of ``case`` and its degraded image: ``(scene, image)``."""
-    scene = synthetic.make_scene(case.shape, size=case.size, seed=case.seed, **case.scene_params)
-    if case.degradation == "none" or case.level == 0:
+    """The scene of ``case`` and its degraded image: ``(scene, image)``.
+
+    A scene degradation (:data:`SCENE_DEGRADATIONS`) is the scene parameter of its name
+    at the case's level: the scene's image and its ground truth both carry it.
+    """
+    params = dict(case.scene_params)
+    if case.degradation in SCENE_DEGRADATIONS:
+        params[case.degradation] = case.level
+    scene = synthetic.make_scene(case.shape, size=case.size, seed=case.seed, **params)
+    if case.degradation in ("none", *SCENE_DEGRADATIONS) or case.level == 0:
         return scene, scene.image
     image = synthetic.degrade(
         scene.image, case.degradation, case.level, seed=case.degradation_seed()

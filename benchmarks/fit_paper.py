@@ -6,12 +6,15 @@ pixel for pixel, on the three shapes under every condition of a grid (ground-tru
 contour definition x image size x Gaussian noise sigma x Sobel thinning), each value the
 mean over the grid's seeds, and counts how many of the paper's 12 Sobel and Canny
 precision and recall values each condition reproduces within the tolerance. Under the
-best condition it then searches CSM's block sizes and threshold for the setting closest
-to the paper's CSM rows.
+best condition it then searches CSM's block sizes and threshold for the setting that
+reproduces most of the paper's CSM values.
 
 Ranking rule (conditions and CSM settings alike): most values within the tolerance,
 then the smallest sum of absolute errors over the values compared, then the first in
-grid order.
+grid order. Beside that count K, a stricter one is reported (not ranked on): the values
+also within ``relative_tolerance`` of the paper's value, relative to it, since an
+absolute tolerance says little about a paper value smaller than itself (the paper's
+Canny precisions of 0.0034 to 0.0065).
 
 The grid is a TOML file (:func:`load_grid`), shipped as ``benchmarks/grids/paper.toml``
 (the default) and ``small.toml``::
@@ -22,6 +25,7 @@ The grid is a TOML file (:func:`load_grid`), shipped as ``benchmarks/grids/paper
     sobel_thinning = [true, false]
     seeds = [0, 1, 2]                 # scene seeds; the mean over them is compared
     tolerance = 0.01                  # |ours - paper| <= tolerance counts as reproduced
+    relative_tolerance = 0.25         # the strict count: also |ours - paper| <= 0.25 paper
     [csm]
     budget = 300                      # settings evaluated by the seeded random search
     configs = 2                       # (m, n, threshold) configurations per setting
@@ -69,7 +73,16 @@ METRICS = ("precision", "recall")
 CONDITION_KEYS = ("contour", "size", "noise_sigma", "sobel_thinning")
 NOISE = "gaussian_noise"
 
-_TOP_KEYS = {"contours", "sizes", "noise_sigmas", "sobel_thinning", "seeds", "tolerance", "csm"}
+_TOP_KEYS = {
+    "contours",
+    "sizes",
+    "noise_sigmas",
+    "sobel_thinning",
+    "seeds",
+    "tolerance",
+    "relative_tolerance",
+    "csm",
+}
 _CSM_KEYS = {"budget", "configs", "seed"}
 #: Largest image side of a grid: a 4096 x 4096 scene already takes seconds per detector.
 MAX_SIDE = 4096
@@ -86,6 +99,7 @@ class Grid:
     sobel_thinning: tuple[bool, ...]
     seeds: tuple[int, ...]
     tolerance: float
+    relative_tolerance: float
     csm_budget: int
     csm_configs: int
     csm_seed: int
@@ -109,6 +123,7 @@ class Grid:
             "sobel_thinning": list(self.sobel_thinning),
             "seeds": list(self.seeds),
             "tolerance": self.tolerance,
+            "relative_tolerance": self.relative_tolerance,
             "csm": {"budget": self.csm_budget, "configs": self.csm_configs, "seed": self.csm_seed},
             "source": self.source,
         }
@@ -138,6 +153,13 @@ def _int(value, key: str, source: str, low: int, high: int) -> int:
     if isinstance(value, bool) or not isinstance(value, int) or not low <= value <= high:
         raise _fail(source, f"{key!r} should hold integers in [{low}, {high}]. Got: {value!r}")
     return value
+
+
+def _positive(value, key: str, source: str) -> float:
+    try:
+        return float(check_number(value, name=key, positive=True))
+    except ValueError:
+        raise _fail(source, f"{key!r} should be a number > 0. Got: {value!r}") from None
 
 
 def _read(grid) -> tuple[str, str]:
@@ -205,11 +227,10 @@ def load_grid(grid="paper") -> Grid:
             raise _fail(source, f"'sobel_thinning' should hold true or false. Got: {value!r}")
         return value
 
-    tolerance = data.get("tolerance", 0.01)
-    try:
-        tolerance = check_number(tolerance, name="tolerance", positive=True)
-    except ValueError:
-        raise _fail(source, f"'tolerance' should be a number > 0. Got: {tolerance!r}") from None
+    tolerance, relative = (
+        _positive(data.get(key, default), key, source)
+        for key, default in (("tolerance", 0.01), ("relative_tolerance", 0.25))
+    )
     csm_table = data.get("csm", {})
     if not isinstance(csm_table, dict):
         raise _fail(source, f"'csm' should be a table. Got: {csm_table!r}")
@@ -220,7 +241,8 @@ def load_grid(grid="paper") -> Grid:
         noise_sigmas=_list(data, "noise_sigmas", source, sigma),
         sobel_thinning=_list(data, "sobel_thinning", source, flag),
         seeds=_list(data, "seeds", source, lambda v: _int(v, "seeds", source, 0, 2**32 - 1)),
-        tolerance=float(tolerance),
+        tolerance=tolerance,
+        relative_tolerance=relative,
         csm_budget=_int(csm_table.get("budget", 300), "csm.budget", source, 1, MAX_BUDGET),
         csm_configs=_int(csm_table.get("configs", 2), "csm.configs", source, 1, 8),
         csm_seed=_int(csm_table.get("seed", 0), "csm.seed", source, 0, 2**32 - 1),
@@ -299,8 +321,12 @@ def _score_scene(task) -> dict:
 # ---------------------------------------------------------------------------- scoring
 
 
-def _cells(values: dict, target: dict, methods, tolerance: float) -> list[dict]:
-    """Ours against the paper, one row per (shape, method, metric) of ``target``."""
+def _cells(values: dict, target: dict, methods, grid: Grid) -> list[dict]:
+    """Ours against the paper, one row per (shape, method, metric) of ``target``.
+
+    ``within``: ``|ours - paper| <= grid.tolerance``; ``within_relative``: that and
+    ``|ours - paper| <= grid.relative_tolerance * |paper|``.
+    """
     cells = []
     for shape in SHAPES:
         for method in methods:
@@ -316,14 +342,28 @@ def _cells(values: dict, target: dict, methods, tolerance: float) -> list[dict]:
                         "ours": ours,
                         "paper": paper,
                         "abs_error": error,
-                        "within": bool(error <= tolerance),
+                        "within": bool(error <= grid.tolerance),
+                        "within_relative": bool(
+                            error <= grid.tolerance
+                            and error <= grid.relative_tolerance * abs(paper)
+                        ),
                     }
                 )
     return cells
 
 
-def _summary(cells: list[dict]) -> tuple[int, float]:
-    return sum(c["within"] for c in cells), float(sum(c["abs_error"] for c in cells))
+def _summary(cells: list[dict]) -> dict:
+    """``reproduced`` (K), ``reproduced_strict`` (of those, also within the relative
+    tolerance) and ``abs_error_sum`` of some cells."""
+    return {
+        "reproduced": sum(c["within"] for c in cells),
+        "reproduced_strict": sum(c["within_relative"] for c in cells),
+        "abs_error_sum": float(sum(c["abs_error"] for c in cells)),
+    }
+
+
+def _rank(summary: dict, index: int) -> tuple:
+    return rank_key(summary["reproduced"], summary["abs_error_sum"], index)
 
 
 def _check_target(target, methods) -> None:
@@ -359,11 +399,10 @@ def _condition_rows(grid: Grid, scored: dict, target: dict) -> list[dict]:
                 )
                 for method, key in (("sobel", sobel), ("canny", "canny"))
             }
-        cells = _cells(values, target, METHODS, grid.tolerance)
-        reproduced, error = _summary(cells)
+        cells = _cells(values, target, METHODS, grid)
         row = {"index": index, **cond}
         row.update({f"{c['shape']}_{c['method']}_{c['metric']}": c["ours"] for c in cells})
-        row.update(reproduced=reproduced, abs_error_sum=error)
+        row.update(_summary(cells))
         rows.append({"row": row, "cells": cells, "condition": cond})
     return rows
 
@@ -421,8 +460,7 @@ def _csm_search(grid: Grid, score, progress: bool) -> list[tuple]:
     ) as bar:
         while batch:
             for setting, cells in zip(batch, score(batch), strict=True):
-                reproduced, error = _summary(cells)
-                tried.append((rank_key(reproduced, error, len(tried)), setting, cells))
+                tried.append((_rank(_summary(cells), len(tried)), setting, cells))
             bar.update(len(batch))
             parents = [t[1] for t in sorted(tried, key=lambda t: t[0])[:PARENTS]]
             count = min(ROUND, grid.csm_budget - len(tried))
@@ -465,24 +503,30 @@ def _fit_csm(grid: Grid, condition: dict, target: dict, executor, progress: bool
 
     def score(settings):
         values = executor.map(_score_csm, [(setting, *where) for setting in settings])
-        return [_cells(v, target, ("csm",), grid.tolerance) for v in values]
+        return [_cells(v, target, ("csm",), grid) for v in values]
 
-    key, setting, cells = min(_csm_search(grid, score, progress), key=lambda t: t[0])
-    reproduced, error = _summary(cells)
+    import baselines
+
+    _, setting, cells = min(_csm_search(grid, score, progress), key=lambda t: t[0])
+    params = baselines.get("csm", configs=[list(c) for c in setting]).params
     return {
         "search": f"seeded search over csm.optimize.DEFAULT_BOUNDS['raw'] (the GA's ranges): "
         f"half the budget random settings, then rounds of {ROUND} perturbations of the "
         f"{PARENTS} best, each of one gene (a side +-1 to +-{STEP}, or the threshold "
         f"x exp(N(0, {SPREAD})))",
         "bounds": {k: list(v) for k, v in DEFAULT_BOUNDS["raw"].items()},
+        "threshold_mode": params["threshold_mode"],
+        "seams": params["seams"],
+        "size": condition["size"],
+        "rule": "most values within the tolerance, then the smallest sum of absolute "
+        "errors, then the first tried",
         "budget": grid.csm_budget,
         "configs_per_setting": grid.csm_configs,
         "seed": grid.csm_seed,
         "best": {
             "configs": [list(c) for c in setting],
-            "reproduced": reproduced,
+            **_summary(cells),
             "cells_compared": len(cells),
-            "abs_error_sum": error,
             "cells": cells,
         },
     }
@@ -512,10 +556,12 @@ def fit_paper(grid: Grid, target: dict, *, executor=None, progress: bool = False
     -------
     dict
         ``rows`` (one per condition, in grid order: the condition, each compared value,
-        ``reproduced`` and ``abs_error_sum``), ``best`` (the condition ranked first, its
-        cells of ours against the paper, ``reproduced`` of ``cells_compared``), ``rule``,
-        ``tolerance``, ``grid`` and ``csm`` (the CSM fit under the best condition, or
-        None).
+        ``reproduced``, ``reproduced_strict`` and ``abs_error_sum``), ``best`` (the
+        condition ranked first, its cells of ours against the paper, ``reproduced`` and
+        ``reproduced_strict`` of ``cells_compared``), ``rule``, ``tolerance``,
+        ``relative_tolerance``, ``strict_rule``, ``grid`` and ``csm`` (the CSM fit under
+        the best condition, with the same counts, its bounds, ``seams``,
+        ``threshold_mode`` and image ``size``; or None).
     """
     from tqdm.auto import tqdm
 
@@ -538,12 +584,7 @@ def fit_paper(grid: Grid, target: dict, *, executor=None, progress: bool = False
             scored[(shape, size, sigma, seed)] = result
             bar.update(1)
     rows = _condition_rows(grid, scored, target)
-    best = min(
-        rows,
-        key=lambda r: rank_key(
-            r["row"]["reproduced"], r["row"]["abs_error_sum"], r["row"]["index"]
-        ),
-    )
+    best = min(rows, key=lambda r: _rank(r["row"], r["row"]["index"]))
     has_csm = all("csm" in target.get(shape, {}) for shape in SHAPES)
     if has_csm:
         _check_target(target, ("csm",))
@@ -551,14 +592,16 @@ def fit_paper(grid: Grid, target: dict, *, executor=None, progress: bool = False
         "rule": "most values within the tolerance, then the smallest sum of absolute errors, "
         "then the first in grid order",
         "tolerance": grid.tolerance,
+        "relative_tolerance": grid.relative_tolerance,
+        "strict_rule": f"within {grid.tolerance:g} and within "
+        f"{100 * grid.relative_tolerance:g}% of the paper's value",
         "grid": grid.to_dict(),
         "rows": [r["row"] for r in rows],
         "best": {
             "conditions": best["condition"],
             "label": condition_label(best["condition"]),
-            "reproduced": best["row"]["reproduced"],
+            **_summary(best["cells"]),
             "cells_compared": len(best["cells"]),
-            "abs_error_sum": best["row"]["abs_error_sum"],
             "cells": best["cells"],
         },
         "csm": _fit_csm(grid, best["condition"], target, executor, progress) if has_csm else None,

@@ -1,7 +1,8 @@
 """Benchmark profiles: the grid of a run, read from a TOML file.
 
 A profile names the methods, the scenes, the degradations and the seeds. The shipped
-profiles are ``quick`` (CI, a few minutes) and ``full`` (the numbers worth quoting);
+profiles are ``quick`` (CI, a few minutes), ``full`` (the numbers worth quoting) and
+``wearable`` (the street obstacles under body-camera conditions, and walks);
 ``csm-bench run --profile PATH.toml`` takes any file of the same form. Every key is
 checked: an unknown or mistyped key is an error naming the key and the file.
 
@@ -26,7 +27,9 @@ Format::
     shapes = ["rectangle", "triangle", "circle"]
     params = {}                    # fixed scene parameters
     sweep = { rotation = [0, 15] } # optional: one scene parameter swept
-    degradations = { gaussian_noise = [0, 10, 20], blur = [1, 2] }
+    degradations = { gaussian_noise = [0, 10, 20], blur = [1, 2] }  # synthetic.DEGRADATIONS;
+                                   # or rolling_shutter = [0, 20] on obstacle scenes, which
+                                   # moves the geometry (benchmarks.cases.SCENE_DEGRADATIONS)
     tune = true                    # optional: the tuned protocol tunes on this group
     contour = "inner4"             # optional: the ground-truth definition (synthetic.CONTOURS)
 
@@ -39,6 +42,19 @@ Format::
     seed = 0
     shapes = ["rectangle", "triangle", "circle"]  # the scenes, at the profile's size
     scene_seeds = [100]            # default the tuning seeds
+
+    [[sequences]]                  # optional, one table per walking sequence
+    obstacle = "stairs_up"         # a street obstacle (synthetic.obstacles.OBSTACLES)
+    frames = 30                    # frames of the walk (synthetic.walk.make_sequence)
+    fps = 30.0                     # optional, frames per second (default 30)
+    seeds = [0]                    # optional, default the profile's seeds
+    degradations = { low_light = [0, 8] }  # optional, as for scenes (default none = [0])
+    params = { size = [240, 320], texture = 1.0 }  # optional: make_street's parameters
+                                   # (size default the profile's; not camera nor seed)
+
+Every method of the profile runs, with its profile parameters, on every sequence x
+degradation level x seed (:mod:`benchmarks.sequence_runner`); the runner writes
+``sequences.csv`` and ``sequence_parts.csv`` (:mod:`benchmarks.sequences`).
 """
 
 from __future__ import annotations
@@ -56,7 +72,15 @@ else:  # pragma: no cover
 from bench_common.checks import check_number
 from bench_common.naming import unknown_name_error
 
-__all__ = ["MethodSpec", "OptimizerSpec", "Profile", "SceneGroup", "load_profile", "profile_names"]
+__all__ = [
+    "MethodSpec",
+    "OptimizerSpec",
+    "Profile",
+    "SceneGroup",
+    "SequenceSpec",
+    "load_profile",
+    "profile_names",
+]
 
 
 @dataclass(frozen=True)
@@ -80,6 +104,31 @@ class SceneGroup:
     degradations: tuple[tuple[str, tuple[float, ...]], ...] = (("none", (0.0,)),)
     tune: bool = False
     contour: str = "inner4"
+
+
+@dataclass(frozen=True)
+class SequenceSpec:
+    """A walking sequence of a profile (``[[sequences]]``): an obstacle approached for
+    ``frames`` frames at ``fps``, on each seed and degradation level."""
+
+    obstacle: str
+    frames: int
+    fps: float
+    seeds: tuple[int, ...]
+    size: tuple[int, int]
+    params: dict = field(default_factory=dict)
+    degradations: tuple[tuple[str, tuple[float, ...]], ...] = (("none", (0.0,)),)
+
+    def to_dict(self) -> dict:
+        return {
+            "obstacle": self.obstacle,
+            "frames": self.frames,
+            "fps": self.fps,
+            "seeds": list(self.seeds),
+            "size": list(self.size),
+            "params": self.params,
+            "degradations": {k: list(v) for k, v in self.degradations},
+        }
 
 
 @dataclass(frozen=True)
@@ -125,6 +174,7 @@ class Profile:
     text: str
     optimizers: OptimizerSpec | None = None
     tune_budget: int = 24
+    sequences: tuple[SequenceSpec, ...] = ()
 
     def to_dict(self) -> dict:
         return {
@@ -153,6 +203,7 @@ class Profile:
             ],
             "source": self.source,
             "optimizers": None if self.optimizers is None else self.optimizers.to_dict(),
+            "sequences": [q.to_dict() for q in self.sequences],
         }
 
 
@@ -167,9 +218,11 @@ _TOP_KEYS = {
     "scenes",
     "optimizers",
     "tune_budget",
+    "sequences",
 }
 _METHOD_KEYS = {"name", "label", "params", "tune"}
 _SCENE_KEYS = {"group", "shapes", "params", "sweep", "degradations", "tune", "contour"}
+_SEQUENCE_KEYS = {"obstacle", "frames", "fps", "seeds", "degradations", "params"}
 
 
 #: Parameter settings per tuned method: each is scored on every tuning case.
@@ -277,6 +330,115 @@ def _check_levels(kind: str, levels, key: str, source: str) -> None:
             synthetic.degrade(probe, kind, level)
         except ValueError as exc:
             raise _fail(source, f"{key!r}: {exc}") from None
+
+
+def _degradations(table: dict, where: str, source: str, *, shapes=None) -> tuple:
+    """A scene group's or a sequence's ``degradations``: ``((kind, levels), ...)``.
+
+    A scene degradation (:data:`benchmarks.cases.SCENE_DEGRADATIONS`) is allowed in a
+    scene group only (``shapes``, the group's).
+    """
+    import synthetic
+
+    from .cases import SCENE_DEGRADATIONS  # cases imports this module
+
+    degradations = table.get("degradations", {"none": [0]})
+    if not isinstance(degradations, dict) or not degradations:
+        raise _fail(
+            source,
+            f"{where}: 'degradations' should be a non-empty table. Got: {degradations!r}",
+        )
+    kinds = [*synthetic.DEGRADATIONS, *SCENE_DEGRADATIONS, "none"]
+    degs = []
+    for kind, levels in degradations.items():
+        if kind not in kinds:
+            raise _fail(source, f"{where}: {unknown_name_error('degradation', kind, kinds)}")
+        key = f"{where}.degradations.{kind}"
+        degs.append((kind, _levels(levels, key, source)))
+        if kind in SCENE_DEGRADATIONS:
+            _check_scene_degradation(
+                kind, degs[-1][1], shapes, table.get("params", {}), key, source
+            )
+        else:
+            _check_levels(kind, degs[-1][1], key, source)
+    return tuple(degs)
+
+
+def _check_scene_degradation(kind: str, levels, shapes, params, key: str, source: str) -> None:
+    """A scene degradation's levels within its range, in a scene group (``shapes``, None
+    elsewhere) of scenes that take it, and not fixed by the group's ``params`` as well."""
+    from .cases import SCENE_DEGRADATIONS
+
+    spec = SCENE_DEGRADATIONS[kind]
+    if shapes is None:
+        raise _fail(source, f"{key!r}: {kind} is a scene degradation, for [[scenes]] groups only")
+    for level in levels:
+        if level > spec.maximum:
+            raise _fail(
+                source,
+                f"{key!r}: Invalid level for {kind}. Should be a number in [0, "
+                f"{spec.maximum:g}] ({spec.unit}). Got: {level:g}",
+            )
+    for shape in shapes:
+        if shape not in spec.shapes:
+            raise _fail(
+                source,
+                f"{key!r}: shape {shape!r} does not take {kind} = {max(levels):g} (a scene "
+                f"parameter of {', '.join(spec.shapes)} only)",
+            )
+    if isinstance(params, dict) and kind in params:
+        raise _fail(source, f"{key!r}: {kind!r} is in the group's params too; give it once")
+
+
+def _sequence_spec(table, index: int, size, seeds, source: str) -> SequenceSpec:
+    """A ``[[sequences]]`` table, every key checked; the walk is made once at 8 x 8 pixels,
+    so that a parameter out of range or a walk into the obstacle fails here."""
+    from synthetic.obstacles import OBSTACLES
+    from synthetic.scene import MIN_SIZE, _check_size
+    from synthetic.walk import make_sequence
+
+    where = f"sequences[{index}]"
+    if not isinstance(table, dict):
+        raise _fail(source, f"{where} should be a table. Got: {table!r}")
+    _check_keys(table, _SEQUENCE_KEYS, where, source)
+    for key in ("obstacle", "frames"):
+        if key not in table:
+            raise _fail(source, f"{where}: missing required key {key!r}")
+    obstacle = table["obstacle"]
+    if not isinstance(obstacle, str) or obstacle not in OBSTACLES:
+        raise _fail(source, f"{where}: {unknown_name_error('obstacle', obstacle, OBSTACLES)}")
+    frames = table["frames"]
+    if isinstance(frames, bool) or not isinstance(frames, int) or frames < 1:
+        raise _fail(source, f"{where}: 'frames' should be an integer >= 1. Got: {frames!r}")
+    fps = table.get("fps", 30.0)
+    if isinstance(fps, bool) or not isinstance(fps, (int, float)) or not 1 <= fps <= 1000:
+        raise _fail(source, f"{where}: 'fps' should be a number in [1, 1000]. Got: {fps!r}")
+    params = table.get("params", {})
+    if not isinstance(params, dict):
+        raise _fail(source, f"{where}: 'params' should be a table. Got: {params!r}")
+    for key, instead in (("seed", "the 'seeds' key"), ("camera", "none: the walk moves it")):
+        if key in params:
+            raise _fail(source, f"{where}.params: {key!r} is not a parameter here; give {instead}")
+    params = dict(params)
+    try:
+        size = _check_size(params.pop("size", list(size)))
+    except ValueError as exc:
+        raise _fail(source, f"{where}.params.size: {exc}") from None
+    try:
+        make_sequence(
+            obstacle, frames=frames, fps=float(fps), **{**params, "size": (MIN_SIZE,) * 2}
+        )
+    except ValueError as exc:
+        raise _fail(source, f"{where}: {exc}") from None
+    return SequenceSpec(
+        obstacle=obstacle,
+        frames=frames,
+        fps=float(fps),
+        seeds=_int_list(table["seeds"], f"{where}.seeds", source) if "seeds" in table else seeds,
+        size=size,
+        params=params,
+        degradations=_degradations(table, where, source),
+    )
 
 
 _OPTIMIZER_KEYS = {
@@ -487,21 +649,7 @@ def load_profile(profile) -> Profile:
                     source, f"{where}: sweep {pname!r} should be a non-empty list. Got: {values!r}"
                 )
             sweep = (pname, tuple(values))
-        degradations = table.get("degradations", {"none": [0]})
-        if not isinstance(degradations, dict) or not degradations:
-            raise _fail(
-                source,
-                f"{where}: 'degradations' should be a non-empty table. Got: {degradations!r}",
-            )
-        degs = []
-        for kind, levels in degradations.items():
-            if kind != "none" and kind not in synthetic.DEGRADATIONS:
-                raise _fail(
-                    source,
-                    f"{where}: {unknown_name_error('degradation', kind, [*synthetic.DEGRADATIONS, 'none'])}",
-                )
-            degs.append((kind, _levels(levels, f"{where}.degradations.{kind}", source)))
-            _check_levels(kind, degs[-1][1], f"{where}.degradations.{kind}", source)
+        degs = _degradations(table, where, source, shapes=shapes)
         tune = table.get("tune", False)
         if not isinstance(tune, bool):
             raise _fail(source, f"{where}: 'tune' should be true or false. Got: {tune!r}")
@@ -511,6 +659,12 @@ def load_profile(profile) -> Profile:
 
     optimizers = (
         _optimizer_spec(data["optimizers"], tuning_seeds, source) if "optimizers" in data else None
+    )
+    sequences = data.get("sequences", [])
+    if not isinstance(sequences, list):
+        raise _fail(source, "'sequences' should be an array of tables ([[sequences]])")
+    sequences = tuple(
+        _sequence_spec(table, i, size, seeds, source) for i, table in enumerate(sequences)
     )
     return Profile(
         name=name,
@@ -525,4 +679,5 @@ def load_profile(profile) -> Profile:
         text=text,
         optimizers=optimizers,
         tune_budget=tune_budget,
+        sequences=sequences,
     )

@@ -207,7 +207,9 @@ def _metric_columns(table: pd.DataFrame) -> list[str]:
 
 
 def _values(table: pd.DataFrame) -> dict[str, dict[str, dict[str, float]]]:
-    """``{label: {case key: {metric: value}}}`` of a results table."""
+    """``{label: {case key: {metric: value}}}`` of a results table; a metric that is NaN
+    on a case (one that does not apply, such as the part recall of a flat shape) is left
+    out of its entry, as JSON has no NaN."""
     if "label" not in table.columns:
         raise ValueError("Invalid table. Should have a 'label' column.")
     metrics = _metric_columns(table)
@@ -217,7 +219,7 @@ def _values(table: pd.DataFrame) -> dict[str, dict[str, dict[str, float]]]:
         cases = values.setdefault(str(row["label"]), {})
         if key in cases:
             raise ValueError(f"Invalid table: case {key!r} of {row['label']!r} appears twice.")
-        cases[key] = {m: float(row[m]) for m in metrics}
+        cases[key] = {m: float(row[m]) for m in metrics if not math.isnan(float(row[m]))}
     return values
 
 
@@ -588,7 +590,7 @@ def _diff(now: dict, now_metrics: set, baseline: dict) -> pd.DataFrame:
             old_row, new_row = old_cases[key], new_cases[key]
             for metric in shared:
                 old = float(old_row.get(metric, math.nan))
-                new = float(new_row[metric])
+                new = float(new_row.get(metric, math.nan))
                 tol = float(tolerances[metric])
                 if math.isnan(old) and math.isnan(new):
                     continue

@@ -45,11 +45,21 @@ from bench_common.lock import lock_directory
 
 from . import provenance
 from .cache_key import cache_key, check_worker, code_hash, cpu_class
-from .cases import Case, build_cases, render_case
+from .cases import Case, build_cases, degradation_spec, render_case
 from .executor import Executor, LocalExecutor
+from .metrics.parts import FOUND_FRACTION, part_orientation, part_scores
 from .profiles import MethodSpec, Profile
 
-__all__ = ["RunResult", "Task", "choose_settings", "execute_task", "run_profile", "CASE_COLUMNS"]
+__all__ = [
+    "CASE_COLUMNS",
+    "PART_COLUMNS",
+    "RunResult",
+    "Task",
+    "choose_settings",
+    "execute_task",
+    "read_side_table",
+    "run_profile",
+]
 
 CASE_COLUMNS = [
     "protocol",
@@ -68,6 +78,18 @@ RESULTS_FORMAT = 1
 #: The columns of ``tuning.csv`` after the case columns: the setting's index in the
 #: method's tuning space, its parameters (JSON) and its scores on the case.
 TUNING_COLUMNS = ["setting", "params", "tol_precision", "tol_recall", "tol_f1"]
+
+#: The columns of ``parts.csv`` after the case columns: one row per critical part of an
+#: obstacle scene and scored map, with its orientation in the image, its contour pixels, the
+#: share of them matched within max_dist, and whether that share reaches the found fraction.
+PART_COLUMNS = ["part", "orientation", "pixels", "matched_fraction", "found"]
+#: How a part's orientation is decided, in the words of metadata.json.
+ORIENTATION_RULE = (
+    "in the image: horizontal when the principal axis of the part's contour pixels is "
+    "within 45 degrees of the rows, vertical otherwise"
+)
+#: The key of a score task's row that carries its part rows (not a column of results.csv).
+PARTS_KEY = "parts"
 
 #: How the tuned protocol chooses, in the words of metadata.json.
 TUNING_RULE = (
@@ -123,6 +145,23 @@ _DETECTORS: dict[str, baselines.Detector] = {}
 
 #: (detector, image shape) pairs this process has already run once, see execute_task.
 _WARMED: set[tuple[int, tuple]] = set()
+
+#: This process's last rendered cases, by case: a case's methods are neighbouring tasks,
+#: and an obstacle scene costs more to render than most detectors take on it.
+_SCENES: dict[str, tuple] = {}
+_SCENES_KEPT = 4
+
+
+def _rendered(case: Case) -> tuple:
+    """:func:`benchmarks.cases.render_case` of ``case``, from this process's last few."""
+    key = json.dumps(case.to_dict(), sort_keys=True, default=str)
+    if key not in _SCENES:
+        if len(_SCENES) >= _SCENES_KEPT:
+            del _SCENES[next(iter(_SCENES))]  # the oldest
+        scene, image = render_case(case)
+        image.setflags(write=False)  # shared by the case's methods, as scene.image is
+        _SCENES[key] = (scene, image)
+    return _SCENES[key]
 
 
 def _detector(
@@ -221,7 +260,7 @@ def execute_task(task: Task) -> list[dict]:
     from . import metrics
 
     cv2.setNumThreads(1)  # timings are single-threaded, whatever the executor
-    scene, image = render_case(task.case)
+    scene, image = _rendered(task.case)
     detector = _detector(
         task.method, task.params, fingerprint=task.fingerprint, setting=task.setting
     )
@@ -253,31 +292,74 @@ def execute_task(task: Task) -> list[dict]:
     start = time.perf_counter()
     edges = detector.detect(image)
     elapsed = time.perf_counter() - start
+    parts = getattr(scene, "parts", None)  # an obstacle scene's critical parts
     scores = metrics.score_all(
-        edges, scene.contour, image=image, geometry=scene.geometry, max_dist=task.max_dist
+        edges,
+        scene.contour,
+        image=image,
+        geometry=scene.geometry,
+        max_dist=task.max_dist,
+        parts=parts,
+        ground=getattr(scene, "ground", None),
     )
     if task.maps_dir is not None:
         _save_maps(task, scene, image, edges)
-    return [{**base, **scores, "time_s": elapsed}]
+    return [{**base, **scores, "time_s": elapsed, PARTS_KEY: _part_rows(edges, scene, task)}]
+
+
+def _part_rows(edges, scene, task: Task) -> list[dict]:
+    """The rows of ``parts.csv`` of one scored map (:data:`PART_COLUMNS`); none for a
+    scene without critical parts."""
+    parts = getattr(scene, "parts", None)
+    if not parts:
+        return []
+    found = part_scores(edges, scene.contour, parts, max_dist=task.max_dist)["parts"]
+    return [
+        {
+            "part": name,
+            "orientation": part_orientation(parts[name]) or "",
+            "pixels": record["pixels"],
+            "matched_fraction": record["matched_fraction"],
+            "found": record["found"],
+        }
+        for name, record in found.items()
+    ]
 
 
 def _write_entry(path: Path, rows: list[dict]) -> None:
     # JSON objects are written with sorted keys: the column order is kept beside them,
-    # so that a table assembled from cached rows has the columns of a fresh one.
+    # so that a table assembled from cached rows has the columns of a fresh one. JSON
+    # has no NaN (a metric that does not apply, e.g. part recall of a flat shape): null.
     columns = list(rows[0]) if rows else []
+    rows = [
+        {k: None if isinstance(v, float) and np.isnan(v) else v for k, v in row.items()}
+        for row in rows
+    ]
     atomic_write_json(path, {"columns": columns, "rows": rows})
 
 
 def _read_entry(path: Path) -> list[dict]:
     entry = json.loads(path.read_text())
     columns = entry["columns"]
-    return [{name: row[name] for name in columns} for row in entry["rows"]]
+    nan = float("nan")
+    return [
+        {name: nan if row[name] is None else row[name] for name in columns} for row in entry["rows"]
+    ]
 
 
 def _run_cached(
-    tasks, *, executor: Executor, cache_dir: Path, force: bool, desc: str, progress, counts: dict
+    tasks,
+    *,
+    executor: Executor,
+    cache_dir: Path,
+    force: bool,
+    desc: str,
+    progress,
+    counts: dict,
+    work=execute_task,
 ):
-    """Rows of every task, in task order, computing only those not cached.
+    """Rows of every task, in task order, computing only those not cached (by ``work``,
+    which returns a task's rows; the walking sequences have their own).
 
     Adds the number of tasks, cached and computed to ``counts``.
     """
@@ -301,7 +383,7 @@ def _run_cached(
         dynamic_ncols=True,
     )
     try:
-        for j, rows in executor.imap_unordered(execute_task, [tasks[i] for i in todo]):
+        for j, rows in executor.imap_unordered(work, [tasks[i] for i in todo]):
             i = todo[j]
             _write_entry(paths[i], rows)
             results[i] = rows
@@ -487,7 +569,10 @@ def run_profile(
 
     Writes ``results.csv`` (and ``results.parquet`` with pyarrow), ``tuning.csv``,
     ``metadata.json`` (provenance, profile, metric directions and units, tuned
-    values, the scene generators' parameters), example contour maps under ``maps/`` and,
+    values, the scene generators' parameters, each degradation's unit and range),
+    ``parts.csv`` when the profile has obstacle scenes (:data:`PART_COLUMNS`),
+    ``sequences.csv`` and ``sequence_parts.csv`` when it has walking sequences
+    (:mod:`benchmarks.sequence_runner`), example contour maps under ``maps/`` and,
     for a profile with an ``[optimizers]`` section, ``optimizers.json``
     (:mod:`benchmarks.optimizer_comparison`, reused when unchanged), each atomically. The rows are
     in grid order and identical whatever the executor and worker count, except the
@@ -593,6 +678,19 @@ def _run_locked(profile: Profile, out: Path, *, executor, force, progress, save_
             progress=progress,
             counts=counts,
         )
+        sequences = None
+        if profile.sequences:
+            from .sequence_runner import run_sequences
+
+            sequences = run_sequences(
+                profile,
+                executor=executor,
+                cache_dir=cache_dir,
+                force=force,
+                progress=progress,
+                counts=counts,
+                code=code,
+            )
     finally:
         if own_executor:
             executor.close()
@@ -603,7 +701,16 @@ def _run_locked(profile: Profile, out: Path, *, executor, force, progress, save_
             profile.optimizers, size=profile.size, out=out, force=force, progress=progress
         )
 
-    table = pd.DataFrame(default_rows + tuned_rows)
+    scored = default_rows + tuned_rows
+    parts = pd.DataFrame(
+        [
+            {**{c: row[c] for c in CASE_COLUMNS}, **part}
+            for row in scored
+            for part in row.get(PARTS_KEY, [])
+        ],
+        columns=[*CASE_COLUMNS, *PART_COLUMNS],
+    )
+    table = pd.DataFrame([{k: v for k, v in row.items() if k != PARTS_KEY} for row in scored])
     metric_names = [c for c in table.columns if c not in CASE_COLUMNS and c != "time_s"]
     metadata = {
         "format": RESULTS_FORMAT,
@@ -621,7 +728,7 @@ def _run_locked(profile: Profile, out: Path, *, executor, force, progress, save_
                 "method": m.name,
                 "params": _detector(m.name, dict(m.params)).params,
                 "description": baselines.describe()[m.name],
-                "defaults_chosen": baselines.detector_class(m.name).defaults_chosen,
+                "defaults_chosen": _detector(m.name, dict(m.params)).defaults_text(),
             }
             for m in profile.methods
         },
@@ -635,15 +742,21 @@ def _run_locked(profile: Profile, out: Path, *, executor, force, progress, save_
         },
         # What a report needs to label the degradation axes, so it never imports synthetic.
         "degradations": {
-            kind: {"unit": synthetic.DEGRADATIONS[kind].unit}
+            kind: degradation_spec(kind)
             for group in profile.scenes
             for kind, _ in group.degradations
-            if kind in synthetic.DEGRADATIONS
+            if kind != "none"
         },
         # The generators' own parameters, so that a report describes the scenes from them.
         "scenes": {
             g.group: synthetic.describe_scenes(g.shapes, size=profile.size, contour=g.contour)
             for g in profile.scenes
+        },
+        # How parts.csv decides "found" and "orientation" (its rows, when it has any).
+        "parts": {
+            "found_fraction": FOUND_FRACTION,
+            "orientation": ORIENTATION_RULE,
+            "columns": PART_COLUMNS,
         },
         "metrics": {
             name: {
@@ -656,22 +769,41 @@ def _run_locked(profile: Profile, out: Path, *, executor, force, progress, save_
         "time_s": {
             "higher_is_better": False,
             "unit": "s",
-            "description": "wall time of one detect() call, single-threaded, after an untimed first call of that detector at that size in the worker",
+            "description": (
+                "wall time of one detect() call, single-threaded, after an untimed first "
+                "call of that detector at that size in the worker"
+            ),
         },
         # Tasks of this invocation: those found in the cache were not recomputed.
         "tasks": counts,
         "elapsed_s": round(time.perf_counter() - started, 3),
     }
-    metadata = write_results(out, table, tuning, metadata)
+    if sequences is not None:  # how the sequence tables were scored, for the report
+        from .sequence_runner import SCORING
+
+        metadata["sequence_scoring"] = SCORING
+    metadata = write_results(out, table, tuning, metadata, parts=parts, sequences=sequences)
     return RunResult(table=table, tuning=tuning, metadata=metadata, out=out)
 
 
-def write_results(out: Path, table: pd.DataFrame, tuning: pd.DataFrame, metadata: dict) -> dict:
+def write_results(
+    out: Path,
+    table: pd.DataFrame,
+    tuning: pd.DataFrame,
+    metadata: dict,
+    *,
+    parts=None,
+    sequences=None,
+) -> dict:
     """Write the results files atomically (metadata last: its presence marks a complete run).
 
     Returns the metadata written: ``metadata`` with ``rows``, ``results_sha256`` and
     ``tuning_sha256``, the row count of ``results.csv`` and the SHA-256 of both tables,
-    by which :func:`read_results` knows they are the ones the run wrote, whole.
+    by which :func:`read_results` knows they are the ones the run wrote, whole. A
+    non-empty ``parts`` table (:data:`PART_COLUMNS`) is written as ``parts.csv``, its
+    SHA-256 recorded as ``parts_sha256`` (:func:`read_side_table` reads it). So is each
+    table of ``sequences`` (:func:`benchmarks.sequence_runner.run_sequences`: name ->
+    table), as ``<name>.csv`` and ``<name>_sha256``.
     """
     results = atomic_write_csv(out / "results.csv", table)
     tuning_file = atomic_write_csv(out / "tuning.csv", tuning)
@@ -681,6 +813,12 @@ def write_results(out: Path, table: pd.DataFrame, tuning: pd.DataFrame, metadata
         "results_sha256": hashlib.sha256(results.read_bytes()).hexdigest(),
         "tuning_sha256": hashlib.sha256(tuning_file.read_bytes()).hexdigest(),
     }
+    if parts is not None and len(parts):
+        parts_file = atomic_write_csv(out / "parts.csv", parts)
+        metadata["parts_sha256"] = hashlib.sha256(parts_file.read_bytes()).hexdigest()
+    for name, side in (sequences or {}).items():
+        side_file = atomic_write_csv(out / f"{name}.csv", side)
+        metadata[f"{name}_sha256"] = hashlib.sha256(side_file.read_bytes()).hexdigest()
     try:
         import pyarrow  # noqa: F401
     except ImportError:
@@ -700,6 +838,9 @@ _METADATA_TYPES = {
     "rows": int,
     "results_sha256": str,
     "tuning_sha256": str,
+    "parts_sha256": str,
+    "sequences_sha256": str,
+    "sequence_parts_sha256": str,
     "elapsed_s": float,
     "profile": {
         "size": (int, int),
@@ -839,6 +980,37 @@ def read_results(out) -> tuple[pd.DataFrame, pd.DataFrame, dict]:
         _check_digest(tuning_path, tuning_data, metadata["tuning_sha256"])
     tuning = _read_csv(tuning_path, tuning_data) if len(tuning_data) > 1 else pd.DataFrame()
     return table, tuning, metadata
+
+
+def read_side_table(out, name: str) -> pd.DataFrame | None:
+    """A table a run wrote beside ``results.csv`` (``parts.csv``: ``name="parts"``), checked
+    against the SHA-256 ``metadata.json`` records for it (``<name>_sha256``).
+
+    Returns None when the metadata records none (the run had nothing to write there; a
+    file without a record is another run's and is not read).
+
+    Raises
+    ------
+    ValueError
+        No ``metadata.json``, the file missing although recorded, not a CSV table, or not
+        the one the run wrote.
+    """
+    out = Path(out)
+    meta_path = out / "metadata.json"
+    if not meta_path.is_file():
+        raise ValueError(f"Not a results directory (no metadata.json): {str(out)!r}")
+    recorded = _read_metadata(meta_path).get(f"{name}_sha256")
+    if recorded is None:
+        return None
+    path = out / f"{name}.csv"
+    if not path.is_file():
+        raise ValueError(
+            f"Missing {path.name} {str(path)!r}: metadata.json records it; rerun `csm-bench "
+            "run` into this directory to rewrite it from its cache"
+        )
+    data = path.read_bytes()
+    _check_digest(path, data, recorded)
+    return _read_csv(path, data)
 
 
 def _check_digest(path: Path, data: bytes, recorded: str) -> None:

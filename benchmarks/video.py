@@ -186,6 +186,7 @@ def stream(
     size: tuple[int, int] | None = None,
     input: str = "rgb",
     progress: bool = True,
+    on_frame=None,
 ) -> list[MethodStats]:
     """Run detectors on every frame of a video or camera and time them.
 
@@ -214,6 +215,10 @@ def stream(
         frame either way.
     progress : bool, optional
         Show a tqdm progress bar on stderr.
+    on_frame : callable, optional
+        Called as ``on_frame(name, edges)`` with each method's contour map of each frame,
+        in frame order (not with the warm-up call's), e.g. to score the maps against the
+        truth of a generated sequence (``csm-bench stream --truth``).
 
     Returns
     -------
@@ -271,6 +276,8 @@ def stream(
                 for name, detector in detectors.items():
                     edges, seconds = _timed(detector, image)
                     latencies[name].append(seconds)
+                    if on_frame is not None:
+                        on_frame(name, edges)
                     if tmp is not None:
                         fps = len(latencies[name]) / sum(latencies[name])
                         panels.append(annotate(frame, edges, label=f"{name} {fps:.1f} fps"))

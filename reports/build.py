@@ -21,13 +21,14 @@ from benchmarks.runner import CASE_COLUMNS, read_results
 
 from . import figures as F
 from . import tables as T
+from .claims import CROSS_JACCARD, ONE_SIDED_F1, ONE_SIDED_RECALL, evaluate_claims, tally
 from .claims import VIEWS as CLAIM_VIEWS
-from .claims import evaluate_claims, tally
 from .document import Bullets, Figure, Heading, Paragraph, Table, fmt_number, render_markdown
 from .html import render_html
 from .navigation import navigation_tuned
 from .paper import CITATION, PAPER_SHAPES, load_paper_table1, paper_as_results
 from .table1c import table1c
+from .wearable import wearable
 
 __all__ = ["REQUIRED_COLUMNS", "SECTIONS", "build_report", "load_results"]
 
@@ -216,6 +217,28 @@ def _shape_text(name: str, shape: dict, group: dict) -> str:
     return "; ".join(parts) + "."
 
 
+def _one_sided_text(name: str, entry: dict) -> list:
+    """The cap that ``inner4`` puts on a 1-px detector's recall in multi-region scenes."""
+    shapes = [s for s in entry.get("shapes", {}) if s in ONE_SIDED_RECALL]
+    if entry.get("contour", {}).get("name") != "inner4" or not shapes:
+        return []
+    caps = " and ".join(
+        f"{ONE_SIDED_RECALL[s]:.2f} on the {s} (F1 at most {ONE_SIDED_F1[s]:.2f})" for s in shapes
+    )
+    return [
+        Paragraph(
+            f"In group `{name}` several regions meet ({', '.join(shapes)}), and under "
+            "`inner4` both sides of every internal boundary are truth pixels, while "
+            "against the ground only the object side is. A thin detector that marks each "
+            "step on one side only is therefore capped: with one-to-one matching its 1-px "
+            "recall is at most that of the truth's one-sided version (each internal boundary on one side, `synthetic.one_sided_contour`), "
+            f"{caps}, at full precision. Measured from the generator at 256 x 256, seeds "
+            "0-2 (not from this run's scenes); a detector marking both sides, or a thicker "
+            "line, is not capped."
+        )
+    ]
+
+
 def _scenes(ctx: _Context) -> list:
     blocks = [Heading("Scenes")]
     described = ctx.metadata.get("scenes")
@@ -243,6 +266,7 @@ def _scenes(ctx: _Context) -> list:
         )
         shapes = entry.get("shapes", {})
         blocks.append(Bullets(tuple(_shape_text(k, v, group) for k, v in shapes.items())))
+        blocks += _one_sided_text(name, entry)
     return blocks
 
 
@@ -319,8 +343,52 @@ def _tuning_text(ctx: _Context) -> str:
         f"({groups}) and per condition (clean, and each degradation level on its own) the "
         "setting with the highest mean tolerance F1 on that family's tuning cases of that "
         "condition is kept, ties to the method's own, and scores that family and condition "
-        "on the evaluation seeds. This table: the clean shapes, each method under its "
-        "setting chosen on the clean tuning shapes (column `tuned`). "
+        "on the evaluation seeds. "
+        + _space_text(ctx)
+        + "This table: the clean shapes, each method under its setting chosen on the clean "
+        "tuning shapes (column `tuned`). "
+    )
+
+
+def _leaves(value, path: str = ""):
+    """(path, value) of every leaf of a setting: ``configs.m``, ``threshold_scale``."""
+    if isinstance(value, dict):
+        for key, item in value.items():
+            yield from _leaves(item, f"{path}.{key}" if path else key)
+    elif isinstance(value, list):
+        for item in value:
+            yield from _leaves(item, path)
+    else:
+        yield path, value
+
+
+def _span(values: list) -> str:
+    """A parameter's values over a tuning space: other values listed, numbers as a range."""
+    numeric = [isinstance(v, (int, float)) and not isinstance(v, bool) for v in values]
+    numbers = [float(v) for v, n in zip(values, numeric) if n]
+    words = list(dict.fromkeys(json.dumps(v) for v, n in zip(values, numeric) if not n))
+    if numbers:
+        low, high = min(numbers), max(numbers)
+        words.append(f"{low:.4g}" + (f" to {high:.4g}" if high > low else ""))
+    return " or ".join(words)
+
+
+def _space_text(ctx: _Context) -> str:
+    """How wide each method's tuning space is: the range of every parameter over the
+    settings tuning.csv records (its own setting included)."""
+    if ctx.tuning.empty or not {"label", "setting", "params"} <= set(ctx.tuning.columns):
+        return ""
+    parts = []
+    for label, rows in ctx.tuning.groupby("label", sort=False):
+        ranges: dict[str, list] = {}
+        for params in rows.drop_duplicates("setting")["params"]:
+            for path, value in _leaves(json.loads(params)):
+                ranges.setdefault(path, []).append(value)
+        spans = ", ".join(f"{path} {_span(v)}" for path, v in ranges.items())
+        count = rows["setting"].nunique()
+        parts.append(f"{_label_of(ctx, label)}, {count} settings: {spans or 'no parameters'}")
+    return "Each method's tuning space (its parameters' ranges over the settings): " + (
+        "; ".join(parts) + ". "
     )
 
 
@@ -364,8 +432,11 @@ def _table1_fair(ctx: _Context) -> list:
             f"Tolerance matching (one-to-one, within {ctx.profile.get('max_dist', 1.0):g} px). "
             + _tuning_text(ctx)
             + INTERVAL_NOTE
-            + " The paper's values are pixel-exact; the difference shows how "
-            "much of the gap is protocol."
+            + " The paper's values are pixel-exact, at its own parameters, on its own scenes: "
+            "the difference from them mixes the 1-px tolerance, the tuning and the scenes, "
+            "and isolates none of them. Against Table 1 (a) (pixel-exact, default "
+            "parameters, the same scene generator, its first evaluation seed) the change is "
+            "the tolerance and the tuning together."
         ),
         ctx.add_table(
             "table1_fair_protocol",
@@ -402,10 +473,48 @@ def _table1_fair(ctx: _Context) -> list:
     return blocks
 
 
+def _with_cross_jaccard(ctx: _Context) -> pd.DataFrame:
+    """The table with ``cross_jaccard_<label>`` columns on the rows whose maps were saved
+    (the default protocol's first evaluation seed): each row's Jaccard with that label's
+    map of the same case, read back from ``maps/``. Other rows get NaN."""
+    table = ctx.table.copy()
+    if not (ctx.results_dir / "maps").is_dir():
+        return table
+    keys = ["group", "shape", "sweep", "sweep_value", "degradation", "level"]
+    first_seed = table["seed"].min()
+    saved = table[(table["protocol"] == "default") & (table["seed"] == first_seed)]
+    columns = {f"{CROSS_JACCARD}{label}": np.full(len(table), np.nan) for label in ctx.labels}
+    position = {index: i for i, index in enumerate(table.index)}
+    for case, rows in saved.groupby(keys, sort=False):
+        group, shape, sweep, sweep_value, degradation, level = case
+        folder = (
+            ctx.results_dir
+            / "maps"
+            / group
+            / f"{shape}_{sweep}{sweep_value:g}_{degradation}{level:g}"
+        )
+        maps = {}
+        for label in ctx.labels:
+            image = _read_map(folder / f"{label}.png")
+            if image is not None:
+                maps[label] = image > 127
+        for index, label in zip(rows.index, rows["label"], strict=True):
+            if label not in maps:
+                continue
+            for other, other_map in maps.items():
+                union = np.count_nonzero(maps[label] | other_map)
+                both = np.count_nonzero(maps[label] & other_map)
+                # Both empty agree perfectly, as the jaccard metric rules.
+                columns[f"{CROSS_JACCARD}{other}"][position[index]] = both / union if union else 1.0
+    return table.assign(**columns)
+
+
 def _claims(ctx: _Context) -> list:
     path = ctx.results_dir / "optimizers.json"
     optimizers = json.loads(path.read_text()) if path.is_file() else None
-    frame = evaluate_claims(ctx.table, paper=paper_as_results(ctx.paper), optimizers=optimizers)
+    frame = evaluate_claims(
+        _with_cross_jaccard(ctx), paper=paper_as_results(ctx.paper), optimizers=optimizers
+    )
     columns = ["kind", "claim", "lines", "test", "verdict", "protocols", "numbers", "paper_table"]
     display = frame[columns].rename(
         columns={"lines": "paper line", "paper_table": "paper's Table 1"}
@@ -443,8 +552,10 @@ def _robustness(ctx: _Context) -> list:
     blocks.append(
         Paragraph(
             "F1 and IoU (default parameters, pixel-exact, as the paper's Figure 14) and F1 with "
-            "1-px tolerance under tuned thresholds, against the level of each degradation; one "
-            "panel per shape, one line per method, the band is the 95% t-interval over seeds."
+            "1-px tolerance under the setting tuned per scene family and per degradation "
+            "level (each method's tuning space: CSM's block sizes with its thresholds, the "
+            "others' thresholds), against the level of each degradation; one panel per shape, "
+            "one line per method, the band is the 95% t-interval over seeds."
         )
     )
     csv = ctx.write_csv("robustness", summary)  # too long to print: CSV only
@@ -1081,6 +1192,7 @@ SECTIONS = (
     _maps,
     _shine,
     navigation_tuned,
+    wearable,
     _timing,
     _optimizers,
     _provenance,

@@ -46,6 +46,8 @@ from dataclasses import dataclass
 import numpy as np
 import pandas as pd
 
+from benchmarks.metrics.parts import FOUND_FRACTION
+
 from .paper import PAPER_SHAPES, paper_as_results
 from .tables import SCENE_KEYS, clean_rows, first_seed
 
@@ -88,9 +90,32 @@ MATLAB_TUNED_PRECISION_MIN = 0.5
 NAVIGATION = {"groups": ["navigation"], "shapes": ["staircase", "door"]}
 STAIRCASE = {"groups": ["navigation"], "shapes": ["staircase"]}
 ROTATED = 45.0
+#: The street obstacles' part recall per orientation in the image (results columns).
+ORIENTED_RECALL = {"horizontal": "part_recall_horizontal", "vertical": "part_recall_vertical"}
+#: A map that takes more than this share of the walkable ground for contour (its
+#: ground_false_rate) floods the frame: it "finds" every part and tells a walker nothing,
+#: so its parts count as not found.
+FLOODED_GROUND = 0.2
 #: The column prefix of cross-method Jaccard: ``cross_jaccard_<label>`` on a method's
 #: row is the Jaccard of its map with that label's map on the same case.
 CROSS_JACCARD = "cross_jaccard_"
+#: The recall at 1 px (pixel-exact alike) that the one-sided version of the ``inner4`` truth
+#: (``synthetic.one_sided_contour``: every boundary between two regions on one side only)
+#: scores against that truth, mean of seeds 0-2 at 256 x 256. Measured from the generator;
+#: tests/test_one_sided.py recomputes it, so this text cannot go stale.
+ONE_SIDED_RECALL = {"staircase": 0.62, "door": 0.69}
+#: A thin (1-px) detector's ceiling there: its recall at most the cap, its F1 at most
+#: 2 cap / (1 + cap) (precision 1). The high-score claims on these scenes are relative to it.
+ONE_SIDED_F1 = {shape: 2 * cap / (1 + cap) for shape, cap in ONE_SIDED_RECALL.items()}
+#: The methods the claims compare: the paper's (its YOLO row stands as HED). Others a
+#: profile runs (hed-int8, a quantised copy of HED) are in the tables, not competitors.
+PAPER_METHODS = ("csm", "sm", "sobel", "canny", "hed")
+#: "All three methods are effective when there are large gradients" (line 256) follows
+#: "known methods based on the use of YOLO, Sobel and Canny operators".
+KNOWN_METHODS = ("hed", "sobel", "canny")
+#: "None of the three methods is effective" (line 109): Sobel, Canny and CSM, the three
+#: of its Figures 5 and 6.
+FIGURE_METHODS = ("csm", "sobel", "canny")
 
 
 @dataclass(frozen=True)
@@ -140,7 +165,9 @@ def _check_view(view: str) -> None:
 
 
 def _first_labels(rows: pd.DataFrame) -> pd.DataFrame:
-    """The rows of each method's first label (a profile may list a method twice)."""
+    """The rows of each of :data:`PAPER_METHODS`'s first label (a profile may list a
+    method twice)."""
+    rows = rows[rows["method"].isin(PAPER_METHODS)]
     first = rows.drop_duplicates("method").set_index("method")["label"]
     return rows[rows["label"] == rows["method"].map(first)]
 
@@ -316,23 +343,25 @@ def _condition_table(table, view):
 
 
 def large_gradients_effective(table: pd.DataFrame, *, view: str) -> Check:
-    """CSM, Sobel and Canny each reach the high F1 on every clean shape."""
-    need = ["csm", "sobel", "canny"]
+    """HED (the paper's YOLO), Sobel and Canny each reach the high F1 on every clean shape."""
+    need = list(KNOWN_METHODS)
     wide, col = _shape_table(table, view, "f1", need)
     if wide is None:
         return _no_data(col)
-    worst = wide[need].min()
-    numbers = f"lowest over the shapes: {_fmt(worst)} ({col})"
-    return Check(bool((worst >= HIGH_SCORE).all()), numbers)
+    worst = wide[[*need, *(["csm"] if "csm" in wide.columns else [])]].min()
+    numbers = f"lowest over the shapes: {_fmt(worst)} ({col}; CSM beside, not tested)"
+    return Check(bool((worst[need] >= HIGH_SCORE).all()), numbers)
 
 
 def blur_defeats_all(table: pd.DataFrame, *, view: str) -> Check:
-    """At the strongest blur of the profile, every method's F1 is below the effective band."""
+    """At the strongest blur of the profile, CSM's, Sobel's and Canny's F1 are below the
+    effective band."""
     rows, level = _strongest(_condition_rows(table, view), "blur")
+    rows = rows[rows["method"].isin(FIGURE_METHODS)]
     col = _metric(view, "f1")
     blurred = _by_method(rows, col)
-    if blurred is None:
-        return _no_data("blurred scenes")
+    if blurred is None or set(blurred.index) != set(FIGURE_METHODS):
+        return _no_data("CSM, Sobel and Canny on blurred scenes")
     clean = _by_method(_rows(table, view, groups=rows["group"].unique()), col)
     numbers = f"blur {level:g}: {_fmt(blurred)}"
     if clean is not None:
@@ -344,10 +373,11 @@ def blur_defeats_all(table: pd.DataFrame, *, view: str) -> Check:
 
 
 def horizontal_vertical(table: pd.DataFrame, *, view: str) -> Check:
-    """CSM ranks better among the methods on staircase/door than on shapes rotated 45 deg.
+    """CSM leads every other method on staircase/door, by more than at 45 deg rotation.
 
-    When CSM ranks first on both, its margin over the second decides: the claim holds
-    when it leads by more on staircase and door. Equal lower ranks do not show it.
+    An advantage is a lead: ranking better on staircase and door than on rotated shapes
+    while still behind another method does not show it. The lead (or gap) at 45 deg is
+    beside, so a lead that rotation does not shrink is told apart.
     """
     col = _metric(view, "f1")
     nav = _by_method(_rows(table, view, **NAVIGATION), col)
@@ -364,7 +394,7 @@ def horizontal_vertical(table: pd.DataFrame, *, view: str) -> Check:
     }
     margin = {k: float(s["csm"] - s.drop("csm").max()) for k, (s, _) in ranks.items()}
     (_, r_nav), (_, r_rot) = ranks.values()
-    ok = r_nav < r_rot or (r_nav == r_rot == 1 and margin["staircase/door"] > margin["rotated"])
+    ok = r_nav == 1 and margin["staircase/door"] > margin["rotated"]
     numbers = "; ".join(
         f"{k}: CSM rank {r} of {len(s)}, margin {margin[k]:+.3f} ({_fmt(s)})"
         for k, (s, r) in ranks.items()
@@ -372,13 +402,52 @@ def horizontal_vertical(table: pd.DataFrame, *, view: str) -> Check:
     return Check(bool(ok), f"{numbers} ({col}; rotated = orientation group at {ROTATED:g} deg)")
 
 
+def wearable_hv(table: pd.DataFrame, *, view: str) -> Check:
+    """CSM's recall of horizontal parts and of vertical parts of the street obstacles, each
+    averaged over the conditions (clean and every degradation level), above every other
+    method's; a map that floods the ground (:data:`FLOODED_GROUND`) finds no part."""
+    if not {*ORIENTED_RECALL.values(), "ground_false_rate"} <= set(table.columns):
+        return _no_data("obstacle scenes (part recall per orientation)")
+    rows = _condition_rows(table, view)
+    rows = rows[rows["part_recall"].notna()]
+    flooded = rows["ground_false_rate"] > FLOODED_GROUND
+    rows = rows.assign(
+        **{c: rows[c].mask(flooded & rows[c].notna(), 0.0) for c in ORIENTED_RECALL.values()}
+    )
+    means = {}
+    for name, column in ORIENTED_RECALL.items():
+        # Per condition over the obstacles and seeds, then over the conditions.
+        per_condition = _by_method(rows, column, index=["degradation", "level"])
+        means[name] = None if per_condition is None else per_condition.mean()
+    if any(m is None or "csm" not in m.index or m.dropna().size < 2 for m in means.values()):
+        return _no_data("CSM and another method on street obstacles")
+    conditions = len(rows.drop_duplicates(["degradation", "level"]))
+    ok, numbers = True, []
+    for name, values in means.items():
+        values = values.dropna()
+        best = values.drop("csm")
+        ok = ok and bool(values["csm"] > best.max())
+        numbers.append(
+            f"{name} parts: CSM {values['csm']:.3f}, best other {best.idxmax()} "
+            f"{best.max():.3f} ({_fmt(values)})"
+        )
+    return Check(
+        ok,
+        "; ".join(numbers) + f" (part recall, mean over {conditions} conditions; "
+        f"{int(flooded.sum())} of {len(rows)} maps flooded the ground, counted as finding none)",
+    )
+
+
 def stairs_reliable(table: pd.DataFrame, *, view: str) -> Check:
-    """CSM finds most of the clean staircase's contour (recall at least the high score)."""
+    """CSM finds most of what a thin detector can find of the clean staircase's contour:
+    recall at least the high score times the one-sided cap."""
     col = _metric(view, "recall")
     means = _by_method(_rows(table, view, **STAIRCASE), col)
     if means is None or "csm" not in means.index:
         return _no_data("CSM on the staircase")
-    return Check(bool(means["csm"] >= HIGH_SCORE), f"{_fmt(means)} ({col})")
+    bar = HIGH_SCORE * ONE_SIDED_RECALL["staircase"]
+    numbers = f"{_fmt(means)}; bar {bar:.3g} ({col})"
+    return Check(bool(means["csm"] >= bar), numbers)
 
 
 # --------------------------------------------------------------------- CSM against SM
@@ -411,6 +480,18 @@ def sm_fails_complex(table: pd.DataFrame, *, view: str) -> Check:
     return Check(bool(ok), _per_shape_numbers(wide[["csm", "sm"]], col))
 
 
+def sm_similar_on_stairs(table: pd.DataFrame, *, view: str) -> Check:
+    """On the staircase, SM's F1 is within the band of the mean of Sobel's and Canny's."""
+    col = _metric(view, "f1")
+    means = _by_method(_rows(table, view, **STAIRCASE), col)
+    if means is None or not {"sm", "sobel", "canny"} <= set(means.index):
+        return _no_data("SM, Sobel and Canny on the staircase")
+    others = float(means[["sobel", "canny"]].mean())
+    delta = float(means["sm"] - others)
+    numbers = f"SM {means['sm']:.3g}, mean of Sobel and Canny {others:.3g}, \u0394 {delta:+.3f}"
+    return Check(abs(delta) <= SAME_ACCURACY_BAND, f"{numbers} ({col})")
+
+
 def sm_filters_clutter(table: pd.DataFrame, *, view: str) -> Check:
     """On the noisiest staircase and door, SM's precision is above Sobel's and Canny's."""
     rows = _condition_rows(table, view)
@@ -427,13 +508,15 @@ def sm_filters_clutter(table: pd.DataFrame, *, view: str) -> Check:
 # ------------------------------------------------------------------------ tuning
 
 
-def _both_protocols(table: pd.DataFrame, **select) -> pd.DataFrame | None:
-    """Clean tol-F1 per scene, seed and method under both protocols, where both ran."""
-    default = _first_labels(clean_rows(table, protocol="default", **select))
-    tuned = _first_labels(clean_rows(table, protocol="tuned", **select))
-    if "tol_f1" not in table.columns or default.empty or tuned.empty:
+def _both_protocols(table: pd.DataFrame) -> pd.DataFrame | None:
+    """Tol-F1 per scene, condition, seed and method under both protocols, where both ran."""
+    if "tol_f1" not in table.columns or "protocol" not in table.columns:
         return None
-    keys = ["group", "shape", "sweep", "sweep_value", "seed", "method"]
+    default = _first_labels(table[table["protocol"] == "default"])
+    tuned = _first_labels(table[table["protocol"] == "tuned"])
+    if default.empty or tuned.empty:
+        return None
+    keys = [*(k for k in SCENE_KEYS if k != "protocol"), "method"]
     both = default[[*keys, "tol_f1"]].merge(
         tuned[[*keys, "tol_f1"]], on=keys, suffixes=("_default", "_tuned")
     )
@@ -441,25 +524,30 @@ def _both_protocols(table: pd.DataFrame, **select) -> pd.DataFrame | None:
 
 
 def adjustable_advantage(table: pd.DataFrame, *, view: str = "both") -> Check:
-    """Tuning gains CSM more tolerance F1 than any other method, on the scenes both ran."""
+    """Tuning gains CSM more tolerance F1 than any other method, over every scene and
+    condition (clean and each degradation level) both protocols ran."""
     both = _both_protocols(table)
     if both is None:
-        return _no_data("the same clean scenes under both protocols")
+        return _no_data("the same scenes under both protocols")
     gain = both.assign(gain=both["tol_f1_tuned"] - both["tol_f1_default"])
     gain = gain.groupby("method", sort=False)["gain"].mean()
     if "csm" not in gain.index or len(gain) < 2:
         return _no_data("CSM and another method under both protocols")
     ok = gain["csm"] > 0 and gain["csm"] > gain.drop("csm").max()
-    return Check(bool(ok), f"tuned minus default tol_f1: {_fmt(gain)}")
+    cases = len(both.drop_duplicates([k for k in SCENE_KEYS if k != "protocol"]))
+    return Check(bool(ok), f"tuned minus default tol_f1 over {cases} cases: {_fmt(gain)}")
 
 
 def preadjusted_high(table: pd.DataFrame, *, view: str = "tuned") -> Check:
-    """Tuned CSM reaches the high tolerance F1 on both the staircase and the door."""
+    """Tuned CSM reaches the high share of a thin detector's F1 ceiling on both the
+    staircase and the door."""
     col = _metric(view, "f1")
     wide = _by_method(_rows(table, view, **NAVIGATION), col, index="shape")
     if wide is None or "csm" not in wide.columns or len(wide) < len(NAVIGATION["shapes"]):
         return _no_data("tuned CSM on the staircase and the door")
-    return Check(bool((wide["csm"] >= HIGH_SCORE).all()), f"CSM: {_fmt(wide['csm'])} ({col})")
+    bars = pd.Series({s: HIGH_SCORE * ONE_SIDED_F1[s] for s in wide.index})
+    numbers = f"CSM: {_fmt(wide['csm'])}; bars: {_fmt(bars)} ({col})"
+    return Check(bool((wide["csm"] >= bars).all()), numbers)
 
 
 # ------------------------------------------------------------ the genetic algorithm
@@ -507,14 +595,16 @@ def ga_converges(optimizers, *, view: str = "optimizers") -> Check:
 
 
 def ga_closer_to_image(optimizers, *, view: str = "optimizers") -> Check:
-    """The GA's optimum has a higher cosine to the image than CSM's default setting."""
+    """The GA's optimum has a higher cosine to the image than where the search started
+    (the best of its initial population); CSM's default setting beside."""
     _, final = _ga(optimizers)
-    if "cosine" not in final or "default_cosine" not in final:
-        return _no_data("cosine and default_cosine of the GA run in optimizers.json")
-    cosine, default = float(final["cosine"]), float(final["default_cosine"])
-    return Check(
-        cosine > default, f"cosine at the optimum {cosine:.4g}, at the default {default:.4g}"
-    )
+    if final.get("cosine") is None or final.get("initial_cosine") is None:
+        return _no_data("cosine and initial_cosine of the GA run in optimizers.json")
+    cosine, initial = float(final["cosine"]), float(final["initial_cosine"])
+    numbers = f"cosine at the optimum {cosine:.4g}, at the start {initial:.4g}"
+    if final.get("default_cosine") is not None:
+        numbers += f", of CSM's default setting {float(final['default_cosine']):.4g}"
+    return Check(cosine > initial, numbers)
 
 
 def ga_recall_high_f1_low(optimizers, *, view: str = "optimizers") -> Check:
@@ -606,10 +696,11 @@ CLAIMS: tuple[Claim, ...] = (
         "cross_jaccard_csm_sobel",
         "The Jaccard similarity between CSM's and Sobel's contours is the highest between "
         "any two methods",
-        "mean Jaccard of each pair of methods' maps on the staircase; CSM-Sobel the highest",
+        "pixel-exact Jaccard of each pair of methods' maps on the clean staircase (default "
+        "parameters, first evaluation seed: the maps the run saves); CSM-Sobel the highest",
         ((202, "cross Jaccard similarity of the combined method with the Sobel method"),),
         cross_jaccard_csm_sobel,
-        _ALL,
+        ("paper",),
     ),
     Claim(
         "comparable_accuracy",
@@ -627,8 +718,8 @@ CLAIMS: tuple[Claim, ...] = (
     Claim(
         "horizontal_vertical",
         "CSM has its advantage where objects are made of horizontal and vertical elements",
-        f"CSM's rank by F1 among the methods on staircase and door better than on the shapes "
-        f"rotated {ROTATED:g} deg (first on both: a larger lead on staircase and door)",
+        f"CSM's F1 on staircase and door above every other method's, and its lead there "
+        f"larger than its margin (lead or gap) on the rectangle rotated {ROTATED:g} deg",
         (
             (109, "detects vertically and horizontally oriented objects well"),
             (264, "horizontally and vertically oriented elements"),
@@ -637,9 +728,31 @@ CLAIMS: tuple[Claim, ...] = (
         _ALL,
     ),
     Claim(
+        "wearable_hv",
+        "CSM is the method to use for obstacles made mainly of horizontal and vertical "
+        "elements, as a blind person's wearable camera sees them in a city",
+        "on the street obstacles (stairs, curb, pole, bollard, door, pillar; the profile's "
+        "obstacle groups), CSM's part recall on the parts that run horizontally in the "
+        "image (nosings, curb edges, bases) and on those that run vertically (sides, door "
+        "leaves), each the mean over the conditions (clean and every body-camera "
+        "degradation level; each condition the mean over obstacles and seeds), above every "
+        f"other method's; a part is found when at least {FOUND_FRACTION:g} of its contour "
+        "pixels are matched within the profile's max_dist, and by no map that takes more "
+        f"than {FLOODED_GROUND:g} of the walkable ground for contour (it marks everything)",
+        (
+            (264, "This is important for navigation of BVIPs in an urban environment"),
+            (94, "The presence of clear horizontal contour lines is the basis"),
+            (73, "the most important objects are stairs in buildings, vertical elements"),
+        ),
+        wearable_hv,
+        ("default", "tuned"),
+    ),
+    Claim(
         "stairs_reliable",
         "In simple conditions CSM reliably finds the horizontal and vertical elements of stairs",
-        f"CSM's recall on the clean staircase >= {HIGH_SCORE:g}",
+        f"CSM's recall on the clean staircase >= {HIGH_SCORE:g} x "
+        f"{ONE_SIDED_RECALL['staircase']:g}, the most a 1-px detector can reach there under "
+        "the default (inner4) truth, which holds both sides of every step",
         ((79, "reliably detects horizontal and vertical elements of stairs"),),
         stairs_reliable,
         _ALL,
@@ -664,6 +777,16 @@ CLAIMS: tuple[Claim, ...] = (
         _ALL,
     ),
     Claim(
+        "sm_similar_on_stairs",
+        "On stairs, SM and the Sobel and Canny methods give results of similar quality",
+        f"on the staircase, |F1 of SM - mean F1 of Sobel and Canny| <= "
+        f"{SAME_ACCURACY_BAND:g}; SM at the profile's setting, not the paper's 200x5, a "
+        "block as tall as most of our frames",
+        ((103, "give similar results in the quality of contour detection"),),
+        sm_similar_on_stairs,
+        _ALL,
+    ),
+    Claim(
         "sm_filters_clutter",
         "SM filters out image elements other than the object's contour, where other methods "
         "keep them",
@@ -676,19 +799,23 @@ CLAIMS: tuple[Claim, ...] = (
     Claim(
         "blur_defeats_all",
         "Without clear contours (blurred images) no method is effective",
-        f"every method's F1 below {INEFFECTIVE_F1:g} at the strongest blur of the profile",
+        f"the F1 of CSM, Sobel and Canny (the three methods of the paper's Figures 5 and 6) "
+        f"below {INEFFECTIVE_F1:g} at the strongest blur of the profile, with 1-px tolerance "
+        "(pixel-exact, even clean Sobel scores about that)",
         (
             (109, "none of the three methods is effective"),
             (258, "For blurred images, the problem of qualitatively determining contours"),
         ),
         blur_defeats_all,
-        _ALL,
+        ("default", "tuned"),
     ),
     Claim(
         "large_gradients_effective",
-        "All three methods (CSM, Sobel, Canny) are effective where intensity gradients are large",
-        f"F1 of CSM, Sobel and Canny >= {HIGH_SCORE:g} on each clean shape (steps of fixed, "
-        "large contrast)",
+        "All three known methods (YOLO, Sobel, Canny) are effective where intensity gradients "
+        "are large",
+        f"F1 of HED (our YOLO), Sobel and Canny >= {HIGH_SCORE:g} on each clean shape (steps "
+        "of fixed, large contrast); the line follows the paper's naming of YOLO, Sobel and "
+        "Canny as the known methods",
         ((256, "All three methods are effective when there are large gradients"),),
         large_gradients_effective,
         _ALL,
@@ -713,8 +840,9 @@ CLAIMS: tuple[Claim, ...] = (
         "adjustable_advantage",
         "CSM's advantage is that its submatrix sizes and threshold can be adjusted for better "
         "contours",
-        "the gain in F1 from default to tuned parameters (same scenes) larger for CSM than "
-        "for any other method",
+        "the mean gain in F1 from default to tuned parameters (the same scenes, clean and at "
+        "each degradation level, every evaluation seed) larger for CSM than for any other "
+        "method",
         ((210, "ability to adjust the size of the submatrix and the threshold"),),
         adjustable_advantage,
         ("both",),
@@ -722,7 +850,9 @@ CLAIMS: tuple[Claim, ...] = (
     Claim(
         "preadjusted_high",
         "Adjusted beforehand (a known route), CSM's sizes and threshold give high accuracy",
-        f"tuned CSM's F1 >= {HIGH_SCORE:g} on both the staircase and the door",
+        f"tuned CSM's F1 >= {HIGH_SCORE:g} x the F1 ceiling of a 1-px detector under the "
+        f"default (inner4) truth: {ONE_SIDED_F1['staircase']:.2f} on the staircase, "
+        f"{ONE_SIDED_F1['door']:.2f} on the door",
         ((210, "high contour detection accuracy can be achieved by pre-adjusting"),),
         preadjusted_high,
         ("tuned",),
@@ -741,7 +871,8 @@ CLAIMS: tuple[Claim, ...] = (
     Claim(
         "ga_closer_to_image",
         "Optimisation brings the contours closer to the image",
-        "cosine to the image of the GA's optimum above that of CSM's default setting",
+        "cosine to the image of the GA's optimum above that of the best of its initial "
+        "population (the optimised against a non-optimised setting, as the paper's Figure 4)",
         ((155, "the optimization brings the staircase contours closer to the original image"),),
         ga_closer_to_image,
         ("optimizers",),

@@ -16,7 +16,15 @@ import pandas as pd
 
 from .document import Bullets, Heading, Paragraph, fmt_number
 
-__all__ = ["CONDITIONS_CSV", "FIT_JSON", "TITLE", "missed_cells", "table1c", "unexplained_cells"]
+__all__ = [
+    "CONDITIONS_CSV",
+    "FIT_JSON",
+    "TITLE",
+    "missed_cells",
+    "row_fits",
+    "table1c",
+    "unexplained_cells",
+]
 
 FIT_JSON = "fit_paper.json"
 CONDITIONS_CSV = "fit_paper_conditions.csv"
@@ -45,7 +53,12 @@ def _cell_name(cell: dict) -> str:
     return f"{cell['shape']} {_NAMES.get(cell['method'], cell['method'])} {cell['metric']}"
 
 
-def _cells_frame(cells: list[dict]) -> tuple[pd.DataFrame, pd.DataFrame]:
+def _relative(fit: dict) -> str:
+    """The strict count's relative tolerance as text: ``25%``."""
+    return f"{100 * float(fit['relative_tolerance']):g}%"
+
+
+def _cells_frame(cells: list[dict], relative: str) -> tuple[pd.DataFrame, pd.DataFrame]:
     """(numbers, display) of ours against the paper, one row per cell."""
     numbers = pd.DataFrame(cells)
     numbers["difference"] = numbers["ours"] - numbers["paper"]
@@ -58,6 +71,7 @@ def _cells_frame(cells: list[dict]) -> tuple[pd.DataFrame, pd.DataFrame]:
             "paper": [fmt_number(v) for v in numbers["paper"]],
             "\u0394": [f"{v:+.4f}" for v in numbers["difference"]],
             "reproduced": ["yes" if w else "no" for w in numbers["within"]],
+            f"also within {relative}": ["yes" if w else "no" for w in numbers["within_relative"]],
         }
     )
     return numbers, display
@@ -79,9 +93,11 @@ def missed_cells(fit: dict, conditions: pd.DataFrame) -> list[dict]:
     list of dict
         Per missed cell: ``shape``, ``method``, ``metric``, ``paper``; ``closest`` (the
         value nearest the paper's over every condition), ``closest_error``,
-        ``closest_condition`` and ``closest_reproduced`` (how many of the values that
+        ``closest_condition``, ``closest_reproduced`` (how many of the values that
         condition reproduces; for a cell some condition reproduces, that one of them which
-        reproduces most); ``reproducing`` (how many conditions reproduce it); ``low`` and ``high`` (the range over every condition);
+        reproduces most) and ``closest_reproduced_strict`` (how many by the strict count);
+        ``reproducing`` (how many conditions reproduce it); ``low`` and ``high`` (the range
+        over every condition);
         ``explained`` (some condition reproduces it within the tolerance) and ``others``
         (the same method and metric on the other shapes under the closest condition:
         ``{shape: (ours, paper)}``).
@@ -113,6 +129,7 @@ def missed_cells(fit: dict, conditions: pd.DataFrame) -> list[dict]:
                 "reproducing": len(within),
                 "closest_condition": _label(closest),
                 "closest_reproduced": int(closest["reproduced"]),
+                "closest_reproduced_strict": int(closest["reproduced_strict"]),
                 "low": float(conditions["_".join(key)].min()),
                 "high": float(conditions["_".join(key)].max()),
                 "explained": bool(errors.min() <= tolerance),
@@ -120,6 +137,157 @@ def missed_cells(fit: dict, conditions: pd.DataFrame) -> list[dict]:
             }
         )
     return out
+
+
+def row_fits(fit: dict, conditions: pd.DataFrame) -> list[dict]:
+    """Each of the paper's rows (a method on a shape) on its own: the conditions that fit it.
+
+    A row's fit under a condition is ranked by the fit's own rule, over the row's values
+    only: most within the tolerance, then the smallest sum of absolute errors, then grid
+    order.
+
+    Parameters
+    ----------
+    fit : dict
+        ``fit_paper.json``.
+    conditions : pandas.DataFrame
+        ``fit_paper_conditions.csv``: one row per condition tried.
+
+    Returns
+    -------
+    list of dict
+        Per row, in the order of the fit's cells: ``shape``, ``method``, ``compared``
+        (its values), ``reproduced`` (the most of them any condition reproduces),
+        ``abs_error_sum`` and ``condition`` (the label of the condition ranked first),
+        ``index`` (its grid index), ``matching`` (the grid indices of every condition
+        reproducing ``reproduced`` values) and ``admitted`` (per condition key, the
+        sorted values among those conditions).
+    """
+    tolerance = float(fit["tolerance"])
+    rows: dict[tuple, list[dict]] = {}
+    for cell in fit["best"]["cells"]:
+        rows.setdefault((cell["shape"], cell["method"]), []).append(cell)
+    out = []
+    for (shape, method), cells in rows.items():
+        errors = [
+            (conditions["_".join((shape, method, c["metric"]))] - c["paper"]).abs() for c in cells
+        ]
+        within = sum((e <= tolerance).astype(int) for e in errors)
+        error = sum(errors)
+        ranked = conditions.assign(_within=within, _error=error).sort_values(
+            ["_within", "_error", "index"], ascending=[False, True, True]
+        )
+        top = ranked.iloc[0]
+        matching = ranked[ranked["_within"] == top["_within"]]
+        out.append(
+            {
+                "shape": shape,
+                "method": method,
+                "compared": len(cells),
+                "reproduced": int(top["_within"]),
+                "abs_error_sum": float(top["_error"]),
+                "condition": _label(top),
+                "index": int(top["index"]),
+                "matching": sorted(int(i) for i in matching["index"]),
+                "admitted": {key: sorted(set(matching[key].tolist())) for key in CONDITION_KEYS},
+            }
+        )
+    return out
+
+
+def _row_name(row: dict) -> str:
+    return f"{row['shape']} {_NAMES.get(row['method'], row['method'])}"
+
+
+def _admitted_text(values: list) -> str:
+    if len(values) <= 4:
+        return _values(values)
+    return f"{_text(values[0])} to {_text(values[-1])} ({len(values)} values)"
+
+
+def _names(rows: list[dict]) -> str:
+    names = [_row_name(r) for r in rows]
+    return names[0] if len(names) == 1 else ", ".join(names[:-1]) + " and " + names[-1]
+
+
+def _set_ups(rows: list[dict], conditions: pd.DataFrame) -> str:
+    """Whether one condition fits every row as well as the row fits alone, from the
+    rows' matching conditions; if not, the condition keys that tell the rows apart."""
+    common = set.intersection(*(set(r["matching"]) for r in rows))
+    if common:
+        first = conditions.set_index("index").loc[min(common)]
+        return (
+            f"{len(common)} condition{'s' if len(common) != 1 else ''} fit every row as well "
+            f"as the row fits on its own, the first `{_label(first.to_dict())}`: the paper's "
+            "rows are consistent with one set-up."
+        )
+    parts = []
+    for key in CONDITION_KEYS:
+        if set.intersection(*(set(r["admitted"][key]) for r in rows)):
+            continue
+        tried = sorted(set(conditions[key].tolist()))
+        groups: dict[tuple, list[dict]] = {}
+        for r in rows:
+            if r["admitted"][key] != tried:
+                groups.setdefault(tuple(r["admitted"][key]), []).append(r)
+        groups_text = "; ".join(
+            f"{_names(members)} only {_admitted_text(list(values))}"
+            for values, members in groups.items()
+        )
+        parts.append(f"{key} ({groups_text})")
+    split = (
+        " They part on " + " and on ".join(parts) + "."
+        if parts
+        else " No one condition key tells them apart: the combination does."
+    )
+    return (
+        "No condition fits every row as well as the row fits on its own: the paper's rows "
+        f"look like different set-ups.{split}"
+    )
+
+
+def _row_blocks(ctx, fit: dict, conditions: pd.DataFrame) -> list:
+    rows = row_fits(fit, conditions)
+    tolerance = float(fit["tolerance"])
+    numbers = pd.DataFrame(
+        [
+            {
+                **{k: r[k] for k in ("shape", "method", "reproduced", "compared")},
+                "abs_error_sum": r["abs_error_sum"],
+                "condition": r["condition"],
+                "matching": len(r["matching"]),
+                **{f"admitted_{k}": " ".join(map(_text, r["admitted"][k])) for k in CONDITION_KEYS},
+            }
+            for r in rows
+        ]
+    )
+    display = pd.DataFrame(
+        {
+            "row": [_row_name(r) for r in rows],
+            "reproduced": [f"{r['reproduced']}/{r['compared']}" for r in rows],
+            "|Δ| sum": [f"{r['abs_error_sum']:.4f}" for r in rows],
+            "best condition for the row": [f"`{r['condition']}`" for r in rows],
+            "conditions as good": [str(len(r["matching"])) for r in rows],
+            **{
+                f"their {key}": [_admitted_text(r["admitted"][key]) for r in rows]
+                for key in CONDITION_KEYS
+            },
+        }
+    )
+    return [
+        Paragraph(
+            "Each of the paper's rows on its own: the condition that fits that row's "
+            f"precision and recall best (most within {tolerance:g}, then the smallest sum of "
+            "absolute errors), how many conditions reproduce as many of its values, and the "
+            "values of each condition key among them. " + _set_ups(rows, conditions)
+        ),
+        ctx.add_table(
+            "table1c_row_fits",
+            numbers,
+            display,
+            "Each paper row's best condition on its own, and the conditions as good for it",
+        ),
+    ]
 
 
 def unexplained_cells(fit: dict, conditions: pd.DataFrame) -> list[dict]:
@@ -142,7 +310,7 @@ def _why(cell: dict, cells_compared: int) -> str:
     closest = (
         f"`{cell['closest_condition']}` ({fmt_number(cell['closest'])}, |\u0394| "
         f"{cell['closest_error']:.4f}), which reproduces {cell['closest_reproduced']} of "
-        f"{cells_compared} values"
+        f"{cells_compared} values ({cell['closest_reproduced_strict']} by the strict count)"
     )
     if cell["explained"]:
         return (
@@ -193,6 +361,26 @@ def _missing_blocks() -> list:
     ]
 
 
+#: What the section reads of ``fit_paper.json``: top-level keys, and keys of ``best``.
+_FIT_KEYS = ("best", "tolerance", "relative_tolerance", "rule", "strict_rule")
+_BEST_KEYS = ("label", "reproduced", "reproduced_strict", "cells_compared", "cells")
+
+
+def _read_fit(path: Path) -> tuple[dict | None, str]:
+    """``fit_paper.json``, or None and what is wrong with it (a file of an older
+    csm-bench, or not one of ``fit-paper``'s)."""
+    try:
+        fit = json.loads(path.read_text(encoding="utf-8"))
+    except (OSError, UnicodeDecodeError, json.JSONDecodeError) as exc:
+        return None, f"not JSON ({exc})"
+    missing = [k for k in _FIT_KEYS if not isinstance(fit, dict) or k not in fit]
+    if not missing:
+        missing = [f"best.{k}" for k in _BEST_KEYS if k not in (fit["best"] or {})]
+    if missing:
+        return None, f"no {', '.join(missing)} (written by an older csm-bench?)"
+    return fit, ""
+
+
 def table1c(ctx) -> list:
     """The section's blocks, from ``ctx.results_dir`` (the builder's context).
 
@@ -204,7 +392,15 @@ def table1c(ctx) -> list:
     path = folder / FIT_JSON
     if not path.is_file():
         return blocks + _missing_blocks()
-    fit = json.loads(path.read_text(encoding="utf-8"))
+    fit, problem = _read_fit(path)
+    if fit is None:
+        return blocks + [
+            Paragraph(
+                f"{FIT_JSON} in this results directory cannot be read: {problem}. Produce it "
+                "again with `csm-bench fit-paper --out DIR`, DIR being this results "
+                "directory, and rebuild the report."
+            )
+        ]
     best, tolerance = fit["best"], float(fit["tolerance"])
     grid = fit.get("grid", {})
     blocks.append(
@@ -219,10 +415,12 @@ def table1c(ctx) -> list:
             f"{_values(grid.get('sobel_thinning', []))}."
             f" Ranking: {fit['rule']}. The best condition is `{best['label']}`; it reproduces "
             f"{best['reproduced']} of the paper's {best['cells_compared']} Sobel and Canny "
-            f"precision and recall values within {tolerance:g}."
+            f"precision and recall values within {tolerance:g} "
+            f"({best['reproduced_strict']} of {best['cells_compared']} by the stricter count, "
+            f"{fit['strict_rule']})."
         )
     )
-    numbers, display = _cells_frame(best["cells"])
+    numbers, display = _cells_frame(best["cells"], _relative(fit))
     blocks.append(
         ctx.add_table(
             "table1c_best_conditions",
@@ -232,40 +430,51 @@ def table1c(ctx) -> list:
         )
     )
     blocks += _small_values(best["cells"], tolerance)
-    blocks += _missed_blocks(folder, fit)
-    blocks += _csm_blocks(ctx, fit.get("csm"), tolerance)
+    blocks += _missed_blocks(ctx, folder, fit)
+    blocks += _csm_blocks(ctx, fit, tolerance)
     return blocks
 
 
-def _csm_blocks(ctx, csm: dict | None, tolerance: float) -> list:
+def _csm_blocks(ctx, fit: dict, tolerance: float) -> list:
+    csm = fit.get("csm")
     if not csm:
         return [Paragraph("The fit has no CSM search (the target had no CSM rows).")]
-    best = csm["best"]
-    numbers, display = _cells_frame(best["cells"])
+    best, bounds = csm["best"], csm["bounds"]
+    numbers, display = _cells_frame(best["cells"], _relative(fit))
     return [
         Paragraph(
-            "Under the same condition, CSM's block sizes and thresholds were searched for "
-            f"the setting closest to the paper's CSM rows: {csm['budget']} settings of "
-            f"{csm['configs_per_setting']} configurations each, seed {csm['seed']}, by a "
-            f"{csm['search']}, ranked by the same rule. The best, configurations "
-            f"(m, n, threshold) {best['configs']}, reproduces "
-            f"{best['reproduced']} of {best['cells_compared']} values within {tolerance:g} "
-            f"(sum of absolute errors {best['abs_error_sum']:.4f})."
+            f"Under the same condition (image side {csm['size']}), CSM's block sizes and "
+            f"thresholds were searched with seams {'on' if csm['seams'] else 'off'}, "
+            f"{csm['threshold_mode']} thresholds, m from {bounds['m'][0]} to {bounds['m'][1]}, "
+            f"n from {bounds['n'][0]} to {bounds['n'][1]} and thresholds from "
+            f"{bounds['threshold'][0]:g} to {bounds['threshold'][1]:g}: {csm['budget']} "
+            f"settings of {csm['configs_per_setting']} configurations each, seed "
+            f"{csm['seed']}, by a {csm['search']}. The setting kept is the one with the most "
+            f"of the paper's {best['cells_compared']} CSM values within {tolerance:g}, ties "
+            "broken by the smallest sum of absolute errors (not the setting of least error): "
+            f"configurations (m, n, threshold) {best['configs']}, {best['reproduced']} of "
+            f"{best['cells_compared']} values within {tolerance:g} "
+            f"({best['reproduced_strict']} also within {_relative(fit)}), sum of absolute "
+            f"errors {best['abs_error_sum']:.4f}."
         ),
         ctx.add_table(
-            "table1c_csm", numbers, display, "CSM at the closest setting: ours against the paper's"
+            "table1c_csm",
+            numbers,
+            display,
+            "CSM at the setting with the most values within "
+            f"{tolerance:g} (sum of absolute errors {best['abs_error_sum']:.4f}): ours against "
+            "the paper's",
         ),
     ]
 
 
-def _missed_blocks(folder: Path, fit: dict) -> list:
+def _missed_blocks(ctx, folder: Path, fit: dict) -> list:
     path = folder / CONDITIONS_CSV
     if not path.is_file():
         return [Paragraph(f"Not in this results directory: {CONDITIONS_CSV}.")]
-    cells = missed_cells(fit, pd.read_csv(path))
+    conditions = pd.read_csv(path)
+    cells = missed_cells(fit, conditions)
     tolerance, compared = float(fit["tolerance"]), fit["best"]["cells_compared"]
-    if not cells:
-        return []
     blocks = []
     for explained, intro in (
         (False, f"Values that no tried condition reproduces within {tolerance:g}:"),
@@ -274,4 +483,4 @@ def _missed_blocks(folder: Path, fit: dict) -> list:
         items = tuple(_why(c, compared) for c in cells if c["explained"] == explained)
         if items:
             blocks += [Paragraph(intro), Bullets(items)]
-    return blocks
+    return blocks + _row_blocks(ctx, fit, conditions)

@@ -15,7 +15,7 @@ from .dataset import FORMAT_VERSION, degrade_scene, read_scene, scene_files
 from .degrade import DEGRADATIONS, Degradation, apply_degradations, degrade
 from .describe import describe_scenes
 from .raster import CONTOURS
-from .scene import MIN_SIZE, SCENES, Scene, make_scene
+from .scene import MIN_SIZE, SCENES, Scene, make_scene, one_sided_contour
 from .shapes import SHAPES, ShapeSpec
 
 __all__ = [
@@ -33,6 +33,7 @@ __all__ = [
     "degrade_scene",
     "describe_scenes",
     "make_scene",
+    "one_sided_contour",
     "read_scene",
     "scene_files",
 ]

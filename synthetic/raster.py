@@ -18,7 +18,16 @@ import numpy as np
 
 from bench_common.naming import unknown_name_error
 
-__all__ = ["CONTOURS", "Circle", "Polygon", "contour_map", "label_map", "region_contour", "render"]
+__all__ = [
+    "CONTOURS",
+    "Circle",
+    "Polygon",
+    "contour_map",
+    "label_map",
+    "one_sided_contour_map",
+    "region_contour",
+    "render",
+]
 
 
 @dataclass(frozen=True)
@@ -156,6 +165,20 @@ def contour_map(labels: np.ndarray, definition: str = "inner4") -> np.ndarray:
     if definition == "band2":
         return _inner(labels, _FOUR) | _outer(labels)
     raise unknown_name_error("contour", definition, CONTOURS)
+
+
+def one_sided_contour_map(labels: np.ndarray) -> np.ndarray:
+    """``"inner4"`` with every boundary between two regions marked on one side only.
+
+    A region pixel counts when a 4-neighbour has a lower label: an earlier-painted region,
+    the ground (0) or off the image. Against the ground this is ``"inner4"`` (the object
+    side); between two regions only the later one's side is marked, as a 1-px detector
+    would mark one side of the step. Always a subset of ``contour_map(labels)``.
+    """
+    lower = np.zeros(labels.shape, dtype=bool)
+    for neighbour in _neighbours(labels, _FOUR):
+        lower |= neighbour < labels
+    return lower & (labels > 0)
 
 
 def render(regions, intensities, background, size, *, antialias: int = 1) -> np.ndarray:

@@ -12,10 +12,10 @@ from bench_common.naming import unknown_name_error
 
 from .checks import check_seed
 from .obstacles import OBSTACLES
-from .raster import CONTOURS, contour_map, render
+from .raster import CONTOURS, contour_map, one_sided_contour_map, render
 from .shapes import SHAPES, build_shape
 
-__all__ = ["MIN_SIZE", "SCENES", "Scene", "make_scene"]
+__all__ = ["MIN_SIZE", "SCENES", "Scene", "make_scene", "one_sided_contour"]
 
 #: Every scene generator by name, with its description: the flat shapes of
 #: :data:`synthetic.SHAPES` and the obstacles in perspective of
@@ -199,3 +199,32 @@ def make_scene(shape, *, size=(256, 256), seed=0, antialias=1, contour="inner4",
         geometry=built.geometry,
         params={**used, "antialias": int(antialias), "contour": contour, "seed": seed},
     )
+
+
+def one_sided_contour(shape, *, size=(256, 256), seed=0, **params) -> np.ndarray:
+    """The default contour of a flat scene with each internal boundary marked on one side.
+
+    The ``"inner4"`` ground truth of ``make_scene(shape, size=size, seed=seed, **params)``
+    marks both sides of every boundary between two regions (tread and riser, frame and
+    leaf); this marks only the later-painted region's side
+    (:func:`synthetic.raster.one_sided_contour_map`). Scored against that truth it is
+    what a 1-px detector finding every step on one side gets: its recall is the cap such
+    a detector meets under one-to-one matching.
+
+    Parameters
+    ----------
+    shape : str
+        A flat shape of :data:`synthetic.SHAPES`.
+    size, seed, **params
+        As :func:`make_scene`.
+
+    Returns
+    -------
+    ndarray of bool, shape (H, W)
+    """
+    if not isinstance(shape, str) or shape not in SHAPES:
+        raise unknown_name_error("shape", shape, SHAPES)
+    _, _, labels = build_shape(
+        shape, _check_size(size), np.random.default_rng(check_seed(seed)), params
+    )
+    return one_sided_contour_map(labels)

@@ -68,6 +68,13 @@ class TestAccuracyBand:
         assert check.passed is True
         assert "median of the others 0.5" in check.numbers and "+0.020" in check.numbers
 
+    def test_only_the_papers_methods_compete(self):
+        # hed-int8, a quantised copy of HED, would pull the median up to 0.6.
+        table = _table(_shapes({"csm": 0.5, "sobel": 0.4, "hed": 0.6, "hed-int8": 0.9}))
+        check = C.comparable_accuracy(table, view="default")
+        assert check.passed is True and "median of the others 0.5" in check.numbers
+        assert "hed-int8" not in C.no_single_best(table, view="default").numbers
+
     def test_outside_the_band_either_way(self):
         for csm in (0.3, 0.7):
             table = _table(_shapes({"csm": csm, "sobel": 0.7, "canny": 0.5, "hed": 0.4}))
@@ -92,6 +99,15 @@ class TestHorizontalVertical:
             _rotated({"csm": 0.1, "sobel": 0.7, "canny": 0.65}),
         )
         assert C.horizontal_vertical(table, view="default").passed is False
+
+    def test_better_rank_while_behind_is_not_an_advantage(self):
+        # Second on staircase/door, last at 45 deg: relatively better, still behind Sobel.
+        table = _table(
+            _navigation({"csm": 0.7, "sobel": 0.8, "canny": 0.6}),
+            _rotated({"csm": 0.1, "sobel": 0.8, "canny": 0.6}),
+        )
+        check = C.horizontal_vertical(table, view="default")
+        assert check.passed is False and "staircase/door: CSM rank 2 of 3" in check.numbers
 
     def test_first_on_both_decided_by_the_lead(self):
         nav = _navigation({"csm": 0.9, "sobel": 0.7})
@@ -200,15 +216,31 @@ class TestSubmatrixMethod:
 
 
 class TestConditions:
-    def test_blur_defeats_every_method(self):
-        clean = _shapes({"csm": 0.9, "sobel": 0.9})
-        mild = _shapes({"csm": 0.7, "sobel": 0.8}, degradation="blur", level=1.0)
-        strong = _shapes({"csm": 0.2, "sobel": 0.4}, degradation="blur", level=3.0)
-        check = C.blur_defeats_all(_table(clean, mild, strong), view="default")
-        assert check.passed is True and check.numbers.startswith("blur 3: csm 0.2, sobel 0.4")
-        canny = _shapes({"canny": 0.85}, degradation="blur", level=3.0)
-        assert C.blur_defeats_all(_table(clean, strong, canny), view="default").passed is False
+    def test_blur_defeats_the_three_methods(self):
+        clean = _shapes({"csm": 0.9, "sobel": 0.9, "canny": 0.9})
+        mild = _shapes({"csm": 0.7, "sobel": 0.8, "canny": 0.8}, degradation="blur", level=1.0)
+        strong = {"csm": 0.2, "sobel": 0.4, "canny": 0.3}
+        blurred = _shapes(strong, degradation="blur", level=3.0)
+        check = C.blur_defeats_all(_table(clean, mild, blurred), view="default")
+        assert check.passed is True
+        assert check.numbers.startswith("blur 3: csm 0.2, sobel 0.4, canny 0.3")
+        # HED is not one of the paper's three (Figures 5 and 6): it does not decide.
+        hed = _shapes({"hed": 0.85}, degradation="blur", level=3.0)
+        assert C.blur_defeats_all(_table(clean, blurred, hed), view="default").passed is True
+        canny = _shapes({**strong, "canny": 0.85}, degradation="blur", level=3.0)
+        assert C.blur_defeats_all(_table(clean, canny), view="default").passed is False
+        without_canny = _shapes({"csm": 0.2, "sobel": 0.4}, degradation="blur", level=3.0)
+        assert C.blur_defeats_all(_table(clean, without_canny), view="default").passed is None
         assert C.blur_defeats_all(_table(clean), view="default").passed is None
+
+    def test_large_gradients_reads_the_known_methods(self):
+        known = {"hed": 0.85, "sobel": 0.9, "canny": 0.82}
+        check = C.large_gradients_effective(_table(_shapes({**known, "csm": 0.3})), view="default")
+        assert check.passed is True and "csm 0.3" in check.numbers  # beside, not tested
+        low = _table(_shapes({**known, "hed": 0.6}))
+        assert C.large_gradients_effective(low, view="default").passed is False
+        no_hed = _table(_shapes({"csm": 0.9, "sobel": 0.9, "canny": 0.9}))
+        assert C.large_gradients_effective(no_hed, view="default").passed is None
 
     def test_no_single_best_and_csm_sometimes_best(self):
         table = _table(
@@ -242,12 +274,46 @@ class TestConditions:
         assert C.csm_sometimes_best(table, view="paper").passed is True
 
 
+class TestStairsReliable:
+    def test_relative_to_the_one_sided_cap(self):
+        # 0.8 x 0.62: a thin detector finds at most 0.62 of the two-sided truth.
+        ok = _table(_rows("navigation", "staircase", {"csm": 0.5, "sobel": 0.6}))
+        check = C.stairs_reliable(ok, view="default")
+        assert check.passed is True and "bar 0.496" in check.numbers
+        low = _table(_rows("navigation", "staircase", {"csm": 0.49, "sobel": 0.6}))
+        assert C.stairs_reliable(low, view="default").passed is False
+        assert C.stairs_reliable(_table(_shapes({"csm": 0.9})), view="default").passed is None
+
+
+class TestSmOnStairs:
+    def test_sm_similar_on_stairs(self):
+        table = _table(_rows("navigation", "staircase", {"sm": 0.62, "sobel": 0.7, "canny": 0.6}))
+        check = C.sm_similar_on_stairs(table, view="default")
+        assert check.passed is True and "mean of Sobel and Canny 0.65" in check.numbers
+        far = _table(_rows("navigation", "staircase", {"sm": 0.4, "sobel": 0.7, "canny": 0.6}))
+        assert C.sm_similar_on_stairs(far, view="default").passed is False
+        no_sm = _table(_rows("navigation", "staircase", {"sobel": 0.7, "canny": 0.6}))
+        assert C.sm_similar_on_stairs(no_sm, view="default").passed is None
+
+
 class TestTuning:
     def test_adjustable_advantage(self):
         default = _shapes({"csm": 0.5, "sobel": 0.7})
         table = _table(default, _shapes({"csm": 0.8, "sobel": 0.75}, protocol="tuned"))
         check = C.adjustable_advantage(table)
         assert check.passed is True and "csm 0.3, sobel 0.05" in check.numbers
+        assert "over 6 cases" in check.numbers  # 3 shapes x 2 seeds
+        # Degraded conditions count as much as clean ones: a larger gain for Sobel under
+        # noise turns the verdict.
+        noisy = {"degradation": "gaussian_noise", "level": 20.0}
+        both = _table(
+            default,
+            _shapes({"csm": 0.8, "sobel": 0.75}, protocol="tuned"),
+            _shapes({"csm": 0.4, "sobel": 0.1}, **noisy),
+            _shapes({"csm": 0.5, "sobel": 0.9}, protocol="tuned", **noisy),
+        )
+        check = C.adjustable_advantage(both)
+        assert check.passed is False and "over 12 cases" in check.numbers
         table = _table(default, _shapes({"csm": 0.6, "sobel": 0.9}, protocol="tuned"))
         assert C.adjustable_advantage(table).passed is False
         assert C.adjustable_advantage(_table(default)).passed is None
@@ -255,7 +321,11 @@ class TestTuning:
     def test_preadjusted_high(self):
         assert C.preadjusted_high(_table(_navigation({"csm": 0.85}, protocol="tuned"))).passed
         low = _table(_navigation({"csm": 0.85}, protocol="tuned"))
-        low.loc[low["shape"] == "door", "tol_f1"] = 0.7
+        # The bar is 0.8 of a thin detector's ceiling: 0.8 x 0.8166 = 0.653 on the door.
+        low.loc[low["shape"] == "door", "tol_f1"] = 0.66
+        check = C.preadjusted_high(low)
+        assert check.passed is True and "door 0.653" in check.numbers
+        low.loc[low["shape"] == "door", "tol_f1"] = 0.64
         assert C.preadjusted_high(low).passed is False
         assert C.preadjusted_high(_table(_navigation({"csm": 0.85}))).passed is None
 
@@ -291,13 +361,20 @@ class TestGeneticAlgorithm:
         assert "generation 0 of 60" in C.ga_converges({"records": records}).numbers
 
     def test_final_values(self):
-        ga = {"elapsed_s": 120.0, "evaluations": 1000, "cosine": 0.4, "default_cosine": 0.3,
-              "scores": {"reference": {"precision": 0.2, "recall": 0.9, "f1": 0.3},
+        ga = {"elapsed_s": 120.0, "evaluations": 1000, "cosine": 0.4, "default_cosine": 0.5,
+              "initial_cosine": 0.3, "scores": {"reference": {"precision": 0.2, "recall": 0.9, "f1": 0.3},
                          "truth": {"precision": 0.9, "recall": 0.9, "f1": 0.9}}}  # fmt: skip
         data = {"records": [], "final": {"paper": {"ga": ga}, "truth": {"ga": {}}}}
         assert C.ga_recall_high_f1_low(data).passed is True
         assert C.ga_takes_minutes(data).passed is True
-        assert C.ga_closer_to_image(data).passed is True
+        # Compared with where the search started, not with the default setting.
+        check = C.ga_closer_to_image(data)
+        assert check.passed is True
+        assert check.numbers == (
+            "cosine at the optimum 0.4, at the start 0.3, of CSM's default setting 0.5"
+        )
+        assert C.ga_closer_to_image({**data, "final": {"paper": {"ga": {
+            **ga, "initial_cosine": None}}}}).passed is None  # fmt: skip
         ga |= {"elapsed_s": 2.5, "cosine": 0.2}
         ga["scores"]["reference"]["f1"] = 0.6
         assert C.ga_recall_high_f1_low(data).passed is False

@@ -91,6 +91,33 @@ def test_reproduced_counts_values_within_the_tolerance(tiny):
     row = again["rows"][2]
     assert row["reproduced"] == 10
     assert row["abs_error_sum"] == pytest.approx(0.02 + 0.011 + 0.009)
+    # The strict count: of those 10, the ones also within 25% of the paper's value.
+    assert row["reproduced_strict"] == 10
+    assert (
+        sum(c["within_relative"] for c in again["best"]["cells"])
+        == (again["best"]["reproduced_strict"])
+    )
+    # Within 1% instead: 0.009 off a value near 0.5 is out, the exact nine are in.
+    assert 0.009 > 0.01 * target["triangle"]["canny"]["precision"]
+    strict = fp.fit_paper(dataclasses.replace(grid, relative_tolerance=0.01), target)
+    assert strict["rows"][2]["reproduced"] == 10 and strict["rows"][2]["reproduced_strict"] == 9
+    assert strict["strict_rule"] == "within 0.01 and within 1% of the paper's value"
+
+
+def test_strict_count_for_paper_values_below_the_tolerance(tiny):
+    grid, _ = tiny
+    ours, paper = _target(0.5), _target(0.5)
+    # The paper's 0.0034 against ours 0.0059: within 0.01, but 74% off.
+    ours["rectangle"]["canny"]["precision"] = 0.0059
+    paper["rectangle"]["canny"]["precision"] = 0.0034
+    # 0.1 off 0.5 fails both; 0.009 off 0.5 passes both.
+    ours["circle"]["sobel"]["recall"] = 0.6
+    ours["triangle"]["sobel"]["recall"] = 0.509
+    cells = fp._cells(ours, paper, fp.METHODS, grid)
+    assert fp._summary(cells)["reproduced"] == 11
+    assert fp._summary(cells)["reproduced_strict"] == 10
+    (odd,) = [c for c in cells if c["within"] and not c["within_relative"]]
+    assert (odd["shape"], odd["method"], odd["metric"]) == ("rectangle", "canny", "precision")
 
 
 def test_the_same_for_any_worker_count(tiny):
@@ -128,7 +155,13 @@ def test_csm_search_spends_its_budget_and_refines_the_best():
     def score(settings):  # closeness to a known setting: the search should home in
         seen.append(len(settings))
         return [
-            [{"within": False, "abs_error": abs(c[0][0] - 20) + abs(c[0][2] - 100) / 100}]
+            [
+                {
+                    "within": False,
+                    "within_relative": False,
+                    "abs_error": abs(c[0][0] - 20) + abs(c[0][2] - 100) / 100,
+                }
+            ]
             for c in settings
         ]
 
@@ -180,9 +213,18 @@ class TestCli:
         assert len(table) == 8 and {"reproduced", "abs_error_sum", "contour"} <= set(table)
         fit = json.loads((out / "fit_paper.json").read_text())
         best = fit["best"]
-        last = stdout.strip().splitlines()[-1]
+        *_, summary, last = stdout.strip().splitlines()
         assert last == f"best: {best['label']} reproduced={best['reproduced']}/12 within 0.01"
+        assert summary == (
+            f"best condition: reproduced={best['reproduced']}/12 within 0.01 "
+            f"({best['reproduced_strict']}/12 also within 25% of the paper's value)"
+        )
         assert best["reproduced"] == table["reproduced"].max()
+        assert (table["reproduced_strict"] <= table["reproduced"]).all()
+        assert fit["relative_tolerance"] == 0.25
+        # The CSM search's own conditions are recorded: seams off, the GA's block sizes.
+        assert fit["csm"]["seams"] is False and fit["csm"]["bounds"]["m"] == [2, 32]
+        assert fit["csm"]["size"] == best["conditions"]["size"]
         # The paper's CSM rows are in the target: the CSM fit ran on the grid's budget.
         assert fit["csm"]["budget"] == 4 and fit["csm"]["best"]["cells_compared"] == 6
 
@@ -196,6 +238,10 @@ class TestCli:
             ("noise_sigmas = [-1]", ["'noise_sigmas'", "-1"]),
             ("sobel_thinning = [1]", ["'sobel_thinning' should hold true or false. Got: 1"]),
             ("tolerance = 0", ["'tolerance' should be a number > 0. Got: 0"]),
+            (
+                "relative_tolerance = -1",
+                ["'relative_tolerance' should be a number > 0. Got: -1"],
+            ),
         ],
     )
     def test_bad_grid(self, tmp_path, capsys, line, needles):

@@ -289,6 +289,14 @@ def _check_scores(result):
         assert math.isfinite(value), result
 
 
+def _check_score_all(result):
+    """score_all without critical parts: finite image metrics, NaN obstacle ones (they do
+    not apply)."""
+    obstacle = {k for k, m in metrics.METRICS.items() if m.family == "obstacle"}
+    _check_scores({k: v for k, v in result.items() if k not in obstacle})
+    assert all(isinstance(result[k], float) and math.isnan(result[k]) for k in obstacle), result
+
+
 class TestImageValidation:
     @given(image=images())
     @settings(max_examples=150)
@@ -589,7 +597,7 @@ class TestMetrics:
         result = _call(metrics.score_all, pred, gt, image=image, max_dist=max_dist)
         if not isinstance(result, ValueError):
             assert _edge_ok(pred)
-            _check_scores(result)
+            _check_score_all(result)
         cosine = _call(metrics.cosine_similarity, pred, image)
         angle = _call(metrics.angle_degrees, pred, image)
         if not isinstance(cosine, ValueError):
@@ -628,7 +636,7 @@ class TestMetrics:
                     scores = _call(
                         metrics.score_all, pred, scene.contour, image=scene.image, max_dist="bsds"
                     )
-                    _check_scores(scores)
+                    _check_score_all(scores)
 
     @given(
         shape=ODD_VALUES | st.tuples(st.integers(-3, 3000), st.integers(-3, 3000)),

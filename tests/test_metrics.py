@@ -503,7 +503,8 @@ class TestRegistry:
     NAMES = [
         "precision", "recall", "f1", "iou", "accuracy", "tol_precision", "tol_recall",
         "tol_f1", "cosine", "angle_deg", "cosine_excess", "jaccard", "pratt_fom", "mean_dist",
-        "hausdorff",
+        "hausdorff", "part_recall", "part_recall_horizontal", "part_recall_vertical",
+        "first_nosing_found", "ground_false_rate",
     ]  # fmt: skip
 
     def test_names_in_order(self):
@@ -512,10 +513,10 @@ class TestRegistry:
     def test_metric_fields(self):
         for name, metric in METRICS.items():
             assert isinstance(metric, Metric) and metric.name == name
-            assert metric.family in {"pixel", "boundary", "similarity", "distance"}
+            assert metric.family in {"pixel", "boundary", "similarity", "distance", "obstacle"}
             assert metric.unit and metric.description
         lower = {name for name, metric in METRICS.items() if not metric.higher_is_better}
-        assert lower == {"angle_deg", "mean_dist", "hausdorff"}
+        assert lower == {"angle_deg", "mean_dist", "hausdorff", "ground_false_rate"}
         assert METRICS["mean_dist"].unit == "px" and METRICS["angle_deg"].unit == "degrees"
 
     def test_frozen(self):
@@ -575,7 +576,10 @@ class TestScoreAll:
     def test_empty_prediction_is_never_nan(self):
         gt, image = self.scene()
         scores = score_all(np.zeros_like(gt), gt, image=image, geometry=SQUARE)
-        assert not any(math.isnan(v) for v in scores.values())
+        # The obstacle family does not apply to a scene without critical parts: NaN.
+        obstacle = {k for k, m in METRICS.items() if m.family == "obstacle"}
+        assert not any(math.isnan(v) for k, v in scores.items() if k not in obstacle)
+        assert all(math.isnan(scores[k]) for k in obstacle)
         assert scores["hausdorff"] == pytest.approx(math.hypot(7, 7))
         assert scores["angle_deg"] == 90.0
 

@@ -800,3 +800,40 @@ class TestQuantizationTradeoff:
         md = build_report(tmp_path)["markdown"].read_text()
         assert "measured on Test CPU (x86-avx2): 2.00x faster" in md
         assert md.count("Test CPU (2 logical CPUs; x86-avx2: avx2 fma") == 2
+
+
+class TestCrossJaccard:
+    """The claims read each pair of methods' Jaccard from the saved maps."""
+
+    def _run(self, tmp_path, maps):
+        table = _table()
+        write_results(tmp_path, table, pd.DataFrame(), _metadata(table))
+        folder = tmp_path / "maps" / "navigation" / "staircase_none0_gaussian_noise0"
+        folder.mkdir(parents=True)
+        for name, image in maps.items():
+            cv2.imwrite(str(folder / f"{name}.png"), image)
+        build_report(tmp_path, out=tmp_path / "report")
+        md = (tmp_path / "report" / "report.md").read_text()
+        row = next(line for line in md.splitlines() if "CSM's and Sobel's contours" in line)
+        return row
+
+    def _maps(self):
+        square = np.zeros((32, 32), np.uint8)
+        square[8:24, 8:24] = 255
+        other = np.zeros((32, 32), np.uint8)
+        other[0:8, :] = 255
+        return square, other
+
+    def test_csm_and_sobel_most_alike(self, tmp_path):
+        square, other = self._maps()
+        row = self._run(tmp_path, {"csm": square, "sobel": square, "canny": other, "hed": other})
+        # csm-sobel 1.0 is the highest pair except canny-hed (also 1.0): idxmax keeps the
+        # first, and csm-sobel comes first.
+        assert "csm-sobel 1" in row and "| reproduced |" in row.replace("  ", " ")
+
+    def test_another_pair_most_alike(self, tmp_path):
+        square, other = self._maps()
+        half = square.copy()
+        half[8:16] = 0
+        row = self._run(tmp_path, {"csm": square, "sobel": half, "canny": square, "hed": other})
+        assert "canny-csm 1" in row and "| not reproduced |" in row

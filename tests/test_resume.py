@@ -180,7 +180,14 @@ def uninterrupted(profile_path, tmp_path_factory) -> pd.DataFrame:
     assert result.metadata["tasks"]["total"] == TOTAL_TASKS
     # The report labels degradation axes from the metadata alone (it imports no synthetic).
     unit = synthetic.DEGRADATIONS["gaussian_noise"].unit
-    assert unit and result.metadata["degradations"] == {"gaussian_noise": {"unit": unit}}
+    assert unit and result.metadata["degradations"] == {
+        "gaussian_noise": {
+            "unit": unit,
+            "range": [0, None],
+            "description": synthetic.DEGRADATIONS["gaussian_noise"].description,
+            "moves_geometry": False,
+        }
+    }
     return pd.read_csv(out / "results.csv")
 
 

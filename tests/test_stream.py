@@ -183,6 +183,22 @@ class TestStreamInput:
         blue, red = panels[0][30, 25, 0], panels[0][30, 25, 2]
         assert int(blue) - int(red) > 20
 
+    def test_on_frame_gets_every_map_in_frame_order(self, video):
+        detector = RecordingCsm()
+        seen = []
+        stream(
+            str(video),
+            {"csm": detector, "sobel": baselines.get("sobel")},
+            input="gray",
+            max_frames=5,
+            progress=False,
+            on_frame=lambda name, edges: seen.append((name, edges)),
+        )
+        assert [name for name, _ in seen] == ["csm", "sobel"] * 5
+        # The warm-up call's map is not passed on; the others are, as detected.
+        for (_, edges), want in zip(seen[::2], detector.maps[1:], strict=True):
+            assert edges is want
+
     @pytest.mark.parametrize("bad", ["grey", "RGB", "", None, ["gray"]])
     def test_invalid(self, video, bad):
         match = f"Invalid input. Should be one of rgb, gray. Got: {re.escape(repr(bad))}$"

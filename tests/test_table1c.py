@@ -5,9 +5,10 @@ from __future__ import annotations
 import json
 
 import pandas as pd
+import pytest
 
 from reports.document import Bullets, Heading, Paragraph, Table
-from reports.table1c import TITLE, table1c, unexplained_cells
+from reports.table1c import FIT_JSON, TITLE, row_fits, table1c, unexplained_cells
 
 SHAPES = ("rectangle", "triangle", "circle")
 CELLS = [(s, m, k) for s in SHAPES for m in ("sobel", "canny") for k in ("precision", "recall")]
@@ -25,16 +26,24 @@ class _Ctx:
         return Table(display, caption, csv=f"tables/{name}.csv")
 
 
-def _write(folder, paper: dict, conditions: list[dict]) -> dict:
-    """fit_paper.json and the conditions CSV for conditions given as {cell: value}."""
+def _strict(ours: float, paper: float) -> bool:
+    return abs(ours - paper) <= 0.01 and abs(ours - paper) <= 0.25 * paper
+
+
+def _write(folder, paper: dict, conditions: list[dict], setups=None) -> dict:
+    """fit_paper.json and the conditions CSV for conditions given as {cell: value};
+    ``setups`` gives each condition's (contour, sobel_thinning) (default perim8, false)."""
     rows = []
     for index, values in enumerate(conditions):
         within = sum(abs(values[c] - paper[c]) <= 0.01 for c in CELLS)
+        strict = sum(_strict(values[c], paper[c]) for c in CELLS)
         error = sum(abs(values[c] - paper[c]) for c in CELLS)
-        row = {"index": index, "contour": "perim8", "size": 256 * (index + 1)}
-        row.update(noise_sigma=0.0, sobel_thinning=False)
+        contour, thinning = ("perim8", False) if setups is None else setups[index]
+        row = {"index": index, "contour": contour, "size": 256 * (index + 1)}
+        row.update(noise_sigma=0.0, sobel_thinning=thinning)
         row.update({"_".join(c): values[c] for c in CELLS})
-        rows.append({**row, "reproduced": within, "abs_error_sum": error})
+        rows.append({**row, "reproduced": within, "reproduced_strict": strict})
+        rows[-1]["abs_error_sum"] = error
     best = min(rows, key=lambda r: (-r["reproduced"], r["abs_error_sum"], r["index"]))
     cells = [
         {
@@ -45,17 +54,21 @@ def _write(folder, paper: dict, conditions: list[dict]) -> dict:
             "paper": paper[(s, m, k)],
             "abs_error": abs(best["_".join((s, m, k))] - paper[(s, m, k)]),
             "within": abs(best["_".join((s, m, k))] - paper[(s, m, k)]) <= 0.01,
+            "within_relative": _strict(best["_".join((s, m, k))], paper[(s, m, k)]),
         }
         for s, m, k in CELLS
     ]
     fit = {
         "rule": "most within, then least error, then first",
         "tolerance": 0.01,
+        "relative_tolerance": 0.25,
+        "strict_rule": "within 0.01 and within 25% of the paper's value",
         "grid": {"seeds": [0], "contours": ["perim8"], "source": "test"},
         "best": {
             "conditions": {k: best[k] for k in ("contour", "size", "noise_sigma")},
             "label": f"contour=perim8 size={best['size']} noise_sigma=0 sobel_thinning=false",
             "reproduced": best["reproduced"],
+            "reproduced_strict": best["reproduced_strict"],
             "cells_compared": 12,
             "abs_error_sum": best["abs_error_sum"],
             "cells": cells,
@@ -93,9 +106,14 @@ def test_best_cells_and_what_no_condition_explains(tmp_path):
     assert (
         f"`{fit['best']['label']}`" in blocks[1].text and "10 of the paper's 12" in blocks[1].text
     )
-    assert ctx.tables == ["table1c_best_conditions"]
+    assert (
+        "(10 of 12 by the stricter count, within 0.01 and within 25% of the paper's value)"
+        in blocks[1].text
+    )
+    assert ctx.tables == ["table1c_best_conditions", "table1c_row_fits"]
     table = next(b for b in blocks if isinstance(b, Table))
     assert len(table.frame) == 12 and (table.frame["reproduced"] == "no").sum() == 2
+    assert (table.frame["also within 25%"] == "no").sum() == 2
     assert any("no CSM search" in b.text for b in blocks if isinstance(b, Paragraph))
     never, elsewhere = [b for b in blocks if isinstance(b, Bullets)]
     (why,) = never.items
@@ -106,7 +124,7 @@ def test_best_cells_and_what_no_condition_explains(tmp_path):
     assert why.startswith(
         "circle Sobel precision (1.0000) is reproduced under 1 condition, the best"
     )
-    assert "reproduces 1 of 12 values" in why
+    assert "reproduces 1 of 12 values (1 by the strict count)" in why
     assert "0.9000 on the rectangle (paper 0.5000) and 0.9000 on the triangle" in why
 
 
@@ -135,5 +153,126 @@ def test_unexplained_cells_numbers(tmp_path):
     assert circle["closest"] == 0.97 and abs(circle["closest_error"] - 0.03) < 1e-12
     assert circle["closest_condition"].startswith("contour=perim8 size=512")
     assert circle["closest_reproduced"] == 10 and (circle["low"], circle["high"]) == (0.5, 0.97)
+    assert circle["closest_reproduced_strict"] == 10
     assert circle["reproducing"] == 0 and not circle["explained"]
     assert circle["others"] == {"rectangle": (0.5, 0.5), "triangle": (0.5, 0.5)}
+
+
+def _row(rows, shape, method):
+    (row,) = [r for r in rows if (r["shape"], r["method"]) == (shape, method)]
+    return row
+
+
+def test_rows_that_fit_different_conditions_are_called_different_set_ups(tmp_path):
+    paper = _paper()
+    paper[("circle", "sobel", "precision")] = 0.9
+    # perim8 without thinning: every row but the circle's Sobel; band2 with thinning: that
+    # row alone; a third condition fits nothing.
+    most = {c: 0.5 for c in CELLS}
+    most[("circle", "sobel", "precision")] = 0.7
+    circle = {c: 0.3 for c in CELLS}
+    circle[("circle", "sobel", "precision")] = 0.9
+    circle[("circle", "sobel", "recall")] = 0.5
+    nothing = {c: 0.1 for c in CELLS}
+    setups = [("perim8", False), ("band2", True), ("inner4", False)]
+    fit = _write(tmp_path, paper, [most, circle, nothing], setups)
+    conditions = pd.read_csv(tmp_path / "fit_paper_conditions.csv")
+    rows = row_fits(fit, conditions)
+    assert len(rows) == 6 and all(r["compared"] == 2 for r in rows)
+    rectangle = _row(rows, "rectangle", "sobel")
+    assert rectangle["reproduced"] == 2 and rectangle["matching"] == [0]
+    assert rectangle["condition"].startswith("contour=perim8 size=256")
+    assert rectangle["admitted"]["contour"] == ["perim8"]
+    odd = _row(rows, "circle", "sobel")
+    assert odd["reproduced"] == 2 and odd["matching"] == [1] and odd["abs_error_sum"] == 0
+    assert odd["admitted"] == {
+        "contour": ["band2"],
+        "size": [512],
+        "noise_sigma": [0.0],
+        "sobel_thinning": [True],
+    }
+    ctx = _Ctx(tmp_path)
+    text = " ".join(b.text for b in table1c(ctx) if isinstance(b, Paragraph))
+    assert "the paper's rows look like different set-ups" in text
+    assert "circle Sobel only band2" in text and "circle Sobel only true" in text
+    assert "rectangle Sobel, rectangle Canny, triangle Sobel" in text
+    assert "table1c_row_fits" in ctx.tables
+
+
+def test_rows_one_condition_fits_are_one_set_up(tmp_path):
+    paper = _paper()
+    good = {c: 0.5 for c in CELLS}
+    good[("circle", "sobel", "precision")] = 1.0
+    good[("triangle", "canny", "recall")] = 0.83
+    _write(tmp_path, paper, [{c: 0.2 for c in CELLS}, good], [("inner4", True), ("outer", False)])
+    conditions = pd.read_csv(tmp_path / "fit_paper_conditions.csv")
+    text = " ".join(b.text for b in table1c(_Ctx(tmp_path)) if isinstance(b, Paragraph))
+    assert "1 condition fit every row as well as the row fits on its own" in text
+    assert "`contour=outer size=512" in text and "consistent with one set-up" in text
+    assert "different set-ups" not in text
+    assert {
+        r["index"]
+        for r in row_fits(json.loads((tmp_path / "fit_paper.json").read_text()), conditions)
+    } == {1}
+
+
+def test_csm_search_is_described_as_it_ran(tmp_path):
+    paper = _paper()
+    fit = _write(tmp_path, paper, [{c: 0.5 for c in CELLS}])
+    cells = [
+        {
+            "shape": s,
+            "method": "csm",
+            "metric": k,
+            "ours": 0.5,
+            "paper": 0.52,
+            "abs_error": 0.02,
+            "within": False,
+            "within_relative": False,
+        }
+        for s in SHAPES
+        for k in ("precision", "recall")
+    ]
+    cells[0].update(ours=0.515, abs_error=0.005, within=True, within_relative=True)
+    fit["csm"] = {
+        "search": "seeded search",
+        "bounds": {"m": [3, 30], "n": [2, 31], "threshold": [1.0, 500.0]},
+        "threshold_mode": "raw",
+        "seams": False,
+        "size": 768,
+        "budget": 10,
+        "configs_per_setting": 2,
+        "seed": 0,
+        "best": {
+            "configs": [[4, 5, 100.0]],
+            "reproduced": 1,
+            "reproduced_strict": 1,
+            "cells_compared": 6,
+            "abs_error_sum": 0.105,
+            "cells": cells,
+        },
+    }
+    (tmp_path / "fit_paper.json").write_text(json.dumps(fit))
+    ctx = _Ctx(tmp_path)
+    text = " ".join(b.text for b in table1c(ctx) if isinstance(b, Paragraph))
+    assert "(image side 768)" in text and "seams off" in text
+    assert "m from 3 to 30, n from 2 to 31 and thresholds from 1 to 500" in text
+    assert "ties broken by the smallest sum of absolute errors" in text
+    assert "1 of 6 values within 0.01 (1 also within 25%), sum of absolute errors 0.1050" in text
+    assert "closest" not in text.split("CSM's block sizes")[1]
+    assert ctx.tables[-1] == "table1c_csm"
+
+
+@pytest.mark.parametrize(
+    "content, problem",
+    [
+        ("{not json", "not JSON"),
+        ('{"best": {"label": "x"}, "tolerance": 0.01}', "no relative_tolerance, rule"),
+        ("[1, 2]", "no best, tolerance"),
+    ],
+)
+def test_unreadable_or_older_fit_files_say_so(tmp_path, content, problem):
+    (tmp_path / FIT_JSON).write_text(content, encoding="utf-8")
+    text = " ".join(b.text for b in table1c(_Ctx(tmp_path)) if isinstance(b, Paragraph))
+    assert f"{FIT_JSON} in this results directory cannot be read: {problem}" in text
+    assert "csm-bench fit-paper --out DIR" in text

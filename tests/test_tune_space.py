@@ -11,6 +11,7 @@ import baselines
 import synthetic
 from baselines import Detector
 from baselines.registry import hammersley, spread_settings
+from csm.optimize import DEFAULT_BOUNDS
 
 PAIR = [[2, 3, 120.0], [3, 2, 120.0]]
 
@@ -67,24 +68,39 @@ class TestTuneSpace:
             np.testing.assert_array_equal(edges, single.detect(image), err_msg=str(setting))
 
 
-def test_csm_spends_its_budget_on_sizes_and_thresholds():
-    detector = baselines.get("csm", configs=PAIR)
-    settings = detector.tune_space(24)
-    families = {}
+@pytest.mark.parametrize("mode", ["raw", "rms"])
+@pytest.mark.parametrize("budget", [12, 24, 300])
+def test_csm_samples_sizes_and_threshold_jointly(mode, budget):
+    detector = baselines.get("csm", configs=PAIR, threshold_mode=mode, seams=True)
+    settings = detector.tune_space(budget)
+    assert len(settings) == budget and len({_key(s) for s in settings}) == budget
+    assert settings[0] == {"configs": detector.params["configs"], "threshold_scale": 1.0}
+    assert detector.tune_space(budget) == settings
+    bounds = DEFAULT_BOUNDS[mode]
+    low, high = baselines.detector_class("csm").TUNE_CONTRAST
+    sides, contrasts = [], []
     for setting in settings[1:]:
-        blocks = tuple((c["m"], c["n"]) for c in setting["configs"])
-        families.setdefault(blocks, set()).add(
-            (setting["threshold_scale"], *(c["threshold"] for c in setting["configs"]))
-        )
-    # Its own pair under 8 threshold scales, then 2x16 + 16x2 and 4x8 + 8x4 pairs.
-    assert {blocks: len(v) for blocks, v in families.items()} == {
-        ((2, 3), (3, 2)): 8,
-        ((2, 16), (16, 2)): 8,
-        ((4, 8), (8, 4)): 7,
-    }
-    # A pair shares one threshold, in gray levels per pixel of the longer side.
-    thresholds = sorted(c[1] for c in families[((2, 16), (16, 2))])
-    assert thresholds[0] == pytest.approx(10 * 4) and thresholds[-1] == pytest.approx(160 * 4)
+        assert setting["threshold_scale"] == 1.0
+        (first, *rest) = setting["configs"]
+        m, n, t = first["m"], first["n"], first["threshold"]
+        # A symmetric pair sharing one threshold (one configuration for a square block).
+        assert rest == ([] if m == n else [{"m": n, "n": m, "threshold": t}])
+        assert bounds["m"][0] <= m <= bounds["m"][1] and bounds["n"][0] <= n <= bounds["n"][1]
+        contrast = t / (1.0 if mode == "rms" else np.sqrt(max(m, n)))
+        assert low - 1e-3 <= contrast <= high + 1e-3
+        sides.append((m, n))
+        contrasts.append(contrast)
+        # seams and threshold_mode are the detector's own
+        assert detector.with_params(setting).params["seams"] is True
+    # Joint, not a grid of one family: the sample spreads over both sides and the contrast.
+    ms, ns = zip(*sides, strict=True)
+    assert len(set(sides)) >= 0.9 * (budget - 1)
+    assert min(ms) <= bounds["m"][0] + 3 and max(ms) >= bounds["m"][1] - 3
+    assert min(ns) <= bounds["n"][0] + 3 and max(ns) >= bounds["n"][1] - 3
+    assert min(contrasts) < low * 1.5 and max(contrasts) > high / 1.5
+    # Low discrepancy: every third of the log-contrast range holds about a third.
+    thirds = np.histogram(np.log(contrasts), bins=3, range=(np.log(low), np.log(high)))[0]
+    assert thirds.min() >= (budget - 1) // 3 - 1
 
 
 def test_canny_tunes_both_thresholds():
@@ -122,6 +138,14 @@ def test_spread_settings_and_hammersley():
     points = hammersley(8)
     np.testing.assert_allclose(points[:, 0], (np.arange(8) + 0.5) / 8)
     np.testing.assert_allclose(sorted(points[:, 1]), np.arange(8) / 8)  # a permutation
+    cube = hammersley(9, dims=3)
+    np.testing.assert_allclose(cube[:, :2], hammersley(9))
+    np.testing.assert_allclose(sorted(cube[:, 2]), np.arange(9) / 9)  # base 3: a permutation
+    np.testing.assert_allclose(cube[:4, 2], [0, 1 / 3, 2 / 3, 1 / 9])
+    with pytest.raises(
+        ValueError, match=r"^Invalid dims\. Should be an integer in \[1, 7\]\. Got: 0$"
+    ):
+        hammersley(4, dims=0)
 
 
 class Flat(Detector):

@@ -4,10 +4,15 @@ Writes, atomically, into ``--out``:
 
 * ``fit_paper_conditions.csv`` -- every condition of the grid: its Sobel and Canny
   precision and recall per shape, how many of the paper's values it reproduces within
-  the tolerance and the sum of its absolute errors;
+  the tolerance (``reproduced``), how many of those also within the relative tolerance
+  (``reproduced_strict``) and the sum of its absolute errors;
 * ``fit_paper.json`` -- the best condition, its values cell by cell against the paper's,
-  K of 12, the ranking rule, the grid, and the CSM setting closest to the paper's CSM
-  rows under the best condition.
+  K of 12 and the strict count, the ranking rule, the grid, and, under the best
+  condition, the CSM setting that reproduces most of the paper's CSM values (ties: the
+  smallest sum of absolute errors).
+
+The summary prints both counts; the last line stays
+``best: <conditions> reproduced=K/12 within 0.01``.
 
 The paper's values are read here (``reports.paper``) and handed to
 :func:`benchmarks.fit_paper.fit_paper`, which knows no report.
@@ -78,12 +83,22 @@ def run(args) -> int:
     if fit["csm"] is not None:
         csm = fit["csm"]["best"]
         print(
-            f"csm under the best condition: configs={csm['configs']} reproduced="
-            f"{csm['reproduced']}/{csm['cells_compared']} within {grid.tolerance:g} "
+            f"csm under the best condition: configs={csm['configs']} {_counts(csm, grid)} "
             f"(sum of absolute errors {csm['abs_error_sum']:.4f})"
         )
+    print(f"best condition: {_counts(best, grid)}")
     print(
         f"best: {best['label']} reproduced={best['reproduced']}/{best['cells_compared']} "
         f"within {grid.tolerance:g}"
     )
     return 0
+
+
+def _counts(best: dict, grid) -> str:
+    """``reproduced=8/12 within 0.01 (5/12 also within 25% of the paper's value)``."""
+    total = best["cells_compared"]
+    return (
+        f"reproduced={best['reproduced']}/{total} within {grid.tolerance:g} "
+        f"({best['reproduced_strict']}/{total} also within {100 * grid.relative_tolerance:g}% "
+        "of the paper's value)"
+    )

@@ -3,6 +3,10 @@
 Each scene is four files in ``--out``: ``<shape>_<seed>.png`` (image),
 ``<shape>_<seed>_contour.png``, ``<shape>_<seed>_mask.png`` and ``<shape>_<seed>.json``
 (every parameter, the seed and the degradations); ``synthetic.read_scene`` loads one back.
+
+With ``--sequence OBSTACLE --frames N`` it writes a walk towards an obstacle instead
+(:func:`synthetic.walk.make_sequence`): a lossless video and every frame's ground truth
+(:mod:`benchmarks.sequence_files`), which ``csm-bench stream VIDEO --truth DIR`` scores.
 """
 
 from __future__ import annotations
@@ -21,6 +25,9 @@ from . import CliError
 from .common import check_out_dir
 
 DEFAULT_SHAPES = "rectangle,triangle,circle"
+DEFAULT_SIZE = "256x256"
+#: The default size of a sequence's frames (a quarter of 480x640).
+DEFAULT_SEQUENCE_SIZE = "240x320"
 
 
 def add_parser(subparsers) -> argparse.ArgumentParser:
@@ -29,30 +36,53 @@ def add_parser(subparsers) -> argparse.ArgumentParser:
         help="Write synthetic scenes (image, mask, contour, JSON sidecar).",
         description="Write synthetic scenes with exact ground truth: for each shape and "
         "each of COUNT seeds (SEED, SEED+1, ...), an image PNG, a contour PNG, a mask PNG "
-        "(0/255) and a JSON sidecar with every parameter.",
+        "(0/255) and a JSON sidecar with every parameter. With --sequence OBSTACLE "
+        "--frames N: a walk towards an obstacle at 1.4 m/s with bob, sway and roll, as a "
+        "lossless video (sequence.mkv, FFV1) plus every frame's files (frame_NNNN*.png, "
+        "frame_NNNN.json with the critical parts), motion.npz (where each pixel of a frame "
+        "is in the next) and sequence.json (time, camera and distance of every frame); "
+        "`csm-bench stream DIR/sequence.mkv --truth DIR` scores it.",
     )
     parser.add_argument("--out", required=True, metavar="DIR", help="output folder")
     parser.add_argument(
         "--shapes",
-        default=DEFAULT_SHAPES,
+        default=None,
         metavar="LIST",
         help=f"comma-separated scenes (default: {DEFAULT_SHAPES}; also staircase, door, and "
         "the obstacles in perspective stairs_up, stairs_down, curb, pole, bollard, "
         "wall_door, pillar)",
     )
-    parser.add_argument("--count", default="1", metavar="N", help="scenes per shape (default: 1)")
+    parser.add_argument("--count", default=None, metavar="N", help="scenes per shape (default: 1)")
+    parser.add_argument(
+        "--sequence",
+        default=None,
+        metavar="OBSTACLE",
+        help="write a walking sequence towards this obstacle instead of scenes (stairs_up, "
+        "stairs_down, curb, pole, bollard, wall_door, pillar); needs --frames",
+    )
+    parser.add_argument(
+        "--frames",
+        default=None,
+        metavar="N",
+        help="frames of the --sequence, at least 1 (the walk must end at least 0.5 m before "
+        "the obstacle, which stands 7 m ahead for the stairs)",
+    )
+    parser.add_argument(
+        "--fps", default="30", metavar="F", help="frames per second of the --sequence (default: 30)"
+    )
     parser.add_argument(
         "--size",
-        default="256x256",
+        default=None,
         metavar="HxW",
-        help="image size as HEIGHTxWIDTH in pixels, or one number for a square (default: 256x256)",
+        help=f"image size as HEIGHTxWIDTH in pixels, or one number for a square (default: "
+        f"{DEFAULT_SIZE}; {DEFAULT_SEQUENCE_SIZE} for a --sequence)",
     )
     parser.add_argument(
         "--seed",
         default="0",
         metavar="S",
         help="seed of the first scene; scene i of a shape uses S+i, which also seeds "
-        "its degradations (default: 0)",
+        "its degradations; a --sequence's textures and noise (default: 0)",
     )
     parser.add_argument(
         "--antialias",
@@ -111,39 +141,114 @@ def _steps(items: list[str]) -> list[tuple[str, float]]:
     return steps
 
 
-def _check_room(out: Path, *, count: int, shapes: int, size: tuple[int, int]) -> None:
-    """A CliError naming --count when the scenes cannot fit on the disk that holds ``out``.
+def _check_room(
+    out: Path, *, count: int, shapes: int, size: tuple[int, int], per_pixel=3, option="--count"
+) -> None:
+    """A CliError naming ``option`` when the scenes cannot fit on the disk that holds ``out``.
 
     A scene's files (image, contour, mask PNGs and a JSON sidecar) take at most about
-    three bytes a pixel: PNG never grows uint8 data by more than a few bytes per row.
+    three bytes a pixel (``per_pixel``): PNG never grows uint8 data by more than a few
+    bytes per row.
     """
     folder = next(f for f in (out, *out.parents) if f.exists())
     free = shutil.disk_usage(folder).free
-    need = count * shapes * (3 * size[0] * size[1] + 4096)
+    need = count * shapes * (per_pixel * size[0] * size[1] + 4096)
     if need > free:
         raise CliError(
-            f"Invalid --count. {count * shapes} scenes of {size[0]}x{size[1]} need up to "
+            f"Invalid {option}. {count * shapes} scenes of {size[0]}x{size[1]} need up to "
             f"{need / 1e9:.3g} GB and {str(folder)!r} has {free / 1e9:.3g} GB free. "
             f"Got: {count} for {shapes} shape(s)"
         )
+
+
+#: Bytes a pixel of a sequence's frame may take on disk: four PNGs (image, contour, mask,
+#: ground), the video's frame (three channels, FFV1 compresses) and the motion field
+#: (two float64).
+SEQUENCE_BYTES_PER_PIXEL = 4 + 3 + 16
+
+
+def _number(text: str, option: str, low: float, high: float) -> float:
+    try:
+        value = float(text)
+    except ValueError:
+        value = None
+    if value is None or not low <= value <= high:
+        raise CliError(
+            f"Invalid {option}. Should be a number in [{low:g}, {high:g}]. Got: {text!r}"
+        )
+    return value
+
+
+def _run_sequence(args) -> int:
+    """``--sequence``: render the walk, degrade it and write it (benchmarks.sequence_files)."""
+    from benchmarks.imageio import display_name
+    from benchmarks.sequence_files import MANIFEST, VIDEO, write_sequence
+    from benchmarks.sequences import degrade_sequence
+    from synthetic.obstacles import OBSTACLES
+    from synthetic.walk import make_sequence
+
+    for option, value in (("--shapes", args.shapes), ("--count", args.count)):
+        if value is not None:
+            raise CliError(f"Invalid {option}. A --sequence has one obstacle. Got: {value!r}")
+    if args.sequence not in OBSTACLES:
+        raise unknown_name_error("obstacle", args.sequence, OBSTACLES)
+    if args.frames is None:
+        raise CliError("Invalid --sequence. Should come with --frames N. Got: no --frames")
+    frames = _integer(args.frames, "--frames", minimum=1)
+    fps = _number(args.fps, "--fps", 1.0, 1000.0)
+    seed = _integer(args.seed, "--seed", minimum=0)
+    antialias = _integer(args.antialias, "--antialias", minimum=1)
+    size = _size(args.size or DEFAULT_SEQUENCE_SIZE)
+    steps = _steps(args.degrade)
+    # Fail on a walk into the obstacle (the walk made at the smallest size), a bad size or
+    # a bad level (one plain frame at that size) before anything is written.
+    make_sequence(args.sequence, frames=frames, fps=fps, size=(8, 8), antialias=antialias)
+    probe = make_sequence(args.sequence, frames=1, size=size, antialias=1, shadows=False)
+    degrade_sequence(probe, steps, seed=seed)
+    out = check_out_dir(args.out)
+    _check_room(
+        out,
+        count=frames,
+        shapes=1,
+        size=size,
+        per_pixel=SEQUENCE_BYTES_PER_PIXEL,
+        option="--frames",
+    )
+    print(f"Rendering {frames} frames of {args.sequence} at {size[0]}x{size[1]}", file=sys.stderr)
+    walk = make_sequence(
+        args.sequence, frames=frames, fps=fps, size=size, seed=seed, antialias=antialias
+    )
+    walk = degrade_sequence(walk, steps, seed=seed)
+    with tqdm(total=frames, desc="write", unit="frame", file=sys.stderr) as bar:
+        write_sequence(walk, out, fps=fps, seed=seed, progress=bar.update)
+    print(
+        f"Wrote a sequence of {frames} frames of {args.sequence} to {display_name(out)}: "
+        f"{VIDEO} (lossless) and the truth of every frame ({MANIFEST})"
+    )
+    return 0
 
 
 def run(args) -> int:
     import synthetic
     from benchmarks.imageio import display_name
 
-    shapes = [s.strip() for s in args.shapes.split(",") if s.strip()]
+    if args.sequence is not None:
+        return _run_sequence(args)
+    if args.frames is not None:
+        raise CliError(f"Invalid --frames. Should come with --sequence. Got: {args.frames!r}")
+    shapes_text = DEFAULT_SHAPES if args.shapes is None else args.shapes
+    shapes = [s.strip() for s in shapes_text.split(",") if s.strip()]
     if not shapes:
-        raise CliError(f"Invalid --shapes. Should name at least one shape. Got: {args.shapes!r}")
+        raise CliError(f"Invalid --shapes. Should name at least one shape. Got: {shapes_text!r}")
     for shape in shapes:
         if shape not in synthetic.SCENES:
             raise unknown_name_error("shape", shape, synthetic.SCENES)
     if len(set(shapes)) != len(shapes):  # the same files would be written twice
-        raise CliError(f"Invalid --shapes. Should not repeat a shape. Got: {args.shapes!r}")
-    count = _integer(args.count, "--count", minimum=1)
+        raise CliError(f"Invalid --shapes. Should not repeat a shape. Got: {shapes_text!r}")
+    count = _integer("1" if args.count is None else args.count, "--count", minimum=1)
     seed = _integer(args.seed, "--seed", minimum=0)
     antialias = _integer(args.antialias, "--antialias", minimum=1)
-    size = _size(args.size)
+    size = _size(args.size or DEFAULT_SIZE)
     steps = _steps(args.degrade)
     # Fail on a bad size, level or shape parameter before anything is written.
     synthetic.apply_degradations(

@@ -14,7 +14,7 @@ def add_parser(subparsers) -> None:
     p.add_argument(
         "--profile",
         default="quick",
-        help="a shipped profile name (quick, full) or a TOML file (default: quick)",
+        help="a shipped profile name (quick, full, wearable) or a TOML file (default: quick)",
     )
     p.add_argument("--out", required=True, type=Path, help="results directory")
     p.add_argument(

@@ -16,8 +16,12 @@ Families (:data:`METRICS` lists every column with its direction and unit):
   pixels placed at random (the cosine of a binary map grows with its density).
 * distance -- :func:`pratt_fom`, and :func:`mean_distance` / :func:`hausdorff_distance`
   from detected pixels to the analytic contour.
+* obstacle -- :func:`benchmarks.metrics.parts.obstacle_scores`: part recall (over all
+  critical parts of a street obstacle, the horizontal ones and the vertical ones), whether
+  the first step's nosing is found, and the false contour rate on the walkable ground;
+  NaN for a scene without critical parts (the flat shapes), where they do not apply.
 
-Empty inputs never give NaN. The one rule: agreement on "nothing" is perfect, and
+Apart from the obstacle family's "does not apply", empty inputs never give NaN. The one rule: agreement on "nothing" is perfect, and
 nothing-versus-something is the worst value.
 
 =================================  ==========  ===========  =============  =================

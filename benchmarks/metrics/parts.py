@@ -10,7 +10,11 @@ scores take the labelled parts of a scene (:attr:`synthetic.street.StreetScene.p
 * **part recall** is the fraction of the visible parts (those with a pixel in the frame)
   that are found;
 * the **false contour rate** on a region (the textured ground) is the fraction of its
-  pixels that are detected although no true contour pixel lies within ``max_dist``.
+  pixels that are detected although no true contour pixel lies within ``max_dist``;
+* :func:`obstacle_scores` gives the results table's obstacle columns of one map: part
+  recall, part recall over the parts that run horizontally and over those that run
+  vertically in the image (:func:`part_orientation`), whether the first step's nosing is
+  found, and the false contour rate on the ground; NaN where the scene has no such parts.
 """
 
 from __future__ import annotations
@@ -25,10 +29,25 @@ from bench_common.checks import check_number
 from ._checks import check_edge_map, check_pair, check_same_shape
 from .boundary import match_edges
 
-__all__ = ["false_contour_rate", "part_scores"]
+__all__ = [
+    "FIRST_NOSING",
+    "FOUND_FRACTION",
+    "ORIENTATIONS",
+    "false_contour_rate",
+    "obstacle_scores",
+    "part_orientation",
+    "part_scores",
+]
+
+#: Share of a part's contour pixels that must be matched for the part to be found.
+FOUND_FRACTION = 0.5
+#: The part of a staircase whose detection matters first: its nearest step's nosing.
+FIRST_NOSING = "nosing_1"
+#: How a part runs in the image (:func:`part_orientation`).
+ORIENTATIONS = ("horizontal", "vertical")
 
 
-def part_scores(pred, gt, parts, *, max_dist=1.0, found_fraction=0.5) -> dict:
+def part_scores(pred, gt, parts, *, max_dist=1.0, found_fraction=FOUND_FRACTION) -> dict:
     """Which critical parts a contour map finds.
 
     Parameters
@@ -129,3 +148,104 @@ def false_contour_rate(pred, gt, region, *, max_dist=1.0) -> float:
         return 0.0
     far = ndimage.distance_transform_edt(~gt) > max_dist if gt.any() else np.ones(gt.shape, bool)
     return float((pred & far & region).sum() / count)
+
+
+def part_orientation(part) -> str | None:
+    """How a part's pixels run in the image: ``"horizontal"`` or ``"vertical"``.
+
+    The direction of the principal axis of the pixels' coordinates: horizontal when it is
+    within 45 degrees of the rows (ties too), vertical otherwise. A nosing seen from the
+    front runs horizontally, a pole's side vertically, whatever the perspective does to
+    them within those bounds.
+
+    Parameters
+    ----------
+    part : array_like of bool, shape (H, W)
+        The part's contour pixels.
+
+    Returns
+    -------
+    str or None
+        None for a part without a pixel in the frame.
+
+    Examples
+    --------
+    >>> part = np.zeros((6, 6), bool); part[2, 1:5] = True
+    >>> part_orientation(part), part_orientation(part.T)
+    ('horizontal', 'vertical')
+    """
+    part = check_edge_map(part, name="part")
+    rows, cols = np.nonzero(part)
+    if rows.size == 0:
+        return None
+    spread = np.cov(np.stack([cols, rows]).astype(float)) if rows.size > 1 else np.zeros((2, 2))
+    values, vectors = np.linalg.eigh(spread)
+    dx, dy = np.abs(vectors[:, int(np.argmax(values))])
+    return "horizontal" if dx >= dy else "vertical"
+
+
+def _recall(found: list[bool]) -> float:
+    return float(np.mean(found)) if found else float("nan")
+
+
+def obstacle_scores(
+    pred, gt, parts=None, ground=None, *, max_dist=1.0, found_fraction=FOUND_FRACTION
+) -> dict:
+    """The obstacle columns of a results row: what a navigation aid needs of one map.
+
+    Parameters
+    ----------
+    pred, gt : array_like of bool, shape (H, W)
+        Detected and true contour pixels.
+    parts : mapping of str to array_like of bool, optional
+        The scene's critical parts (:func:`part_scores`); None or empty for a scene
+        without (a flat shape).
+    ground : array_like of bool, shape (H, W), optional
+        The walkable ground, where texture is taken for contour; None for none.
+    max_dist, found_fraction : float, optional
+        As for :func:`part_scores`.
+
+    Returns
+    -------
+    dict of str to float
+        ``part_recall`` (:func:`part_scores`), ``part_recall_horizontal`` and
+        ``part_recall_vertical`` (the same over the visible parts of that
+        :func:`part_orientation`; NaN when there is none), ``first_nosing_found`` (1.0 or
+        0.0 for a scene with a :data:`FIRST_NOSING` part, NaN otherwise) and
+        ``ground_false_rate`` (:func:`false_contour_rate` on ``ground``); every one NaN
+        without parts (``ground_false_rate`` without ground): not applicable, not zero.
+
+    Examples
+    --------
+    >>> gt = np.zeros((6, 8), bool); gt[1, :] = True; gt[:, 6] = True
+    >>> parts = {"nosing_1": gt & (np.arange(6)[:, None] == 1), "side": gt & (np.arange(8) == 6)}
+    >>> scores = obstacle_scores(gt & (np.arange(6)[:, None] == 1), gt, parts)
+    >>> scores["part_recall_horizontal"], scores["part_recall_vertical"], scores["first_nosing_found"]
+    (1.0, 0.0, 1.0)
+    """
+    nan = float("nan")
+    out = dict.fromkeys(
+        (
+            "part_recall",
+            "part_recall_horizontal",
+            "part_recall_vertical",
+            "first_nosing_found",
+            "ground_false_rate",
+        ),
+        nan,
+    )
+    if parts:
+        scores = part_scores(pred, gt, parts, max_dist=max_dist, found_fraction=found_fraction)
+        by_orientation = {name: [] for name in ORIENTATIONS}
+        for name, part in parts.items():
+            orientation = part_orientation(part)
+            if orientation is not None:
+                by_orientation[orientation].append(scores["parts"][name]["found"])
+        out["part_recall"] = float(scores["part_recall"])
+        out["part_recall_horizontal"] = _recall(by_orientation["horizontal"])
+        out["part_recall_vertical"] = _recall(by_orientation["vertical"])
+        if FIRST_NOSING in parts:
+            out["first_nosing_found"] = float(scores["parts"][FIRST_NOSING]["found"])
+        if ground is not None:
+            out["ground_false_rate"] = false_contour_rate(pred, gt, ground, max_dist=max_dist)
+    return out

@@ -7,14 +7,15 @@ from dataclasses import dataclass
 from bench_common.naming import unknown_name_error
 
 from ._checks import check_edge_map, check_pair, check_same_shape
-from .boundary import boundary_scores
+from .boundary import boundary_scores, bsds_max_dist
 from .distance import distance_scores
+from .parts import FOUND_FRACTION, obstacle_scores
 from .pixel import pixel_scores
 from .similarity import angle_from_cosine, chance_cosine, cosine_similarity, jaccard
 
 __all__ = ["FAMILIES", "METRICS", "Metric", "get_metric", "score_all"]
 
-FAMILIES = ("pixel", "boundary", "similarity", "distance")
+FAMILIES = ("pixel", "boundary", "similarity", "distance", "obstacle")
 
 
 @dataclass(frozen=True)
@@ -33,7 +34,8 @@ class Metric:
     description : str
         One line for reports.
     family : str
-        One of ``FAMILIES``: "pixel", "boundary", "similarity", "distance".
+        One of ``FAMILIES``: "pixel", "boundary", "similarity", "distance", "obstacle"
+        (the critical parts of an obstacle scene; NaN for a scene without parts).
     """
 
     name: str
@@ -71,6 +73,16 @@ _SPECS = [
      "distance"),
     ("hausdorff", False, "px", "Largest distance from a detected pixel to the true contour.",
      "distance"),
+    ("part_recall", True, "fraction", "Share of the obstacle's visible critical parts found "
+     f"(>= {FOUND_FRACTION:g} of a part's contour matched within max_dist).", "obstacle"),
+    ("part_recall_horizontal", True, "fraction", "Part recall over the parts that run "
+     "horizontally in the image (nosings, curb edges, bases, door heads).", "obstacle"),
+    ("part_recall_vertical", True, "fraction", "Part recall over the parts that run "
+     "vertically in the image (pole and pillar sides, door leaves).", "obstacle"),
+    ("first_nosing_found", True, "fraction", "1 if the first step's nosing is found, else 0 "
+     "(stairs only).", "obstacle"),
+    ("ground_false_rate", False, "fraction", "Share of the walkable ground's pixels detected "
+     "with no true contour within max_dist (texture taken for contour).", "obstacle"),
 ]  # fmt: skip
 
 #: Every metric ``score_all`` computes, by column name, in column order.
@@ -96,7 +108,9 @@ def get_metric(name: str) -> Metric:
         raise unknown_name_error("metric", name, METRICS) from None
 
 
-def score_all(pred, gt, *, image, geometry=None, reference=None, max_dist=1.0) -> dict:
+def score_all(
+    pred, gt, *, image, geometry=None, reference=None, max_dist=1.0, parts=None, ground=None
+) -> dict:
     """Every registered metric for one case, as plain Python floats.
 
     Parameters
@@ -116,12 +130,18 @@ def score_all(pred, gt, *, image, geometry=None, reference=None, max_dist=1.0) -
     reference : array_like of bool, optional
         Reference edges for ``jaccard``; defaults to ``gt``.
     max_dist : float or "bsds", optional
-        Tolerance of the ``tol_*`` metrics (see :func:`benchmarks.metrics.boundary_scores`).
+        Tolerance of the ``tol_*`` metrics (see :func:`benchmarks.metrics.boundary_scores`)
+        and of the obstacle metrics (a number; "bsds" gives them the BSDS distance).
+    parts : mapping of str to array_like of bool, optional
+        An obstacle scene's critical parts (:attr:`synthetic.street.StreetScene.parts`).
+    ground : array_like of bool, optional
+        Its walkable ground (:attr:`synthetic.street.StreetScene.ground`).
 
     Returns
     -------
     dict of str to float
-        One entry per name of :data:`METRICS`, in that order.
+        One entry per name of :data:`METRICS`, in that order; the obstacle family
+        (:func:`benchmarks.metrics.parts.obstacle_scores`) is NaN without ``parts``.
 
     Examples
     --------
@@ -138,6 +158,7 @@ def score_all(pred, gt, *, image, geometry=None, reference=None, max_dist=1.0) -
         reference = check_edge_map(reference, name="reference")
         check_same_shape(reference, name="reference", like=pred, like_name="pred")
     tol = boundary_scores(pred, gt, max_dist=max_dist)
+    tol_dist = bsds_max_dist(gt.shape) if isinstance(max_dist, str) else max_dist
     cosine = cosine_similarity(pred, image)
     values = {
         **pixel_scores(pred, gt),
@@ -147,5 +168,6 @@ def score_all(pred, gt, *, image, geometry=None, reference=None, max_dist=1.0) -
         "cosine_excess": cosine - chance_cosine(pred, image),
         "jaccard": jaccard(pred, reference),
         **distance_scores(pred, gt, geometry=geometry),
+        **obstacle_scores(pred, gt, parts, ground, max_dist=tol_dist),
     }
     return {name: float(values[name]) for name in METRICS}

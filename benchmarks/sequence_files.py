@@ -1,0 +1,201 @@
+"""A walking sequence as files: a lossless video plus every frame's ground truth, and back.
+
+:func:`write_sequence` writes, into one folder (``csm-bench generate --sequence``):
+
+* ``sequence.mkv``: the frames, FFV1 in Matroska (lossless: reading it back with
+  OpenCV gives every frame's pixels exactly; a gray frame is stored in the three
+  channels, and ``cv2.COLOR_BGR2GRAY`` gives it back);
+* ``frame_<k>.png``, ``frame_<k>_contour.png``, ``frame_<k>_mask.png``,
+  ``frame_<k>_ground.png`` and ``frame_<k>.json`` per frame: the scene files of
+  :func:`synthetic.scene_files` (the sidecar lists the critical parts' pixels);
+* ``motion.npz``: for each frame ``k >= 1``, the array ``"<k>"`` of float64, shape
+  (H, W, 2): where each pixel of frame ``k - 1`` is in frame ``k``
+  (:func:`synthetic.walk.motion`, NaN for the sky), which flicker needs;
+* ``sequence.json``: the manifest (:data:`FORMAT`): obstacle, size, fps, seed, the
+  scene's parameters, the degradations, the video's name and codec, and per frame its
+  time, camera (height, pitch, hfov, x, y, roll), distance to the obstacle and files.
+
+:func:`read_sequence` gives back the truth of every frame
+(:class:`benchmarks.sequences.FrameTruth`) and the manifest.
+"""
+
+from __future__ import annotations
+
+import io
+import json
+from pathlib import Path
+
+import numpy as np
+
+from bench_common.atomic import atomic_path, atomic_write_bytes, atomic_write_json
+
+from .sequences import FrameTruth, sequence_truth
+
+__all__ = ["CODEC", "FORMAT", "MANIFEST", "VIDEO", "read_sequence", "write_sequence"]
+
+FORMAT = "csm-bench-sequence"
+FORMAT_VERSION = 1
+#: File names of the manifest and the video, and the video's FourCC (lossless).
+MANIFEST = "sequence.json"
+VIDEO = "sequence.mkv"
+CODEC = "FFV1"
+MOTION = "motion.npz"
+
+
+def _stem(k: int) -> str:
+    return f"frame_{k:04d}"
+
+
+def write_sequence(frames, out, *, fps=30.0, seed=0, progress=None) -> Path:
+    """Write a walking sequence and its truth into the folder ``out`` (every file atomically,
+    the manifest last: its presence marks a complete folder).
+
+    Parameters
+    ----------
+    frames : sequence of synthetic.street.StreetScene
+        :func:`synthetic.walk.make_sequence`'s frames, clean or degraded.
+    out : str or Path
+        The folder (created if needed).
+    fps : float, optional
+        Frames per second (the video's rate).
+    seed : int, optional
+        The seed the frames were made with, recorded in the manifest.
+    progress : callable, optional
+        Called once per frame written (e.g. a progress bar's ``update``).
+
+    Returns
+    -------
+    Path
+        The manifest's path.
+
+    Raises
+    ------
+    ValueError
+        Frames that are not a walking sequence, or a video OpenCV cannot write.
+    """
+    import cv2
+
+    from synthetic import scene_files
+
+    from .imageio import opencv_path
+
+    truth = sequence_truth(frames, fps=fps)
+    out = Path(out)
+    out.mkdir(parents=True, exist_ok=True)
+    height, width = frames[0].image.shape[:2]
+    records = []
+    with atomic_path(out / VIDEO) as tmp:
+        with opencv_path(tmp) as name:
+            writer = cv2.VideoWriter(name, cv2.VideoWriter_fourcc(*CODEC), fps, (width, height))
+        if not writer.isOpened():
+            raise ValueError(f"Could not write the video {str(out / VIDEO)!r} ({CODEC})")
+        try:
+            for k, (frame, frame_truth) in enumerate(zip(frames, truth, strict=True)):
+                image = frame.image
+                code = cv2.COLOR_GRAY2BGR if image.ndim == 2 else cv2.COLOR_RGB2BGR
+                writer.write(cv2.cvtColor(image, code))
+                stem = _stem(k)
+                for file, data in scene_files(frame, stem).items():
+                    atomic_write_bytes(out / file, data)
+                records.append(
+                    {
+                        "frame": k,
+                        "time_s": frame_truth.time_s,
+                        "distance_m": frame_truth.distance_m,
+                        "camera": dict(frame.params["camera"]),
+                        "stem": stem,
+                    }
+                )
+                if progress is not None:
+                    progress()
+        finally:
+            writer.release()
+    buffer = io.BytesIO()
+    np.savez_compressed(buffer, **{str(k): t.motion for k, t in enumerate(truth) if k})
+    atomic_write_bytes(out / MOTION, buffer.getvalue())
+    first = frames[0]
+    params = {k: v for k, v in first.params.items() if k != "camera"}
+    manifest = {
+        "format": FORMAT,
+        "version": FORMAT_VERSION,
+        "obstacle": first.shape,
+        "size": [height, width],
+        "fps": float(fps),
+        "seed": int(seed),
+        "params": params,
+        "degradations": [{"kind": k, "level": v} for k, v in first.degradations],
+        "video": VIDEO,
+        "codec": CODEC,
+        "lossless": True,
+        "motion": MOTION,
+        "frames": records,
+    }
+    return atomic_write_json(out / MANIFEST, manifest)
+
+
+def _fail(path: Path, message: str) -> ValueError:
+    return ValueError(f"Invalid sequence folder {str(path)!r}: {message}")
+
+
+def read_sequence(folder) -> tuple[list[FrameTruth], dict]:
+    """The truth of every frame of a folder :func:`write_sequence` wrote, and its manifest.
+
+    Parameters
+    ----------
+    folder : str or Path
+
+    Returns
+    -------
+    truth : list of FrameTruth
+    manifest : dict
+        ``sequence.json`` (the video is ``folder / manifest["video"]``).
+
+    Raises
+    ------
+    ValueError
+        No manifest, or a manifest, scene file or motion field that is missing or is not
+        what the manifest describes (the message names the folder and the file).
+    """
+    import synthetic
+
+    folder = Path(folder)
+    path = folder / MANIFEST
+    if not path.is_file():
+        raise _fail(folder, f"no {MANIFEST} (write one with csm-bench generate --sequence)")
+    try:
+        manifest = json.loads(path.read_text(encoding="utf-8"))
+    except (UnicodeDecodeError, json.JSONDecodeError) as exc:
+        raise _fail(folder, f"{MANIFEST} is not JSON: {exc}") from None
+    if not isinstance(manifest, dict) or manifest.get("format") != FORMAT:
+        raise _fail(folder, f"{MANIFEST} should have format {FORMAT!r}")
+    if manifest.get("version") != FORMAT_VERSION:
+        raise _fail(
+            folder,
+            f"unsupported version. Should be {FORMAT_VERSION}. Got: {manifest.get('version')!r}",
+        )
+    try:
+        records = manifest["frames"]
+        with np.load(folder / manifest["motion"], allow_pickle=False) as data:
+            motions = {name: data[name] for name in data.files}
+        truth = []
+        for k, record in enumerate(records):
+            scene = synthetic.read_scene(folder / record["stem"])
+            motion = motions[str(k)] if k else None
+            if motion is not None and motion.shape != (*scene.contour.shape, 2):
+                raise ValueError(f"motion {k} has shape {motion.shape}")
+            truth.append(
+                FrameTruth(
+                    obstacle=manifest["obstacle"],
+                    contour=scene.contour,
+                    ground=scene.ground,
+                    parts=scene.parts,
+                    time_s=float(record["time_s"]),
+                    distance_m=float(record["distance_m"]),
+                    motion=motion,
+                )
+            )
+    except (OSError, KeyError, TypeError, ValueError) as exc:
+        raise _fail(folder, f"a file is missing or malformed ({exc})") from None
+    if not truth:
+        raise _fail(folder, "the manifest lists no frames")
+    return truth, manifest

@@ -1,0 +1,388 @@
+"""Scores of a detector over a walking sequence: per frame, and per critical part.
+
+A walking sequence (:func:`synthetic.walk.make_sequence`) is a list of street scenes, one
+per frame, each with exact ground truth. :func:`score_sequence` runs a detector on every
+frame and gives two tables:
+
+* per frame (:data:`FRAME_COLUMNS`): the tolerance precision, recall and F1 of the whole
+  contour (:func:`benchmarks.metrics.boundary_scores`), the part recall
+  (:func:`benchmarks.metrics.parts.part_scores`), the flicker against the previous frame
+  (:func:`benchmarks.metrics.temporal.flicker`, through the known motion,
+  :func:`synthetic.walk.motion`; NaN on frame 0) and the false contour rate on the
+  textured ground (:func:`benchmarks.metrics.parts.false_contour_rate`);
+* per part (:data:`PART_COLUMNS`): the first frame where the part is found, the first
+  frame from which it is found in every later frame
+  (:func:`benchmarks.metrics.temporal.first_kept`), and the camera's distance to the
+  obstacle at those frames; ``<NA>`` and NaN when it never is.
+
+The truth of a frame is a :class:`FrameTruth`, built from the scenes
+(:func:`sequence_truth`) or read back from the files of ``csm-bench generate --sequence``
+(:func:`benchmarks.sequence_files.read_sequence`); :func:`score_maps` scores contour maps
+against it, so a video's maps (``csm-bench stream --truth``) and a detector's maps of the
+scenes are scored by the same code.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Iterable, Mapping, Sequence
+from dataclasses import dataclass
+
+import numpy as np
+import pandas as pd
+
+from bench_common.checks import check_number
+
+from .metrics.parts import FOUND_FRACTION
+
+__all__ = [
+    "FRAME_COLUMNS",
+    "PART_COLUMNS",
+    "FrameTruth",
+    "SequenceScores",
+    "critical_part",
+    "degrade_sequence",
+    "frame_table",
+    "part_table",
+    "score_maps",
+    "score_sequence",
+    "sequence_truth",
+]
+
+#: The columns of the per-frame table, in order.
+FRAME_COLUMNS = [
+    "frame",
+    "time_s",
+    "distance_m",
+    "tol_precision",
+    "tol_recall",
+    "tol_f1",
+    "part_recall",
+    "flicker",
+    "ground_false_rate",
+]
+#: The columns of the per-part table, in order.
+PART_COLUMNS = [
+    "part",
+    "critical",
+    "found_frame",
+    "kept_frame",
+    "found_distance_m",
+    "kept_distance_m",
+]
+
+
+def critical_part(obstacle: str, part: str) -> bool:
+    """Whether ``part`` of ``obstacle`` is critical: the first step's nosing of stairs.
+
+    Examples
+    --------
+    >>> critical_part("stairs_down", "nosing_1"), critical_part("stairs_up", "nosing_2")
+    (True, False)
+    """
+    return obstacle.startswith("stairs") and part == "nosing_1"
+
+
+@dataclass(frozen=True, eq=False)
+class FrameTruth:
+    """The ground truth of one frame of a sequence.
+
+    Attributes
+    ----------
+    obstacle : str
+        The obstacle's shape name.
+    contour, ground : ndarray of bool, shape (H, W)
+        The true contour, and the textured walking surfaces.
+    parts : mapping of str to ndarray of bool
+        Each critical part's contour pixels, nearest first.
+    time_s, distance_m : float
+        The frame's time, and the camera's distance to the obstacle's front.
+    motion : ndarray of float64, shape (H, W, 2), or None
+        Where each pixel of the previous frame is in this one (:func:`synthetic.walk.motion`);
+        None for frame 0.
+    """
+
+    obstacle: str
+    contour: np.ndarray
+    ground: np.ndarray
+    parts: Mapping
+    time_s: float
+    distance_m: float
+    motion: np.ndarray | None
+
+
+@dataclass(frozen=True, eq=False)
+class SequenceScores:
+    """The two tables of a scored sequence: ``frames`` (:data:`FRAME_COLUMNS`) and ``parts``
+    (:data:`PART_COLUMNS`)."""
+
+    frames: pd.DataFrame
+    parts: pd.DataFrame
+
+
+def degrade_sequence(frames: Sequence, steps, *, seed=0) -> list:
+    """Every frame of a sequence degraded by ``steps`` (:func:`synthetic.degrade_scene`).
+
+    Frame ``k``'s noise has its own seed, drawn from ``SeedSequence([seed, k])``, so that
+    noise does not repeat from frame to frame; the truth is unchanged. No steps (or only
+    level-0 ones, the clean image) give the frames themselves.
+
+    Examples
+    --------
+    >>> from synthetic.walk import make_sequence
+    >>> frames = make_sequence("pole", frames=2, size=(24, 32), antialias=1)
+    >>> noisy = degrade_sequence(frames, [("gaussian_noise", 10)], seed=3)
+    >>> [f.degradations for f in noisy], bool((noisy[0].image != frames[0].image).any())
+    ([(('gaussian_noise', 10.0),), (('gaussian_noise', 10.0),)], True)
+    """
+    import synthetic
+
+    steps = [(kind, level) for kind, level in steps if kind != "none" and level != 0]
+    if not steps:
+        return list(frames)
+    out = []
+    for k, frame in enumerate(frames):
+        frame_seed = int(np.random.SeedSequence([int(seed), k]).generate_state(1)[0])
+        out.append(synthetic.degrade_scene(frame, steps, seed=frame_seed))
+    return out
+
+
+def sequence_truth(frames: Sequence, *, fps: float = 30.0) -> list[FrameTruth]:
+    """The truth of every frame of a walking sequence.
+
+    Parameters
+    ----------
+    frames : sequence of synthetic.street.StreetScene
+        The frames of :func:`synthetic.walk.make_sequence`, clean or degraded
+        (:func:`synthetic.degrade_scene`), each with its world points.
+    fps : float, optional
+        Frames per second: frame ``k`` is at ``k / fps`` seconds.
+
+    Returns
+    -------
+    list of FrameTruth
+
+    Raises
+    ------
+    ValueError
+        No frames, a frame that is not a street scene with world points, frames of
+        different sizes or obstacles, or a bad ``fps``.
+    """
+    from synthetic.pinhole import Camera
+    from synthetic.street import StreetScene
+    from synthetic.walk import distance_ahead, motion
+
+    if not isinstance(frames, Sequence) or isinstance(frames, str) or not frames:
+        raise ValueError(f"Invalid frames. Should be a non-empty list of scenes. Got: {frames!r}")
+    fps = _check_fps(fps)
+    for k, frame in enumerate(frames):
+        if not isinstance(frame, StreetScene) or frame.points is None:
+            raise ValueError(
+                f"Invalid frames[{k}]. Should be a synthetic.street.StreetScene with world "
+                f"points (synthetic.walk.make_sequence). Got: {type(frame).__name__}"
+            )
+    out = []
+    for k, frame in enumerate(frames):
+        flow = None
+        if k:
+            flow = motion(frames[k - 1], Camera(**frame.params["camera"]))
+        out.append(
+            FrameTruth(
+                obstacle=frame.shape,
+                contour=frame.contour,
+                ground=frame.ground,
+                parts=frame.parts,
+                time_s=k / fps,
+                distance_m=distance_ahead(frame),
+                motion=flow,
+            )
+        )
+    _check_truth(out)
+    return out
+
+
+def _check_fps(fps) -> float:
+    fps = check_number(fps, name="fps", positive=True)
+    if not 1.0 <= fps <= 1000.0:
+        raise ValueError(f"Invalid fps. Should be a number in [1, 1000]. Got: {fps!r}")
+    return fps
+
+
+def _check_truth(truth) -> None:
+    first = truth[0]
+    for k, frame in enumerate(truth):
+        if frame.contour.shape != first.contour.shape or frame.obstacle != first.obstacle:
+            raise ValueError(
+                f"Invalid frames[{k}]. Should show {first.obstacle!r} at "
+                f"{first.contour.shape}, as frame 0. Got: {frame.obstacle!r} at "
+                f"{frame.contour.shape}"
+            )
+        if list(frame.parts) != list(first.parts):
+            raise ValueError(
+                f"Invalid frames[{k}]. Should have the parts of frame 0 {list(first.parts)}. "
+                f"Got: {list(frame.parts)}"
+            )
+        if (frame.motion is None) != (k == 0):
+            raise ValueError(f"Invalid frames[{k}]. Should have a motion field from frame 1 on.")
+
+
+def score_maps(
+    maps: Iterable, truth: Sequence[FrameTruth], *, max_dist=1.0, found_fraction=FOUND_FRACTION
+) -> SequenceScores:
+    """Score one contour map per frame against the truth of a sequence.
+
+    Parameters
+    ----------
+    maps : iterable of array_like of bool, shape (H, W)
+        The detected contours, frame by frame (read lazily: a generator of detections
+        keeps only two maps in memory).
+    truth : sequence of FrameTruth
+        :func:`sequence_truth`, or read from files.
+    max_dist : float, optional
+        Matching tolerance in pixels, for every score.
+    found_fraction : float, optional
+        Share of a part's pixels that must be matched for it to be found, in (0, 1].
+
+    Returns
+    -------
+    SequenceScores
+
+    Raises
+    ------
+    ValueError
+        As many maps as frames are needed; bad maps, tolerance or fraction.
+    """
+    from . import metrics
+    from .metrics.parts import false_contour_rate, part_scores
+    from .metrics.temporal import first_kept, flicker
+
+    if not isinstance(truth, Sequence) or not truth:
+        raise ValueError(f"Invalid truth. Should be a non-empty list of FrameTruth. Got: {truth!r}")
+    _check_truth(truth)
+    rows, found = [], {name: [] for name in truth[0].parts}
+    previous = None
+    count = 0
+    for k, edges in enumerate(maps):
+        if k >= len(truth):
+            raise ValueError(f"Invalid maps. Should be {len(truth)}, one per frame. Got: more")
+        frame = truth[k]
+        edges = np.asarray(edges)
+        boundary = metrics.boundary_scores(edges, frame.contour, max_dist=max_dist)
+        parts = part_scores(
+            edges, frame.contour, frame.parts, max_dist=max_dist, found_fraction=found_fraction
+        )
+        for name, score in parts["parts"].items():
+            found[name].append(score["found"])
+        rows.append(
+            {
+                "frame": k,
+                "time_s": frame.time_s,
+                "distance_m": frame.distance_m,
+                "tol_precision": boundary["precision"],
+                "tol_recall": boundary["recall"],
+                "tol_f1": boundary["f1"],
+                "part_recall": parts["part_recall"],
+                "flicker": np.nan
+                if previous is None
+                else flicker(previous, edges, frame.motion, max_dist=max_dist),
+                "ground_false_rate": false_contour_rate(
+                    edges, frame.contour, frame.ground, max_dist=max_dist
+                ),
+            }
+        )
+        previous = edges.astype(bool)
+        count += 1
+    if count != len(truth):
+        raise ValueError(f"Invalid maps. Should be {len(truth)}, one per frame. Got: {count}")
+    distances = [frame.distance_m for frame in truth]
+    part_rows = []
+    for name, flags in found.items():
+        first = next((k for k, hit in enumerate(flags) if hit), None)
+        kept = first_kept(flags)
+        part_rows.append(
+            {
+                "part": name,
+                "critical": critical_part(truth[0].obstacle, name),
+                "found_frame": pd.NA if first is None else first,
+                "kept_frame": pd.NA if kept is None else kept,
+                "found_distance_m": np.nan if first is None else distances[first],
+                "kept_distance_m": np.nan if kept is None else distances[kept],
+            }
+        )
+    return SequenceScores(frames=frame_table(rows), parts=part_table(part_rows))
+
+
+def frame_table(rows: list[dict]) -> pd.DataFrame:
+    """The per-frame table of records (:data:`FRAME_COLUMNS` and any leading columns),
+    with its dtypes: ``frame`` int64, the scores float64 (NaN for a missing flicker)."""
+    table = pd.DataFrame(rows, columns=_columns(rows, FRAME_COLUMNS))
+    return table.astype({"frame": "int64", **{c: "float64" for c in FRAME_COLUMNS[1:]}})
+
+
+def part_table(rows: list[dict]) -> pd.DataFrame:
+    """The per-part table of records (:data:`PART_COLUMNS` and any leading columns), with
+    its dtypes: ``critical`` bool, the frames nullable Int64 (``<NA>`` for never), the
+    distances float64 (NaN for never)."""
+    table = pd.DataFrame(rows, columns=_columns(rows, PART_COLUMNS))
+    for column in ("found_frame", "kept_frame"):
+        table[column] = pd.array(
+            [pd.NA if pd.isna(v) else int(v) for v in table[column]], dtype="Int64"
+        )
+    return table.astype(
+        {"critical": "bool", "found_distance_m": "float64", "kept_distance_m": "float64"}
+    )
+
+
+def _columns(rows: list[dict], tail: list[str]) -> list[str]:
+    lead = [c for c in (rows[0] if rows else {}) if c not in tail]
+    return [*lead, *tail]
+
+
+def score_sequence(
+    detector, frames, *, fps=30.0, max_dist=1.0, found_fraction=FOUND_FRACTION
+) -> SequenceScores:
+    """Run a detector on every frame of a walking sequence and score it.
+
+    Parameters
+    ----------
+    detector : baselines.Detector
+        Any object whose ``detect(image)`` returns a boolean contour map.
+    frames : sequence of synthetic.street.StreetScene
+        The frames (:func:`synthetic.walk.make_sequence`), clean or degraded; the
+        detector sees each frame's ``image``.
+    fps : float, optional
+        Frames per second of the sequence.
+    max_dist : float, optional
+        Matching tolerance in pixels.
+    found_fraction : float, optional
+        Share of a part's pixels that must be matched for it to be found.
+
+    Returns
+    -------
+    SequenceScores
+        ``frames``: one row per frame (:data:`FRAME_COLUMNS`); ``parts``: one row per
+        part of the obstacle, nearest first (:data:`PART_COLUMNS`).
+
+    Raises
+    ------
+    ValueError
+        For frames that are not a walking sequence, a detector without ``detect``, or bad
+        options.
+
+    Examples
+    --------
+    >>> from synthetic.walk import make_sequence
+    >>> class Truth:  # a detector that returns the true contour of each frame
+    ...     def __init__(self, frames): self.maps = iter(f.contour for f in frames)
+    ...     def detect(self, image): return next(self.maps)
+    >>> frames = make_sequence("curb", frames=3, size=(48, 64), antialias=1)
+    >>> scores = score_sequence(Truth(frames), frames)
+    >>> scores.frames["tol_f1"].tolist(), int(scores.parts["found_frame"][0])
+    ([1.0, 1.0, 1.0], 0)
+    """
+    if not callable(getattr(detector, "detect", None)):
+        raise ValueError(
+            f"Invalid detector. Should have a detect(image) method. Got: {type(detector).__name__}"
+        )
+    truth = sequence_truth(frames, fps=fps)
+    maps = (detector.detect(frame.image) for frame in frames)
+    return score_maps(maps, truth, max_dist=max_dist, found_fraction=found_fraction)
