@@ -96,7 +96,7 @@ def worker_context():
     return multiprocessing.get_context("forkserver" if "forkserver" in methods else None)
 
 
-def _init_worker(creator: int, start_method: str) -> None:
+def _init_worker(creator: int, start_method: str, environment: dict) -> None:
     """Initialiser of a pool worker: leave signals to the parent, and die with it.
 
     Ctrl-C and SIGTERM often reach the whole process group (a terminal, ``timeout``,
@@ -107,6 +107,12 @@ def _init_worker(creator: int, start_method: str) -> None:
     """
     signal.signal(signal.SIGINT, signal.SIG_IGN)
     signal.signal(signal.SIGTERM, signal.SIG_IGN)
+    # A fork server's workers have the environment the server started with; give them
+    # the creator's at the pool's start, as forked workers have (a variant of a run may
+    # set a variable for its own pool: the regression check's spread variants do).
+    if os.environ != environment:
+        os.environ.clear()
+        os.environ.update(environment)
     # The process that forked this one: the pool's creator, unless a fork server did.
     parent = os.getppid()
     if not _die_with_parent():
@@ -223,7 +229,7 @@ class LocalExecutor(Executor):
                 max_workers=self.workers,
                 mp_context=context,
                 initializer=_init_worker,
-                initargs=(os.getpid(), context.get_start_method()),
+                initargs=(os.getpid(), context.get_start_method(), dict(os.environ)),
             )
         # Keep a bounded number of tasks in flight so memory does not grow with the grid.
         pending = {}

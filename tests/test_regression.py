@@ -563,7 +563,7 @@ class TestCheckBites:
         argv = ["bench", "--profile", str(a), "--out", str(tmp_path / "a"), *common]
         assert main([*argv, "--update-baseline"]) == 0
         out = capsys.readouterr().out
-        assert "baseline created: 56 values of 4" in out
+        assert "baseline created: 60 values of 4" in out
         assert "tolerances: 1e-09 for csm (exact across CPUs)" in out
         assert load_baseline(baseline)["profile"] == "tiny"
 

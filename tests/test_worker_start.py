@@ -6,6 +6,7 @@ runs the optimiser comparison before the quick profile's pool starts). Each chec
 a fresh interpreter with a time limit, so a hang fails the test instead of the suite.
 """
 
+import os
 import subprocess
 import sys
 import textwrap
@@ -64,6 +65,21 @@ def test_optimize_own_pool_calls_opencv():
         """
     )
     assert out.split() == ["1"]
+
+
+def test_workers_see_the_environment_of_the_pools_start(monkeypatch):
+    # A fork server started earlier (by another pool) has an older environment: the
+    # workers must still see the creator's, as forked ones would.
+    from benchmarks.executor import LocalExecutor
+
+    with LocalExecutor(workers=2) as executor:
+        assert set(
+            dict(executor.imap_unordered(os.getenv, ["CSM_BENCH_TEST_VARIABLE"] * 3)).values()
+        ) == {None}
+    monkeypatch.setenv("CSM_BENCH_TEST_VARIABLE", "set later")
+    with LocalExecutor(workers=2) as executor:
+        seen = dict(executor.imap_unordered(os.getenv, ["CSM_BENCH_TEST_VARIABLE"] * 3))
+    assert set(seen.values()) == {"set later"}
 
 
 def test_pool_is_not_plain_fork():
