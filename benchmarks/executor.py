@@ -251,14 +251,32 @@ class LocalExecutor(Executor):
         except BaseException:
             for future in pending:
                 future.cancel()
-            self._pool.shutdown(wait=False, cancel_futures=True)
-            self._pool = None
+            pool, self._pool = self._pool, None
+            _stop(pool)
             raise
 
     def close(self):
         if self._pool is not None:
-            self._pool.shutdown(wait=True, cancel_futures=True)
-            self._pool = None
+            pool, self._pool = self._pool, None
+            _stop(pool)
+
+
+def _stop(pool: ProcessPoolExecutor) -> None:
+    """Shut ``pool`` down: its running tasks end first, unless an interrupt comes (a
+    second Ctrl-C), which kills its workers at once.
+
+    The wait happens here, not at interpreter exit: there, an interrupt aborts the join
+    of the pool's manager thread, and multiprocessing's exit handler then waits for ever
+    on workers that no one tells to stop.
+    """
+    try:
+        pool.shutdown(wait=True, cancel_futures=True)
+    except BaseException:
+        # No public way to reach a pool's processes; the attribute is stable since 3.2.
+        for process in list((getattr(pool, "_processes", None) or {}).values()):
+            process.kill()
+        pool.shutdown(wait=True, cancel_futures=True)
+        raise
 
 
 class DaskExecutor(Executor):

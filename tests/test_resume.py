@@ -153,6 +153,26 @@ def _children(pid: int) -> list[int]:
     return found
 
 
+def _cmdline(pid: int) -> str:
+    try:
+        return Path(f"/proc/{pid}/cmdline").read_bytes().replace(b"\0", b" ").decode()
+    except OSError:  # ended meanwhile
+        return ""
+
+
+def _workers(pid: int) -> list[int]:
+    """The pool workers of a run: its children, or the fork server's (not the server
+    itself, nor multiprocessing's resource tracker)."""
+    workers = []
+    for child in _children(pid):
+        command = _cmdline(child)
+        if "multiprocessing.forkserver" in command:
+            workers += _children(child)
+        elif "multiprocessing.resource_tracker" not in command:
+            workers.append(child)
+    return workers
+
+
 def _wait_gone(pids: list[int], seconds: float) -> list[int]:
     """The processes of ``pids`` still alive after up to ``seconds``."""
     deadline = time.monotonic() + seconds
@@ -255,6 +275,22 @@ class TestCtrlC:
         resumed = pd.read_csv(out / "results.csv")
         pd.testing.assert_frame_equal(_without_time(resumed), _without_time(uninterrupted))
 
+    def test_a_second_ctrl_c_stops_at_once(self, profile_path, tmp_path):
+        # The second Ctrl-C comes while the first waits for the running tasks: the run
+        # must still end, with one line, its workers killed, not hang in exit handlers.
+        out = tmp_path / "out"
+        proc = _start_and_wait(_command(profile_path, out), out)
+        workers = _workers(proc.pid)
+        assert len(workers) == 2
+        os.killpg(proc.pid, signal.SIGINT)
+        time.sleep(0.1)
+        os.killpg(proc.pid, signal.SIGINT)
+        stdout, stderr = proc.communicate(timeout=60)
+        assert proc.returncode == 130, stderr
+        assert "Traceback" not in stderr and len(stderr.strip().splitlines()) == 1, stderr
+        assert _wait_gone(workers, 5) == []
+        _assert_clean(out)
+
 
 class TestSigterm:
     def test_sigterm_to_the_parent_stops_like_ctrl_c(self, profile_path, tmp_path):
@@ -262,7 +298,7 @@ class TestSigterm:
         # path (one line, cached work kept, workers shut down), not die and orphan them.
         out = tmp_path / "out"
         proc = _start_and_wait(_command(profile_path, out), out)
-        workers = _children(proc.pid)
+        workers = _workers(proc.pid)
         assert len(workers) == 2
         os.kill(proc.pid, signal.SIGTERM)
         stdout, stderr = proc.communicate(timeout=60)
@@ -283,7 +319,7 @@ class TestOrphans:
         # each) must notice and exit by themselves.
         out = tmp_path / "out"
         proc = _start_and_wait(_command(profile_path, out), out)
-        workers = _children(proc.pid)
+        workers = _workers(proc.pid)
         assert len(workers) == 2
         try:
             os.kill(proc.pid, signal.SIGKILL)
