@@ -23,6 +23,8 @@ from __future__ import annotations
 
 import io
 import json
+import math
+import zipfile
 from pathlib import Path
 
 import numpy as np
@@ -31,7 +33,15 @@ from bench_common.atomic import atomic_path, atomic_write_bytes, atomic_write_js
 
 from .sequences import FrameTruth, sequence_truth
 
-__all__ = ["CODEC", "FORMAT", "MANIFEST", "VIDEO", "read_sequence", "write_sequence"]
+__all__ = [
+    "CODEC",
+    "FORMAT",
+    "MANIFEST",
+    "VIDEO",
+    "check_video",
+    "read_sequence",
+    "write_sequence",
+]
 
 FORMAT = "csm-bench-sequence"
 FORMAT_VERSION = 1
@@ -82,6 +92,9 @@ def write_sequence(frames, out, *, fps=30.0, seed=0, progress=None) -> Path:
     truth = sequence_truth(frames, fps=fps)
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
+    # An older sequence's manifest goes first: a write cut short then leaves a folder
+    # that read_sequence refuses, not one that mixes two walks under the old manifest.
+    (out / MANIFEST).unlink(missing_ok=True)
     height, width = frames[0].image.shape[:2]
     records = []
     with atomic_path(out / VIDEO) as tmp:
@@ -137,6 +150,68 @@ def _fail(path: Path, message: str) -> ValueError:
     return ValueError(f"Invalid sequence folder {str(path)!r}: {message}")
 
 
+def _check_record(k: int, record) -> None:
+    """A manifest's frame ``k``: its number, its files' stem (in the folder) and finite
+    time and distance."""
+    if not isinstance(record, dict):
+        raise ValueError(f"frames[{k}] should be an object. Got: {record!r}")
+    if record.get("frame") != k or record.get("stem") != _stem(k):
+        raise ValueError(
+            f"frames[{k}] should be frame {k} with stem {_stem(k)!r}. "
+            f"Got: frame {record.get('frame')!r}, stem {record.get('stem')!r}"
+        )
+    for key in ("time_s", "distance_m"):
+        value = record.get(key)
+        if not isinstance(value, (int, float)) or not math.isfinite(value):
+            raise ValueError(f"frames[{k}].{key} should be a finite number. Got: {value!r}")
+
+
+def check_video(video, folder, truth: list) -> None:
+    """Check that ``video`` holds the frames of the sequence in ``folder``: as many, of
+    the truth's size, and its first frame the same pixels as the folder's first image
+    (the video is lossless), so that a video is not scored against another's truth.
+
+    Raises
+    ------
+    ValueError
+        Naming the video and the folder, before any method has run.
+    """
+    import cv2
+
+    import synthetic
+
+    from .imageio import opencv_path
+
+    video, folder = Path(video), Path(folder)
+
+    def fail(message: str) -> ValueError:
+        return ValueError(
+            f"Invalid --truth {str(folder)!r} for the video {str(video)!r}: {message}"
+        )
+
+    with opencv_path(video) as name:
+        capture = cv2.VideoCapture(name)
+    try:
+        count = int(capture.get(cv2.CAP_PROP_FRAME_COUNT))
+        ok, first = capture.read()
+    finally:
+        capture.release()
+    if not ok:
+        raise fail("the video has no readable frame")
+    if count != len(truth):
+        raise fail(f"the video should have {len(truth)} frames, as the truth. Got: {count}")
+    expected = synthetic.read_scene(folder / _stem(0)).image
+    code = cv2.COLOR_BGR2GRAY if expected.ndim == 2 else cv2.COLOR_BGR2RGB
+    frame = cv2.cvtColor(first, code)
+    if frame.shape != expected.shape:
+        raise fail(
+            f"its frames should be {expected.shape[1]}x{expected.shape[0]}, as the truth. "
+            f"Got: {frame.shape[1]}x{frame.shape[0]}"
+        )
+    if not np.array_equal(frame, expected):
+        raise fail("its first frame is not the truth's first image (another sequence's?)")
+
+
 def read_sequence(folder) -> tuple[list[FrameTruth], dict]:
     """The truth of every frame of a folder :func:`write_sequence` wrote, and its manifest.
 
@@ -173,8 +248,13 @@ def read_sequence(folder) -> tuple[list[FrameTruth], dict]:
             folder,
             f"unsupported version. Should be {FORMAT_VERSION}. Got: {manifest.get('version')!r}",
         )
+    fps = manifest.get("fps")
+    if not isinstance(fps, (int, float)) or not math.isfinite(fps) or fps <= 0:
+        raise _fail(folder, f"fps should be a positive number. Got: {fps!r}")
     try:
         records = manifest["frames"]
+        for k, record in enumerate(records):
+            _check_record(k, record)
         with np.load(folder / manifest["motion"], allow_pickle=False) as data:
             motions = {name: data[name] for name in data.files}
         truth = []
@@ -194,7 +274,7 @@ def read_sequence(folder) -> tuple[list[FrameTruth], dict]:
                     motion=motion,
                 )
             )
-    except (OSError, KeyError, TypeError, ValueError) as exc:
+    except (OSError, KeyError, TypeError, ValueError, EOFError, zipfile.BadZipFile) as exc:
         raise _fail(folder, f"a file is missing or malformed ({exc})") from None
     if not truth:
         raise _fail(folder, "the manifest lists no frames")

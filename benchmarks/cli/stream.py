@@ -171,7 +171,7 @@ def run(args) -> int:
     import baselines
     from bench_common.atomic import atomic_write_csv, atomic_write_json
     from benchmarks.imageio import display_name
-    from benchmarks.sequence_files import read_sequence
+    from benchmarks.sequence_files import check_video, read_sequence
     from benchmarks.video import parse_size, stream
 
     methods = list(dict.fromkeys(args.method or ["csm"]))
@@ -190,6 +190,7 @@ def run(args) -> int:
     truth = manifest = None
     if args.truth is not None:
         truth, manifest = read_sequence(args.truth)
+        check_video(args.source, args.truth, truth)
     input = args.input or ("gray" if truth is not None else "rgb")
     maps = {m: [] for m in methods}
     stats = stream(
