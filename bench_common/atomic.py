@@ -81,6 +81,9 @@ class atomic_path:  # lower case like contextlib.suppress: it is used as ``with 
                 )
                 self._tmp = Path(name)
                 os.close(fd)
+        except OSError as exc:
+            self._discard()
+            raise self._named(exc) from None
         except BaseException:  # a Ctrl-C held above is raised as the block ends
             self._discard()
             raise
@@ -96,9 +99,20 @@ class atomic_path:  # lower case like contextlib.suppress: it is used as ``with 
                     os.chmod(self._tmp, 0o666 & ~_umask())
                     os.replace(self._tmp, self.path)
                     self._tmp = None
+            elif isinstance(exc, OSError) and exc.filename == str(self._tmp):
+                raise self._named(exc) from None  # the writer's error, e.g. a full disk
+        except OSError as error:
+            raise self._named(error) from None
         finally:
             self._discard()  # after a failure, or a Ctrl-C held during the rename
         return False
+
+    def _named(self, exc: OSError) -> OSError:
+        """``exc`` about the destination: the temporary file's name means nothing to a
+        user (a rename onto a directory, a folder that cannot be written)."""
+        if exc.filename is None or exc.filename == str(self.path):
+            return exc
+        return type(exc)(exc.errno, exc.strerror, str(self.path))
 
     def _discard(self) -> None:
         if self._tmp is not None:

@@ -94,3 +94,27 @@ class TestCtrlC:
         before = signal.getsignal(signal.SIGINT)
         atomic_write_json(tmp_path / "x.json", {})
         assert signal.getsignal(signal.SIGINT) is before
+
+
+class TestErrorsNameTheDestination:
+    def test_a_directory_in_the_way(self, tmp_path):
+        (tmp_path / "table.csv").mkdir()
+        with pytest.raises(IsADirectoryError) as info:
+            atomic_write_csv(tmp_path / "table.csv", [{"a": 1}])
+        assert info.value.filename == str(tmp_path / "table.csv")
+        assert [p.name for p in tmp_path.iterdir()] == ["table.csv"]  # no temporary left
+
+    def test_a_folder_that_cannot_be_written(self, tmp_path, monkeypatch):
+        def refuse(*args, **kwargs):
+            raise PermissionError(13, "Permission denied", str(tmp_path / ".x.json.abc.json"))
+
+        monkeypatch.setattr(tempfile, "mkstemp", refuse)
+        with pytest.raises(PermissionError) as info:
+            atomic_write_json(tmp_path / "x.json", {})
+        assert info.value.filename == str(tmp_path / "x.json")
+
+    def test_the_writers_own_error(self, tmp_path):
+        with pytest.raises(OSError) as info, atomic_path(tmp_path / "v.mkv") as tmp:
+            raise OSError(28, "No space left on device", str(tmp))
+        assert info.value.errno == 28 and info.value.filename == str(tmp_path / "v.mkv")
+        assert list(tmp_path.iterdir()) == []
