@@ -248,6 +248,14 @@ class LocalExecutor(Executor):
                     nxt = next(iterator, None)
                     if nxt is not None:
                         pending[self._pool.submit(fn, nxt[1])] = nxt[0]
+        except GeneratorExit:
+            # Abandoned by its consumer (an error or a Ctrl-C there): what has not started
+            # is cancelled, and the pool is left to close(), which stops it in the
+            # caller's flow. Stopping it here would wait in a finaliser, where a second
+            # Ctrl-C can only be printed and ignored.
+            for future in pending:
+                future.cancel()
+            raise
         except BaseException:
             for future in pending:
                 future.cancel()

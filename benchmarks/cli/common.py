@@ -98,6 +98,7 @@ def run_profile_from_args(args, profile, *, force: bool = False):
 
     check_out_dir(args.out)
     executor = executor_from_args(args)
+    said = False
     try:
         return run_profile(
             profile, args.out, executor=executor, force=force, progress=not args.no_progress
@@ -108,9 +109,17 @@ def run_profile_from_args(args, profile, *, force: bool = False):
             f"cached in {args.out / 'cache'}; run the same command again to resume.",
             file=sys.stderr,
         )
+        said = True
         raise SystemExit(interrupted_status()) from None
     finally:
-        executor.close()
+        try:
+            executor.close()
+        except KeyboardInterrupt:
+            if not said:
+                raise
+            # A second Ctrl-C while the running tasks end: close() killed the workers,
+            # and the run has said already that it was interrupted.
+            raise SystemExit(interrupted_status()) from None
 
 
 def add_method_args(parser) -> None:
