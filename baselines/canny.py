@@ -11,7 +11,7 @@ import numpy as np
 from csm.image import as_gray
 
 from .matlab import canny_local_maxima, canny_thresholds, hysteresis, smooth_gradient
-from .registry import Detector, hammersley, register, spread_settings
+from .registry import Detector, hammersley, register
 
 __all__ = ["CannyDetector"]
 
@@ -221,7 +221,7 @@ class CannyDetector(Detector):
                 )
         super().__init__(thresholds=thresholds, **options)
 
-    def tune_space(self, budget: int) -> list[dict]:
+    def _tune_grid(self):
         """Settings of the two hysteresis thresholds, this detector's own first.
 
         Over the Hammersley set (:func:`baselines.registry.hammersley`) of two numbers:
@@ -238,7 +238,7 @@ class CannyDetector(Detector):
             def grid(count):
                 return [{"sigma": float(v)} for v in np.round(np.linspace(0.05, 1.0, count), 3)]
 
-            return spread_settings({"sigma": self.params["sigma"]}, grid, budget)
+            return {"sigma": self.params["sigma"]}, grid
 
         def pairs(count):
             points = hammersley(count)
@@ -259,16 +259,16 @@ class CannyDetector(Detector):
             own = {key: self.params[key] for key in ("percent_not_edges", "threshold_ratio")}
         else:
             own = {"thresholds": self.params["thresholds"]}
-        return spread_settings(own, pairs, budget)
+        return own, pairs
 
-    def detect_sweep(self, image, settings) -> list[np.ndarray]:
+    def _sweep(self, image, settings) -> list[np.ndarray]:
         """Edge maps under each setting.
 
         In MATLAB mode the gradients and the non-maximum suppression do not depend on
         the thresholds, so they are computed once.
         """
         if not self._matlab:
-            return super().detect_sweep(image, settings)
+            return super()._sweep(image, settings)
         gx, gy, magnitude, _, _ = self._matlab_maps(image)
         maxima = canny_local_maxima(gx, gy, magnitude)
         out = []

@@ -21,9 +21,16 @@ from bench_common.naming import unknown_name_error
 from csm.optimize import DEFAULT_BOUNDS
 from csm.submatrix import check_block, check_threshold, float32_threshold
 
-from .registry import Detector, hammersley, register, spread_settings
+from .registry import Detector, _canonical, hammersley, register
 
-__all__ = ["DEFAULT_PRESET", "CombinedSubmatrix", "Submatrix", "load_preset", "preset_names"]
+__all__ = [
+    "DEFAULT_PRESET",
+    "CombinedSubmatrix",
+    "Submatrix",
+    "load_preset",
+    "preset_ground_truth",
+    "preset_names",
+]
 
 #: The ``csm`` detector's preset: chosen without ground truth (baselines/presets/README.md).
 DEFAULT_PRESET = "paper-ga"
@@ -40,28 +47,31 @@ def preset_names() -> list[str]:
     return sorted(p.name[: -len(".json")] for p in folder.iterdir() if p.name.endswith(".json"))
 
 
+def _preset_text(preset) -> str:
+    """The JSON text of a preset: a shipped name or the path of a JSON file."""
+    if isinstance(preset, (str, Path)) and str(preset).endswith(".json"):
+        path = Path(preset)
+        if not path.is_file():
+            raise ValueError(f"Invalid preset: no such file. Got: {str(preset)!r}")
+        return path.read_text(encoding="utf-8")
+    if isinstance(preset, str) and preset in RETIRED_PRESETS:
+        raise ValueError(
+            f"Invalid preset {preset!r}: no longer shipped. Use {RETIRED_PRESETS[preset]}."
+        )
+    names = preset_names()
+    if preset not in names:
+        raise unknown_name_error("CSM preset", preset, names)
+    return (resources.files("baselines") / "presets" / f"{preset}.json").read_text("utf-8")
+
+
 def load_preset(preset) -> dict:
     """A CSM preset: a shipped name or the path of a JSON file.
 
     The JSON holds ``configs`` (a list of ``{"m", "n", "threshold"}``) and optionally
     ``threshold_mode`` and ``seams``, as written by ``csm-bench optimize``.
     """
-    if isinstance(preset, (str, Path)) and str(preset).endswith(".json"):
-        path = Path(preset)
-        if not path.is_file():
-            raise ValueError(f"Invalid preset: no such file. Got: {str(preset)!r}")
-        text = path.read_text(encoding="utf-8")
-    elif isinstance(preset, str) and preset in RETIRED_PRESETS:
-        raise ValueError(
-            f"Invalid preset {preset!r}: no longer shipped. Use {RETIRED_PRESETS[preset]}."
-        )
-    else:
-        names = preset_names()
-        if preset not in names:
-            raise unknown_name_error("CSM preset", preset, names)
-        text = (resources.files("baselines") / "presets" / f"{preset}.json").read_text("utf-8")
     try:
-        data = json.loads(text)
+        data = json.loads(_preset_text(preset))
         configs = [csm.Config.coerce(c) for c in data["configs"]]
     except (json.JSONDecodeError, KeyError, TypeError) as exc:
         raise ValueError(f"Invalid preset {str(preset)!r}: {exc}") from None
@@ -70,6 +80,35 @@ def load_preset(preset) -> dict:
         "threshold_mode": data.get("threshold_mode", "raw"),
         "seams": bool(data.get("seams", False)),
     }
+
+
+def preset_ground_truth(preset) -> str:
+    """How a preset was tuned on ground truth, from what its JSON records; "" if it was not.
+
+    The fitness is ``procedure.fitness`` (``benchmarks/tune_defaults.py``: ``"truth: ..."``
+    or ``"paper: ..."``) or ``fitness_name`` (``csm-bench optimize``); ``truth`` (its
+    first word) scores against true contours.
+
+    Examples
+    --------
+    >>> preset_ground_truth("paper-ga")
+    ''
+    >>> preset_ground_truth("truth-f1").startswith("preset truth-f1, fitness 'truth: ")
+    True
+    """
+    data = json.loads(_preset_text(preset))
+    procedure = data.get("procedure")
+    fitness = (procedure if isinstance(procedure, dict) else data).get(
+        "fitness" if isinstance(procedure, dict) else "fitness_name", ""
+    )
+    if not isinstance(fitness, str) or fitness.split(":")[0].strip() != "truth":
+        return ""
+    scenes = data.get("tuning_scenes")
+    if isinstance(scenes, dict) and "count" in scenes:
+        where = f" on {scenes['count']} synthetic scenes ({', '.join(scenes.get('shapes', []))})"
+    else:
+        where = f" on {data['image']}" if "image" in data else ""
+    return f"preset {preset}, fitness {fitness!r}{where}"
 
 
 @register("csm", description="Combined submatrix method (Poliarus & Poliakov 2026)")
@@ -124,6 +163,8 @@ class CombinedSubmatrix(Detector):
         if backend not in csm.BACKENDS:
             raise ValueError(f"Invalid backend. Should be one of {csm.BACKENDS}. Got: {backend!r}")
         self._backend = backend
+        # The preset the configurations come from (None: given as configs).
+        self._preset = preset if configs is None else None
         base = load_preset(preset) if configs is None else {"configs": None}
         if configs is not None and not isinstance(configs, (list, tuple)):
             raise ValueError(
@@ -158,16 +199,35 @@ class CombinedSubmatrix(Detector):
         # Every threshold multiplied by threshold_scale: the tuned protocol's knob.
         self._configs = [csm.Config(c.m, c.n, c.threshold * threshold_scale) for c in configs]
 
+    @staticmethod
+    def _preset_params(preset) -> dict:
+        """The parameters a preset gives: its configs, threshold_mode and seams."""
+        data = load_preset(preset)
+        return {
+            "configs": [c.to_dict() for c in data["configs"]],
+            "threshold_mode": data["threshold_mode"],
+            "seams": data["seams"],
+            "threshold_scale": 1.0,
+        }
+
     @classmethod
     def default_params(cls) -> dict:
         # configs, threshold_mode and seams default to the preset's.
-        preset = load_preset(DEFAULT_PRESET)
-        return {
-            "configs": [c.to_dict() for c in preset["configs"]],
-            "threshold_mode": preset["threshold_mode"],
-            "seams": preset["seams"],
-            "threshold_scale": 1.0,
+        return cls._preset_params(DEFAULT_PRESET)
+
+    def overrides(self) -> dict:
+        # Another preset: named, and what is set otherwise than that preset's own.
+        if self._preset is None or self._preset == DEFAULT_PRESET:
+            return super().overrides()
+        own = self._preset_params(self._preset)
+        return {"preset": str(self._preset)} | {
+            key: _canonical(value)
+            for key, value in self.params.items()
+            if _canonical(value) != _canonical(own[key])
         }
+
+    def ground_truth_note(self) -> str:
+        return "" if self._preset is None else preset_ground_truth(self._preset)
 
     def detect(self, image):
         return csm.combined_edges(
@@ -178,7 +238,7 @@ class CombinedSubmatrix(Detector):
             backend=self._backend,
         )
 
-    def tune_space(self, budget: int) -> list[dict]:
+    def _tune_grid(self):
         """Block sizes and thresholds together: ``budget`` settings, this detector's first.
 
         The other ``budget - 1`` are one joint low-discrepancy sample of ``(m, n,
@@ -210,9 +270,9 @@ class CombinedSubmatrix(Detector):
                 settings.append({"configs": configs, "threshold_scale": 1.0})
             return settings
 
-        return spread_settings(own, grid, budget)
+        return own, grid
 
-    def detect_sweep(self, image, settings):
+    def _sweep(self, image, settings):
         # Each setting's map is the union of its configurations' lines, and a
         # configuration's lines are its block's strength above its threshold
         # (csm.submatrix_edges): one strength map per block size serves every setting.
@@ -309,16 +369,16 @@ class Submatrix(Detector):
     def detect(self, image):
         return self.strength(image) > float32_threshold(self.params["threshold"])
 
-    def tune_space(self, budget: int) -> list[dict]:
+    def _tune_grid(self):
         """This detector's threshold, then thresholds geometric in [4, 512] (its block
         and mode kept)."""
 
         def grid(count):
             return [{"threshold": float(t)} for t in np.round(np.geomspace(4.0, 512.0, count), 3)]
 
-        return spread_settings({"threshold": self.params["threshold"]}, grid, budget)
+        return {"threshold": self.params["threshold"]}, grid
 
-    def detect_sweep(self, image, settings):
+    def _sweep(self, image, settings):
         # One strength map serves every threshold; another block or mode is computed anew.
         strength = self.strength(image)
         maps = []

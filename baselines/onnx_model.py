@@ -41,7 +41,7 @@ from bench_common.checks import check_int, check_number
 from csm.image import as_rgb
 
 from .model_cache import sha256_file
-from .registry import Detector, register, spread_settings
+from .registry import Detector, register
 from .thinning import thin_edges, thin_edges_sweep
 
 __all__ = [
@@ -450,17 +450,17 @@ class SoftMapDetector(Detector):
     def detect(self, image) -> np.ndarray:
         return thin_edges(self.strength(image), threshold=self.params["threshold"])
 
-    def tune_space(self, budget: int) -> list[dict]:
+    def _tune_grid(self):
         """This detector's threshold, then thresholds evenly spaced in [0.05, 0.95]."""
 
         def grid(count):
             return [{"threshold": float(t)} for t in np.round(np.linspace(0.05, 0.95, count), 3)]
 
-        return spread_settings({"threshold": self.params["threshold"]}, grid, budget)
+        return {"threshold": self.params["threshold"]}, grid
 
     def with_params(self, setting: dict) -> Detector:
         """A twin sharing this detector's model session, when only the threshold changes."""
-        if set(setting) != {"threshold"}:
+        if set(self.check_setting(setting)) != {"threshold"}:
             return super().with_params(setting)
         threshold = check_number(setting["threshold"], name="threshold")
         low, high = self.strength_range or (-np.inf, np.inf)
@@ -470,7 +470,7 @@ class SoftMapDetector(Detector):
         twin.params = {**self.params, "threshold": threshold}
         return twin
 
-    def detect_sweep(self, image, settings) -> list[np.ndarray]:
+    def _sweep(self, image, settings) -> list[np.ndarray]:
         # One forward pass and one non-maximum suppression for the whole sweep.
         twins = [self.with_params(setting) for setting in settings]
         if any(twin.model is not self.model for twin in twins):

@@ -18,6 +18,7 @@ from bench_common.checks import check_int
 from bench_common.naming import unknown_name_error
 
 __all__ = [
+    "MAX_TUNE_BUDGET",
     "Detector",
     "available",
     "describe",
@@ -30,6 +31,10 @@ __all__ = [
 
 _REGISTRY: dict[str, type[Detector]] = {}
 
+#: The most parameter settings a tuning space gives (a profile's ``tune_budget`` too):
+#: each is scored on every tuning case.
+MAX_TUNE_BUDGET = 1000
+
 
 class Detector(ABC):
     """Base class of every detector.
@@ -40,7 +45,7 @@ class Detector(ABC):
 
     The tuned protocol asks a detector for :meth:`tune_space` (``budget`` parameter
     settings, the detector's own first) and scores them with :meth:`detect_sweep`; a
-    detector that does not override :meth:`tune_space` has nothing to tune.
+    detector that does not override :meth:`_tune_grid` has nothing to tune.
 
     Attributes
     ----------
@@ -56,7 +61,8 @@ class Detector(ABC):
         arithmetic): the regression check then allows 1e-9. False for ONNX models,
         whose kernels onnxruntime picks by instruction set.
     defaults_chosen : str
-        How the default parameters were chosen (never on ground truth), for the report.
+        How the default parameters were chosen (never on ground truth), for the report;
+        :meth:`defaults_text` says what a detector sets otherwise.
     """
 
     name: str = ""
@@ -76,6 +82,18 @@ class Detector(ABC):
     def strength(self, image) -> np.ndarray:
         """Soft edge map of shape (H, W), float32, larger means more edge-like."""
 
+    def _tune_grid(self) -> tuple[dict, Callable[[int], list[dict]]] | None:
+        """The tuned protocol's space: ``(own, grid)`` for :func:`spread_settings`, or None
+        (nothing to tune). ``own`` is this detector's setting, ``grid(count)`` ``count``
+        settings spread over the space."""
+        return None
+
+    def _tuning(self) -> tuple[dict, Callable[[int], list[dict]]]:
+        space = self._tune_grid()
+        if space is None:
+            raise ValueError(f"Method {self.name!r} has nothing to tune.")
+        return space
+
     def tune_space(self, budget: int) -> list[dict]:
         """``budget`` distinct parameter settings for the tuned protocol.
 
@@ -86,15 +104,38 @@ class Detector(ABC):
         Raises
         ------
         ValueError
-            ``budget`` is not an integer >= 1, or the method has nothing to tune.
+            ``budget`` is not an integer in [1, :meth:`max_tune_budget`], or the method
+            has nothing to tune.
         """
         check_int(budget, name="budget")
-        raise ValueError(f"Method {self.name!r} has nothing to tune.")
+        own, grid = self._tuning()
+        try:
+            return spread_settings(own, grid, budget)
+        except ValueError:
+            limit = self.max_tune_budget()
+            if budget <= limit:
+                raise
+            raise ValueError(
+                f"Invalid budget. Should be at most {limit}, the distinct settings of the "
+                f"tuning space of method {self.name!r} with these parameters. Got: {budget!r}"
+            ) from None
+
+    def max_tune_budget(self) -> int:
+        """The largest budget :meth:`tune_space` accepts: the distinct settings of its
+        space (own included), at most :data:`MAX_TUNE_BUDGET`.
+
+        Raises
+        ------
+        ValueError
+            The method has nothing to tune.
+        """
+        own, grid = self._tuning()
+        return min(MAX_TUNE_BUDGET, len(_distinct([own, *grid(MAX_TUNE_BUDGET)])))
 
     @property
     def tunable(self) -> bool:
-        """Whether :meth:`tune_space` gives settings (the class overrides it)."""
-        return type(self).tune_space is not Detector.tune_space
+        """Whether :meth:`tune_space` gives settings (the class overrides :meth:`_tune_grid`)."""
+        return type(self)._tune_grid is not Detector._tune_grid
 
     @classmethod
     def default_params(cls) -> dict:
@@ -109,32 +150,90 @@ class Detector(ABC):
             if p.kind is p.KEYWORD_ONLY and p.default is not p.empty and p.default is not None
         }
 
-    def defaults_text(self) -> str:
-        """:attr:`defaults_chosen`, then the parameters this detector sets otherwise.
-
-        ``"MATLAB ...; nothing tuned; set otherwise: thinning=false"``: the text of the
-        report's Methods table follows the row's parameters, not only the class's.
-        """
+    def overrides(self) -> dict:
+        """The parameters this detector sets otherwise than :meth:`default_params`, as
+        JSON gives them back (``{"thinning": False}``)."""
         defaults = {k: _canonical(v) for k, v in self.default_params().items()}
-        changed = [
-            f"{key}={json.dumps(_canonical(value))}"
+        return {
+            key: _canonical(value)
             for key, value in self.params.items()
             if key in defaults and _canonical(value) != defaults[key]
-        ]
-        if not changed:
-            return self.defaults_chosen
-        return f"{self.defaults_chosen}; set otherwise: {', '.join(changed)}"
+        }
+
+    def ground_truth_note(self) -> str:
+        """How this detector's parameters were tuned on ground truth, or "" (they were not)."""
+        return ""
+
+    def defaults_text(self) -> str:
+        """How this detector's parameters were chosen, for the report's Methods table.
+
+        :attr:`defaults_chosen` at the defaults; ``"set in the profile: thinning=false,
+        overriding the defaults (MATLAB ...)"`` for parameters set otherwise; first
+        ``"tuned on ground truth: ..."`` when they were (:meth:`ground_truth_note`).
+        """
+        note, overrides = self.ground_truth_note(), self.overrides()
+        parts = [f"tuned on ground truth: {note}"] if note else []
+        if overrides:
+            values = ", ".join(f"{key}={json.dumps(value)}" for key, value in overrides.items())
+            parts.append(
+                f"set in the profile: {values}, overriding the defaults ({self.defaults_chosen})"
+            )
+        else:
+            parts.append(self.defaults_chosen)
+        return "; ".join(parts)
+
+    @classmethod
+    def parameter_names(cls) -> tuple[str, ...]:
+        """The keyword options of the constructor (what a setting may set)."""
+        return tuple(
+            name
+            for name, p in inspect.signature(cls.__init__).parameters.items()
+            if p.kind is p.KEYWORD_ONLY
+        )
+
+    def check_setting(self, setting) -> dict:
+        """``setting`` if it is a dict of this class's parameters (values are checked by
+        the constructor), else a ValueError naming them and the setting."""
+        names = self.parameter_names()
+        unknown = sorted(map(str, set(setting) - set(names))) if isinstance(setting, dict) else []
+        if not isinstance(setting, dict) or unknown:
+            raise ValueError(
+                f"Invalid setting. Should be a dict of parameters of method {self.name!r} "
+                f"({', '.join(names)})"
+                + (f"; unknown: {', '.join(map(repr, unknown))}" if unknown else "")
+                + f". Got: {setting!r}"
+            )
+        return setting
 
     def with_params(self, setting: dict) -> Detector:
-        """A detector of this class with :attr:`params` overridden by ``setting``."""
-        return type(self)(**{**self.params, **setting})
+        """A detector of this class with :attr:`params` overridden by ``setting``.
+
+        Raises
+        ------
+        ValueError
+            ``setting`` is not a dict of this class's parameters, or a value is invalid.
+        """
+        return type(self)(**{**self.params, **self.check_setting(setting)})
 
     def detect_sweep(self, image, settings) -> list[np.ndarray]:
         """Contour maps of ``image`` under each setting (dicts, see :meth:`tune_space`).
 
-        The default builds one detector per setting; detectors whose maps derive from
-        maps that the settings share override it to compute those once.
+        Raises
+        ------
+        ValueError
+            ``settings`` is not a list (or tuple) of dicts of this class's parameters
+            (:meth:`check_setting`), or a value is invalid.
         """
+        if not isinstance(settings, (list, tuple)):
+            raise ValueError(
+                f"Invalid settings. Should be a list of dicts of parameters. Got: {settings!r}"
+            )
+        return self._sweep(image, [self.check_setting(setting) for setting in settings])
+
+    def _sweep(self, image, settings: list[dict]) -> list[np.ndarray]:
+        """:meth:`detect_sweep` on checked settings. The default builds one detector per
+        setting; detectors whose maps derive from maps that the settings share override
+        it to compute those once."""
         return [self.with_params(setting).detect(image) for setting in settings]
 
     def fingerprint(self) -> str:
@@ -154,17 +253,35 @@ def spread_settings(own: dict, grid: Callable[[int], list[dict]], budget: int) -
     """``budget`` distinct settings: ``own`` first, then the points of ``grid(budget - 1)``.
 
     A grid point equal to ``own`` is dropped and the grid taken one point finer
-    (``grid(budget)``, cut to length), so that the count is exact whatever ``own`` is.
+    (``grid(budget)``, cut to length), so that the count is exact whatever ``own`` is;
+    where rounding merges points of those, the grid of :data:`MAX_TUNE_BUDGET` points is
+    cut instead. Linear in ``budget``.
+
+    Raises
+    ------
+    ValueError
+        ``budget`` is not an integer in [1, :data:`MAX_TUNE_BUDGET`], or more than the
+        distinct settings of ``own`` and ``grid(MAX_TUNE_BUDGET)``.
     """
     budget = check_int(budget, name="budget")
-    for size in (budget - 1, budget):
-        settings = [own]
-        for setting in grid(size):
-            if setting not in settings:
-                settings.append(setting)
+    if budget > MAX_TUNE_BUDGET:
+        raise ValueError(f"Invalid budget. Should be at most {MAX_TUNE_BUDGET}. Got: {budget!r}")
+    for size in dict.fromkeys((budget - 1, budget, MAX_TUNE_BUDGET)):
+        settings = _distinct([own, *grid(size)])
         if len(settings) >= budget:
             return settings[:budget]
-    raise ValueError(f"Invalid budget. The grid has too few distinct points. Got: {budget!r}")
+    raise ValueError(
+        f"Invalid budget. Should be at most {len(settings)}, the distinct settings of the "
+        f"grid. Got: {budget!r}"
+    )
+
+
+def _distinct(settings: list[dict]) -> list[dict]:
+    """``settings`` without repeats (equal as JSON), in order."""
+    seen: dict[str, dict] = {}
+    for setting in settings:
+        seen.setdefault(json.dumps(_jsonable(setting), sort_keys=True), setting)
+    return list(seen.values())
 
 
 #: Bases of the Hammersley set's radical inverses, one per dimension after the first.

@@ -12,7 +12,7 @@ from skimage.filters import threshold_otsu
 from csm.image import as_gray
 
 from .matlab import sobel_thinning
-from .registry import Detector, register, spread_settings
+from .registry import Detector, register
 
 __all__ = ["SobelDetector", "sobel_gradients"]
 
@@ -179,7 +179,7 @@ class SobelDetector(Detector):
             return squared > cutoff
         return sobel_thinning(squared, gx, gy, cutoff)
 
-    def tune_space(self, budget: int) -> list[dict]:
+    def _tune_grid(self):
         """This detector's threshold, then fixed thresholds spaced geometrically in [8, 1024]
         gray levels (:func:`baselines.registry.spread_settings`)."""
         own = {"threshold": self.params["threshold"]}
@@ -194,9 +194,9 @@ class SobelDetector(Detector):
                 for t in np.round(np.geomspace(8.0, 1024.0, count), 3)
             ]
 
-        return spread_settings(own, grid, budget)
+        return own, grid
 
-    def detect_sweep(self, image, settings) -> list[np.ndarray]:
+    def _sweep(self, image, settings) -> list[np.ndarray]:
         """Edge maps under each setting, from one gradient computation."""
         gx, gy, squared = self._maps(image)
         maps = []

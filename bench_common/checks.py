@@ -14,7 +14,7 @@ import numbers
 
 import numpy as np
 
-__all__ = ["check_int", "check_number", "is_finite_real", "is_integer"]
+__all__ = ["check_int", "check_number", "check_size", "is_finite_real", "is_integer"]
 
 
 def is_integer(value) -> bool:
@@ -74,3 +74,26 @@ def check_number(value, *, name: str, positive: bool = False) -> float:
         rule = "a finite number > 0" if positive else "a finite number"
         raise ValueError(f"Invalid {name}. Should be {rule}. Got: {value!r}")
     return float(value)
+
+
+def check_size(size, *, minimum: int, max_pixels: int, name: str = "size") -> tuple[int, int]:
+    """``size`` as ``(height, width)``, or a ValueError unless it is two integers >=
+    ``minimum`` with at most ``max_pixels`` pixels.
+
+    Examples
+    --------
+    >>> check_size([240, 320], minimum=8, max_pixels=2**26)
+    (240, 320)
+    >>> check_size((4, 320), minimum=8, max_pixels=2**26)
+    Traceback (most recent call last):
+    ...
+    ValueError: Invalid size. Should be (height, width), integers >= 8. Got: (4, 320)
+    """
+    ok = isinstance(size, tuple | list) and len(size) == 2
+    if not (ok and all(is_integer(n) and n >= minimum for n in size)):
+        raise ValueError(
+            f"Invalid {name}. Should be (height, width), integers >= {minimum}. Got: {size!r}"
+        )
+    if int(size[0]) * int(size[1]) > max_pixels:
+        raise ValueError(f"Invalid {name}. Should have at most {max_pixels} pixels. Got: {size!r}")
+    return int(size[0]), int(size[1])

@@ -1,5 +1,3 @@
-import sys
+from benchmarks.cli import console
 
-from benchmarks.cli import main
-
-sys.exit(main())
+console()

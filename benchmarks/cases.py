@@ -30,6 +30,7 @@ __all__ = [
     "Case",
     "SceneDegradation",
     "build_cases",
+    "degradation_seed",
     "degradation_spec",
     "render_case",
 ]
@@ -112,8 +113,21 @@ class Case:
 
     def degradation_seed(self) -> int:
         """Seed of the degradation's noise: independent of the scene's, stable across runs."""
-        kind = zlib.crc32(self.degradation.encode())
-        return int(np.random.SeedSequence([self.seed, kind, 1]).generate_state(1)[0])
+        return degradation_seed(self.seed, self.degradation, stream=1)
+
+
+def degradation_seed(seed: int, degradation: str, *, stream: int) -> int:
+    """The seed of a degradation's noise, from the scene's ``seed`` and the degradation's
+    name: independent of the scene's own draws and stable across runs. ``stream`` keeps
+    the noise of different users apart (1: a case's image, 2: a walk's frames).
+
+    Examples
+    --------
+    >>> degradation_seed(0, "low_light", stream=1) != degradation_seed(0, "low_light", stream=2)
+    True
+    """
+    kind = zlib.crc32(degradation.encode())
+    return int(np.random.SeedSequence([seed, kind, stream]).generate_state(1)[0])
 
 
 def build_cases(profile: Profile, *, role: str = "eval") -> list[Case]:

@@ -68,6 +68,10 @@ class Executor:
     def close(self) -> None:
         """Release workers; the executor can't be used afterwards."""
 
+    def kill(self) -> None:
+        """End the running tasks now, from a signal handler (a second Ctrl-C): no wait,
+        no exception; :meth:`close` still follows. Executors that cannot do it ignore it."""
+
     def __enter__(self):
         return self
 
@@ -268,6 +272,10 @@ class LocalExecutor(Executor):
             pool, self._pool = self._pool, None
             _stop(pool)
 
+    def kill(self):
+        if self._pool is not None:
+            _kill_workers(self._pool)
+
 
 def _stop(pool: ProcessPoolExecutor) -> None:
     """Shut ``pool`` down: its running tasks end first, unless an interrupt comes (a
@@ -280,11 +288,15 @@ def _stop(pool: ProcessPoolExecutor) -> None:
     try:
         pool.shutdown(wait=True, cancel_futures=True)
     except BaseException:
-        # No public way to reach a pool's processes; the attribute is stable since 3.2.
-        for process in list((getattr(pool, "_processes", None) or {}).values()):
-            process.kill()
+        _kill_workers(pool)
         pool.shutdown(wait=True, cancel_futures=True)
         raise
+
+
+def _kill_workers(pool: ProcessPoolExecutor) -> None:
+    # No public way to reach a pool's processes; the attribute is stable since 3.2.
+    for process in list((getattr(pool, "_processes", None) or {}).values()):
+        process.kill()
 
 
 class DaskExecutor(Executor):

@@ -21,11 +21,11 @@ The grid is a TOML file (:func:`load_grid`), shipped as ``benchmarks/grids/paper
 
     contours = ["inner4", "perim8", "outer", "band2"]   # synthetic.CONTOURS
     sizes = [256, 512, 1024]          # square images, side in pixels
-    noise_sigmas = [0, 5, 10]         # Gaussian noise sigma, gray levels
+    noise_sigmas = [0, 5, 10]         # Gaussian noise sigma, gray levels, in [0, 255]
     sobel_thinning = [true, false]
     seeds = [0, 1, 2]                 # scene seeds; the mean over them is compared
-    tolerance = 0.01                  # |ours - paper| <= tolerance counts as reproduced
-    relative_tolerance = 0.25         # the strict count: also |ours - paper| <= 0.25 paper
+    tolerance = 0.01                  # in (0, 1): |ours - paper| <= tolerance is reproduced
+    relative_tolerance = 0.25         # in (0, 1]: the strict count, also <= 0.25 x paper
     [csm]
     budget = 300                      # settings evaluated by the seeded random search
     configs = 2                       # (m, n, threshold) configurations per setting
@@ -37,6 +37,7 @@ This module knows no report and no paper: the paper's values come in as ``target
 from __future__ import annotations
 
 import functools
+import os
 import sys
 import zlib
 from dataclasses import dataclass
@@ -87,6 +88,8 @@ _CSM_KEYS = {"budget", "configs", "seed"}
 #: Largest image side of a grid: a 4096 x 4096 scene already takes seconds per detector.
 MAX_SIDE = 4096
 MAX_BUDGET = 100_000
+#: Largest noise sigma of a grid, in gray levels: the whole range of an 8-bit image.
+MAX_NOISE_SIGMA = 255
 
 
 @dataclass(frozen=True)
@@ -155,24 +158,35 @@ def _int(value, key: str, source: str, low: int, high: int) -> int:
     return value
 
 
-def _positive(value, key: str, source: str) -> float:
+def _fraction(value, key: str, source: str, *, closed: bool) -> float:
+    """A number in (0, 1), or (0, 1] with ``closed``."""
     try:
-        return float(check_number(value, name=key, positive=True))
+        number = float(check_number(value, name=key, positive=True))
     except ValueError:
-        raise _fail(source, f"{key!r} should be a number > 0. Got: {value!r}") from None
+        number = 0.0
+    if not 0 < number < 1 and not (closed and number == 1):
+        interval = "(0, 1]" if closed else "(0, 1)"
+        raise _fail(source, f"{key!r} should be a number in {interval}. Got: {value!r}")
+    return number
 
 
 def _read(grid) -> tuple[str, str]:
+    """``(source, text)`` of a grid. A shipped name is the shipped grid, whatever the
+    working directory holds; the argument is a file when it has a path separator or
+    ends in ``.toml``, or when it names no shipped grid and a file has that name."""
     grid = str(grid)
-    if grid.endswith(".toml") or "/" in grid or Path(grid).is_file():
+    names = grid_names()
+    is_path = grid.endswith(".toml") or any(sep and sep in grid for sep in (os.sep, os.altsep))
+    if is_path or (grid not in names and Path(grid).exists()):
         path = Path(grid)
+        if path.is_dir():
+            raise ValueError(f"Invalid grid: a directory, not a TOML file. Got: {grid!r}")
         if not path.is_file():
             raise ValueError(f"Invalid grid: no such file {grid!r}")
         try:
             return str(path), path.read_text(encoding="utf-8")
         except UnicodeDecodeError as exc:
             raise _fail(str(path), f"not UTF-8 text: {exc.reason} at byte {exc.start}") from None
-    names = grid_names()
     if grid not in names:
         raise unknown_name_error("grid", grid, names)
     text = (resources.files("benchmarks") / "grids" / f"{grid}.toml").read_text("utf-8")
@@ -214,8 +228,16 @@ def load_grid(grid="paper") -> Grid:
         return value
 
     def sigma(value):
-        if isinstance(value, bool) or not isinstance(value, (int, float)):
-            raise _fail(source, f"'noise_sigmas' should hold numbers. Got: {value!r}")
+        if (
+            isinstance(value, bool)
+            or not isinstance(value, (int, float))
+            or not 0 <= value <= MAX_NOISE_SIGMA
+        ):
+            raise _fail(
+                source,
+                f"'noise_sigmas' should hold numbers in [0, {MAX_NOISE_SIGMA}] (gray levels). "
+                f"Got: {value!r}",
+            )
         try:
             synthetic.degrade(np.zeros((8, 8), np.uint8), NOISE, value)
         except ValueError as exc:
@@ -227,9 +249,10 @@ def load_grid(grid="paper") -> Grid:
             raise _fail(source, f"'sobel_thinning' should hold true or false. Got: {value!r}")
         return value
 
-    tolerance, relative = (
-        _positive(data.get(key, default), key, source)
-        for key, default in (("tolerance", 0.01), ("relative_tolerance", 0.25))
+    # An absolute tolerance of 1 or more reproduces every precision and recall.
+    tolerance = _fraction(data.get("tolerance", 0.01), "tolerance", source, closed=False)
+    relative = _fraction(
+        data.get("relative_tolerance", 0.25), "relative_tolerance", source, closed=True
     )
     csm_table = data.get("csm", {})
     if not isinstance(csm_table, dict):

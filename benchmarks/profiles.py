@@ -15,6 +15,8 @@ Format::
     tuning_seeds = [100, 101]      # seeds for the tuned protocol (never evaluated)
     max_dist = 1.0                 # tolerance of the boundary metrics, pixels
     tune_budget = 24               # parameter settings the tuned protocol scores per method
+                                   # (1 to 1000, and at most each tuned method's
+                                   # Detector.max_tune_budget(): 951 for canny "median")
 
     [[methods]]                    # one table per method
     name = "canny"                 # registry name
@@ -31,6 +33,7 @@ Format::
                                    # or rolling_shutter = [0, 20] on obstacle scenes, which
                                    # moves the geometry (benchmarks.cases.SCENE_DEGRADATIONS)
     tune = true                    # optional: the tuned protocol tunes on this group
+                                   # (a profile tunes methods and groups, or neither)
     contour = "inner4"             # optional: the ground-truth definition (synthetic.CONTOURS)
 
     [optimizers]                   # optional: GA vs DE vs random search (optimizers.json)
@@ -59,6 +62,7 @@ degradation level x seed (:mod:`benchmarks.sequence_runner`); the runner writes
 
 from __future__ import annotations
 
+import math
 import sys
 from dataclasses import dataclass, field
 from importlib import resources
@@ -225,10 +229,6 @@ _SCENE_KEYS = {"group", "shapes", "params", "sweep", "degradations", "tune", "co
 _SEQUENCE_KEYS = {"obstacle", "frames", "fps", "seeds", "degradations", "params"}
 
 
-#: Parameter settings per tuned method: each is scored on every tuning case.
-MAX_TUNE_BUDGET = 1000
-
-
 def profile_names() -> list[str]:
     """Names of the profiles shipped with the package."""
     folder = resources.files("benchmarks") / "profiles"
@@ -263,8 +263,10 @@ def _levels(value, key: str, source: str) -> tuple[float, ...]:
     if not isinstance(value, list) or not value:
         raise _fail(source, f"{key!r} should be a non-empty list of numbers. Got: {value!r}")
     for v in value:
-        if isinstance(v, bool) or not isinstance(v, (int, float)) or v < 0:
-            raise _fail(source, f"{key!r} should hold numbers >= 0. Got: {v!r}")
+        if isinstance(v, bool) or not isinstance(v, (int, float)) or not 0 <= v < math.inf:
+            raise _fail(source, f"{key!r} should hold finite numbers >= 0. Got: {v!r}")
+    if len(set(value)) < len(value):
+        raise _fail(source, f"{key!r} should hold distinct levels. Got: {value!r}")
     return tuple(float(v) for v in value)
 
 
@@ -284,6 +286,14 @@ def _check_method_params(
     if tune and not detector.tunable:
         raise _fail(source, f"{where}: 'tune' is true, but method {name!r} has nothing to tune")
     if tune:
+        limit = detector.max_tune_budget()
+        if budget > limit:
+            raise _fail(
+                source,
+                f"'tune_budget' should be at most {limit} for {where} (method {name!r}, "
+                f"params {params!r}), whose tuning space has {limit} distinct settings. "
+                f"Got: {budget!r}",
+            )
         try:  # every setting of the tuned protocol is a valid detector
             for setting in detector.tune_space(budget):
                 detector.with_params(setting)
@@ -291,9 +301,29 @@ def _check_method_params(
             raise _fail(source, f"{where}: tuning space: {exc}") from None
 
 
+def _check_tune_flags(methods, groups, source: str) -> None:
+    """The tuned protocol runs the methods with ``tune`` on the groups with ``tune``: one
+    side set without the other would run nothing, silently."""
+    methods_tuned = [f"methods[{i}]" for i, m in enumerate(methods) if m.tune]
+    groups_tuned = [f"scenes[{i}]" for i, g in enumerate(groups) if g.tune]
+    if bool(methods_tuned) == bool(groups_tuned):
+        return
+    given = ", ".join(methods_tuned or groups_tuned)
+    other, table = ("scene group", "[[scenes]]") if methods_tuned else ("method", "[[methods]]")
+    raise _fail(
+        source,
+        f"'tune' is true in {given}, but no {other} ({table}) has 'tune' true: the tuned "
+        f"protocol would run nothing. Set 'tune = true' on a {other} too, or remove it from "
+        f"{given}",
+    )
+
+
 def _check_scene_params(shapes, params, sweep, size, where: str, source: str) -> None:
     import synthetic
 
+    for key, instead in (("size", "the profile's 'size'"), ("seed", "the profile's 'seeds'")):
+        if key in params or (sweep is not None and sweep[0] == key):
+            raise _fail(source, f"{where}: {key!r} is not a scene parameter here; give {instead}")
     values = [None] if sweep is None else list(sweep[1])
     for shape in shapes:
         for value in values:
@@ -355,6 +385,8 @@ def _degradations(table: dict, where: str, source: str, *, shapes=None) -> tuple
             raise _fail(source, f"{where}: {unknown_name_error('degradation', kind, kinds)}")
         key = f"{where}.degradations.{kind}"
         degs.append((kind, _levels(levels, key, source)))
+        if kind == "none" and degs[-1][1] != (0.0,):
+            raise _fail(source, f"{key!r} should be [0] (the clean scene). Got: {levels!r}")
         if kind in SCENE_DEGRADATIONS:
             _check_scene_degradation(
                 kind, degs[-1][1], shapes, table.get("params", {}), key, source
@@ -393,8 +425,9 @@ def _check_scene_degradation(kind: str, levels, shapes, params, key: str, source
 def _sequence_spec(table, index: int, size, seeds, source: str) -> SequenceSpec:
     """A ``[[sequences]]`` table, every key checked; the walk is made once at 8 x 8 pixels,
     so that a parameter out of range or a walk into the obstacle fails here."""
+    from bench_common.checks import check_size
     from synthetic.obstacles import OBSTACLES
-    from synthetic.scene import MIN_SIZE, _check_size
+    from synthetic.scene import MAX_PIXELS, MIN_SIZE
     from synthetic.walk import make_sequence
 
     where = f"sequences[{index}]"
@@ -416,12 +449,18 @@ def _sequence_spec(table, index: int, size, seeds, source: str) -> SequenceSpec:
     params = table.get("params", {})
     if not isinstance(params, dict):
         raise _fail(source, f"{where}: 'params' should be a table. Got: {params!r}")
-    for key, instead in (("seed", "the 'seeds' key"), ("camera", "none: the walk moves it")):
+    for key, instead in (
+        ("seed", "the 'seeds' key"),
+        ("camera", "none: the walk moves it"),
+        ("frames", "the sequence's 'frames' key"),
+        ("fps", "the sequence's 'fps' key"),
+        ("rolling_shutter", "none: the walk's motion fields know no skew"),
+    ):
         if key in params:
             raise _fail(source, f"{where}.params: {key!r} is not a parameter here; give {instead}")
     params = dict(params)
     try:
-        size = _check_size(params.pop("size", list(size)))
+        size = check_size(params.pop("size", list(size)), minimum=MIN_SIZE, max_pixels=MAX_PIXELS)
     except ValueError as exc:
         raise _fail(source, f"{where}.params.size: {exc}") from None
     try:
@@ -522,6 +561,7 @@ def load_profile(profile) -> Profile:
     """
     import synthetic
     from baselines import available
+    from baselines.registry import MAX_TUNE_BUDGET
 
     profile = str(profile)
     if profile.endswith(".toml") or "/" in profile or Path(profile).is_file():
@@ -561,7 +601,7 @@ def load_profile(profile) -> Profile:
     ):
         raise _fail(source, f"'size' should be [rows, columns], integers >= 8. Got: {size!r}")
     seeds = _int_list(data["seeds"], "seeds", source)
-    tuning_seeds = _int_list(data.get("tuning_seeds", [1000]), "tuning_seeds", source)
+    tuning_seeds = _int_list(data.get("tuning_seeds", [100]), "tuning_seeds", source)
     if set(seeds) & set(tuning_seeds):
         raise _fail(
             source,
@@ -657,6 +697,7 @@ def load_profile(profile) -> Profile:
         _check_scene_params(shapes, params, sweep, (size[0], size[1]), where, source)
         groups.append(SceneGroup(group, tuple(shapes), params, sweep, tuple(degs), tune, contour))
 
+    _check_tune_flags(methods, groups, source)
     optimizers = (
         _optimizer_spec(data["optimizers"], tuning_seeds, source) if "optimizers" in data else None
     )

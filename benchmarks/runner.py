@@ -47,17 +47,18 @@ from . import provenance
 from .cache_key import cache_key, check_worker, code_hash, cpu_class
 from .cases import Case, build_cases, degradation_spec, render_case
 from .executor import Executor, LocalExecutor
-from .metrics.parts import FOUND_FRACTION, part_orientation, part_scores
+from .metrics.parts import FOUND_FRACTION
 from .profiles import MethodSpec, Profile
 
 __all__ = [
     "CASE_COLUMNS",
-    "PART_COLUMNS",
     "RunResult",
     "Task",
     "choose_settings",
+    "detector_for",
     "execute_task",
     "read_side_table",
+    "run_cached",
     "run_profile",
 ]
 
@@ -79,17 +80,11 @@ RESULTS_FORMAT = 1
 #: method's tuning space, its parameters (JSON) and its scores on the case.
 TUNING_COLUMNS = ["setting", "params", "tol_precision", "tol_recall", "tol_f1"]
 
-#: The columns of ``parts.csv`` after the case columns: one row per critical part of an
-#: obstacle scene and scored map, with its orientation in the image, its contour pixels, the
-#: share of them matched within max_dist, and whether that share reaches the found fraction.
-PART_COLUMNS = ["part", "orientation", "pixels", "matched_fraction", "found"]
 #: How a part's orientation is decided, in the words of metadata.json.
 ORIENTATION_RULE = (
     "in the image: horizontal when the principal axis of the part's contour pixels is "
     "within 45 degrees of the rows, vertical otherwise"
 )
-#: The key of a score task's row that carries its part rows (not a column of results.csv).
-PARTS_KEY = "parts"
 
 #: How the tuned protocol chooses, in the words of metadata.json.
 TUNING_RULE = (
@@ -164,7 +159,7 @@ def _rendered(case: Case) -> tuple:
     return _SCENES[key]
 
 
-def _detector(
+def detector_for(
     method: str, params: dict, *, fingerprint: str | None = None, setting: dict | None = None
 ) -> baselines.Detector:
     """This process's detector for ``method`` and ``params``, with ``setting`` over them.
@@ -179,7 +174,7 @@ def _detector(
         if detector is not None:
             _WARMED.difference_update({w for w in _WARMED if w[0] == id(detector)})
         if setting:
-            base = _detector(method, params, fingerprint=fingerprint)
+            base = detector_for(method, params, fingerprint=fingerprint)
             detector = _DETECTORS[key] = base.with_params(setting)
         else:
             detector = _DETECTORS[key] = baselines.get(method, **params)
@@ -261,7 +256,7 @@ def execute_task(task: Task) -> list[dict]:
 
     cv2.setNumThreads(1)  # timings are single-threaded, whatever the executor
     scene, image = _rendered(task.case)
-    detector = _detector(
+    detector = detector_for(
         task.method, task.params, fingerprint=task.fingerprint, setting=task.setting
     )
     check_worker(detector, model=task.fingerprint, cpu=task.cpu)
@@ -292,38 +287,18 @@ def execute_task(task: Task) -> list[dict]:
     start = time.perf_counter()
     edges = detector.detect(image)
     elapsed = time.perf_counter() - start
-    parts = getattr(scene, "parts", None)  # an obstacle scene's critical parts
     scores = metrics.score_all(
         edges,
         scene.contour,
         image=image,
         geometry=scene.geometry,
         max_dist=task.max_dist,
-        parts=parts,
+        parts=getattr(scene, "parts", None),  # an obstacle scene's critical parts
         ground=getattr(scene, "ground", None),
     )
     if task.maps_dir is not None:
         _save_maps(task, scene, image, edges)
-    return [{**base, **scores, "time_s": elapsed, PARTS_KEY: _part_rows(edges, scene, task)}]
-
-
-def _part_rows(edges, scene, task: Task) -> list[dict]:
-    """The rows of ``parts.csv`` of one scored map (:data:`PART_COLUMNS`); none for a
-    scene without critical parts."""
-    parts = getattr(scene, "parts", None)
-    if not parts:
-        return []
-    found = part_scores(edges, scene.contour, parts, max_dist=task.max_dist)["parts"]
-    return [
-        {
-            "part": name,
-            "orientation": part_orientation(parts[name]) or "",
-            "pixels": record["pixels"],
-            "matched_fraction": record["matched_fraction"],
-            "found": record["found"],
-        }
-        for name, record in found.items()
-    ]
+    return [{**base, **scores, "time_s": elapsed}]
 
 
 def _write_entry(path: Path, rows: list[dict]) -> None:
@@ -347,7 +322,7 @@ def _read_entry(path: Path) -> list[dict]:
     ]
 
 
-def _run_cached(
+def run_cached(
     tasks,
     *,
     executor: Executor,
@@ -357,9 +332,11 @@ def _run_cached(
     progress,
     counts: dict,
     work=execute_task,
+    intact=_maps_intact,
 ):
     """Rows of every task, in task order, computing only those not cached (by ``work``,
-    which returns a task's rows; the walking sequences have their own).
+    which returns a task's rows; the walking sequences have their own). A cached entry
+    is reused only when ``intact(task)`` (by default: the maps it saved are all there).
 
     Adds the number of tasks, cached and computed to ``counts``.
     """
@@ -367,7 +344,7 @@ def _run_cached(
     paths = [cache_dir / f"{task.key()}.json" for task in tasks]  # one hash per task
     todo: list[int] = []
     for i, path in enumerate(paths):
-        if not force and path.is_file() and _maps_intact(tasks[i]):
+        if not force and path.is_file() and intact(tasks[i]):
             try:
                 results[i] = _read_entry(path)
                 continue
@@ -458,6 +435,20 @@ def _tuning_cases(profile: Profile) -> list[Case]:
 _CASE_KEYS = ["group", "shape", "sweep", "sweep_value", "degradation", "level", "seed"]
 
 
+def _method_record(spec: MethodSpec) -> dict:
+    """A method's entry of ``metadata.json``: its parameters and how they were chosen
+    (``overrides``: what the profile sets otherwise than the defaults)."""
+    detector = detector_for(spec.name, dict(spec.params))
+    return {
+        "method": spec.name,
+        "params": detector.params,
+        "description": baselines.describe()[spec.name],
+        "defaults_chosen": detector.defaults_text(),
+        "overrides": detector.overrides(),
+        "tuned_on_ground_truth": bool(detector.ground_truth_note()),
+    }
+
+
 def choose_settings(tuning: pd.DataFrame, budget: int) -> dict[str, dict]:
     """The tuned setting of every method per scene group and condition.
 
@@ -481,8 +472,22 @@ def choose_settings(tuning: pd.DataFrame, budget: int) -> dict[str, dict]:
     Raises
     ------
     ValueError
-        A case without exactly ``budget`` settings, or methods tuned on different cases.
+        ``budget`` not an integer >= 1; a table without rows or without a column of
+        :data:`TUNING_COLUMNS`, ``label`` or the case columns; a case whose settings are
+        not exactly 0 (the method's own) to ``budget - 1``; or methods tuned on different
+        cases.
     """
+    from bench_common.checks import check_int
+
+    budget = check_int(budget, name="budget")
+    if not isinstance(tuning, pd.DataFrame) or tuning.empty:
+        raise ValueError(f"Invalid tuning table. Should have rows. Got: {tuning!r}")
+    missing = [c for c in ["label", *_CASE_KEYS, *TUNING_COLUMNS] if c not in tuning.columns]
+    if missing:
+        raise ValueError(
+            f"Invalid tuning table. Should have the columns {', '.join(missing)}. "
+            f"Got the columns: {', '.join(map(str, tuning.columns))}"
+        )
     tuning = tuning.copy()
     conditions = [_condition(d, lv) for d, lv in zip(tuning["degradation"], tuning["level"])]
     tuning["degradation"] = [d for d, _ in conditions]
@@ -494,6 +499,12 @@ def choose_settings(tuning: pd.DataFrame, budget: int) -> dict[str, dict]:
             raise ValueError(
                 f"Invalid tuning table. Every case of {label!r} should have {budget} "
                 f"distinct settings. Got: {sorted(set(counts))} (rows {len(frame)})"
+            )
+        settings = set(frame["setting"].tolist())
+        if settings != set(range(budget)):
+            raise ValueError(
+                f"Invalid tuning table. The settings of {label!r} should be 0 (its own) to "
+                f"{budget - 1}. Got: {sorted(settings, key=str)}"
             )
         cases[label] = set(counts.index)
         records = []
@@ -533,7 +544,7 @@ def _tasks(profile: Profile, cases, methods, *, protocol, kind, code, maps_dir, 
     for case in cases:
         for spec in methods:
             params = dict(spec.params)
-            detector = _detector(spec.name, params)
+            detector = detector_for(spec.name, params)
             tasks.append(
                 Task(
                     kind=kind,
@@ -570,7 +581,6 @@ def run_profile(
     Writes ``results.csv`` (and ``results.parquet`` with pyarrow), ``tuning.csv``,
     ``metadata.json`` (provenance, profile, metric directions and units, tuned
     values, the scene generators' parameters, each degradation's unit and range),
-    ``parts.csv`` when the profile has obstacle scenes (:data:`PART_COLUMNS`),
     ``sequences.csv`` and ``sequence_parts.csv`` when it has walking sequences
     (:mod:`benchmarks.sequence_runner`), example contour maps under ``maps/`` and,
     for a profile with an ``[optimizers]`` section, ``optimizers.json``
@@ -586,7 +596,7 @@ def run_profile(
         refused at once, rather than both runs computing every task).
     """
     for spec in profile.methods:
-        if spec.tune and not _detector(spec.name, dict(spec.params)).tunable:
+        if spec.tune and not detector_for(spec.name, dict(spec.params)).tunable:
             raise ValueError(f"Method {spec.label!r} has tune = true but nothing to tune.")
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
@@ -633,7 +643,7 @@ def _run_locked(profile: Profile, out: Path, *, executor, force, progress, save_
             code=code,
             maps_dir=None,
         )
-        rows = _run_cached(
+        rows = run_cached(
             tasks + sweep_tasks,
             executor=executor,
             cache_dir=cache_dir,
@@ -669,7 +679,7 @@ def _run_locked(profile: Profile, out: Path, *, executor, force, progress, save_
             maps_dir=None,
             setting_for=tuned_setting,
         )
-        tuned_rows = _run_cached(
+        tuned_rows = run_cached(
             tuned_tasks,
             executor=executor,
             cache_dir=cache_dir,
@@ -701,16 +711,7 @@ def _run_locked(profile: Profile, out: Path, *, executor, force, progress, save_
             profile.optimizers, size=profile.size, out=out, force=force, progress=progress
         )
 
-    scored = default_rows + tuned_rows
-    parts = pd.DataFrame(
-        [
-            {**{c: row[c] for c in CASE_COLUMNS}, **part}
-            for row in scored
-            for part in row.get(PARTS_KEY, [])
-        ],
-        columns=[*CASE_COLUMNS, *PART_COLUMNS],
-    )
-    table = pd.DataFrame([{k: v for k, v in row.items() if k != PARTS_KEY} for row in scored])
+    table = pd.DataFrame(default_rows + tuned_rows)
     metric_names = [c for c in table.columns if c not in CASE_COLUMNS and c != "time_s"]
     metadata = {
         "format": RESULTS_FORMAT,
@@ -720,18 +721,10 @@ def _run_locked(profile: Profile, out: Path, *, executor, force, progress, save_
             executor=type(executor).__name__,
             workers=executor.workers,
             models={
-                m.label: _detector(m.name, dict(m.params)).fingerprint() for m in profile.methods
+                m.label: detector_for(m.name, dict(m.params)).fingerprint() for m in profile.methods
             },
         ),
-        "methods": {
-            m.label: {
-                "method": m.name,
-                "params": _detector(m.name, dict(m.params)).params,
-                "description": baselines.describe()[m.name],
-                "defaults_chosen": _detector(m.name, dict(m.params)).defaults_text(),
-            }
-            for m in profile.methods
-        },
+        "methods": {m.label: _method_record(m) for m in profile.methods},
         "tuned": chosen,
         "tuning": {
             "budget": profile.tune_budget,
@@ -752,12 +745,8 @@ def _run_locked(profile: Profile, out: Path, *, executor, force, progress, save_
             g.group: synthetic.describe_scenes(g.shapes, size=profile.size, contour=g.contour)
             for g in profile.scenes
         },
-        # How parts.csv decides "found" and "orientation" (its rows, when it has any).
-        "parts": {
-            "found_fraction": FOUND_FRACTION,
-            "orientation": ORIENTATION_RULE,
-            "columns": PART_COLUMNS,
-        },
+        # How the obstacle columns decide "found" and "orientation".
+        "parts": {"found_fraction": FOUND_FRACTION, "orientation": ORIENTATION_RULE},
         "metrics": {
             name: {
                 "higher_is_better": metrics.get_metric(name).higher_is_better,
@@ -782,7 +771,7 @@ def _run_locked(profile: Profile, out: Path, *, executor, force, progress, save_
         from .sequence_runner import SCORING
 
         metadata["sequence_scoring"] = SCORING
-    metadata = write_results(out, table, tuning, metadata, parts=parts, sequences=sequences)
+    metadata = write_results(out, table, tuning, metadata, sequences=sequences)
     return RunResult(table=table, tuning=tuning, metadata=metadata, out=out)
 
 
@@ -792,18 +781,16 @@ def write_results(
     tuning: pd.DataFrame,
     metadata: dict,
     *,
-    parts=None,
     sequences=None,
 ) -> dict:
     """Write the results files atomically (metadata last: its presence marks a complete run).
 
     Returns the metadata written: ``metadata`` with ``rows``, ``results_sha256`` and
     ``tuning_sha256``, the row count of ``results.csv`` and the SHA-256 of both tables,
-    by which :func:`read_results` knows they are the ones the run wrote, whole. A
-    non-empty ``parts`` table (:data:`PART_COLUMNS`) is written as ``parts.csv``, its
-    SHA-256 recorded as ``parts_sha256`` (:func:`read_side_table` reads it). So is each
+    by which :func:`read_results` knows they are the ones the run wrote, whole. Each
     table of ``sequences`` (:func:`benchmarks.sequence_runner.run_sequences`: name ->
-    table), as ``<name>.csv`` and ``<name>_sha256``.
+    table) is written as ``<name>.csv``, its SHA-256 recorded as ``<name>_sha256``
+    (:func:`read_side_table` reads it).
     """
     results = atomic_write_csv(out / "results.csv", table)
     tuning_file = atomic_write_csv(out / "tuning.csv", tuning)
@@ -813,9 +800,6 @@ def write_results(
         "results_sha256": hashlib.sha256(results.read_bytes()).hexdigest(),
         "tuning_sha256": hashlib.sha256(tuning_file.read_bytes()).hexdigest(),
     }
-    if parts is not None and len(parts):
-        parts_file = atomic_write_csv(out / "parts.csv", parts)
-        metadata["parts_sha256"] = hashlib.sha256(parts_file.read_bytes()).hexdigest()
     for name, side in (sequences or {}).items():
         side_file = atomic_write_csv(out / f"{name}.csv", side)
         metadata[f"{name}_sha256"] = hashlib.sha256(side_file.read_bytes()).hexdigest()
@@ -838,7 +822,6 @@ _METADATA_TYPES = {
     "rows": int,
     "results_sha256": str,
     "tuning_sha256": str,
-    "parts_sha256": str,
     "sequences_sha256": str,
     "sequence_parts_sha256": str,
     "elapsed_s": float,
@@ -936,6 +919,19 @@ def _read_csv(path: Path, data: bytes) -> pd.DataFrame:
         ) from None
 
 
+def _table_bytes(path: Path) -> bytes:
+    """The bytes of a table a run wrote, or a ValueError naming it and how to rewrite it."""
+    try:
+        return path.read_bytes()
+    except OSError as exc:
+        problem = "missing" if isinstance(exc, FileNotFoundError) else exc.strerror or str(exc)
+        raise ValueError(
+            f"Invalid results directory {str(path.parent)!r}: {path.name} is {problem} "
+            f"({str(path)!r}); rerun `csm-bench run` into this directory (with the same "
+            "profile) to rewrite it from its cache"
+        ) from None
+
+
 def read_results(out) -> tuple[pd.DataFrame, pd.DataFrame, dict]:
     """Load ``results.csv``, ``tuning.csv`` and ``metadata.json`` from a results directory.
 
@@ -947,8 +943,9 @@ def read_results(out) -> tuple[pd.DataFrame, pd.DataFrame, dict]:
     ------
     ValueError
         No ``metadata.json``; ``metadata.json`` not JSON, or a key of the wrong type
-        (the message names the file and the key); ``results.csv`` not a CSV table, or
-        not the table the run wrote (truncated, edited or from another run).
+        (the message names the file and the key); ``results.csv`` or ``tuning.csv``
+        missing or unreadable (the message names the file and how to rewrite it), not a
+        CSV table, or not the table the run wrote (truncated, edited or from another run).
     """
     out = Path(out)
     meta_path = out / "metadata.json"
@@ -956,7 +953,7 @@ def read_results(out) -> tuple[pd.DataFrame, pd.DataFrame, dict]:
         raise ValueError(f"Not a results directory (no metadata.json): {str(out)!r}")
     metadata = _read_metadata(meta_path)
     results_path = out / "results.csv"
-    data = results_path.read_bytes()  # hashed and parsed once: both see the same bytes
+    data = _table_bytes(results_path)  # hashed and parsed once: both see the same bytes
     table = _read_csv(results_path, data)
     if len(table) != metadata["rows"]:
         raise ValueError(
@@ -975,7 +972,7 @@ def read_results(out) -> tuple[pd.DataFrame, pd.DataFrame, dict]:
     else:
         _check_digest(results_path, data, recorded)
     tuning_path = out / "tuning.csv"
-    tuning_data = tuning_path.read_bytes()
+    tuning_data = _table_bytes(tuning_path)
     if "tuning_sha256" in metadata:  # recorded since the tuning table is checked too
         _check_digest(tuning_path, tuning_data, metadata["tuning_sha256"])
     tuning = _read_csv(tuning_path, tuning_data) if len(tuning_data) > 1 else pd.DataFrame()
@@ -983,7 +980,7 @@ def read_results(out) -> tuple[pd.DataFrame, pd.DataFrame, dict]:
 
 
 def read_side_table(out, name: str) -> pd.DataFrame | None:
-    """A table a run wrote beside ``results.csv`` (``parts.csv``: ``name="parts"``), checked
+    """A table a run wrote beside ``results.csv`` (``sequences.csv``: ``name="sequences"``), checked
     against the SHA-256 ``metadata.json`` records for it (``<name>_sha256``).
 
     Returns None when the metadata records none (the run had nothing to write there; a

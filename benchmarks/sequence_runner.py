@@ -5,7 +5,7 @@ A profile's ``[[sequences]]`` (:class:`benchmarks.profiles.SequenceSpec`) expand
 renders a case's frames (:func:`synthetic.walk.make_sequence`; rendering costs far more
 than detecting, so a case is rendered once for all the methods) and scores every method
 of the profile, with its profile parameters, by :func:`benchmarks.sequences.score_sequence`.
-Tasks run through the runner's executor and cache (:func:`benchmarks.runner._run_cached`),
+Tasks run through the runner's executor and cache (:func:`benchmarks.runner.run_cached`),
 under a key derived from everything that determines them, so a rerun reuses them and the
 tables are the same whatever the number of workers.
 
@@ -17,22 +17,24 @@ their SHA-256 in ``metadata.json``), read back by :func:`read_sequences`:
     method, case and frame;
 ``sequence_parts.csv``
     :data:`LEAD_COLUMNS` then :data:`benchmarks.sequences.PART_COLUMNS`, one row per
-    method, case and critical part.
+    method, case and part of the obstacle (``critical`` marks the obstacle's critical
+    part, :data:`benchmarks.sequences.CRITICAL_PARTS`).
 """
 
 from __future__ import annotations
 
 import json
 import math
-import zlib
 from dataclasses import asdict, dataclass, field
 
 import numpy as np
 import pandas as pd
 
 from .cache_key import cache_key, check_worker, cpu_class
+from .cases import degradation_seed
+from .metrics.flood import FLOODED_GROUND
 from .metrics.parts import FOUND_FRACTION
-from .sequences import degrade_sequence, frame_table, part_table, score_sequence
+from .sequences import CRITICAL_PARTS, degrade_sequence, frame_table, part_table, score_sequence
 
 __all__ = [
     "FRAMES_TABLE",
@@ -54,14 +56,17 @@ LEAD_COLUMNS = ["method", "obstacle", "seed", "degradation", "level"]
 #: The names of the two tables (``<name>.csv``, ``<name>_sha256`` in metadata.json).
 FRAMES_TABLE = "sequences"
 PARTS_TABLE = "sequence_parts"
-FORMAT = 1
+FORMAT = 2  # 2: a critical part per obstacle, and the flood-aware part columns
 #: How the tables are scored, in the words of metadata.json (``sequence_scoring``).
 SCORING = {
     "found_fraction": FOUND_FRACTION,
     "found": "a part is found in a frame when at least found_fraction of its contour pixels "
     "are matched within max_dist by the one-to-one matching of the whole map",
     "kept": "kept_frame is the first frame from which the part is found in every later frame",
-    "critical": "the first step's nosing (nosing_1) of stairs_up and stairs_down",
+    "critical": "one part per obstacle, the edge a walker must find first: "
+    + ", ".join(f"{part} of {obstacle}" for obstacle, part in CRITICAL_PARTS.items()),
+    "unflooded": "the columns ending _unflooded count a part as not found in a frame whose "
+    f"map takes more than {FLOODED_GROUND:g} of the walkable ground for contour",
     "flicker": "share of the detections of two consecutive frames that the known motion does "
     "not explain within max_dist (NaN on frame 0)",
     "distance": "metres from the camera to the obstacle's front, along the walk",
@@ -88,8 +93,7 @@ class SequenceCase:
 
     def degradation_seed(self) -> int:
         """Seed of the degradation's noise (each frame then draws its own from it)."""
-        kind = zlib.crc32(self.degradation.encode())
-        return int(np.random.SeedSequence([self.seed, kind, 2]).generate_state(1)[0])
+        return degradation_seed(self.seed, self.degradation, stream=2)
 
 
 def build_sequence_cases(profile) -> list[SequenceCase]:
@@ -136,7 +140,6 @@ class SequenceTask:
     max_dist: float
     code_version: str
     found_fraction: float = FOUND_FRACTION
-    maps_dir: None = None  # the runner's cache checks a task's maps; a sequence has none
 
     def key(self) -> str:
         """The cache key: :func:`benchmarks.cache_key.cache_key` of this task."""
@@ -175,13 +178,13 @@ def execute_sequence_task(task: SequenceTask) -> list[dict]:
     ``{"label", "frames": [records], "parts": [records]}``."""
     import cv2
 
-    from .runner import _detector
+    from .runner import detector_for
 
     cv2.setNumThreads(1)
     frames = render_sequence(task.case)
     rows = []
     for name, label, params, fingerprint, cpu in task.methods:
-        detector = _detector(name, params, fingerprint=fingerprint)
+        detector = detector_for(name, params, fingerprint=fingerprint)
         check_worker(detector, model=fingerprint, cpu=cpu)
         scores = score_sequence(
             detector,
@@ -217,7 +220,7 @@ def run_sequences(profile, *, executor, cache_dir, force, progress, counts, code
     ----------
     profile : benchmarks.profiles.Profile
     executor, cache_dir, force, progress, counts
-        As for :func:`benchmarks.runner._run_cached`.
+        As for :func:`benchmarks.runner.run_cached`.
     code : str
         :func:`benchmarks.cache_key.code_hash`.
 
@@ -227,12 +230,12 @@ def run_sequences(profile, *, executor, cache_dir, force, progress, counts, code
         ``{FRAMES_TABLE: per frame, PARTS_TABLE: per part}``, rows in grid order
         (case, then method in profile order, then frame or part).
     """
-    from .runner import _detector, _run_cached
+    from .runner import detector_for, run_cached
 
     methods = []
     for spec in profile.methods:
         params = dict(spec.params)
-        detector = _detector(spec.name, params)
+        detector = detector_for(spec.name, params)
         methods.append((spec.name, spec.label, params, detector.fingerprint(), cpu_class(detector)))
     cases = build_sequence_cases(profile)
     tasks = [
@@ -241,7 +244,7 @@ def run_sequences(profile, *, executor, cache_dir, force, progress, counts, code
         )
         for case in cases
     ]
-    rows = _run_cached(
+    rows = run_cached(
         tasks,
         executor=executor,
         cache_dir=cache_dir,
@@ -250,6 +253,7 @@ def run_sequences(profile, *, executor, cache_dir, force, progress, counts, code
         progress=progress,
         counts=counts,
         work=execute_sequence_task,
+        intact=lambda task: True,  # a sequence saves no maps
     )
     per_case = len(methods)
     frames, parts = [], []
@@ -257,16 +261,13 @@ def run_sequences(profile, *, executor, cache_dir, force, progress, counts, code
         lead = _lead(row["label"], cases[i // per_case])
         frames.extend({**lead, **record} for record in row["frames"])
         parts.extend({**lead, **record} for record in row["parts"])
-    return {FRAMES_TABLE: _frames(frames), PARTS_TABLE: _parts(parts)}
+    return {FRAMES_TABLE: _typed(frame_table, frames), PARTS_TABLE: _typed(part_table, parts)}
 
 
-def _frames(records: list[dict]) -> pd.DataFrame:
-    table = frame_table(records)
-    return table.astype({"seed": "int64", "level": "float64"}) if len(table) else table
-
-
-def _parts(records: list[dict]) -> pd.DataFrame:
-    table = part_table(records)
+def _typed(build, records: list[dict]) -> pd.DataFrame:
+    """``build(records)`` (:func:`~benchmarks.sequences.frame_table` or
+    :func:`~benchmarks.sequences.part_table`) with the lead columns' dtypes."""
+    table = build(records)
     return table.astype({"seed": "int64", "level": "float64"}) if len(table) else table
 
 
@@ -274,8 +275,10 @@ def labelled_tables(scores, lead: dict) -> dict[str, pd.DataFrame]:
     """The two tables of one method's :class:`~benchmarks.sequences.SequenceScores`, as the
     run writes them: ``lead`` (a value for each of :data:`LEAD_COLUMNS`) first."""
     return {
-        FRAMES_TABLE: _frames([{**lead, **r} for r in scores.frames.to_dict("records")]),
-        PARTS_TABLE: _parts([{**lead, **r} for r in scores.parts.to_dict("records")]),
+        FRAMES_TABLE: _typed(
+            frame_table, [{**lead, **r} for r in scores.frames.to_dict("records")]
+        ),
+        PARTS_TABLE: _typed(part_table, [{**lead, **r} for r in scores.parts.to_dict("records")]),
     }
 
 
@@ -301,6 +304,6 @@ def read_sequences(out) -> dict[str, pd.DataFrame] | None:
     if frames is None or parts is None:
         return None
     return {
-        FRAMES_TABLE: _frames(frames.to_dict("records")),
-        PARTS_TABLE: _parts(parts.to_dict("records")),
+        FRAMES_TABLE: _typed(frame_table, frames.to_dict("records")),
+        PARTS_TABLE: _typed(part_table, parts.to_dict("records")),
     }

@@ -13,7 +13,9 @@ frame and gives two tables:
 * per part (:data:`PART_COLUMNS`): the first frame where the part is found, the first
   frame from which it is found in every later frame
   (:func:`benchmarks.metrics.temporal.first_kept`), and the camera's distance to the
-  obstacle at those frames; ``<NA>`` and NaN when it never is.
+  obstacle at those frames; ``<NA>`` and NaN when it never is. The same four again with
+  the ``_unflooded`` suffix count a part as not found in a frame whose map floods the
+  ground (:mod:`benchmarks.metrics.flood`).
 
 The truth of a frame is a :class:`FrameTruth`, built from the scenes
 (:func:`sequence_truth`) or read back from the files of ``csm-bench generate --sequence``
@@ -32,6 +34,7 @@ import pandas as pd
 
 from bench_common.checks import check_number
 
+from .metrics.flood import flooded
 from .metrics.parts import FOUND_FRACTION
 
 __all__ = [
@@ -39,6 +42,8 @@ __all__ = [
     "PART_COLUMNS",
     "FrameTruth",
     "SequenceScores",
+    "CRITICAL_PARTS",
+    "UNFLOODED",
     "critical_part",
     "degrade_sequence",
     "frame_table",
@@ -60,26 +65,40 @@ FRAME_COLUMNS = [
     "flicker",
     "ground_false_rate",
 ]
+#: When and where a part is found and kept: the raw columns (a part found by its matched
+#: fraction) and the flood-aware ones (``_unflooded``: not found in a flooded frame).
+_WHEN = ["found_frame", "kept_frame", "found_distance_m", "kept_distance_m"]
+UNFLOODED = "_unflooded"
 #: The columns of the per-part table, in order.
-PART_COLUMNS = [
-    "part",
-    "critical",
-    "found_frame",
-    "kept_frame",
-    "found_distance_m",
-    "kept_distance_m",
-]
+PART_COLUMNS = ["part", "critical", *_WHEN, *(c + UNFLOODED for c in _WHEN)]
+#: Each obstacle's critical part: the edge a blind walker must find first, the one that
+#: trips or stops them. Stairs: the first step's nosing (the edge the foot meets, up or
+#: down); curb: its top edge (the step up, and the line of the road's end); pole and
+#: bollard: the base, where a cane or a foot meets the post; door in a wall: the leaf's
+#: left edge (a door is found by its opening edge; with a lateral offset of 0 either edge
+#: would do, and one part keeps one distance per walk); pillar: its near edge.
+CRITICAL_PARTS = {
+    "stairs_up": "nosing_1",
+    "stairs_down": "nosing_1",
+    "curb": "curb_edge",
+    "pole": "base",
+    "bollard": "base",
+    "wall_door": "leaf_left",
+    "pillar": "near_edge",
+}
 
 
 def critical_part(obstacle: str, part: str) -> bool:
-    """Whether ``part`` of ``obstacle`` is critical: the first step's nosing of stairs.
+    """Whether ``part`` of ``obstacle`` is its critical part (:data:`CRITICAL_PARTS`).
 
     Examples
     --------
     >>> critical_part("stairs_down", "nosing_1"), critical_part("stairs_up", "nosing_2")
     (True, False)
+    >>> critical_part("curb", "curb_edge"), critical_part("pole", "left_side")
+    (True, False)
     """
-    return obstacle.startswith("stairs") and part == "nosing_1"
+    return CRITICAL_PARTS.get(obstacle) == part
 
 
 @dataclass(frozen=True, eq=False)
@@ -259,6 +278,7 @@ def score_maps(
         raise ValueError(f"Invalid truth. Should be a non-empty list of FrameTruth. Got: {truth!r}")
     _check_truth(truth)
     rows, found = [], {name: [] for name in truth[0].parts}
+    usable = []  # per frame: its map does not flood the ground
     previous = None
     count = 0
     for k, edges in enumerate(maps):
@@ -272,6 +292,8 @@ def score_maps(
         )
         for name, score in parts["parts"].items():
             found[name].append(score["found"])
+        ground_rate = false_contour_rate(edges, frame.contour, frame.ground, max_dist=max_dist)
+        usable.append(not bool(flooded(ground_rate)))
         rows.append(
             {
                 "frame": k,
@@ -284,9 +306,7 @@ def score_maps(
                 "flicker": np.nan
                 if previous is None
                 else flicker(previous, edges, frame.motion, max_dist=max_dist),
-                "ground_false_rate": false_contour_rate(
-                    edges, frame.contour, frame.ground, max_dist=max_dist
-                ),
+                "ground_false_rate": ground_rate,
             }
         )
         previous = edges.astype(bool)
@@ -294,20 +314,26 @@ def score_maps(
     if count != len(truth):
         raise ValueError(f"Invalid maps. Should be {len(truth)}, one per frame. Got: {count}")
     distances = [frame.distance_m for frame in truth]
-    part_rows = []
-    for name, flags in found.items():
+
+    def when(flags, suffix: str) -> dict:
         first = next((k for k, hit in enumerate(flags) if hit), None)
         kept = first_kept(flags)
-        part_rows.append(
-            {
-                "part": name,
-                "critical": critical_part(truth[0].obstacle, name),
-                "found_frame": pd.NA if first is None else first,
-                "kept_frame": pd.NA if kept is None else kept,
-                "found_distance_m": np.nan if first is None else distances[first],
-                "kept_distance_m": np.nan if kept is None else distances[kept],
-            }
-        )
+        return {
+            "found_frame" + suffix: pd.NA if first is None else first,
+            "kept_frame" + suffix: pd.NA if kept is None else kept,
+            "found_distance_m" + suffix: np.nan if first is None else distances[first],
+            "kept_distance_m" + suffix: np.nan if kept is None else distances[kept],
+        }
+
+    part_rows = [
+        {
+            "part": name,
+            "critical": critical_part(truth[0].obstacle, name),
+            **when(flags, ""),
+            **when([hit and ok for hit, ok in zip(flags, usable, strict=True)], UNFLOODED),
+        }
+        for name, flags in found.items()
+    ]
     return SequenceScores(frames=frame_table(rows), parts=part_table(part_rows))
 
 
@@ -323,13 +349,13 @@ def part_table(rows: list[dict]) -> pd.DataFrame:
     its dtypes: ``critical`` bool, the frames nullable Int64 (``<NA>`` for never), the
     distances float64 (NaN for never)."""
     table = pd.DataFrame(rows, columns=_columns(rows, PART_COLUMNS))
-    for column in ("found_frame", "kept_frame"):
-        table[column] = pd.array(
-            [pd.NA if pd.isna(v) else int(v) for v in table[column]], dtype="Int64"
-        )
-    return table.astype(
-        {"critical": "bool", "found_distance_m": "float64", "kept_distance_m": "float64"}
-    )
+    for column in PART_COLUMNS:
+        if column.startswith(("found_frame", "kept_frame")):
+            table[column] = pd.array(
+                [pd.NA if pd.isna(v) else int(v) for v in table[column]], dtype="Int64"
+            )
+    distances = {c: "float64" for c in PART_COLUMNS if "_distance_m" in c}
+    return table.astype({"critical": "bool", **distances})
 
 
 def _columns(rows: list[dict], tail: list[str]) -> list[str]:

@@ -23,6 +23,8 @@ from . import figures as F
 from . import tables as T
 from .claims import CROSS_JACCARD, ONE_SIDED_F1, ONE_SIDED_RECALL, evaluate_claims, tally
 from .claims import VIEWS as CLAIM_VIEWS
+from .common import display_name as _display_name
+from .common import read_map as _read_map
 from .document import Bullets, Figure, Heading, Paragraph, Table, fmt_number, render_markdown
 from .html import render_html
 from .navigation import navigation_tuned
@@ -127,12 +129,6 @@ def _ci(mean, lo, hi) -> str:
     return f"{fmt_number(mean, digits=3)} [{lo:.3f}, {hi:.3f}]"
 
 
-def _display_name(metadata: dict, label: str) -> str:
-    """The name a reader sees: HED is named as such, other methods by their label."""
-    method = metadata.get("methods", {}).get(label, {}).get("method", label)
-    return "HED (ONNX)" if method == "hed" else label
-
-
 def _label_of(ctx: _Context, label: str) -> str:
     return _display_name(ctx.metadata, label)
 
@@ -155,12 +151,17 @@ def _intro(ctx: _Context) -> list:
     return [
         Heading("csm-bench report: the combined submatrix method against Sobel, Canny and HED", 1),
         Paragraph(
-            f"Built from the profile `{prof.get('name', 'unknown')}` "
-            f"({prof.get('description', 'no description')}): {size[0]}x{size[1]} scenes, "
+            f"Built from the profile `{prof.get('name', 'unknown')}`"
+            + (f" ({prof['description']})" if prof.get("description") else "")
+            + f": {size[0]}x{size[1]} scenes, "
             f"evaluation seeds {prof.get('seeds', '?')}, tuning seeds "
             f"{prof.get('tuning_seeds', '?')}, {len(ctx.table)} result rows, run on "
-            f"{prov.get('date', 'an unknown date')}. The `quick` profile is a CI-sized smoke "
-            "grid; quote the `full` profile's numbers."
+            f"{prov.get('date', 'an unknown date')}."
+            + (
+                " The `quick` profile is a CI-sized smoke grid; quote the `full` profile's numbers."
+                if prof.get("source") == "'quick' (shipped)"
+                else ""
+            )
         ),
         Paragraph(
             f"Paper: {CITATION}. Its learned model is a YOLO-like network; ours is HED "
@@ -191,8 +192,51 @@ def _drawn_text(name: str, draw: dict, group: dict) -> str:
     return f"{name} {low:.3g}-{high:.3g} x the {of}"
 
 
+def _street_text(entry: dict) -> Paragraph | None:
+    """The camera, materials and light of a group of obstacle scenes, as recorded."""
+    shape = next((s for s in entry.get("shapes", {}).values() if s.get("camera")), None)
+    if shape is None:
+        return None
+    cam, light = shape["camera"], shape.get("lighting", {})
+    width = (entry.get("size") or [0, 0])[1]
+    focal = width / 2 / np.tan(np.radians(cam["hfov"]) / 2) if width else float("nan")
+    materials = ", ".join(
+        f"{k} {m['reflectance']:g} ({m.get('description', '')})"
+        for k, m in shape.get("materials", {}).items()
+    )
+    sun = light.get("sun_default", {})
+    return Paragraph(
+        f"A pinhole camera {cam['height']:g} m above the ground, pitched {cam['pitch']:g}\u00b0 "
+        f"down, roll {cam.get('roll', 0):g}\u00b0, {cam['hfov']:g}\u00b0 wide: a focal length "
+        f"of {focal:.0f} px at {width} px wide. Surfaces and their reflectances: {materials}. "
+        f"Light: {light.get('ambient', '?')} of it from the sky on a level surface "
+        f"({light.get('ambient_by_orientation', 'the same on every surface')}; shadows "
+        "included), "
+        f"{light.get('direct', '?')} from the sun; a reflectance of "
+        f"{light.get('white_reflectance', '?')} fully lit is white; the sun "
+        f"{sun.get('elevation', '?')}\u00b0 high "
+        f"at azimuth {sun.get('azimuth', '?')}\u00b0 unless the profile sets it, casting "
+        "shadows. A critical part's pixels are those of the contour within "
+        f"{shape.get('part_tolerance_px', '?')} px of its projected polyline."
+    )
+
+
+def _obstacle_text(name: str, shape: dict, group: dict) -> str:
+    """An obstacle's description and parameters (the profile's, else the defaults)."""
+    given = group.get("params", {})
+    values = []
+    for key, p in shape.get("params", {}).items():
+        value = given.get(key, p.get("default"))
+        source = "the profile's" if key in given else "default"
+        values.append(f"{key} {value!r} ({p.get('description', '')}; {source})")
+    description = shape.get("description", "").rstrip(".")
+    return f"`{name}`: {description}; " + ", ".join(values) + "."
+
+
 def _shape_text(name: str, shape: dict, group: dict) -> str:
     """A generator's description from the parameters the run recorded."""
+    if shape.get("camera"):
+        return _obstacle_text(name, shape, group)
     levels = ", ".join(f"{k} {v}" for k, v in shape.get("gray_levels", {}).items())
     drawn = [_drawn_text(k, d, group) for k, d in shape.get("drawn", {}).items()]
     description = shape.get("description", "").rstrip(".")
@@ -264,10 +308,47 @@ def _scenes(ctx: _Context) -> list:
                 f"{contour.get('definition', 'not recorded')}."
             )
         )
+        street = _street_text(entry)
+        if street is not None:
+            blocks.append(street)
         shapes = entry.get("shapes", {})
         blocks.append(Bullets(tuple(_shape_text(k, v, group) for k, v in shapes.items())))
         blocks += _one_sided_text(name, entry)
     return blocks
+
+
+#: How the defaults of the shipped methods were chosen (baselines/presets/README.md).
+_DEFAULTS_CHOSEN = (
+    "MATLAB-parity thresholds for Sobel and Canny, CSM's and SM's from the paper's own GA "
+    "and fitness on images no profile evaluates, HED at its decision boundary"
+)
+
+
+def _chosen_text(ctx: _Context, labels) -> str:
+    """How the parameters of the rows ``labels`` were chosen, from ``metadata.json``'s
+    methods: the defaults, what the profile sets otherwise, and what was tuned on ground
+    truth (a sentence continuing "each method with its profile parameters")."""
+    methods = ctx.metadata.get("methods", {})
+    labels = list(dict.fromkeys(labels))
+    where = "(how each was chosen: the Methods table under Provenance)"
+    overrides = [
+        f"`{lab}` "
+        + ", ".join(f"{k}={json.dumps(v)}" for k, v in methods[lab]["overrides"].items())
+        for lab in labels
+        if methods.get(lab, {}).get("overrides")
+    ]
+    truth = [f"`{lab}`" for lab in labels if methods.get(lab, {}).get("tuned_on_ground_truth")]
+    if not overrides and not truth:
+        return f", none chosen on ground truth: {_DEFAULTS_CHOSEN} {where}."
+    text = f" {where}. The defaults were chosen without ground truth ({_DEFAULTS_CHOSEN})"
+    if overrides:
+        text += "; the profile sets otherwise " + "; ".join(overrides)
+    if truth:
+        return text + (
+            f". Chosen on ground truth: {', '.join(truth)} (tuned on ground truth, see its "
+            "Methods row), so this table does not put every method on the same footing."
+        )
+    return text + "; none of them was chosen on ground truth."
 
 
 def _table1_paper(ctx: _Context) -> list:
@@ -301,10 +382,7 @@ def _table1_paper(ctx: _Context) -> list:
         Paragraph(
             "Pixel-exact matching (a detected pixel counts only on a ground-truth contour "
             "pixel), one clean scene per shape (the first evaluation seed), each method with "
-            "its profile parameters, none chosen on ground truth: MATLAB-parity thresholds "
-            "for Sobel and Canny, CSM's and SM's from the paper's own GA and fitness on "
-            "images no profile evaluates, HED at its decision boundary (how each was "
-            "chosen: the Methods table under Provenance). \u0394 = "
+            f"its profile parameters{_chosen_text(ctx, frame['label'])} \u0394 = "
             "ours minus the paper's. Times are ours on this machine and the paper's on its "
             "own; compare ratios, not seconds."
         ),
@@ -633,24 +711,6 @@ def _prf(ctx: _Context) -> list:
         ),
     ]
     return blocks
-
-
-def _read_map(path: Path):
-    """A map PNG as gray uint8, None when it is missing (a grey tile); a damaged one is
-    an error naming it, not a grey tile."""
-    if not path.is_file():
-        return None
-    import cv2
-
-    from benchmarks.imageio import read_image
-
-    try:
-        image = read_image(path)  # through bytes: OpenCV crashes on undecodable names
-    except ValueError as exc:
-        raise ValueError(
-            f"{exc}; `csm-bench run` with the same --profile and --out rewrites it"
-        ) from None
-    return image if image.ndim == 2 else cv2.cvtColor(image, cv2.COLOR_RGB2GRAY)
 
 
 def _spread(values, k=3):
@@ -1119,8 +1179,9 @@ def _provenance(ctx: _Context) -> list:
             "methods",
             methods,
             methods,
-            "Methods, their full parameters and how their defaults were chosen (never on "
-            "ground truth; a profile's params override them)",
+            "Methods, their full parameters and how they were chosen (the defaults never on "
+            "ground truth; each row says what its profile sets otherwise, and whether that "
+            "was tuned on ground truth)",
         ),
         ctx.add_table(
             "tuned",

@@ -46,6 +46,7 @@ from dataclasses import dataclass
 import numpy as np
 import pandas as pd
 
+from benchmarks.metrics.flood import FLOODED_GROUND, unflooded
 from benchmarks.metrics.parts import FOUND_FRACTION
 
 from .paper import PAPER_SHAPES, paper_as_results
@@ -92,10 +93,6 @@ STAIRCASE = {"groups": ["navigation"], "shapes": ["staircase"]}
 ROTATED = 45.0
 #: The street obstacles' part recall per orientation in the image (results columns).
 ORIENTED_RECALL = {"horizontal": "part_recall_horizontal", "vertical": "part_recall_vertical"}
-#: A map that takes more than this share of the walkable ground for contour (its
-#: ground_false_rate) floods the frame: it "finds" every part and tells a walker nothing,
-#: so its parts count as not found.
-FLOODED_GROUND = 0.2
 #: The column prefix of cross-method Jaccard: ``cross_jaccard_<label>`` on a method's
 #: row is the Jaccard of its map with that label's map on the same case.
 CROSS_JACCARD = "cross_jaccard_"
@@ -412,7 +409,7 @@ def wearable_hv(table: pd.DataFrame, *, view: str) -> Check:
     rows = rows[rows["part_recall"].notna()]
     flooded = rows["ground_false_rate"] > FLOODED_GROUND
     rows = rows.assign(
-        **{c: rows[c].mask(flooded & rows[c].notna(), 0.0) for c in ORIENTED_RECALL.values()}
+        **{c: unflooded(rows[c], rows["ground_false_rate"]) for c in ORIENTED_RECALL.values()}
     )
     means = {}
     for name, column in ORIENTED_RECALL.items():
@@ -422,6 +419,9 @@ def wearable_hv(table: pd.DataFrame, *, view: str) -> Check:
     if any(m is None or "csm" not in m.index or m.dropna().size < 2 for m in means.values()):
         return _no_data("CSM and another method on street obstacles")
     conditions = len(rows.drop_duplicates(["degradation", "level"]))
+    obstacles = table["part_recall"].notna() if "part_recall" in table.columns else False
+    tuned = bool((obstacles & (table["protocol"] == "tuned")).any())
+    at = "" if view == "tuned" or tuned else " at default parameters, the only protocol run here"
     ok, numbers = True, []
     for name, values in means.items():
         values = values.dropna()
@@ -433,7 +433,7 @@ def wearable_hv(table: pd.DataFrame, *, view: str) -> Check:
         )
     return Check(
         ok,
-        "; ".join(numbers) + f" (part recall, mean over {conditions} conditions; "
+        "; ".join(numbers) + f" (part recall{at}, mean over {conditions} conditions; "
         f"{int(flooded.sum())} of {len(rows)} maps flooded the ground, counted as finding none)",
     )
 
@@ -738,7 +738,9 @@ CLAIMS: tuple[Claim, ...] = (
         "degradation level; each condition the mean over obstacles and seeds), above every "
         f"other method's; a part is found when at least {FOUND_FRACTION:g} of its contour "
         "pixels are matched within the profile's max_dist, and by no map that takes more "
-        f"than {FLOODED_GROUND:g} of the walkable ground for contour (it marks everything)",
+        f"than {FLOODED_GROUND:g} of the walkable ground for contour (it marks everything). "
+        "A method listed under several labels stands by its first in the profile (sobel: "
+        "the thinned one, MATLAB's default; sobel-nothinning is not a competitor)",
         (
             (264, "This is important for navigation of BVIPs in an urban environment"),
             (94, "The presence of clear horizontal contour lines is the basis"),

@@ -2,12 +2,16 @@
 
 Reads what ``csm-bench fit-paper --out DIR`` wrote into the results directory:
 ``fit_paper.json`` (the best condition, its cells against the paper's, the CSM fit) and
-``fit_paper_conditions.csv`` (every condition tried). Runs nothing and imports no
-package that computes results: the section is a function of those two files.
+``fit_paper_conditions.csv`` (every condition tried), which must be the table the JSON
+records (its row count and SHA-256), with every column the section reads. Runs nothing
+and imports no package that computes results: the section is a function of those two
+files, or one paragraph saying what is wrong with them.
 """
 
 from __future__ import annotations
 
+import hashlib
+import io
 import json
 from pathlib import Path
 
@@ -361,9 +365,26 @@ def _missing_blocks() -> list:
     ]
 
 
-#: What the section reads of ``fit_paper.json``: top-level keys, and keys of ``best``.
-_FIT_KEYS = ("best", "tolerance", "relative_tolerance", "rule", "strict_rule")
+#: What the section reads of ``fit_paper.json``: top-level keys, and keys of ``best``,
+#: of each of its cells and of ``conditions_csv`` (the record of the conditions table).
+_FIT_KEYS = ("best", "tolerance", "relative_tolerance", "rule", "strict_rule", "conditions_csv")
 _BEST_KEYS = ("label", "reproduced", "reproduced_strict", "cells_compared", "cells")
+_CELL_KEYS = ("shape", "method", "metric", "ours", "paper", "within", "within_relative")
+_CSV_KEYS = ("rows", "sha256")
+#: Columns of ``fit_paper_conditions.csv`` besides one per cell of the fit (numbers).
+_NUMBER_COLUMNS = (
+    "index",
+    "size",
+    "noise_sigma",
+    "reproduced",
+    "reproduced_strict",
+    "abs_error_sum",
+)
+_CONDITION_COLUMNS = ("index", *CONDITION_KEYS, *_NUMBER_COLUMNS[1:])
+
+
+def _is_number(value) -> bool:
+    return isinstance(value, (int, float)) and not isinstance(value, bool)
 
 
 def _read_fit(path: Path) -> tuple[dict | None, str]:
@@ -376,9 +397,84 @@ def _read_fit(path: Path) -> tuple[dict | None, str]:
     missing = [k for k in _FIT_KEYS if not isinstance(fit, dict) or k not in fit]
     if not missing:
         missing = [f"best.{k}" for k in _BEST_KEYS if k not in (fit["best"] or {})]
+    if not missing:
+        record = fit["conditions_csv"] if isinstance(fit["conditions_csv"], dict) else {}
+        missing = [f"conditions_csv.{k}" for k in _CSV_KEYS if k not in record]
     if missing:
         return None, f"no {', '.join(missing)} (written by an older csm-bench?)"
+    for key in ("tolerance", "relative_tolerance"):
+        if not _is_number(fit[key]):
+            return None, f"{key} should be a number. Got: {fit[key]!r}"
+    cells = fit["best"]["cells"]
+    if not isinstance(cells, list) or not cells:
+        return None, f"best.cells should be a non-empty list. Got: {cells!r}"
+    for i, cell in enumerate(cells):
+        if (
+            not isinstance(cell, dict)
+            or any(k not in cell for k in _CELL_KEYS)
+            or not all(isinstance(cell[k], str) for k in ("shape", "method", "metric"))
+        ):
+            return (
+                None,
+                f"best.cells[{i}] should have the keys {', '.join(_CELL_KEYS)}. Got: {cell!r}",
+            )
+    record = fit["conditions_csv"]
+    if isinstance(record["rows"], bool) or not isinstance(record["rows"], int):
+        return None, f"conditions_csv.rows should be an integer. Got: {record['rows']!r}"
     return fit, ""
+
+
+def _read_conditions(path: Path, fit: dict) -> tuple[pd.DataFrame | None, str]:
+    """``fit_paper_conditions.csv``, or None and what is wrong with it: missing, not a CSV
+    table, without a column the section reads, a cell not a finite number, or not the
+    table ``fit_paper.json`` records (``conditions_csv``: its row count and SHA-256)."""
+    record = fit["conditions_csv"]
+    try:
+        data = path.read_bytes()
+    except OSError as exc:
+        return None, "it is missing" if isinstance(exc, FileNotFoundError) else str(exc)
+    try:
+        conditions = pd.read_csv(io.BytesIO(data))
+    except (pd.errors.ParserError, pd.errors.EmptyDataError, UnicodeDecodeError) as exc:
+        return None, f"not a CSV table ({exc})"
+    cells = fit["best"]["cells"]
+    values = list(dict.fromkeys("_".join((c["shape"], c["method"], c["metric"])) for c in cells))
+    missing = [c for c in (*_CONDITION_COLUMNS, *values) if c not in conditions.columns]
+    if missing:
+        return None, f"no column {', '.join(map(repr, missing))}"
+    if conditions.empty:
+        return None, "no rows"
+    if len(conditions) != record["rows"]:
+        return None, (
+            f"{len(conditions)} rows, but {FIT_JSON} records {record['rows']} "
+            "(conditions_csv.rows): the table is truncated, edited or from another fit"
+        )
+    for column in (*values, *_NUMBER_COLUMNS):
+        numbers = pd.to_numeric(conditions[column], errors="coerce")
+        bad = ~np.isfinite(numbers.to_numpy(dtype=float))
+        if bad.any():
+            row = int(np.flatnonzero(bad)[0])
+            return None, (
+                f"column {column!r} should hold finite numbers. Got: "
+                f"{conditions[column].tolist()[row]!r} (row {row + 1})"
+            )
+    digest = hashlib.sha256(data).hexdigest()
+    if digest != record["sha256"]:
+        return None, (
+            f"its SHA-256 is {digest}, but {FIT_JSON} records {record['sha256']!r} "
+            "(conditions_csv.sha256): the table was edited or comes from another fit"
+        )
+    return conditions, ""
+
+
+def _refused(name: str, problem: str) -> list:
+    return [
+        Paragraph(
+            f"{name} in this results directory cannot be read: {problem}. Produce "
+            f"{FIT_JSON} and {CONDITIONS_CSV} again with `csm-bench fit-paper --out DIR`, DIR "
+            "being this results directory, and rebuild the report."
+        )
+    ]
 
 
 def table1c(ctx) -> list:
@@ -394,13 +490,10 @@ def table1c(ctx) -> list:
         return blocks + _missing_blocks()
     fit, problem = _read_fit(path)
     if fit is None:
-        return blocks + [
-            Paragraph(
-                f"{FIT_JSON} in this results directory cannot be read: {problem}. Produce it "
-                "again with `csm-bench fit-paper --out DIR`, DIR being this results "
-                "directory, and rebuild the report."
-            )
-        ]
+        return blocks + _refused(FIT_JSON, problem)
+    conditions, problem = _read_conditions(folder / CONDITIONS_CSV, fit)
+    if conditions is None:
+        return blocks + _refused(CONDITIONS_CSV, problem)
     best, tolerance = fit["best"], float(fit["tolerance"])
     grid = fit.get("grid", {})
     blocks.append(
@@ -430,7 +523,7 @@ def table1c(ctx) -> list:
         )
     )
     blocks += _small_values(best["cells"], tolerance)
-    blocks += _missed_blocks(ctx, folder, fit)
+    blocks += _missed_blocks(ctx, fit, conditions)
     blocks += _csm_blocks(ctx, fit, tolerance)
     return blocks
 
@@ -468,11 +561,7 @@ def _csm_blocks(ctx, fit: dict, tolerance: float) -> list:
     ]
 
 
-def _missed_blocks(ctx, folder: Path, fit: dict) -> list:
-    path = folder / CONDITIONS_CSV
-    if not path.is_file():
-        return [Paragraph(f"Not in this results directory: {CONDITIONS_CSV}.")]
-    conditions = pd.read_csv(path)
+def _missed_blocks(ctx, fit: dict, conditions: pd.DataFrame) -> list:
     cells = missed_cells(fit, conditions)
     tolerance, compared = float(fit["tolerance"]), fit["best"]["cells_compared"]
     blocks = []

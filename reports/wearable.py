@@ -6,6 +6,11 @@ step's nosing, false contours on the ground: :mod:`benchmarks.metrics.parts`), t
 sequences' ``sequences.csv`` and ``sequence_parts.csv`` (:mod:`benchmarks.sequence_runner`),
 ``timing.json`` (the timing benchmarks) and the example maps under ``maps/``. The section
 appears only when the results hold obstacle scenes (rows with a part recall).
+
+The results' part columns are raw (a part is found by its matched fraction); this section
+applies the flood rule (:mod:`benchmarks.metrics.flood`) map by map, and frame by frame on
+the walks: a map that takes more than :data:`~benchmarks.metrics.flood.FLOODED_GROUND` of
+the walkable ground for contour finds no part.
 """
 
 from __future__ import annotations
@@ -15,10 +20,11 @@ import pandas as pd
 from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
 
-from benchmarks.runner import read_side_table
+from benchmarks.metrics.flood import FLOODED_GROUND, flooded, unflooded
+from benchmarks.sequence_runner import read_sequences
 
 from . import figures as F
-from .claims import FLOODED_GROUND
+from .common import display_name, read_map
 from .document import Bullets, Heading, Paragraph
 
 __all__ = [
@@ -37,25 +43,57 @@ TITLE = "Wearable conditions"
 REAL_TIME_FPS = 30.0
 #: The timing benchmarks' frame size of a body camera.
 SPEED_SIZE = "640x480"
-#: The obstacle columns of results.csv this section reads.
-COLUMNS = (
+#: The part scores of results.csv this section reads (raw: found by matched fraction).
+PART_SCORES = (
     "part_recall",
     "part_recall_horizontal",
     "part_recall_vertical",
     "first_nosing_found",
-    "ground_false_rate",
 )
+#: The suffix of a part score with the flood rule applied map by map.
+UNFLOODED = "_unflooded"
+#: The obstacle columns of results.csv this section reads.
+COLUMNS = (*PART_SCORES, "ground_false_rate")
+#: What the timing benchmarks run for each registry name (with the label's parameters).
+IMPLEMENTATION = {
+    "csm": "the compiled kernel (numba) on the uint8 frame",
+    "sm": "csm.submatrix_strength (one block) and a threshold",
+    "hed": "HED fp32 through onnxruntime, 1 thread",
+    "hed-int8": "HED int8 through onnxruntime, 1 thread",
+}
+
+
+def _implementation(method: str, params: dict) -> str:
+    """The implementation a method's detect() runs, in words."""
+    if method == "canny":
+        if params.get("thresholds") == "matlab":
+            return (
+                "MATLAB-parity Canny: cv2.Sobel gradients, the suite's numpy non-maximum "
+                "suppression and hysteresis (not cv2.Canny)"
+            )
+        return "cv2.Canny on the uint8 frame"
+    if method == "sobel":
+        thin = "with the suite's numpy thinning" if params.get("thinning") else "no thinning"
+        return f"cv2.Sobel gradients, {params.get('threshold', '?')} threshold, {thin}"
+    return IMPLEMENTATION.get(method, method)
 
 
 def wearable_rows(table: pd.DataFrame) -> pd.DataFrame:
     """The default-protocol rows of obstacle scenes (a part recall), each scene once:
-    every level-0 row is the clean scene, ``degradation`` ``"none"``."""
+    every level-0 row is the clean scene, ``degradation`` ``"none"``. Each of
+    :data:`PART_SCORES` gains a ``<name>_unflooded`` column (0 on a map that floods the
+    ground), and ``flooded`` is 1.0 on such a map, 0.0 otherwise."""
     if "part_recall" not in table.columns:
         return table.iloc[:0]
     rows = table[(table["protocol"] == "default") & table["part_recall"].notna()]
     rows = rows.assign(degradation=rows["degradation"].where(rows["level"] != 0, "none"))
     keys = ["group", "shape", "sweep", "sweep_value", "degradation", "level", "seed", "label"]
-    return rows.drop_duplicates(subset=keys, keep="first")
+    rows = rows.drop_duplicates(subset=keys, keep="first")
+    rate = rows["ground_false_rate"] if "ground_false_rate" in rows.columns else np.nan
+    return rows.assign(
+        **{c + UNFLOODED: unflooded(rows[c], rate) for c in PART_SCORES if c in rows.columns},
+        flooded=flooded(rate).astype(float) if "ground_false_rate" in rows.columns else 0.0,
+    )
 
 
 def part_recall_summary(table: pd.DataFrame) -> pd.DataFrame:
@@ -65,14 +103,17 @@ def part_recall_summary(table: pd.DataFrame) -> pd.DataFrame:
     -------
     pandas.DataFrame
         One row per (degradation, level, label) in the table's order, clean first:
-        ``degradation, level, label``, the mean of each of :data:`COLUMNS` (NaN where no
-        case has it, e.g. the first nosing without stairs), ``cases`` (obstacle scenes x
-        seeds) and ``shapes``. Empty without obstacle scenes.
+        ``degradation, level, label``, the mean of each of :data:`COLUMNS` (raw) and of
+        their ``_unflooded`` columns (the flood rule per map, :func:`wearable_rows`; NaN
+        where no case has it, e.g. the first nosing without stairs), ``flooded`` (the
+        share of the maps that flood), ``cases`` (obstacle scenes x seeds) and
+        ``shapes``. Empty without obstacle scenes.
     """
     rows = wearable_rows(table)
     if rows.empty:
         return pd.DataFrame()
     columns = [c for c in COLUMNS if c in rows.columns]
+    columns += [c + UNFLOODED for c in PART_SCORES if c in rows.columns] + ["flooded"]
     order = {"none": -1, **{d: i for i, d in enumerate(dict.fromkeys(rows["degradation"]))}}
     grouped = rows.groupby(["degradation", "level", "label"], sort=False)
     out = grouped[columns].mean()
@@ -83,26 +124,48 @@ def part_recall_summary(table: pd.DataFrame) -> pd.DataFrame:
     return out.iloc[np.argsort(rank.to_numpy(), kind="stable")].reset_index(drop=True)
 
 
-def first_step_distances(parts: pd.DataFrame | None) -> pd.DataFrame:
-    """Where each method finds and keeps each walk's critical parts (the first nosing).
+def first_step_distances(parts: pd.DataFrame | None, frames: pd.DataFrame | None = None):
+    """Where each method finds and keeps each walk's critical part (the first nosing of
+    stairs, a curb's edge...), with the flood rule frame by frame.
 
     Parameters
     ----------
     parts : pandas.DataFrame or None
-        ``sequence_parts.csv``.
+        ``sequence_parts.csv`` (:func:`benchmarks.sequence_runner.read_sequences`).
+    frames : pandas.DataFrame, optional
+        ``sequences.csv``: adds ``flooded_frames`` (frames whose map floods the ground)
+        and ``start_m`` (the walk's first distance).
 
     Returns
     -------
     pandas.DataFrame
-        Its rows of critical parts: ``obstacle, degradation, level, seed, method, part,
-        found_frame, found_distance_m, kept_frame, kept_distance_m`` (NaN: never).
+        Its rows of critical parts: ``obstacle, degradation, level, seed, method, part``,
+        the flood-aware ``found_frame, found_distance_m, kept_frame, kept_distance_m``
+        (a part is not found in a flooded frame; NaN: never), the raw ones as
+        ``raw_found_distance_m, raw_kept_distance_m``, and from ``frames``
+        ``flooded_frames``, ``frames`` and ``start_m``.
     """
     if parts is None or parts.empty or "critical" not in parts.columns:
         return pd.DataFrame()
-    critical = parts[parts["critical"].astype(str).str.lower() == "true"]
-    keep = ["obstacle", "degradation", "level", "seed", "method", "part"]
-    keep += ["found_frame", "found_distance_m", "kept_frame", "kept_distance_m"]
-    return critical[[c for c in keep if c in critical.columns]].reset_index(drop=True)
+    keys = ["obstacle", "degradation", "level", "seed", "method"]
+    critical = parts[parts["critical"]]
+    when = ["found_frame", "found_distance_m", "kept_frame", "kept_distance_m"]
+    out = critical[[*keys, "part"]].assign(
+        **{c: critical[c + UNFLOODED] for c in when},
+        raw_found_distance_m=critical["found_distance_m"],
+        raw_kept_distance_m=critical["kept_distance_m"],
+    )
+    if frames is not None and not frames.empty:
+        grouped = frames.assign(flooded=flooded(frames["ground_false_rate"])).groupby(keys)
+        walk = pd.DataFrame(
+            {
+                "flooded_frames": grouped["flooded"].sum(),
+                "frames": grouped.size(),
+                "start_m": grouped["distance_m"].first(),
+            }
+        ).reset_index()
+        out = out.merge(walk, on=keys, how="left")
+    return out.reset_index(drop=True)
 
 
 def flicker_summary(frames: pd.DataFrame | None) -> pd.DataFrame:
@@ -112,54 +175,78 @@ def flicker_summary(frames: pd.DataFrame | None) -> pd.DataFrame:
     -------
     pandas.DataFrame
         ``obstacle, degradation, level, method, flicker, tol_f1, ground_false_rate,
-        frames, from_m, to_m`` (the camera's distance to the obstacle at the first and the
-        last frame).
+        flooded`` (the share of frames whose map floods the ground), ``frames``,
+        ``fps``, ``from_m, to_m`` (the camera's distance to the obstacle at the first and
+        the last frame).
     """
     if frames is None or frames.empty or "flicker" not in frames.columns:
         return pd.DataFrame()
     keys = ["obstacle", "degradation", "level", "method"]
+    frames = frames.assign(flooded=flooded(frames["ground_false_rate"]).astype(float))
     grouped = frames.groupby(keys, sort=False)
-    out = grouped[["flicker", "tol_f1", "ground_false_rate"]].mean()
+    out = grouped[["flicker", "tol_f1", "ground_false_rate", "flooded"]].mean()
     out["frames"] = grouped.size()
+    step = grouped["time_s"].agg(lambda t: float(np.median(np.diff(t))) if len(t) > 1 else 0)
+    out["fps"] = 1.0 / step.where(step > 0)
     out["from_m"] = grouped["distance_m"].max()
     out["to_m"] = grouped["distance_m"].min()
     return out.reset_index()
 
 
 def real_time_methods(rows: list[dict], methods: dict) -> pd.DataFrame:
-    """Frames per second at 640x480 of each profile method the timing benchmarks timed.
+    """Frames per second at 640x480 of every profile label, and of OpenCV's references.
 
     Parameters
     ----------
     rows : list of dict
         ``timing.json``'s rows (:func:`benchmarks.timing.read_timing`).
     methods : dict
-        ``metadata["methods"]``: label -> ``{"method": registry name, ...}``.
+        ``metadata["methods"]``: label -> ``{"method": registry name, "params": ...}``.
 
     Returns
     -------
     pandas.DataFrame
-        ``method`` (registry name), ``frames`` (the frames timed), ``slowest_ms`` (the
-        median time on its slowest frame), ``fps`` (1 / that) and ``real_time`` (fps at
-        least :data:`REAL_TIME_FPS`), in the profile's order.
+        One row per label in the profile's order, then one per reference the timings hold
+        (``cv2.Canny``, ``cv2.Sobel dx+dy``): ``label``, ``method`` (the registry name the
+        benchmarks timed; a label shares its method's time), ``implementation`` (what
+        detect() runs, with the label's parameters), ``frames`` (the frames timed),
+        ``slowest_ms`` (the median time on its slowest frame; NaN when not timed),
+        ``fps`` (1 / that) and ``real_time`` (fps at least :data:`REAL_TIME_FPS`).
+        Empty without 640x480 rows.
     """
-    names = list(dict.fromkeys(m.get("method") for m in methods.values()))
+    from benchmarks.timing import REFERENCE, SOBEL
+
     timed = pd.DataFrame([r for r in rows if r.get("size") == SPEED_SIZE])
     if timed.empty or "method" not in timed.columns:
         return pd.DataFrame()
+    entries = [
+        (
+            label,
+            spec.get("method", label),
+            _implementation(spec.get("method", label), spec.get("params", {})),
+        )
+        for label, spec in methods.items()
+    ]
+    entries += [
+        (REFERENCE, REFERENCE, "OpenCV's compiled Canny, thresholds 100 and 200 (reference)"),
+        (SOBEL, SOBEL, "OpenCV's compiled Sobel, dx and dy (reference)"),
+    ]
     out = []
-    for name in names:
+    for label, name, implementation in entries:
         mine = timed[timed["method"] == name]
-        if mine.empty:
+        if mine.empty and name in (REFERENCE, SOBEL):
             continue
-        slowest = float(mine["time_s"].max())
+        slowest = float(mine["time_s"].max()) if len(mine) else float("nan")
+        fps = 1.0 / slowest if len(mine) else float("nan")
         out.append(
             {
+                "label": label,
                 "method": name,
+                "implementation": implementation,
                 "frames": ", ".join(str(f) for f in mine["frame"]),
                 "slowest_ms": slowest * 1e3,
-                "fps": 1.0 / slowest,
-                "real_time": bool(1.0 / slowest >= REAL_TIME_FPS),
+                "fps": fps,
+                "real_time": bool(fps >= REAL_TIME_FPS),
             }
         )
     return pd.DataFrame(out)
@@ -189,7 +276,8 @@ def _cell(value) -> str:
 def _recall_figure(summary: pd.DataFrame, metadata: dict, colors: dict) -> Figure:
     """Part recall against the level of each degradation, one panel per degradation, one
     line per method (``label``: its display name, the key of ``colors``); level 0 is the
-    clean scene, and a cross marks maps that flood the ground."""
+    clean scene. The part recall is the flood rule's (per map); a cross marks a condition
+    where some of a method's maps flood the ground."""
     clean = summary[summary["degradation"] == "none"]
     kinds = [d for d in dict.fromkeys(summary["degradation"]) if d != "none"]
     ncols = min(3, max(1, len(kinds)))
@@ -211,11 +299,11 @@ def _recall_figure(summary: pd.DataFrame, metadata: dict, colors: dict) -> Figur
         for label, frame in rows.groupby("label", sort=False):
             frame = frame.sort_values("level")
             ax.plot(
-                frame["level"], frame["part_recall"], marker="o", ms=3,
+                frame["level"], frame["part_recall" + UNFLOODED], marker="o", ms=3,
                 color=colors.get(label, "k"), label=label,
             )  # fmt: skip
-            flooded = frame[frame["ground_false_rate"] > FLOODED_GROUND]
-            ax.plot(flooded["level"], flooded["part_recall"], "x", ms=8, color="k")
+            some = frame[frame["flooded"] > 0]
+            ax.plot(some["level"], some["part_recall" + UNFLOODED], "x", ms=8, color="k")
         ax.set_ylim(-0.02, 1.02)
         ax.grid(alpha=0.3)
         ax.set_title(kind.replace("_", " "), fontsize=9)
@@ -232,14 +320,12 @@ def _map_folder(ctx, group: str, shape: str, degradation: str, level: float):
 
 
 def _cells(ctx, folder) -> list:
-    from .build import _display_name, _read_map
-
     cells = [
-        ("image", _read_map(folder / "image.png")),
-        ("ground truth", _read_map(folder / "truth.png")),
+        ("image", read_map(folder / "image.png")),
+        ("ground truth", read_map(folder / "truth.png")),
     ]
     return cells + [
-        (_display_name(ctx.metadata, lab), _read_map(folder / f"{lab}.png")) for lab in ctx.labels
+        (display_name(ctx.metadata, lab), read_map(folder / f"{lab}.png")) for lab in ctx.labels
     ]
 
 
@@ -336,53 +422,73 @@ def _wide(frame: pd.DataFrame, index: list[str], value: str) -> pd.DataFrame:
     return frame.set_index([*index, label])[value].unstack(label).reindex(order)
 
 
+def _best(summary: pd.DataFrame, labels: list[str]) -> dict:
+    """Per (degradation, level): the labels with the highest part recall under the flood
+    rule (ties within np.isclose), or [] when no method finds a part."""
+    wide = _wide(summary, ["degradation", "level"], "part_recall" + UNFLOODED)
+    out = {}
+    for key in wide.index:
+        values = wide.loc[key, [lab for lab in labels if lab in wide.columns]].astype(float)
+        top = values.max()
+        found = np.isfinite(top) and top > 0
+        out[key] = [lab for lab in values.index if found and np.isclose(values[lab], top)]
+    return out
+
+
+def _flood_cell(value: float, raw: float, share: float) -> str:
+    """A part score under the flood rule; the raw one and a dagger when maps flooded."""
+    if not share > 0:
+        return _cell(value)
+    return f"{_cell(value)}\u2020 (raw {_cell(raw)}, {share:.0%} flooded)"
+
+
 def _recall_table(ctx, summary: pd.DataFrame):
-    wide = _wide(summary, ["degradation", "level"], "part_recall")
-    flooded = _wide(summary, ["degradation", "level"], "ground_false_rate") > FLOODED_GROUND
+    index = ["degradation", "level"]
+    wide = _wide(summary, index, "part_recall" + UNFLOODED)
+    raw = _wide(summary, index, "part_recall")
+    share = _wide(summary, index, "flooded")
     labels = [lab for lab in ctx.labels if lab in wide.columns]
-
-    def cell(key, lab) -> str:
-        return _cell(wide.loc[key, lab]) + ("\u2020" if flooded.loc[key, lab] else "")
-
-    def best(key) -> str:
-        usable = wide.loc[key, labels].where(~flooded.loc[key, labels].astype(bool))
-        if not np.isfinite(usable.to_numpy(dtype=float)).any() or usable.max() == 0:
-            return "none"
-        return ", ".join(lab for lab in labels if np.isclose(usable[lab], usable.max()))
-
+    best = _best(summary, labels)
     display = pd.DataFrame(
         {
             "condition": [_condition(d, lv) for d, lv in wide.index],
-            **{lab: [cell(key, lab) for key in wide.index] for lab in labels},
-            "best (not flooded)": [best(key) for key in wide.index],
+            **{
+                lab: [
+                    _flood_cell(wide.loc[key, lab], raw.loc[key, lab], share.loc[key, lab])
+                    for key in wide.index
+                ]
+                for lab in labels
+            },
+            "best": [", ".join(best[key]) or "none" for key in wide.index],
         }
     )
     return ctx.add_table(
         "wearable_part_recall",
         summary,
         display,
-        "Part recall per condition and method (mean over the obstacles and seeds); \u2020: "
-        f"the maps take more than {FLOODED_GROUND:g} of the ground for contour (mean ground "
-        "false rate), so they \u201cfind\u201d every part by marking everything",
+        "Part recall per condition and method (mean over the obstacles and seeds), a map "
+        f"that takes more than {FLOODED_GROUND:g} of the walkable ground for contour finding "
+        "no part; \u2020: some maps flooded, with the raw part recall (every part found by "
+        "its matched fraction) and the share of the maps that flooded",
     )
 
 
 def _overall_table(ctx, rows: pd.DataFrame):
-    """Per method, the mean over every condition of each obstacle score."""
-    columns = [c for c in COLUMNS if c in rows.columns]
-    flooded = rows["ground_false_rate"] > FLOODED_GROUND
-    rows = rows.assign(usable_part_recall=rows["part_recall"].mask(flooded, 0.0))
-    columns.insert(1, "usable_part_recall")
+    """Per method, the mean over every condition of each obstacle score, the part
+    scores under the flood rule per map, the raw part recall beside them."""
+    scores = [c + UNFLOODED for c in PART_SCORES if c in rows.columns]
+    columns = [*scores, "part_recall", "ground_false_rate", "flooded"]
     per_condition = rows.groupby(["degradation", "level", "label"], sort=False)[columns].mean()
     overall = per_condition.groupby("label", sort=False).mean()
     overall = overall.reindex([lab for lab in ctx.labels if lab in overall.index])
     names = {
-        "part_recall": "part recall",
-        "usable_part_recall": f"part recall, flooded maps (> {FLOODED_GROUND:g}) none",
-        "part_recall_horizontal": "horizontal parts",
-        "part_recall_vertical": "vertical parts",
-        "first_nosing_found": "first nosing found",
+        "part_recall" + UNFLOODED: "part recall",
+        "part_recall_horizontal" + UNFLOODED: "horizontal parts",
+        "part_recall_vertical" + UNFLOODED: "vertical parts",
+        "first_nosing_found" + UNFLOODED: "first nosing found",
+        "part_recall": "part recall, raw (flooded maps count)",
         "ground_false_rate": "false contours on the ground",
+        "flooded": "maps flooded",
     }
     display = pd.DataFrame(
         {"method": overall.index, **{names[c]: [_cell(v) for v in overall[c]] for c in columns}}
@@ -392,15 +498,25 @@ def _overall_table(ctx, rows: pd.DataFrame):
         overall.reset_index(),
         display,
         "Obstacle scores per method, mean over the conditions (each condition's mean over "
-        "the obstacles and seeds); the second column counts the parts of a map that takes "
-        f"more than {FLOODED_GROUND:g} of the ground for contour as not found",
+        "the obstacles and seeds). The part scores count every part of a map that takes "
+        f"more than {FLOODED_GROUND:g} of the walkable ground for contour as not found (per "
+        "map); the raw part recall does not",
     )
 
 
+def _metres(value, frame, start) -> str:
+    """A distance along a walk: "never", or "\u2265 start" when found on the first
+    frame (the walk began too close to say where it would have been found)."""
+    if value is None or not np.isfinite(value):
+        return "never"
+    if frame == 0 and start is not None and np.isfinite(start):
+        return f"\u2265 {start:.2f} m (first frame)"
+    return f"{value:.2f} m"
+
+
 def _distance_blocks(ctx) -> list:
-    parts = read_side_table(ctx.results_dir, "sequence_parts")
-    frames = read_side_table(ctx.results_dir, "sequences")
-    if parts is None or frames is None:
+    tables = read_sequences(ctx.results_dir)
+    if tables is None:
         return [
             Paragraph(
                 "No walking sequences in this results directory (`sequences.csv`, "
@@ -408,14 +524,22 @@ def _distance_blocks(ctx) -> list:
                 "flicker, are not measured here."
             )
         ]
+    frames, parts = tables["sequences"], tables["sequence_parts"]
     blocks = []
     walks = flicker_summary(frames)
-    distances = first_step_distances(parts)
-
-    def metres(value) -> str:
-        return "never" if value is None or not np.isfinite(value) else f"{value:.2f} m"
+    distances = first_step_distances(parts, frames)
 
     if not distances.empty:
+        start = distances["start_m"] if "start_m" in distances else [np.nan] * len(distances)
+        raw = [
+            "" if flood == 0 else f"{_metres(f, None, None)} / {_metres(k, None, None)}"
+            for f, k, flood in zip(
+                distances["raw_found_distance_m"],
+                distances["raw_kept_distance_m"],
+                distances["flooded_frames"],
+                strict=True,
+            )
+        ]
         display = pd.DataFrame(
             {
                 "walk": [
@@ -426,8 +550,23 @@ def _distance_blocks(ctx) -> list:
                 ],
                 "method": distances["method"],
                 "part": distances["part"],
-                "found at": [metres(v) for v in distances["found_distance_m"]],
-                "kept from": [metres(v) for v in distances["kept_distance_m"]],
+                "found at": [
+                    _metres(v, f, s)
+                    for v, f, s in zip(
+                        distances["found_distance_m"], distances["found_frame"], start, strict=True
+                    )
+                ],
+                "kept from": [
+                    _metres(v, f, s)
+                    for v, f, s in zip(
+                        distances["kept_distance_m"], distances["kept_frame"], start, strict=True
+                    )
+                ],
+                "flooded frames": [
+                    f"{int(n)} of {int(t)}"
+                    for n, t in zip(distances["flooded_frames"], distances["frames"], strict=True)
+                ],
+                "raw found / kept": raw,
             }
         )
         blocks.append(
@@ -435,37 +574,43 @@ def _distance_blocks(ctx) -> list:
                 "wearable_first_step",
                 distances,
                 display,
-                "The first step's nosing on each walk: the camera's distance to the obstacle "
-                "when a method first finds it, and from which it finds it in every later frame",
+                "Each walk's critical part (the first step's nosing of stairs, a curb's top "
+                "edge, a door leaf's left edge, a post's base): the camera's distance to the "
+                "obstacle when a method first finds it, and from which it finds it in every "
+                "later frame, a frame whose map takes more than "
+                f"{FLOODED_GROUND:g} of the walkable ground for contour finding nothing; "
+                "\u2265: found on the walk's first frame (it may have been found farther); "
+                "raw: the same without the flood rule, where frames flooded",
             )
         )
     span = "; ".join(
-        f"{o}: {a:.2f} m to {b:.2f} m in {n} frames"
-        for (o, a, b, n) in walks.drop_duplicates(["obstacle"])[
-            ["obstacle", "from_m", "to_m", "frames"]
+        f"{o}: {a:.2f} m to {b:.2f} m in {n} frames at {f:g} fps"
+        for (o, a, b, n, f) in walks.drop_duplicates(["obstacle"])[
+            ["obstacle", "from_m", "to_m", "frames", "fps"]
         ].itertuples(index=False)
     )
     blocks.insert(
         0,
         Paragraph(
             "Walks towards an obstacle at 1.4 m/s with bob, sway and roll, every frame with "
-            f"exact ground truth ({span}). A part is found in a frame by the rule above; "
-            "\u201ckept\u201d is the first frame from which it is found in every later frame. "
-            "Flicker is the share of detected contour pixels that appear or vanish between "
-            "consecutive frames beyond what the known motion explains."
+            f"exact ground truth ({span}). A part is found in a frame by the rule above, and "
+            "not in a frame whose map floods the ground; \u201ckept\u201d is the first "
+            "frame from which it is found in every later frame. Flicker is the share of "
+            "detected contour pixels that appear or vanish between consecutive frames "
+            "beyond what the known motion explains."
         ),
     )
     keys = ["obstacle", "degradation", "level"]
     wide = _wide(walks, keys, "flicker")
-    flooded = _wide(walks, keys, "ground_false_rate") > FLOODED_GROUND
+    share = _wide(walks, keys, "flooded")
     labels = [lab for lab in ctx.labels if lab in wide.columns]
     display = pd.DataFrame(
         {
             "walk": [f"{o}, {_condition(d, lv)}" for o, d, lv in wide.index],
             **{
                 lab: [
-                    _cell(v) + ("\u2020" if f else "")
-                    for v, f in zip(wide[lab], flooded[lab], strict=True)
+                    _cell(v) + (f"\u2020 ({f:.0%} flooded)" if f > 0 else "")
+                    for v, f in zip(wide[lab], share[lab], strict=True)
                 ]
                 for lab in labels
             },
@@ -477,8 +622,9 @@ def _distance_blocks(ctx) -> list:
             walks,
             display,
             "Flicker per walk and method (mean over the frames after the first; lower is "
-            f"steadier); \u2020: the maps take more than {FLOODED_GROUND:g} of the ground for "
-            "contour (mean over the frames): steady because they mark everything",
+            f"steadier); \u2020: the share of frames whose map takes more than "
+            f"{FLOODED_GROUND:g} of the walkable ground for contour (steady because they "
+            "mark everything)",
         )
     )
     return blocks
@@ -500,40 +646,39 @@ def _speed_blocks(ctx) -> list:
     speed = real_time_methods(rows, ctx.metadata.get("methods", {}))
     if speed.empty:
         return [Paragraph(f"Speed: `timing.json` has no {SPEED_SIZE} rows of these methods.")]
-    fast, slow = speed[speed["real_time"]], speed[~speed["real_time"]]
-    blocks = [
+    size = "x".join(str(v) for v in reversed(ctx.profile.get("size", [])))
+    labels = speed[~speed["method"].isin([timing.REFERENCE, timing.SOBEL])]
+    fast = labels[labels["real_time"]]
+    display = pd.DataFrame(
+        {
+            "method": speed["label"],
+            "implementation timed": speed["implementation"],
+            "timed as": [f"`{m}`" for m in speed["method"]],
+            "slowest frame (ms)": [
+                "not timed" if not np.isfinite(v) else f"{v:.3f}" for v in speed["slowest_ms"]
+            ],
+            "fps": ["\u2014" if not np.isfinite(v) else f"{v:.0f}" for v in speed["fps"]],
+            f"\u2265 {REAL_TIME_FPS:g} fps": ["yes" if r else "no" for r in speed["real_time"]],
+        }
+    )
+    return [
         Paragraph(
             f"Speed at {SPEED_SIZE} on one core, from the timing benchmarks (`timing.json`: "
-            "median time per frame, single-threaded, on its slowest of the frames timed). "
-            f"Reaching {REAL_TIME_FPS:g} fps: "
-            + (", ".join(fast["method"]) if len(fast) else "none")
-            + "; below: "
-            + (
-                ", ".join(f"{m} ({f:.3g} fps)" for m, f in zip(slow["method"], slow["fps"]))
-                if len(slow)
-                else "none"
-            )
-            + "."
-        )
+            "median time per frame, single-threaded, on its slowest of the frames timed); "
+            f"the accuracy above is at the profile's {size or '?'} (width x height, as "
+            f"{SPEED_SIZE}). The benchmarks time each "
+            "registry name once, with the quick profile's parameters of its first label, so "
+            "labels of one method share its time. Reaching "
+            f"{REAL_TIME_FPS:g} fps: " + (", ".join(fast["label"]) if len(fast) else "none") + "."
+        ),
+        ctx.add_table(
+            "wearable_speed",
+            speed,
+            display,
+            f"Frames per second at {SPEED_SIZE} on one core per profile label, with the "
+            "implementation its detect() runs, and OpenCV's compiled references beside",
+        ),
     ]
-    if len(fast):
-        display = pd.DataFrame(
-            {
-                "method": fast["method"],
-                "frames timed": fast["frames"],
-                "slowest frame (ms)": [f"{v:.3f}" for v in fast["slowest_ms"]],
-                "fps": [f"{v:.0f}" for v in fast["fps"]],
-            }
-        )
-        blocks.append(
-            ctx.add_table(
-                "wearable_speed",
-                speed,
-                display,
-                f"Methods that reach {REAL_TIME_FPS:g} fps at {SPEED_SIZE} on one core",
-            )
-        )
-    return blocks
 
 
 def wearable(ctx) -> list:
@@ -543,10 +688,8 @@ def wearable(ctx) -> list:
     rows = wearable_rows(ctx.table)
     if rows.empty:
         return []
-    from .build import _display_name
-
     summary = part_recall_summary(ctx.table)
-    named = summary.assign(label=[_display_name(ctx.metadata, lab) for lab in summary["label"]])
+    named = summary.assign(label=[display_name(ctx.metadata, lab) for lab in summary["label"]])
     units = _units(ctx.metadata, rows["degradation"])
     blocks = [Heading(TITLE), _protocol(ctx, rows)]
     if units:
@@ -556,22 +699,29 @@ def wearable(ctx) -> list:
         ctx.add_figure(
             "wearable_part_recall",
             _recall_figure(named, ctx.metadata, ctx.colors),
-            "Part recall against the level of each degradation (0: clean), per method; "
-            f"\u00d7: the maps take more than {FLOODED_GROUND:g} of the ground for contour",
+            "Part recall against the level of each degradation (0: clean), per method, a map "
+            f"that takes more than {FLOODED_GROUND:g} of the walkable ground for contour "
+            "finding no part; \u00d7: some of the method's maps flooded there",
         )
     )
     blocks.append(_overall_table(ctx, rows))
+    labels = [lab for lab in ctx.labels if lab in set(summary["label"])]
     lines = []
-    for (degradation, level), frame in summary.groupby(["degradation", "level"], sort=False):
-        usable = frame[frame["ground_false_rate"] <= FLOODED_GROUND]
-        flooded = ", ".join(frame.loc[frame["ground_false_rate"] > FLOODED_GROUND, "label"])
-        text = f"{_condition(degradation, level)}: "
-        if usable.empty or usable["part_recall"].max() == 0:
-            text += "no map that does not flood the ground finds a part"
+    for key, best in _best(summary, labels).items():
+        frame = summary[(summary["degradation"] == key[0]) & (summary["level"] == key[1])]
+        frame = frame.set_index("label")
+        some = [
+            f"{lab} ({frame.loc[lab, 'flooded']:.0%})"
+            for lab in labels
+            if frame.loc[lab, "flooded"] > 0
+        ]
+        text = f"{_condition(*key)}: "
+        if not best:
+            text += "no method finds a part"
         else:
-            best = usable.loc[usable["part_recall"].idxmax()]
-            text += f"highest part recall {best['label']} ({best['part_recall']:.3f})"
-        lines.append(text + (f"; flooded: {flooded}." if flooded else "."))
+            value = frame.loc[best[0], "part_recall" + UNFLOODED]
+            text += f"highest part recall {', '.join(best)} ({value:.3f})"
+        lines.append(text + (f"; maps flooded: {', '.join(some)}." if some else "."))
     blocks.append(Bullets(tuple(lines)))
     blocks += _distance_blocks(ctx)
     blocks += _speed_blocks(ctx)

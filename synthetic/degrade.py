@@ -193,10 +193,11 @@ DEGRADATIONS = types.MappingProxyType(
             ),
             Degradation(
                 "vignetting",
-                "fraction of light lost at the corners",
+                "fraction of light lost at the corners (the renders have none)",
                 (0, 0.2, 0.4, 0.6, 0.8),
-                "Natural vignetting, cos^4 law, with the focal length that loses this fraction "
-                "of light at the corner pixels.",
+                "Vignetting, cos^4 law, with the focal length that loses this fraction of light "
+                "at the corner pixels; a bare lens at the street camera's 60 deg (4:3) loses "
+                "0.57 by cos^4 alone.",
                 0.99,
                 False,
                 sensor.vignetting,

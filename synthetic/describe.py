@@ -75,11 +75,14 @@ def _obstacle(name: str) -> dict:
         },
         "lighting": {
             "ambient": street.AMBIENT,
+            "ambient_by_orientation": "ambient * (1 + n_z) / 2 on a surface of unit normal n "
+            "(all of it on a horizontal surface, half on a vertical one)",
             "direct": street.DIRECT,
             "white_reflectance": street.WHITE,
             "sun_default": {"elevation": 45.0, "azimuth": 30.0},
         },
         "part_tolerance_px": street.PART_TOLERANCE,
+        "antialias": street.ANTIALIAS,
     }
 
 

@@ -10,6 +10,7 @@ shadows (the risers of a flight going down, the sides of a flight going up).
 
 from __future__ import annotations
 
+import functools
 import math
 import types
 from collections.abc import Callable
@@ -37,12 +38,12 @@ class Face:
     normal: np.ndarray
     obstacle: bool = True
 
-    @property
+    @functools.cached_property
     def s_axis(self) -> np.ndarray:
         edge = self.vertices[1] - self.vertices[0]
         return edge / np.linalg.norm(edge)
 
-    @property
+    @functools.cached_property
     def t_axis(self) -> np.ndarray:
         return np.cross(self.normal, self.s_axis)
 
@@ -223,13 +224,20 @@ def _post(p, camera: Camera, material: str) -> Layout:
     dist = float(np.hypot(*to_camera))
     facing = math.atan2(to_camera[1], to_camera[0])
     spread = math.acos(min(1.0, radius / dist))
-    sides = {}
-    for name, angle in (("left_side", facing - spread), ("right_side", facing + spread)):
+    lines = []
+    for angle in (facing - spread, facing + spread):
         x, y = centre[0] + radius * math.cos(angle), centre[1] + radius * math.sin(angle)
-        sides[name] = [_line((x, y, 0.0), (x, y, height))]
-    if camera.x > centre[0]:  # from the camera, facing - spread is on the right
-        sides = {"left_side": sides["right_side"], "right_side": sides["left_side"]}
-    parts = {**sides, "base": [circle(centre, radius, 0.0, facing - spread, facing + spread)]}
+        lines.append(_line((x, y, 0.0), (x, y, height)))
+    # Each side is named by where it is in the image: the left one has the smaller x, where
+    # both cross the camera's height (or the top, if lower), always in front of the camera.
+    z = min(height, camera.height)
+    xs = camera.project([(*line[0, :2], z) for line in lines], (2, 2))[:, 0]
+    left, right = (lines[0], lines[1]) if xs[0] <= xs[1] else (lines[1], lines[0])
+    parts = {
+        "left_side": [left],
+        "right_side": [right],
+        "base": [circle(centre, radius, 0.0, facing - spread, facing + spread)],
+    }
     if height < camera.height:  # the top is seen from above
         parts["top"] = [circle(centre, radius, height)]
     return Layout(items, parts)
@@ -322,7 +330,9 @@ OBSTACLES = types.MappingProxyType(
         "stairs_up": Obstacle(
             "A flight of concrete steps going up to a landing before a brick facade.",
             {
-                "distance": _DISTANCE,
+                # From 3 m the farthest tread of the default flight is 3 px tall at 240 x 320
+                # (the nearest 8), so no nosing's pixels reach the next crease.
+                "distance": (3.0, 1.0, 30.0, _DISTANCE[3]),
                 **_STEPS,
                 "width": (2.0, 0.5, 20.0, "width of the flight, metres"),
             },
@@ -330,9 +340,17 @@ OBSTACLES = types.MappingProxyType(
         ),
         "stairs_down": Obstacle(
             "Concrete steps going down from the camera's landing (as wide as the view).",
-            # From 2 m the lines of sight are steeper than the flight (the treads show) and the first
-            # nosing is inside the default view (from 1.63 m on).
-            {"distance": (2.0, 1.0, 30.0, _DISTANCE[3]), **_STEPS},
+            # An outdoor flight, gentler than an indoor one (0.15 m rises, 0.40 m goings): the
+            # treads show where the lines of sight are steeper than the flight. From 1.8 m the
+            # first nosing is inside the default view (from 1.63 m on) and the farthest tread
+            # is 6 px tall at 240 x 320 (at 2 m, a 0.17 / 0.30 flight's five nosings share
+            # 8 rows).
+            {
+                "distance": (1.8, 1.0, 30.0, _DISTANCE[3]),
+                **_STEPS,
+                "rise": (0.15, *_STEPS["rise"][1:]),
+                "going": (0.40, *_STEPS["going"][1:]),
+            },
             lambda p, camera: _stairs_down(p),
         ),
         "curb": Obstacle(

@@ -9,13 +9,13 @@ surface's visible part.
 Under a rolling shutter the rows of a frame are read one after another while the camera
 turns (the yaw of a walking body), so each row has its own camera: :class:`View` turns the
 rays of row ``y`` about the vertical through the optical centre by
-``sweep * (y / (H - 1) - 1/2)``, and projects points the same way. The geometry each row
-sees, hence the ground truth, is exact for that row's camera.
+``sweep * (y / (H - 1) - 1/2)`` (``y`` within the rows read, ``[-1/2, H - 1/2]``), and
+projects a point where the camera of the row it lands in sees it (:meth:`View.project`,
+checked exact up to :data:`synthetic.street.MAX_SKEW` at 240 x 320 and 480 x 640). The geometry each row sees, hence
+the ground truth, is exact for that row's camera.
 """
 
 from __future__ import annotations
-
-import math
 
 import numpy as np
 
@@ -35,42 +35,92 @@ def _turn(vectors: np.ndarray, angle: np.ndarray) -> np.ndarray:
 
 class View:
     """The cameras of one exposure: ``camera`` at mid-readout, and a yaw ``sweep`` (radians)
-    from the first row to the last."""
+    from the first row to the last.
+
+    Rows are read from ``y = -1/2`` to ``H - 1/2`` (the pixels' extent); a point above or
+    below the frame is taken with the first or last row's camera.
+    """
+
+    #: Bisection steps of :meth:`project`: the row to ``H * 2**-50`` of a pixel.
+    STEPS = 50
+    #: Largest residual of :meth:`project`'s row, pixels.
+    RESIDUAL = 1e-6
 
     def __init__(self, camera: Camera, size, sweep: float = 0.0):
         self.camera, self.size, self.sweep = camera, tuple(size), float(sweep)
 
     def _angle(self, y) -> np.ndarray:
-        return self.sweep * (np.asarray(y, float) / max(self.size[0] - 1, 1) - 0.5)
+        h = self.size[0]
+        rows = np.clip(np.asarray(y, float), -0.5, h - 0.5)
+        return self.sweep * (rows / max(h - 1, 1) - 0.5)
 
     def rays(self, x, y) -> np.ndarray:
         rays = self.camera.rays(x, y, self.size)
         return rays if self.sweep == 0 else _turn(rays, self._angle(y))
 
+    def clip_segment(self, a, b) -> np.ndarray | None:
+        """The part of segment ``ab`` in front of the near planes of the middle, first and
+        last rows' cameras (:meth:`synthetic.pinhole.Camera.clip_segment`), or None."""
+        piece = self.camera.clip_segment(a, b)
+        centre = self.camera.centre
+        for row in (-0.5, self.size[0] - 0.5) if self.sweep else ():
+            if piece is None:
+                return None
+            angle = self._angle(row)
+            # A row's camera is the middle one turned about its centre: clip the segment
+            # turned the other way by the middle camera, and turn the piece back.
+            clipped = self.camera.clip_segment(*(_turn(piece - centre, -angle) + centre))
+            piece = None if clipped is None else _turn(clipped - centre, angle) + centre
+        return piece
+
+    def _seen_from(self, rel, row) -> np.ndarray:
+        """Image ``(x, y)`` of points (relative to the centre) in the camera of ``row``."""
+        turned = _turn(rel, -self._angle(row)) + self.camera.centre
+        return self.camera.project(turned, self.size)
+
     def project(self, points) -> np.ndarray:
-        """Image ``(x, y)`` of world points, each seen by the camera of the row it lands in."""
+        """Image ``(x, y)`` of world points, each seen by the camera of the row it lands in.
+
+        The row ``y`` of a point is the root of ``Y(y) = y``, ``Y(y)`` being its row in row
+        ``y``'s camera; it is found by bisection over the rows read (to :attr:`RESIDUAL`
+        pixels, checked), so it is exact at any skew that keeps ``Y`` continuous: a point
+        that some row's camera has behind it gets NaN rather than a wrong position
+        (:meth:`clip_segment` keeps segments in front of them).
+        """
         points = np.asarray(points, float).reshape(-1, 3)
-        xy = self.camera.project(points, self.size)
         if self.sweep == 0:
-            return xy
+            return self.camera.project(points, self.size)
         rel = points - self.camera.centre
-        for _ in range(8):  # the row depends on the projection: a fixed point, fast to reach
-            turned = _turn(rel, -self._angle(xy[:, 1])) + self.camera.centre
-            xy = self.camera.project(turned, self.size)
+        h = self.size[0]
+        low, high = np.full(len(rel), -0.5), np.full(len(rel), h - 0.5)
+        above = self._seen_from(rel, low)[:, 1] <= low  # seen above the first row
+        below = self._seen_from(rel, high)[:, 1] >= high
+        for _ in range(self.STEPS):
+            mid = (low + high) / 2
+            ahead = self._seen_from(rel, mid)[:, 1] > mid
+            low, high = np.where(ahead, mid, low), np.where(ahead, high, mid)
+        row = np.where(above, -0.5, np.where(below, h - 0.5, (low + high) / 2))
+        xy = self._seen_from(rel, row)
+        inside = ~above & ~below
+        residual = np.where(inside, np.abs(xy[:, 1] - row), 0.0)
+        xy[~(residual <= self.RESIDUAL)] = np.nan
         return xy
 
 
 def hit_face(origin, direction, face: Face) -> np.ndarray:
     """Ray parameter of the hit inside the face (inf for none), for rays ``origin + t dir``."""
     shape = np.shape(direction)[:-1]
-    origin = np.broadcast_to(origin, np.shape(direction)).reshape(-1, 3)
     direction = np.reshape(direction, (-1, 3))
+    one_origin = np.ndim(origin) == 1  # every ray from one point (the camera): no copies
+    if not one_origin:
+        origin = np.broadcast_to(origin, np.shape(direction)).reshape(-1, 3)
     with np.errstate(divide="ignore", invalid="ignore"):
         t = ((face.vertices[0] - origin) @ face.normal) / (direction @ face.normal)
     out = np.full(t.shape, np.inf)
     ahead = np.flatnonzero(np.isfinite(t) & (t > 1e-9))  # most rays miss the plane: skip them
     if len(ahead):
-        local = origin[ahead] + t[ahead, None] * direction[ahead] - face.vertices[0]
+        start = origin if one_origin else origin[ahead]
+        local = start + t[ahead, None] * direction[ahead] - face.vertices[0]
         rel = face.vertices - face.vertices[0]
         s_axis, t_axis = face.s_axis, face.t_axis
         polygon = Polygon(tuple(zip(rel @ s_axis, rel @ t_axis, strict=True)))
@@ -135,7 +185,7 @@ def cast(items, view: View, offset) -> tuple[np.ndarray, np.ndarray, np.ndarray]
     h, w = view.size
     y, x = np.mgrid[0:h, 0:w].astype(np.float64)
     rays = view.rays(x + offset[0], y + offset[1])
-    origin = np.broadcast_to(view.camera.centre, rays.shape)
+    origin = view.camera.centre
     labels = np.zeros((h, w), np.int32)
     nearest = np.full((h, w), np.inf)
     for index, item in enumerate(items):
@@ -198,23 +248,37 @@ def segment_distance(points, a, b) -> np.ndarray:
     return np.hypot(*(points - (a + u[:, None] * ab)).T)
 
 
-def near_polyline(pixels, polyline, view: View, tolerance: float) -> np.ndarray:
-    """Which pixel centres (``(x, y)`` rows) lie within ``tolerance`` of a 3-D polyline's image.
+#: Most pieces a segment is cut into under a rolling shutter (one reaching towards the
+#: camera would need many more: the work is bounded).
+MAX_PIECES = 4096
 
-    Each segment is clipped to the camera's near plane and cut into pieces of about a
-    pixel, so that the image of a segment bent by a rolling shutter is followed too.
+
+def polyline_distance(pixels, polyline, view: View) -> np.ndarray:
+    """Distance of pixel centres (``(x, y)`` rows) to a 3-D polyline's image (inf for none).
+
+    Each segment is clipped to the near planes of the view's cameras and, under a rolling
+    shutter, cut into pieces of about a pixel, so that its bent image is followed too.
     """
-    near = np.zeros(len(pixels), bool)
-    for a, b in zip(polyline[:-1], polyline[1:], strict=True):
-        piece = view.camera.clip_segment(a, b)
-        if piece is None:
-            continue
-        ends = view.project(piece)
-        pieces = 1 if view.sweep == 0 else max(1, math.ceil(np.hypot(*(ends[1] - ends[0]))))
-        if pieces > 4096:  # a segment reaching towards the camera: bound the work
-            pieces = 4096
-        steps = np.linspace(0.0, 1.0, pieces + 1)[:, None]
-        image = view.project(piece[0] + steps * (piece[1] - piece[0]))
-        for p, q in zip(image[:-1], image[1:], strict=True):
-            near |= segment_distance(pixels, p, q) <= tolerance
-    return near
+    clipped = [view.clip_segment(a, b) for a, b in zip(polyline[:-1], polyline[1:], strict=True)]
+    clipped = np.array([piece for piece in clipped if piece is not None]).reshape(-1, 2, 3)
+    ends = view.project(clipped.reshape(-1, 3)).reshape(-1, 2, 2)
+    if view.sweep == 0:
+        starts, stops = ends[:, 0], ends[:, 1]
+    else:
+        length = np.hypot(*(ends[:, 1] - ends[:, 0]).T)
+        counts = np.where(np.isfinite(length), np.ceil(np.nan_to_num(length)), MAX_PIECES)
+        counts = np.clip(counts, 1, MAX_PIECES).astype(int)
+        owner = np.repeat(np.arange(len(clipped)), counts + 1)
+        first = np.repeat(np.cumsum(counts + 1) - (counts + 1), counts + 1)
+        fraction = (np.arange(len(owner)) - first) / counts[owner]
+        a, b = clipped[owner, 0], clipped[owner, 1]
+        image = view.project(a + fraction[:, None] * (b - a))
+        last = np.cumsum(counts + 1) - 1  # no piece from a segment's end to the next start
+        keep = np.ones(len(image) - 1, bool)
+        keep[last[:-1]] = False
+        starts, stops = image[:-1][keep], image[1:][keep]
+    out = np.full(len(pixels), np.inf)
+    for p, q in zip(starts, stops, strict=True):
+        if np.isfinite(p).all() and np.isfinite(q).all():
+            out = np.minimum(out, segment_distance(pixels, p, q))
+    return out

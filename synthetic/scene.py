@@ -104,7 +104,9 @@ def _check_size(size) -> tuple[int, int]:
     return int(size[0]), int(size[1])
 
 
-def make_scene(shape, *, size=(256, 256), seed=0, antialias=1, contour="inner4", **params) -> Scene:
+def make_scene(
+    shape, *, size=(256, 256), seed=0, antialias=None, contour="inner4", **params
+) -> Scene:
     """Render a synthetic scene with exact ground truth.
 
     Parameters
@@ -123,8 +125,11 @@ def make_scene(shape, *, size=(256, 256), seed=0, antialias=1, contour="inner4",
     seed : int, optional
         Seed of ``np.random.default_rng``, which draws every parameter not given.
     antialias : int, optional
-        Samples per axis for supersampled anti-aliasing of ``image``, in [1, 16] (1, the
-        default, is none). ``mask`` and ``contour`` do not depend on it.
+        Samples per axis for supersampled anti-aliasing of ``image``, in [1, 16]. By
+        default 1 (none) for a flat shape and :data:`synthetic.street.ANTIALIAS` for an
+        obstacle, the same as
+        :func:`synthetic.street.make_street` and :func:`synthetic.walk.make_sequence`.
+        ``mask`` and ``contour`` do not depend on it.
     contour : {"inner4", "perim8", "outer", "band2"}, optional
         The ground-truth contour definition (:func:`synthetic.raster.contour_map`):
         ``"inner4"``, the default, is described in Notes; ``"perim8"`` counts
@@ -169,8 +174,9 @@ def make_scene(shape, *, size=(256, 256), seed=0, antialias=1, contour="inner4",
     True
     """
     if isinstance(shape, str) and shape in OBSTACLES:
-        from .street import make_street  # street builds on Scene: imported here, not above
+        from .street import ANTIALIAS, make_street  # street builds on Scene: not above
 
+        antialias = ANTIALIAS if antialias is None else antialias
         return make_street(
             shape, size=size, seed=seed, antialias=antialias, contour=contour, **params
         )
@@ -181,6 +187,7 @@ def make_scene(shape, *, size=(256, 256), seed=0, antialias=1, contour="inner4",
     # More samples than MAX_ANTIALIAS per axis change a gray level by well under one
     # step, and the supersampled canvas grows with its square: a typo like 10**6 would
     # exhaust memory instead of failing.
+    antialias = 1 if antialias is None else antialias
     if not is_integer(antialias) or not 1 <= antialias <= MAX_ANTIALIAS:
         raise ValueError(
             f"Invalid antialias. Should be an integer in [1, {MAX_ANTIALIAS}]. Got: {antialias!r}"

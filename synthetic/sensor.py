@@ -126,7 +126,17 @@ def over_exposure(image, stops, rng):
 
 
 def vignetting(image, loss, rng):
-    """Natural vignetting (cos^4 law) that loses a fraction ``loss`` of light at the corners.
+    """Vignetting (cos^4 law) that loses a fraction ``loss`` of light at the corners.
+
+    ``loss`` is the whole falloff of the lens simulated, relative to the frame as
+    rendered: the scenes of :mod:`synthetic` are rendered with none (as from an ideal,
+    flat-field corrected camera), whatever their camera's field of view. It is not tied to
+    that field of view: a bare lens whose falloff is its natural cos^4 law alone loses
+    ``1 - cos(theta_c)**4`` at a corner ``theta_c`` off axis, 0.57 for the default street
+    camera (:class:`synthetic.pinhole.Camera`: 60 degrees wide, 4:3, corners 35.8 degrees
+    off axis). Levels below that are a partly corrected lens, above it a lens that
+    vignettes more (its mount or hood). The unit is a fraction of the light, the range
+    [0, 0.99] (:data:`synthetic.DEGRADATIONS`).
 
     The pixel at radius ``r`` from the centre keeps ``cos(theta)**4`` of its light, with
     ``tan(theta) = r / f``; the focal length ``f`` is the one that makes the corner pixels

@@ -10,13 +10,17 @@ side against the ground), the farther one (``"outer"``) or both (``"band2"``); t
 frame's border is no edge.
 
 The image is rendered in linear light: reflectance (:mod:`synthetic.materials`) times a
-Lambert shading by a sun and the sky, ``AMBIENT + DIRECT * max(0, n . sun)`` with the
-direct part removed in shadows, averaged over ``antialias**2`` samples per pixel and
-encoded with the display gamma of :mod:`synthetic.sensor`.
+Lambert shading by a sun and the sky, ``AMBIENT * (1 + n_z) / 2 + DIRECT * max(0, n . sun)``
+for a surface of unit normal ``n`` (``n_z`` its up component: a horizontal surface sees
+the whole sky dome, a vertical one half of it; the light the ground reflects back is left
+out) with the direct part removed in shadows, averaged over ``antialias**2`` samples per
+pixel (:data:`ANTIALIAS` by default) and encoded with the display gamma of
+:mod:`synthetic.sensor`.
 
 The critical parts of an obstacle (the nosing of each step, the curb's edge, a pole's
 sides...) are 3-D polylines; a part's pixels are the contour pixels within
-:data:`PART_TOLERANCE` pixels of its image.
+:data:`PART_TOLERANCE` pixels of its image, each given to the nearest part only (the
+earlier part of the obstacle's order on a tie), so that no pixel counts for two parts.
 """
 
 from __future__ import annotations
@@ -41,6 +45,7 @@ from .sensor import GAMMA
 
 __all__ = [
     "AMBIENT",
+    "ANTIALIAS",
     "DIRECT",
     "PART_TOLERANCE",
     "SKY",
@@ -50,7 +55,8 @@ __all__ = [
     "street_contour",
 ]
 
-#: Share of the light that comes from the sky (reaches every surface, shadows included).
+#: Share of the light that comes from the sky on a horizontal surface, shadows included; a
+#: surface of unit normal ``n`` sees ``(1 + n_z) / 2`` of the sky dome, so of this light.
 AMBIENT = 0.4
 #: Share that comes straight from the sun.
 DIRECT = 0.6
@@ -64,6 +70,16 @@ PART_TOLERANCE = 1.0
 CAMERA_FIELDS = ("height", "pitch", "hfov", "x", "y", "roll")
 #: Largest rolling-shutter skew, in pixels.
 MAX_SKEW = 200.0
+#: Samples per axis and pixel of every street image by default: static scenes (through
+#: ``make_scene`` too), walks and ``csm-bench generate`` alike. The smallest at which the
+#: flicker of Canny, Sobel (thinned or not) and CSM on a stairs_up walk (from 10 m, 8 fps)
+#: and a pole walk (from 4 m, 30 fps) at 240 x 320 is within 0.02 of 12 and 16 samples':
+#: fewer samples alias the sub-pixel texture, which then flickers (Canny's stairs_up
+#: flicker is 0.30 at 2, 0.17 at 4, 0.14 at 7, 0.13 at 8, 0.11-0.12 at 12-16). Part recall
+#: (7 obstacles, 3 seeds) moves by single parts, up to 0.035 between any two sample counts
+#: from 3 on for Canny and Sobel and up to 0.07 for CSM, whose parts sit at the found
+#: fraction.
+ANTIALIAS = 8
 
 
 def _sun(elevation: float, azimuth: float) -> np.ndarray:
@@ -85,7 +101,9 @@ def _light(labels, t, rays, items, textures, view, sun, centre) -> np.ndarray:
         if not where.any():
             continue
         points = view.camera.centre + t[where][:, None] * rays[where]
-        lambert = np.maximum(0.0, raycast.normals(points, item) @ sun)
+        normal = raycast.normals(points, item)
+        sky = AMBIENT * (1 + normal[:, 2]) / 2
+        lambert = np.maximum(0.0, normal @ sun)
         if centre is not None:
             shadow = centre[1][where]
             other = centre[0][where] != index + 1
@@ -93,7 +111,7 @@ def _light(labels, t, rays, items, textures, view, sun, centre) -> np.ndarray:
                 shadow[other] = raycast.shadowed(points[other], index, items, sun)
             lambert = np.where(shadow, 0.0, lambert)
         s, t_coord = raycast.surface_coordinates(points, item)
-        light[where] = textures[index](s, t_coord) * (AMBIENT + DIRECT * lambert) / WHITE
+        light[where] = textures[index](s, t_coord) * (sky + DIRECT * lambert) / WHITE
     return light
 
 
@@ -156,14 +174,25 @@ def street_contour(surfaces, distance, definition="inner4") -> np.ndarray:
     return out
 
 
-def _part_pixels(contour, polylines, view) -> np.ndarray:
+def _part_pixels(contour, parts, view) -> dict:
+    """Each part's contour pixels: those within :data:`PART_TOLERANCE` of its image and
+    nearer to it than to any other part's (the earlier part on a tie)."""
     rows, cols = np.nonzero(contour)
     centres = np.stack([cols, rows], axis=1).astype(float)
-    near = np.zeros(len(centres), bool)
-    for polyline in polylines:
-        near |= raycast.near_polyline(centres, polyline, view, PART_TOLERANCE)
-    out = np.zeros(contour.shape, bool)
-    out[rows[near], cols[near]] = True
+    distance = np.full((len(parts), len(centres)), np.inf)
+    for k, polylines in enumerate(parts.values()):
+        for polyline in polylines:
+            distance[k] = np.minimum(
+                distance[k], raycast.polyline_distance(centres, polyline, view)
+            )
+    nearest = distance.argmin(axis=0)
+    near = distance.min(axis=0) <= PART_TOLERANCE
+    out = {}
+    for k, name in enumerate(parts):
+        mask = np.zeros(contour.shape, bool)
+        chosen = near & (nearest == k)
+        mask[rows[chosen], cols[chosen]] = True
+        out[name] = mask
     return out
 
 
@@ -250,7 +279,7 @@ def make_street(
     texture=1.0,
     sun=(45.0, 30.0),
     shadows=True,
-    antialias=2,
+    antialias=ANTIALIAS,
     contour="inner4",
     rolling_shutter=0.0,
     seed=0,
@@ -277,8 +306,9 @@ def make_street(
     shadows : bool, optional
         Whether surfaces out of the sun's line of sight get the sky's light only.
     antialias : int, optional
-        Samples per axis and pixel for the image, in [1, 8]. The ground truth is the
-        pixel centres'.
+        Samples per axis and pixel for the image, in [1, 8] (default :data:`ANTIALIAS`,
+        the fewest at which the detectors' flicker no longer measures texture aliasing).
+        The ground truth is the pixel centres'.
     contour : str, optional
         The ground-truth definition (:data:`synthetic.raster.CONTOURS`).
     rolling_shutter : float, optional
@@ -360,7 +390,7 @@ def make_street(
     obstacle = np.asarray([False, *[item.obstacle for item in items]])
     surfaces = item_surface[centre_labels]
     truth = street_contour(surfaces, centre_cast[1], contour)
-    parts = {name: _part_pixels(truth, lines, view) for name, lines in layout.parts.items()}
+    parts = _part_pixels(truth, layout.parts, view)
     _, t, rays = centre_cast
     points = np.where(
         np.isfinite(t)[..., None], camera.centre + np.nan_to_num(t)[..., None] * rays, np.nan

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import dataclasses
+import hashlib
 import json
 
 import numpy as np
@@ -222,6 +223,17 @@ class TestCli:
         assert best["reproduced"] == table["reproduced"].max()
         assert (table["reproduced_strict"] <= table["reproduced"]).all()
         assert fit["relative_tolerance"] == 0.25
+        # The conditions table is recorded, by which the report knows it is this one, whole.
+        data = (out / "fit_paper_conditions.csv").read_bytes()
+        assert fit["conditions_csv"] == {
+            "file": "fit_paper_conditions.csv",
+            "rows": 8,
+            "sha256": hashlib.sha256(data).hexdigest(),
+        }
+        provenance = fit["provenance"]
+        assert len(provenance["git"]["commit"]) == 40 and provenance["date"].startswith("20")
+        assert provenance["packages"]["numpy"] == np.__version__
+        assert stdout.splitlines()[0] == f"grid: {tmp_path / 'grid.toml'}"
         # The CSM search's own conditions are recorded: seams off, the GA's block sizes.
         assert fit["csm"]["seams"] is False and fit["csm"]["bounds"]["m"] == [2, 32]
         assert fit["csm"]["size"] == best["conditions"]["size"]
@@ -235,12 +247,22 @@ class TestCli:
             ('contours = ["perim9"]', ["'contours'", "Unknown contour 'perim9'", "'perim8'"]),
             ("sizes = [64, 64]", ["'sizes' has repeated values"]),
             ("sizes = [5000]", ["'sizes' should hold integers in [8, 4096]. Got: 5000"]),
-            ("noise_sigmas = [-1]", ["'noise_sigmas'", "-1"]),
+            ("noise_sigmas = [-1]", ["'noise_sigmas' should hold numbers in [0, 255]", "-1"]),
+            ("noise_sigmas = [256]", ["'noise_sigmas' should hold numbers in [0, 255]", "256"]),
+            ("noise_sigmas = [1e300]", ["'noise_sigmas'", "[0, 255]", "Got: 1e+300"]),
+            ("noise_sigmas = [nan]", ["'noise_sigmas'", "[0, 255]", "Got: nan"]),
             ("sobel_thinning = [1]", ["'sobel_thinning' should hold true or false. Got: 1"]),
-            ("tolerance = 0", ["'tolerance' should be a number > 0. Got: 0"]),
+            ("tolerance = 0", ["'tolerance' should be a number in (0, 1). Got: 0"]),
+            ("tolerance = 1", ["'tolerance' should be a number in (0, 1). Got: 1"]),
+            ("tolerance = 1e9", ["'tolerance' should be a number in (0, 1). Got: 1000000000.0"]),
+            ('tolerance = "0.01"', ["'tolerance' should be a number in (0, 1). Got: '0.01'"]),
             (
                 "relative_tolerance = -1",
-                ["'relative_tolerance' should be a number > 0. Got: -1"],
+                ["'relative_tolerance' should be a number in (0, 1]. Got: -1"],
+            ),
+            (
+                "relative_tolerance = 1.5",
+                ["'relative_tolerance' should be a number in (0, 1]. Got: 1.5"],
             ),
         ],
     )
@@ -272,3 +294,31 @@ class TestCli:
         code, _, err = run_cli(["fit-paper", "--grid", "smal", "--out", tmp_path / "o"], capsys)
         one_line_error(code, err, "Unknown grid 'smal'. Did you mean 'small'?")
         assert not (tmp_path / "o").exists()
+
+    def test_a_shipped_name_is_the_shipped_grid_whatever_the_working_directory_holds(
+        self, tmp_path, monkeypatch
+    ):
+        monkeypatch.chdir(tmp_path)
+        (tmp_path / "small").write_text("not a grid")
+        assert fp.load_grid("small").source == "'small' (shipped)"
+        # A path, or a name no grid is shipped under, is the file.
+        (tmp_path / "small.toml").write_text(TINY)
+        assert fp.load_grid("small.toml").source == "small.toml"
+        with pytest.raises(ValueError, match=r"^Invalid grid small: not valid TOML"):
+            fp.load_grid("./small")
+        (tmp_path / "mine").write_text(TINY)
+        assert fp.load_grid("mine").sizes == (40,)
+
+    def test_a_directory_as_grid_says_so(self, tmp_path, capsys):
+        (tmp_path / "grids.toml").mkdir()
+        for grid in (tmp_path, tmp_path / "grids.toml"):
+            code, _, err = run_cli(["fit-paper", "--grid", grid, "--out", tmp_path / "o"], capsys)
+            one_line_error(code, err, "Invalid grid: a directory, not a TOML file", str(grid))
+        assert not (tmp_path / "o").exists()
+
+    @pytest.mark.parametrize("out", ["", " "])
+    def test_an_empty_out_is_refused(self, tmp_path, capsys, monkeypatch, out):
+        monkeypatch.chdir(tmp_path)
+        code, _, err = run_cli(["fit-paper", "--grid", _grid(tmp_path), "--out", out], capsys)
+        one_line_error(code, err, "Invalid --out. Should be a directory path.", f"Got: {out!r}")
+        assert files(tmp_path) == ["grid.toml"]

@@ -3,7 +3,8 @@
 import numpy as np
 import pytest
 
-from benchmarks.metrics.parts import false_contour_rate, part_scores
+from benchmarks.metrics.parts import false_contour_rate, obstacle_scores, part_scores
+from synthetic.pinhole import Camera
 from synthetic.street import make_street
 
 
@@ -118,3 +119,24 @@ class TestFalseContourRate:
         gt = np.zeros((4, 4), bool)
         with pytest.raises(ValueError, match=r"Invalid region\. Should have the same shape"):
             false_contour_rate(gt, gt, np.zeros((2, 2), bool))
+
+
+class TestFirstNosing:
+    def test_out_of_frame_is_nan(self):
+        gt, parts = _two_lines()
+        stairs = {"nosing_1": np.zeros_like(gt), "nosing_2": parts["near"]}
+        scores = obstacle_scores(gt, gt, stairs)
+        assert np.isnan(scores["first_nosing_found"]) and scores["part_recall"] == 1.0
+        found = obstacle_scores(gt, gt, {"nosing_1": parts["near"]})["first_nosing_found"]
+        assert found == 1.0
+        missed = obstacle_scores(np.zeros_like(gt), gt, {"nosing_1": parts["near"]})
+        assert missed["first_nosing_found"] == 0.0
+
+    def test_a_flight_too_close_to_see_its_first_nosing(self):
+        # From 1 m the first nosing is below the default view (it shows from about 1.45 m).
+        scene = make_street("stairs_up", size=(120, 160), antialias=1, distance=1.0)
+        assert not scene.parts["nosing_1"].any() and scene.parts["nosing_2"].any()
+        scores = obstacle_scores(scene.contour, scene.contour, scene.parts)
+        assert np.isnan(scores["first_nosing_found"]) and scores["part_recall"] == 1.0
+        seen = make_street("stairs_up", size=(120, 160), antialias=1, camera=Camera(pitch=40))
+        assert obstacle_scores(seen.contour, seen.contour, seen.parts)["first_nosing_found"] == 1.0

@@ -432,7 +432,7 @@ class TestTiming:
                 return np.zeros(image.shape, np.float32)
 
         detector = SlowStart()
-        monkeypatch.setattr(runner, "_detector", lambda method, params, **_: detector)
+        monkeypatch.setattr(runner, "detector_for", lambda method, params, **_: detector)
         monkeypatch.setattr(runner, "_WARMED", set())
         case = Case(group="shapes", shape="rectangle", seed=0, size=(32, 32))
         task = runner.Task("score", case, "slow", "slow", {}, "default", 1.0, "test")
@@ -463,3 +463,27 @@ class TestInterruptCount:
             run_profile(load_profile(profile_path), out, executor=executor, progress=False)
         assert info.value.done == len(_finished(out)) == 3
         assert info.value.total == TOTAL_TASKS - 3 * 4 * 3
+
+
+def test_the_program_ignores_ctrl_c_once_a_command_was_interrupted(monkeypatch):
+    # The interrupted run has stopped its workers and said so: a Ctrl-C while the
+    # interpreter shuts down must not print a traceback or kill it by the signal.
+    import benchmarks.cli as cli
+
+    def interrupted():
+        raise SystemExit(cli.interrupted_status())
+
+    previous = signal.getsignal(signal.SIGINT)
+    monkeypatch.setattr(cli, "main", interrupted)
+    try:
+        with pytest.raises(SystemExit) as info:
+            cli.console()
+        assert info.value.code == 130
+        assert signal.getsignal(signal.SIGINT) is signal.SIG_IGN
+        monkeypatch.setattr(cli, "main", lambda: 0)
+        signal.signal(signal.SIGINT, previous)
+        with pytest.raises(SystemExit) as info:
+            cli.console()
+        assert info.value.code == 0 and signal.getsignal(signal.SIGINT) is previous
+    finally:
+        signal.signal(signal.SIGINT, previous)

@@ -154,6 +154,35 @@ class TestChooser:
         with pytest.raises(ValueError, match="Every case of 'a' should have 3 distinct settings"):
             choose_settings(table.iloc[1:], 3)
 
+    def test_a_table_without_the_own_setting_is_refused(self):
+        # Settings 1 to 3: as many per case, but none is the method's own (0).
+        table = _tuning_table(self.SCORES)
+        table["setting"] += 1
+        with pytest.raises(
+            ValueError, match=r"The settings of 'a' should be 0 \(its own\) to 2\. Got: \[1, 2, 3\]"
+        ):
+            choose_settings(table, 3)
+
+    @pytest.mark.parametrize("budget", ["3", 3.0, 0, True, None])
+    def test_the_budget_is_an_integer(self, budget):
+        with pytest.raises(
+            ValueError, match=rf"^Invalid budget\. Should be an integer >= 1\. Got: {budget!r}$"
+        ):
+            choose_settings(_tuning_table(self.SCORES), budget)
+
+    def test_an_empty_or_incomplete_table_is_refused(self):
+        with pytest.raises(ValueError, match=r"^Invalid tuning table\. Should have rows\."):
+            choose_settings(pd.DataFrame(), 3)
+        with pytest.raises(ValueError, match=r"^Invalid tuning table\. Should have rows\."):
+            choose_settings(_tuning_table(self.SCORES).iloc[:0], 3)
+        table = _tuning_table(self.SCORES).drop(columns=["degradation", "tol_f1"])
+        with pytest.raises(
+            ValueError,
+            match=r"^Invalid tuning table\. Should have the columns degradation, tol_f1\. "
+            r"Got the columns: protocol, group, ",
+        ):
+            choose_settings(table, 3)
+
 
 class TestSmallRun:
     def test_every_method_is_tuned_on_the_same_cases_with_the_same_budget(self, run):
@@ -244,6 +273,22 @@ class TestSmallRun:
         assert metadata["tuned"] == json.loads(json.dumps(result.metadata["tuned"]))
         pd.testing.assert_frame_equal(tuning, result.tuning, check_dtype=False)
 
+    @pytest.mark.parametrize("name", ["tuning.csv", "results.csv"])
+    def test_a_missing_table_is_named_with_how_to_rewrite_it(self, run, tmp_path, name):
+        _, result = run
+        copy = tmp_path / "copy"
+        copy.mkdir()
+        for kept in ("results.csv", "tuning.csv", "metadata.json"):
+            if kept != name:
+                (copy / kept).write_bytes((result.out / kept).read_bytes())
+        with pytest.raises(ValueError) as info:
+            read_results(copy)
+        assert str(info.value) == (
+            f"Invalid results directory {str(copy)!r}: {name} is missing "
+            f"({str(copy / name)!r}); rerun `csm-bench run` into this directory (with the "
+            "same profile) to rewrite it from its cache"
+        )
+
 
 class TestNavigationSection:
     """reports.navigation on the small run: defaults beside tuned, from the files alone."""
@@ -295,8 +340,70 @@ class TestBudgetKey:
         profile, _ = self._load(tmp_path, "")
         assert profile.tune_budget == 24 and profile.to_dict()["tune_budget"] == 24
 
+    @pytest.mark.parametrize(
+        ("params", "maximum"),
+        [('{ thresholds = "median" }', 951), ('{ thresholds = "median", sigma = 0.3333 }', 952)],
+    )
+    def test_a_budget_beyond_a_methods_space_names_the_method_and_its_maximum(
+        self, tmp_path, params, maximum
+    ):
+        path = tmp_path / "p.toml"
+        text = PROFILE.replace(f"tune_budget = {BUDGET}", f"tune_budget = {maximum + 1}")
+        path.write_text(text.replace('name = "canny"', f'name = "canny"\nparams = {params}'))
+        with pytest.raises(ValueError) as info:
+            load_profile(path)
+        assert str(info.value).startswith(
+            f"Invalid profile {path}: 'tune_budget' should be at most {maximum} for methods[2] "
+            f"(method 'canny', params {{'thresholds': 'median'"
+        )
+        assert str(info.value).endswith(f"distinct settings. Got: {maximum + 1}")
+        path.write_text(
+            text.replace(f"= {maximum + 1}", f"= {maximum}").replace(
+                'name = "canny"', f'name = "canny"\nparams = {params}'
+            )
+        )
+        assert load_profile(path).tune_budget == maximum  # the maximum itself is allowed
+
     @pytest.mark.parametrize("value", ["0", "1001", "2.5", "true", '"24"'])
     def test_invalid(self, tmp_path, value):
         with pytest.raises(ValueError) as info:
             self._load(tmp_path, f"tune_budget = {value}")
         assert "'tune_budget' should be an integer in [1, 1000]. Got: " in str(info.value)
+
+
+class TestTuneFlags:
+    """A tuned method needs a tuned scene group and the reverse: else nothing is tuned."""
+
+    def _load(self, tmp_path, text):
+        path = tmp_path / "p.toml"
+        path.write_text(text)
+        return load_profile(path), str(path)
+
+    def test_methods_tuned_without_a_tuned_group_are_refused(self, tmp_path):
+        head, scenes = PROFILE.split("[[scenes]]", 1)
+        text = head + "[[scenes]]" + scenes.replace("tune = true", "")
+        with pytest.raises(ValueError) as info:
+            self._load(tmp_path, text)
+        assert str(info.value) == (
+            f"Invalid profile {tmp_path / 'p.toml'}: 'tune' is true in methods[0], methods[1], "
+            "methods[2], but no scene group ([[scenes]]) has 'tune' true: the tuned protocol "
+            "would run nothing. Set 'tune = true' on a scene group too, or remove it from "
+            "methods[0], methods[1], methods[2]"
+        )
+
+    def test_groups_tuned_without_a_tuned_method_are_refused(self, tmp_path):
+        head, scenes = PROFILE.split("[[scenes]]", 1)
+        text = head.replace("tune = true", "") + "[[scenes]]" + scenes
+        with pytest.raises(ValueError) as info:
+            self._load(tmp_path, text)
+        assert str(info.value).startswith(
+            f"Invalid profile {tmp_path / 'p.toml'}: 'tune' is true in scenes[0], scenes[1], but "
+            "no method ([[methods]]) has 'tune' true"
+        )
+
+    def test_no_tuning_at_all_and_the_shipped_profiles_load(self, tmp_path):
+        profile, _ = self._load(tmp_path, PROFILE.replace("tune = true", ""))
+        assert not any(m.tune for m in profile.methods)
+        for name in ("quick", "full", "wearable"):
+            shipped = load_profile(name)
+            assert any(m.tune for m in shipped.methods) == any(g.tune for g in shipped.scenes)

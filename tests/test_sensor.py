@@ -148,6 +148,24 @@ class TestVignetting:
         # Light falls off monotonically from the centre along a row.
         assert (np.diff(out[15, 20:].astype(int)) <= 0).all()
 
+    def test_the_street_cameras_own_falloff(self):
+        # The docstring's reference: a bare lens at the default camera's 60 degrees, 4:3,
+        # loses 0.57 at the corners by cos^4 alone, and at that level the degradation is
+        # that lens's cos^4 at every pixel (its focal length is the camera's).
+        from synthetic.pinhole import Camera
+
+        size = (480, 640)
+        camera = Camera()
+        y, x = np.mgrid[0 : size[0], 0 : size[1]].astype(float)
+        rays = camera.rays(x, y, size)
+        cos = (rays @ camera.basis()[2]) / np.linalg.norm(rays, axis=-1)
+        natural = 1 - cos[0, 0] ** 4
+        assert natural == pytest.approx(0.57, abs=0.005)
+        linear = np.full(size, 0.9)
+        white = np.rint(255 * linear ** (1 / sensor.GAMMA)).astype(np.uint8)
+        out = sensor.vignetting(white.astype(float), natural, None)
+        np.testing.assert_allclose(_linear(out), _linear(white) * cos**4, rtol=1e-9)
+
     def test_single_pixel(self):
         one = np.full((1, 1), 200, np.uint8)
         np.testing.assert_array_equal(degrade(one, "vignetting", 0.5), one)

@@ -14,19 +14,23 @@ from cli_helpers import one_line_error, run_cli
 import baselines
 import synthetic
 from benchmarks.executor import LocalExecutor
+from benchmarks.metrics.flood import FLOODED_GROUND
 from benchmarks.profiles import SequenceSpec, load_profile
 from benchmarks.runner import read_results, run_profile
 from benchmarks.sequence_files import MANIFEST, VIDEO, read_sequence, write_sequence
-from benchmarks.sequence_runner import LEAD_COLUMNS, read_sequences
+from benchmarks.sequence_runner import LEAD_COLUMNS, SequenceCase, read_sequences, render_sequence
 from benchmarks.sequences import (
+    CRITICAL_PARTS,
     FRAME_COLUMNS,
     PART_COLUMNS,
+    UNFLOODED,
     critical_part,
     degrade_sequence,
     score_maps,
     score_sequence,
     sequence_truth,
 )
+from synthetic.obstacles import OBSTACLES
 from synthetic.walk import distance_ahead, make_sequence
 
 SMALL = (96, 128)
@@ -35,7 +39,8 @@ FRAMES = 4
 
 @pytest.fixture(scope="module")
 def walk():
-    return make_sequence("stairs_up", frames=FRAMES, size=SMALL, antialias=1, seed=0)
+    # 7 m: at this small size the nearer default flight's treads would be about 1 px.
+    return make_sequence("stairs_up", frames=FRAMES, size=SMALL, antialias=1, seed=0, distance=7.0)
 
 
 class Scripted:
@@ -115,6 +120,27 @@ class TestScoreSequence:
         assert critical_part("stairs_up", "nosing_1") and critical_part("stairs_down", "nosing_1")
         assert not critical_part("stairs_up", "nosing_2")
         assert not critical_part("curb", "nosing_1")
+        # One critical part per obstacle, a part the obstacle has.
+        assert set(CRITICAL_PARTS) == set(OBSTACLES)
+        for obstacle, part in CRITICAL_PARTS.items():
+            parts = synthetic.make_scene(obstacle, size=(24, 32), antialias=1).parts
+            assert [p for p in parts if critical_part(obstacle, p)] == [part], obstacle
+
+    def test_a_flooded_frame_finds_no_part(self, walk):
+        # Frames 0 and 1 mark everything (they flood the ground), frames 2 and 3 the truth:
+        # the raw columns find every part on frame 0, the flood-aware ones on frame 2.
+        full = np.ones(SMALL, bool)
+        maps = [full, full, walk[2].contour, walk[3].contour]
+        scores = score_sequence(Scripted(maps), walk)
+        assert (scores.frames["ground_false_rate"][:2] > FLOODED_GROUND).all()
+        parts = scores.parts
+        n = len(walk[0].parts)
+        assert parts["found_frame"].tolist() == [0] * n
+        assert parts["kept_frame"].tolist() == [0] * n
+        assert parts["found_frame" + UNFLOODED].tolist() == [2] * n
+        assert parts["kept_frame" + UNFLOODED].tolist() == [2] * n
+        assert parts["found_distance_m" + UNFLOODED].tolist() == [distance_ahead(walk[2])] * n
+        assert str(parts["found_frame" + UNFLOODED].dtype) == "Int64"
 
     def test_found_fraction_and_max_dist_are_used(self, walk):
         shifted = [np.roll(f.contour, 2, axis=0) for f in walk]  # two rows off
@@ -158,7 +184,9 @@ class TestScoreSequence:
             score_maps(maps, sequence_truth(walk))
 
     def test_same_frames_same_scores(self, walk):
-        again = make_sequence("stairs_up", frames=FRAMES, size=SMALL, antialias=1, seed=0)
+        again = make_sequence(
+            "stairs_up", frames=FRAMES, size=SMALL, antialias=1, seed=0, distance=7.0
+        )
         a = score_sequence(baselines.get("canny"), walk)
         b = score_sequence(baselines.get("canny"), again)
         pd.testing.assert_frame_equal(a.frames, b.frames)
@@ -417,8 +445,10 @@ class TestCli:
         assert frames[
             ["obstacle", "seed", "degradation", "level"]
         ].drop_duplicates().values.tolist() == [["stairs_up", 2, "gaussian_noise", 5.0]]
-        walk = make_sequence("stairs_up", frames=6, size=(96, 128), seed=2, antialias=1)
-        walk = degrade_sequence(walk, [("gaussian_noise", 5)], seed=2)
+        # The generated walk is the profile's walk of the same case (noise included).
+        case = SequenceCase(obstacle="stairs_up", frames=6, fps=30.0, seed=2, size=(96, 128),
+                            degradation="gaussian_noise", level=5.0)  # fmt: skip
+        walk = render_sequence(case)
         for method in ("sobel", "canny"):
             expected = score_sequence(baselines.get(method), walk)
             got = frames[frames["method"] == method][FRAME_COLUMNS].reset_index(drop=True)
@@ -450,6 +480,24 @@ class TestCli:
         else:
             one_line_error(code, err, *needles)
 
+    def test_generate_reproduces_a_profile_walk(self, tmp_path, capsys):
+        # --distance and the noise of a profile's walk: the wearable profile's walks.
+        out = tmp_path / "far"
+        code, _, err = run_cli(["generate", "--sequence", "curb", "--frames", "2", "--fps", "8",
+                                "--distance", "10", "--size", "48x64", "--seed", "1",
+                                "--degrade", "low_light=4", "--out", out], capsys)  # fmt: skip
+        assert code == 0, err
+        case = SequenceCase(obstacle="curb", frames=2, fps=8.0, seed=1, size=(48, 64),
+                            degradation="low_light", level=4.0, params={"distance": 10.0})  # fmt: skip
+        walk = render_sequence(case)
+        back, _ = read_sequence(out)
+        assert [round(t.distance_m, 6) for t in back] == [round(distance_ahead(f), 6) for f in walk]
+        assert back[0].distance_m == pytest.approx(10.0)
+        for k, frame in enumerate(walk):
+            np.testing.assert_array_equal(
+                synthetic.read_scene(out / f"frame_{k:04d}").image, frame.image
+            )
+
     def test_stream_truth_errors(self, generated, tmp_path, capsys):
         code, _, err = run_cli(
             ["stream", generated / VIDEO, "--truth", tmp_path, "--no-progress"], capsys
@@ -479,6 +527,12 @@ class TestCli:
             (["--sequence", "curb", "--frames", "3", "--shapes", "circle"], ["Invalid --shapes"]),
             (["--sequence", "curb", "--frames", "3", "--fps", "0"], ["Invalid --fps", "'0'"]),
             (["--sequence", "curb", "--frames", "3", "--degrade", "blur=-1"], ["blur", "-1"]),
+            (
+                ["--sequence", "curb", "--frames", "3", "--distance", "40"],
+                ["Invalid --distance. Should be a number in [1, 30]", "'40'"],
+            ),
+            (["--sequence", "curb", "--frames", "60", "--distance", "2"], ["Invalid frames"]),
+            (["--distance", "5"], ["Invalid --distance", "--sequence"]),
         ],
     )
     def test_generate_errors(self, tmp_path, capsys, args, needles):

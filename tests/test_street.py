@@ -4,7 +4,7 @@ import math
 
 import numpy as np
 import pytest
-from scipy.spatial import ConvexHull
+from scipy.spatial import ConvexHull, cKDTree
 
 from synthetic import materials, raycast, street
 from synthetic.obstacles import OBSTACLES, Cylinder, circle
@@ -179,12 +179,6 @@ class TestStreetScene:
         rows = [np.nonzero(part)[0].mean() for part in scene.parts.values()]
         assert rows == sorted(rows, reverse=True)  # nearer is lower in the image
 
-    def test_pole_sides(self):
-        scene = _scene("pole", lateral=0.2)
-        left = np.nonzero(scene.parts["left_side"])[1].mean()
-        right = np.nonzero(scene.parts["right_side"])[1].mean()
-        assert left < right
-
     def test_shadows_darken(self):
         lit = _scene("pillar", shadows=False, texture=0.0)
         shaded = _scene("pillar", shadows=True, texture=0.0)
@@ -304,3 +298,130 @@ class TestMakeSceneAndFiles:
         for name in scene.parts:
             np.testing.assert_array_equal(back.parts[name], scene.parts[name])
         assert back.params == scene.params and back.degradations == scene.degradations
+
+
+class TestDefaults:
+    def test_one_antialias_for_static_scenes_walks_and_files(self):
+        import synthetic
+        from synthetic.walk import make_sequence
+
+        size = (24, 32)
+        static = synthetic.make_scene("stairs_up", size=size, texture=0.0)
+        walk = make_sequence("stairs_up", frames=2, size=size, texture=0.0)
+        direct = make_street("stairs_up", size=size, texture=0.0)
+        assert street.ANTIALIAS > 1
+        assert static.params["antialias"] == street.ANTIALIAS
+        assert all(frame.params["antialias"] == street.ANTIALIAS for frame in walk)
+        np.testing.assert_array_equal(static.image, direct.image)
+        np.testing.assert_array_equal(walk[0].image, direct.image)  # frame 0 is the default camera
+        assert synthetic.make_scene("circle", size=size).params["antialias"] == 1
+
+    def test_vertical_faces_see_half_the_sky(self):
+        # A riser (normal -Y) against a tread (normal +Z), the sun 60 degrees up behind the
+        # camera: the riser gets half the sky's light, the tread all of it.
+        scene = _scene("stairs_up", texture=0.0, shadows=False, sun=(60.0, 0.0))
+        rho = materials.MATERIALS["concrete"].reflectance
+        sun = (math.cos(math.radians(60)), math.sin(math.radians(60)))  # (n.sun for -Y, for +Z)
+        for name, sky, lambert in (("riser_1", 0.5, sun[0]), ("tread_1", 1.0, sun[1])):
+            light = rho * (street.AMBIENT * sky + street.DIRECT * lambert) / street.WHITE
+            pixels = scene.image[scene.surfaces == scene.surface_names.index(name)]
+            assert (pixels == round(255 * light ** (1 / GAMMA))).all(), (name, np.unique(pixels))
+
+    @pytest.mark.parametrize("shape", ["stairs_up", "stairs_down"])
+    def test_treads_are_three_rows_or_more(self, shape):
+        scene = make_street(shape, size=(240, 320), antialias=1, shadows=False)
+        column = scene.surfaces[:, 160]
+        for k in range(1, scene.params["steps"]):
+            rows = int((column == scene.surface_names.index(f"tread_{k}")).sum())
+            assert rows >= 3, (f"tread_{k}", rows)
+        # Every nosing is one row at the centre column, the same for each.
+        assert all(part[:, 160].sum() == 1 for part in scene.parts.values())
+
+    @pytest.mark.parametrize("size", [(240, 320), (480, 640)])
+    @pytest.mark.parametrize("shape", sorted(OBSTACLES))
+    def test_no_pixel_in_two_parts(self, shape, size):
+        for seed in (0, 1) if size == (240, 320) else (0,):
+            scene = make_street(shape, size=size, antialias=1, shadows=False, seed=seed)
+            count = sum(part.astype(int) for part in scene.parts.values())
+            assert count.max() <= 1, [k for k, v in scene.parts.items() if (v & (count > 1)).any()]
+            assert all(part.any() for part in scene.parts.values())
+
+    @pytest.mark.parametrize("shape", ["pole", "bollard"])
+    @pytest.mark.parametrize("lateral", [-0.3, 0.0, 0.3])
+    def test_sides_are_named_by_their_image_column(self, shape, lateral):
+        scene = _scene(shape, lateral=lateral, size=(240, 320))
+        # Row by row, the left side is at the post's leftmost pixel, the right at its
+        # rightmost (the sides lean with the pitch).
+        for name, edge in (("left_side", np.min), ("right_side", np.max)):
+            rows, cols = np.nonzero(scene.parts[name])
+            assert len(rows) > 50, name
+            post = [edge(np.nonzero(scene.mask[row])[0]) for row in rows]
+            assert np.abs(cols - post).max() <= 1, name
+
+
+class TestRollingShutterAtTheCap:
+    @pytest.mark.parametrize("size", [(240, 320), (480, 640)])
+    @pytest.mark.parametrize("camera", [Camera(), Camera(roll=20, pitch=30)])
+    @pytest.mark.parametrize("skew", [street.MAX_SKEW, -street.MAX_SKEW])
+    def test_project_inverts_the_rays(self, size, camera, skew):
+        view = raycast.View(camera, size, sweep=skew / camera.focal(size[1]))
+        y, x = np.mgrid[0 : size[0] : 7, 0 : size[1] : 7].astype(float)
+        for depth in (0.5, 3.0, 40.0):
+            points = camera.centre + depth * view.rays(x, y)
+            xy = view.project(points.reshape(-1, 3))
+            error = np.hypot(xy[:, 0] - x.ravel(), xy[:, 1] - y.ravel())
+            assert error.max() < 0.5 and error.max() < 1e-5, error.max()
+
+    def test_points_off_the_frame_take_the_end_rows_cameras(self):
+        camera = Camera()
+        view = raycast.View(camera, (240, 320), sweep=street.MAX_SKEW / camera.focal(320))
+        points = camera.centre + 5.0 * camera.rays(
+            np.array([160.0]), np.array([-400.0]), (240, 320)
+        )
+        first_row = raycast.View(camera, (240, 320), sweep=0.0)
+        turned = raycast._turn(points - camera.centre, -view._angle(-0.5)) + camera.centre
+        np.testing.assert_allclose(view.project(points), first_row.project(turned), atol=1e-9)
+
+    @pytest.mark.parametrize("shape", sorted(OBSTACLES))
+    def test_parts_follow_the_skewed_geometry(self, shape):
+        # Each part pixel is within the tolerance of its polylines' image, sampled every
+        # half millimetre (View.project is the rays' exact inverse: the test above), and
+        # each contour pixel on that image is in a part.
+        size, camera = (240, 320), Camera()
+        scene = make_street(
+            shape, size=size, antialias=1, shadows=False, rolling_shutter=street.MAX_SKEW
+        )
+        view = raycast.View(camera, size, sweep=street.MAX_SKEW / camera.focal(size[1]))
+        layout = OBSTACLES[shape].build(scene.params, camera)
+        every_part = sum(scene.parts.values()).astype(bool)
+        rows, cols = np.nonzero(scene.contour)
+        for name, part in scene.parts.items():
+            assert part.any() and not (part & ~scene.contour).any(), name
+            samples = []
+            for polyline in layout.parts[name]:
+                for a, b in zip(polyline[:-1], polyline[1:], strict=True):
+                    piece = view.clip_segment(a, b)
+                    count = int(np.clip(np.linalg.norm(piece[1] - piece[0]) * 2000, 10, 3e5))
+                    t = np.linspace(0, 1, count)[:, None]
+                    samples.append(view.project(piece[0] + t * (piece[1] - piece[0])))
+            image = np.concatenate(samples)
+            image = image[np.isfinite(image).all(axis=1)]
+            gap, _ = cKDTree(image).query(np.stack([cols, rows], axis=1))
+            on_part = part[rows, cols]
+            assert gap[on_part].max() <= street.PART_TOLERANCE + 0.05, (name, gap[on_part].max())
+            assert every_part[rows, cols][gap <= 0.45].all(), name
+
+    def test_a_vertical_edge_leans_by_the_skew(self):
+        # Turning right while rows are read: lower rows see the pole farther left, by about
+        # the skew times the share of the rows between them.
+        size, skew = (240, 320), street.MAX_SKEW
+        still = make_street("pole", size=size, antialias=1, shadows=False)
+        skewed = make_street("pole", size=size, antialias=1, shadows=False, rolling_shutter=skew)
+        for name in ("left_side", "right_side"):
+            lean = []
+            for scene in (still, skewed):
+                rows, cols = np.nonzero(scene.parts[name])
+                top, bottom = rows.min() + 5, rows.max() - 5
+                lean.append(cols[rows == top].mean() - cols[rows == bottom].mean())
+            expected = skew * (bottom - top) / (size[0] - 1)
+            assert lean[1] - lean[0] == pytest.approx(expected, rel=0.25), (name, lean)

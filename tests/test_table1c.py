@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import hashlib
 import json
 
 import pandas as pd
@@ -75,8 +76,10 @@ def _write(folder, paper: dict, conditions: list[dict], setups=None) -> dict:
         },
         "csm": None,
     }
+    table = pd.DataFrame(rows).to_csv(index=False).encode()
+    (folder / "fit_paper_conditions.csv").write_bytes(table)
+    fit["conditions_csv"] = {"rows": len(rows), "sha256": hashlib.sha256(table).hexdigest()}
     (folder / "fit_paper.json").write_text(json.dumps(fit))
-    pd.DataFrame(rows).to_csv(folder / "fit_paper_conditions.csv", index=False)
     return fit
 
 
@@ -276,3 +279,101 @@ def test_unreadable_or_older_fit_files_say_so(tmp_path, content, problem):
     text = " ".join(b.text for b in table1c(_Ctx(tmp_path)) if isinstance(b, Paragraph))
     assert f"{FIT_JSON} in this results directory cannot be read: {problem}" in text
     assert "csm-bench fit-paper --out DIR" in text
+
+
+def _two_conditions(folder) -> dict:
+    paper = _paper()
+    return _write(folder, paper, [{c: 0.5 for c in CELLS}, {c: 0.6 for c in CELLS}])
+
+
+def _refusal(folder) -> str:
+    blocks = table1c(_Ctx(folder))
+    assert blocks[0] == Heading(TITLE) and len(blocks) == 2  # one paragraph, no table
+    return blocks[1].text
+
+
+def _rewrite(folder, text: str, *, record: bool) -> None:
+    """The conditions CSV replaced by ``text``; with ``record``, fit_paper.json records
+    its row count and hash as if fit-paper had written it."""
+    path = folder / "fit_paper_conditions.csv"
+    path.write_text(text)
+    if record:
+        fit = json.loads((folder / FIT_JSON).read_text())
+        rows = len(text.splitlines()) - 1
+        digest = hashlib.sha256(path.read_bytes()).hexdigest()
+        fit["conditions_csv"] = {"rows": rows, "sha256": digest}
+        (folder / FIT_JSON).write_text(json.dumps(fit))
+
+
+def _csv(folder) -> str:
+    return (folder / "fit_paper_conditions.csv").read_text()
+
+
+def test_the_conditions_table_is_the_one_the_fit_recorded(tmp_path):
+    _two_conditions(tmp_path)
+    assert any(isinstance(b, Table) for b in table1c(_Ctx(tmp_path)))
+    head, first, second = _csv(tmp_path).splitlines()
+    # Cut to one of its two rows: the recorded row count says so.
+    _rewrite(tmp_path, f"{head}\n{first}\n", record=False)
+    text = _refusal(tmp_path)
+    assert text.startswith("fit_paper_conditions.csv in this results directory cannot be read")
+    assert "1 rows, but fit_paper.json records 2 (conditions_csv.rows)" in text
+    assert "csm-bench fit-paper --out DIR" in text
+    # The same number of rows, one value edited: the hash says so.
+    _rewrite(tmp_path, f"{head}\n{first}\n{second.replace('0.6', '0.7', 1)}\n", record=False)
+    assert "(conditions_csv.sha256): the table was edited" in _refusal(tmp_path)
+
+
+@pytest.mark.parametrize(
+    ("edit", "problem"),
+    [
+        (lambda head, rows: "", "not a CSV table (No columns to parse from file)"),
+        (lambda head, rows: head + "\n", "no rows"),
+        (
+            lambda head, rows: "\n".join(
+                [",".join(c for c in head.split(",") if c != "circle_canny_recall")]
+                + [",".join(v for i, v in enumerate(r.split(",")) if i != 16) for r in rows]
+            ),
+            "no column 'circle_canny_recall'",
+        ),
+        (
+            lambda head, rows: "\n".join([head, rows[0].replace(",0.5,", ",abc,", 1), *rows[1:]]),
+            "column 'rectangle_sobel_precision' should hold finite numbers. Got: 'abc' (row 1)",
+        ),
+        (
+            lambda head, rows: "\n".join([head, rows[0], rows[1].replace(",0.6,", ",nan,", 1)]),
+            "column 'rectangle_sobel_precision' should hold finite numbers. Got: nan (row 2)",
+        ),
+    ],
+    ids=["empty", "header-only", "missing-column", "text-cell", "nan-cell"],
+)
+def test_a_broken_conditions_table_is_refused_by_name(tmp_path, edit, problem):
+    # Recorded as if fit-paper had written it: the table's own checks still refuse it.
+    _two_conditions(tmp_path)
+    head, *rows = _csv(tmp_path).splitlines()
+    assert head.split(",")[16] == "circle_canny_recall"
+    _rewrite(tmp_path, edit(head, rows), record=True)
+    assert f"fit_paper_conditions.csv in this results directory cannot be read: {problem}" in (
+        _refusal(tmp_path)
+    )
+
+
+def test_a_missing_conditions_table_or_record_is_refused(tmp_path):
+    _two_conditions(tmp_path)
+    (tmp_path / "fit_paper_conditions.csv").unlink()
+    assert "fit_paper_conditions.csv in this results directory cannot be read: it is missing" in (
+        _refusal(tmp_path)
+    )
+    _two_conditions(tmp_path)
+    fit = json.loads((tmp_path / FIT_JSON).read_text())
+    del fit["conditions_csv"]["sha256"]
+    (tmp_path / FIT_JSON).write_text(json.dumps(fit))
+    assert f"{FIT_JSON} in this results directory cannot be read: no conditions_csv.sha256" in (
+        _refusal(tmp_path)
+    )
+    fit["conditions_csv"] = {"rows": "2", "sha256": "0"}
+    (tmp_path / FIT_JSON).write_text(json.dumps(fit))
+    assert "conditions_csv.rows should be an integer. Got: '2'" in _refusal(tmp_path)
+    fit["tolerance"] = "0.01"
+    (tmp_path / FIT_JSON).write_text(json.dumps(fit))
+    assert "tolerance should be a number. Got: '0.01'" in _refusal(tmp_path)

@@ -10,7 +10,7 @@ import pytest
 import baselines
 import synthetic
 from baselines import Detector
-from baselines.registry import hammersley, spread_settings
+from baselines.registry import MAX_TUNE_BUDGET, hammersley, spread_settings
 from csm.optimize import DEFAULT_BOUNDS
 
 PAIR = [[2, 3, 120.0], [3, 2, 120.0]]
@@ -59,6 +59,19 @@ class TestTuneSpace:
             want = json.loads(json.dumps(setting))
             assert {key: got[key] for key in want} == want
         assert detector.tune_space(budget) == settings  # deterministic
+
+    def test_the_largest_budget_is_the_spaces_size(self, name, options):
+        detector = baselines.get(name, **options)
+        limit = detector.max_tune_budget()
+        assert 900 <= limit <= MAX_TUNE_BUDGET
+        settings = detector.tune_space(limit)
+        assert len({_key(s) for s in settings}) == limit
+        with pytest.raises(ValueError) as info:
+            detector.tune_space(limit + 1)
+        assert str(info.value) == (
+            f"Invalid budget. Should be at most {limit}, the distinct settings of the tuning "
+            f"space of method {name!r} with these parameters. Got: {limit + 1}"
+        )
 
     def test_sweep_equals_one_detector_per_setting(self, name, options, image):
         detector = baselines.get(name, **options)
@@ -111,6 +124,71 @@ def test_canny_tunes_both_thresholds():
     assert all(0.5 <= s["percent_not_edges"] < 1 for s in settings)
     fixed = baselines.get("canny", thresholds=(20.0, 60.0)).tune_space(10)
     assert all(0 <= s["thresholds"][0] <= s["thresholds"][1] for s in fixed)
+
+
+@pytest.mark.parametrize(
+    ("name", "options", "limit"),
+    [
+        # sigma on the 0.001 grid of [0.05, 1]: 951 values; one more when its own is off it.
+        ("canny", {"thresholds": "median"}, 951),
+        ("canny", {"thresholds": "median", "sigma": 0.3333}, 952),
+        # thresholds on the 0.001 grid of [0.05, 0.95]: 901 values.
+        ("hed", {}, 901),
+        ("csm", {}, MAX_TUNE_BUDGET),
+        ("sobel", {}, MAX_TUNE_BUDGET),
+    ],
+)
+def test_the_largest_budget_of_a_small_space(name, options, limit):
+    assert baselines.get(name, **options).max_tune_budget() == limit
+
+
+@pytest.mark.parametrize("budget", [MAX_TUNE_BUDGET + 1, 10**6, 10**12])
+def test_a_budget_beyond_the_maximum_is_refused_at_once(budget):
+    # Before any grid of that size is built (10**6 used not to return at all).
+    for name in ("csm", "sobel", "canny", "sm"):
+        with pytest.raises(
+            ValueError, match=rf"^Invalid budget\. Should be at most 1000, .* Got: {budget}$"
+        ):
+            baselines.get(name).tune_space(budget)
+    with pytest.raises(
+        ValueError, match=rf"^Invalid budget\. Should be at most 1000\. Got: {budget}$"
+    ):
+        spread_settings({"x": 0.5}, lambda n: [{"x": float(v)} for v in range(n)], budget)
+
+
+@pytest.mark.parametrize(
+    ("settings", "message"),
+    [
+        (
+            [{"thresh": 5}],
+            "Invalid setting. Should be a dict of parameters of method 'sobel' (threshold, "
+            "fraction, thinning); unknown: 'thresh'. Got: {'thresh': 5}",
+        ),
+        (
+            {"threshold": 5.0},
+            "Invalid settings. Should be a list of dicts of parameters. Got: {'threshold': 5.0}",
+        ),
+        (None, "Invalid settings. Should be a list of dicts of parameters. Got: None"),
+        (
+            [{"threshold": 5.0}, None],
+            "Invalid setting. Should be a dict of parameters of method 'sobel' (threshold, "
+            "fraction, thinning). Got: None",
+        ),
+        ([{"threshold": -1.0}], "Invalid threshold. Should be a number >= 0"),
+    ],
+)
+def test_bad_settings_are_a_value_error_naming_them(image, settings, message):
+    with pytest.raises(ValueError) as info:
+        baselines.get("sobel").detect_sweep(image, settings)
+    assert str(info.value).startswith(message)
+
+
+@pytest.mark.parametrize("name", ["csm", "sm", "canny", "hed"])
+def test_every_sweep_checks_its_settings(image, name):
+    detector = baselines.get(name)
+    for settings in ([{"thresh": 5}], {"threshold": 0.5}, None, [[("threshold", 0.5)]]):
+        with pytest.raises(ValueError, match=r"^Invalid settings?\. Should be a"):
+            detector.detect_sweep(image, settings)
 
 
 def test_own_setting_on_the_grid_still_gives_the_budget():

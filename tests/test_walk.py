@@ -5,7 +5,7 @@ import math
 import numpy as np
 import pytest
 
-from benchmarks.metrics.temporal import first_kept, flicker
+from benchmarks.metrics.temporal import first_kept, flicker, seen_before
 from synthetic.pinhole import Camera
 from synthetic.walk import Gait, distance_ahead, make_sequence, motion, walking_cameras
 
@@ -123,6 +123,55 @@ class TestFlicker:
         cur = np.zeros_like(prev)
         cur[0, 2:] = True
         assert flicker(prev, cur, flow) == 0.0
+
+    def test_sky_is_left_out_both_ways(self):
+        # Rows 0-1 show the sky in the previous frame (no known motion); the rest does not
+        # move. A detection on the sky in either frame has no knowable counterpart: it is
+        # neither vanished nor appeared.
+        rows, cols = np.mgrid[0:6, 0:8].astype(float)
+        flow = np.stack([cols, rows], -1)
+        flow[:2] = math.nan
+        prev = np.zeros((6, 8), bool)
+        prev[4, 1:7] = True
+        cur = prev.copy()
+        assert flicker(prev, cur, flow) == 0.0
+        prev_sky, cur_sky = prev.copy(), cur.copy()
+        prev_sky[0, 3] = True  # on the sky before
+        cur_sky[1, 5] = True  # on the sky now
+        assert flicker(prev_sky, cur, flow) == 0.0
+        assert flicker(prev, cur_sky, flow) == 0.0
+        assert flicker(prev_sky, cur_sky, flow) == 0.0
+        # Off the sky the same extra detections count: 2 unexplained of 14.
+        prev_ground, cur_ground = prev.copy(), cur.copy()
+        prev_ground[2, 3] = cur_ground[2, 6] = True
+        assert flicker(prev_ground, cur_ground, flow) == pytest.approx(2 / 14)
+
+    def test_what_leaves_or_enters_the_frame_is_left_out_both_ways(self):
+        # Everything moves 2 columns right: the previous frame's last 2 columns leave, the
+        # current frame's first 2 columns come into view.
+        rows, cols = np.mgrid[0:5, 0:8].astype(float)
+        right_two = np.stack([cols + 2, rows], -1)
+        prev = np.zeros((5, 8), bool)
+        prev[2, 2] = True
+        cur = np.zeros_like(prev)
+        cur[2, 4] = True  # where prev[2, 2] went
+        assert flicker(prev, cur, right_two) == 0.0
+        leaving, entering = prev.copy(), cur.copy()
+        leaving[1, 7] = True  # lands on column 9, out of the frame
+        entering[3, 1] = True  # column 1 was out of the previous frame
+        assert flicker(leaving, entering, right_two) == 0.0
+        np.testing.assert_array_equal(seen_before(right_two)[0], [False] * 2 + [True] * 6)
+
+    def test_seen_before_has_no_gaps_where_the_view_expands(self):
+        # A zoom by 1.5 about the centre: the landings of pixel centres are 1.5 px apart,
+        # but every pixel the previous frame covers is seen before.
+        rows, cols = np.mgrid[0:20, 0:20].astype(float)
+        zoom = np.stack([9.5 + 1.5 * (cols - 9.5), 9.5 + 1.5 * (rows - 9.5)], -1)
+        seen = seen_before(zoom)
+        assert seen.all()
+        zoom[:, :10] = math.nan  # the left half showed the sky
+        seen = seen_before(zoom)
+        assert seen[:, 11:].all() and not seen[:, :9].any()
 
     def test_tolerance(self):
         prev = np.zeros((5, 5), bool)

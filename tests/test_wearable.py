@@ -20,11 +20,20 @@ from benchmarks.metrics import METRICS
 from benchmarks.metrics.parts import obstacle_scores, part_orientation
 from benchmarks.profiles import load_profile
 from benchmarks.regression import baseline_from_table, compare, load_baseline, save_baseline
-from benchmarks.runner import PART_COLUMNS, read_results, read_side_table, run_profile
+from benchmarks.runner import read_results, run_profile, write_results
+from benchmarks.sequences import part_table
 from benchmarks.timing import write_timing
 from reports.build import build_report
 from reports.claims import CLAIMS, evaluate_claims, wearable_hv
-from reports.wearable import part_recall_summary, real_time_methods
+from reports.wearable import (
+    _distance_blocks,
+    _overall_table,
+    _recall_table,
+    first_step_distances,
+    part_recall_summary,
+    real_time_methods,
+    wearable_rows,
+)
 
 SIZE = (48, 64)
 OBSTACLE_COLUMNS = [
@@ -83,7 +92,7 @@ def oracle(monkeypatch):
         return scene, image
 
     monkeypatch.setattr(runner, "render_case", render)
-    monkeypatch.setattr(runner, "_detector", lambda method, params, **_: detector)
+    monkeypatch.setattr(runner, "detector_for", lambda method, params, **_: detector)
     monkeypatch.setattr(runner, "_WARMED", set())
     monkeypatch.setattr(runner, "_SCENES", {})
     return detector
@@ -138,15 +147,10 @@ class TestRunner:
         assert others["first_nosing_found"].isna().all()
         pole = street[street["shape"] == "pole"]
         assert (pole["part_recall_vertical"] == 1.0).all()
-        # parts.csv: one row per part of each street case, every visible one found.
-        parts = read_side_table(result.out, "parts")
-        assert list(parts.columns) == [*runner.CASE_COLUMNS, *PART_COLUMNS]
-        visible = parts[parts["pixels"] > 0]
-        assert visible["found"].all() and (visible["matched_fraction"] == 1.0).all()
-        n_parts = {"stairs_up": 5, "curb": 2, "pole": 3}
-        assert parts.groupby("shape").size().to_dict() == {k: 3 * v for k, v in n_parts.items()}
+        # No parts.csv: the obstacle columns are the per-map part scores.
+        assert not (result.out / "parts.csv").exists()
         meta = result.metadata
-        assert meta["parts"]["found_fraction"] == 0.5 and "parts_sha256" in meta
+        assert meta["parts"]["found_fraction"] == 0.5 and "parts_sha256" not in meta
         assert meta["metrics"]["ground_false_rate"]["higher_is_better"] is False
         spec = meta["degradations"]["rolling_shutter"]
         assert spec["range"] == [0, SCENE_DEGRADATIONS["rolling_shutter"].maximum]
@@ -164,18 +168,6 @@ class TestRunner:
         changed = again.copy()
         changed.loc[changed["group"] == "flat", "part_recall"] = 0.5
         assert set(compare(changed, base)["change"]) == {"changed"}
-
-    def test_a_damaged_parts_table_is_refused(self, tmp_path, oracle):
-        profile = load_profile(
-            _write(tmp_path, STREET.format(degradations="none = [0], defocus = [2]"))
-        )
-        out = run_profile(
-            profile, tmp_path / "out", executor=LocalExecutor(workers=1), progress=False
-        ).out
-        path = out / "parts.csv"
-        path.write_text(path.read_text().replace("True", "False", 1))
-        with pytest.raises(ValueError, match=r"Invalid parts.csv .*SHA-256"):
-            read_side_table(out, "parts")
 
     def test_rolling_shutter_moves_the_truth(self):
         clean = Case(group="g", shape="pole", seed=0, size=SIZE)
@@ -200,7 +192,10 @@ class TestProfileLevels:
                 r"rolling_shutter\. Should be a number in \[0, 200\] .*Got: 300",
             ),
             ("low_light = [30]", r"'scenes\[1\]\.degradations\.low_light'.*<= 24.*Got: 30"),
-            ("defocus = [-1]", r"'scenes\[1\]\.degradations\.defocus' should hold numbers >= 0"),
+            (
+                "defocus = [-1]",
+                r"'scenes\[1\]\.degradations\.defocus' should hold finite numbers >= 0",
+            ),
             ("rolling = [1]", r"Unknown degradation 'rolling'. Did you mean 'rolling_shutter'"),
         ],
     )
@@ -321,7 +316,20 @@ class TestReportSection:
         clean = table[(table["level"] == 0) & (table["label"] == "csm")]
         row = summary[(summary["degradation"] == "none") & (summary["label"] == "csm")]
         assert row["part_recall"].iloc[0] == pytest.approx(clean["part_recall"].mean())
-        assert "Reaching 30 fps: csm; below: canny (20 fps)." in section
+        # The Scenes section states the street scenes' camera, surfaces and distances.
+        scenes = md.split("## Scenes", 1)[1].split("\n## ", 1)[0]
+        assert "gray levels fixed ()" not in scenes
+        assert (
+            "pitched 15\u00b0 down" in scenes and "a focal length of 55 px at 64 px wide" in scenes
+        )
+        assert "asphalt 0.12" in scenes and "`stairs_up`: A flight of concrete steps" in scenes
+        default = synthetic.obstacles.OBSTACLES["stairs_up"].params["distance"][0]
+        assert f"distance {default!r} (distance from the camera to the obstacle's front" in scenes
+        assert "Reaching 30 fps: csm." in section
+        assert (
+            "the accuracy above is at the profile's 64x48 (width x height, as 640x480)" in section
+        )
+        assert "| canny | MATLAB-parity Canny: cv2.Sobel gradients" in section
         first_step = pd.read_csv(tmp_path / "tables" / "wearable_first_step.csv")
         assert set(first_step["part"]) == {"nosing_1"} and set(first_step["method"]) == {
             "csm",
@@ -353,11 +361,98 @@ class TestReportSection:
             {"method": "csm", "size": "640x480", "frame": "photo", "time_s": 0.04},
             {"method": "csm", "size": "256x256", "frame": "clean", "time_s": 0.001},
         ]
-        speed = real_time_methods(rows, {"csm": {"method": "csm"}, "hed": {"method": "hed"}})
-        assert speed.to_dict("records") == [
-            {"method": "csm", "frames": "clean, photo", "slowest_ms": 40.0, "fps": 25.0,
-             "real_time": False}  # the slowest frame decides
+        rows.append({"method": "cv2.Canny", "size": "640x480", "frame": "clean", "time_s": 0.001})
+        methods = {
+            "csm": {"method": "csm"},
+            "sobel": {"method": "sobel", "params": {"threshold": "matlab", "thinning": True}},
+            "sobel-nothinning": {"method": "sobel", "params": {"thinning": False}},
+        }
+        speed = real_time_methods(rows, methods)
+        # Every profile label is listed (a label shares its method's time), then OpenCV's.
+        assert speed["label"].tolist() == ["csm", "sobel", "sobel-nothinning", "cv2.Canny"]
+        csm = speed.iloc[0]
+        assert csm["frames"] == "clean, photo" and csm["slowest_ms"] == 40.0
+        assert csm["fps"] == 25.0 and not csm["real_time"]  # the slowest frame decides
+        assert "numpy thinning" in speed.iloc[1]["implementation"]
+        assert "no thinning" in speed.iloc[2]["implementation"]
+        assert np.isnan(speed.iloc[1]["fps"]) and not speed.iloc[1]["real_time"]  # not timed
+        assert speed.iloc[3]["fps"] == 1000.0 and "OpenCV" in speed.iloc[3]["implementation"]
+
+    def test_the_flood_rule_is_per_map(self):
+        # Two stairs maps per condition: in low light one floods the ground (0.3) and finds
+        # every part, the other does not (0.02) and finds half. The mean rate, 0.16, is
+        # under the rule's 0.2: only the rule per map counts the flooded map's parts as 0.
+        rows = [
+            _row("csm", "none", 0.0, seed=s, shape="stairs_up", part_recall=0.5,
+                 part_recall_horizontal=0.5, first_nosing_found=1.0, ground_false_rate=0.02)
+            for s in (0, 1)
+        ] + [
+            _row("csm", "low_light", 4.0, seed=s, shape="stairs_up", part_recall=r,
+                 part_recall_horizontal=r, first_nosing_found=1.0, ground_false_rate=g)
+            for s, r, g in ((0, 1.0, 0.3), (1, 0.5, 0.02))
         ]  # fmt: skip
+        summary = part_recall_summary(pd.DataFrame(rows)).set_index("degradation")
+        dark = summary.loc["low_light"]
+        assert dark["part_recall"] == 0.75 and dark["ground_false_rate"] == pytest.approx(0.16)
+        assert dark["part_recall_unflooded"] == 0.25
+        assert dark["part_recall_horizontal_unflooded"] == 0.25
+        assert dark["first_nosing_found_unflooded"] == 0.5 and dark["flooded"] == 0.5
+        assert summary.loc["none", "part_recall_unflooded"] == 0.5
+        # The tables show the per-map numbers, the raw ones beside where maps flooded.
+        ctx = _Tables(pd.DataFrame(rows))
+        recall = ctx.display(_recall_table(ctx, part_recall_summary(ctx.table)))
+        assert recall["csm"].tolist() == ["0.500", "0.250\u2020 (raw 0.750, 50% flooded)"]
+        assert recall["best"].tolist() == ["csm", "csm"]
+        overall = ctx.display(_overall_table(ctx, wearable_rows(ctx.table)))
+        assert overall["horizontal parts"].tolist() == ["0.375"]  # (0.5 + 0.25) / 2
+        assert overall["first nosing found"].tolist() == ["0.750"]
+        assert overall["part recall, raw (flooded maps count)"].tolist() == ["0.625"]
+
+    def test_first_step_under_the_flood_rule(self, tmp_path):
+        # A walk whose frames 0-1 flood: raw, the nosing is found on frame 0; under the
+        # rule on frame 2. Found on frame 0 is marked "at least the start".
+        keys = {"obstacle": "stairs_up", "seed": 0, "degradation": "none", "level": 0.0}
+        distances = [10.0, 9.8, 9.6, 9.4]
+        frames = pd.DataFrame(
+            [
+                {"method": m, **keys, "frame": k, "time_s": k / 8, "distance_m": d,
+                 "ground_false_rate": 0.5 if (m == "csm" and k < 2) else 0.01,
+                 "flicker": np.nan if k == 0 else 0.1, "tol_f1": 0.5}
+                for m in ("csm", "canny") for k, d in enumerate(distances)
+            ]
+        )  # fmt: skip
+        parts = part_table(
+            [
+                {"method": "csm", **keys, "part": "nosing_1", "critical": True,
+                 "found_frame": 0, "kept_frame": 0, "found_distance_m": 10.0,
+                 "kept_distance_m": 10.0, "found_frame_unflooded": 2, "kept_frame_unflooded": 2,
+                 "found_distance_m_unflooded": 9.6, "kept_distance_m_unflooded": 9.6},
+                {"method": "canny", **keys, "part": "nosing_1", "critical": True,
+                 "found_frame": 0, "kept_frame": 1, "found_distance_m": 10.0,
+                 "kept_distance_m": 9.8, "found_frame_unflooded": 0, "kept_frame_unflooded": 1,
+                 "found_distance_m_unflooded": 10.0, "kept_distance_m_unflooded": 9.8},
+            ]
+        )  # fmt: skip
+        table = first_step_distances(parts, frames).set_index("method")
+        assert table.loc["csm", "found_distance_m"] == 9.6
+        assert table.loc["csm", "raw_found_distance_m"] == 10.0
+        assert table.loc["csm", "flooded_frames"] == 2 and table.loc["canny", "flooded_frames"] == 0
+        assert table.loc["csm", "start_m"] == 10.0
+        # Through the report: the walk's tables as a run writes them.
+        out = tmp_path / "out"
+        out.mkdir()
+        write_results(out, pd.DataFrame(), pd.DataFrame(), {},
+                      sequences={"sequences": frames, "sequence_parts": parts})  # fmt: skip
+        ctx = _Tables(pd.DataFrame(), results_dir=out, labels=["csm", "canny"])
+        blocks = _distance_blocks(ctx)
+        shown = ctx.display(blocks[1]).set_index("method")
+        assert shown.loc["csm", "found at"] == "9.60 m"
+        assert shown.loc["csm", "flooded frames"] == "2 of 4"
+        assert shown.loc["csm", "raw found / kept"] == "10.00 m / 10.00 m"
+        assert shown.loc["canny", "found at"] == "\u2265 10.00 m (first frame)"
+        assert shown.loc["canny", "kept from"] == "9.80 m"
+        assert shown.loc["canny", "raw found / kept"] == ""
+        assert "8 fps" in blocks[0].text
 
     def test_summary_keeps_one_clean_case(self):
         rows = []
@@ -368,6 +463,21 @@ class TestReportSection:
             ["none", 0.0, 1],
             ["defocus", 2.0, 1],
         ]
+
+
+class _Tables:
+    """The report context the section's tables need: ``add_table`` keeps each display."""
+
+    def __init__(self, table, *, results_dir=None, labels=("csm",)):
+        self.table, self.results_dir, self.labels = table, results_dir, list(labels)
+        self.metadata, self.profile, self.tables = {}, {}, {}
+
+    def add_table(self, name, data, display, caption):
+        self.tables[name] = display
+        return name
+
+    def display(self, name):
+        return self.tables[name]
 
 
 # ---------------------------------------------------------------- the claims row
@@ -409,6 +519,7 @@ class TestClaim:
     def test_cited_and_listed(self):
         claim = {c.key: c for c in CLAIMS}["wearable_hv"]
         assert claim.views == ("default", "tuned") and claim.kind == "claim"
+        assert "sobel: the thinned one" in claim.test  # which label stands for a method
         assert 264 in [line for line, _ in claim.cited]
 
     def test_csm_ahead_on_both_orientations(self):
@@ -416,6 +527,11 @@ class TestClaim:
         assert check.passed is True
         assert "horizontal parts: CSM 0.900, best other canny 0.700" in check.numbers
         assert "mean over 2 conditions" in check.numbers
+        # Only the default protocol ran on these scenes: the numbers say so.
+        assert "part recall at default parameters, the only protocol run here" in check.numbers
+        tuned = _claim_table(0.9, 0.8, 0.7, 0.6)
+        both = pd.concat([tuned, tuned.assign(protocol="tuned")])
+        assert "at default parameters" not in wearable_hv(both, view="default").numbers
 
     def test_a_flooded_map_finds_nothing(self):
         # In low light CSM marks 90% of the ground: its parts there count as not found.

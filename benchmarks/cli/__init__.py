@@ -17,7 +17,7 @@ import signal
 import sys
 import threading
 
-__all__ = ["CliError", "interrupted_status", "main"]
+__all__ = ["CliError", "console", "interrupted_status", "main"]
 
 #: Subcommand modules, in the order ``--help`` lists them.
 COMMANDS = [
@@ -92,10 +92,12 @@ def _sigterm_as_interrupt():
         yield  # signal handlers belong to the main thread
         return
     previous = signal.signal(signal.SIGTERM, _terminate_as_interrupt)
+    previous_sigint = signal.getsignal(signal.SIGINT)  # a command may replace it
     try:
         yield
     finally:
         signal.signal(signal.SIGTERM, previous)
+        signal.signal(signal.SIGINT, previous_sigint)
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -112,5 +114,21 @@ def main(argv: list[str] | None = None) -> int:
             return 2
 
 
+def console() -> None:
+    """The ``csm-bench`` program: :func:`main`, then exit with its status.
+
+    After an interrupted command a further Ctrl-C is ignored: the command has stopped
+    its workers and said so, and a KeyboardInterrupt raised while the interpreter shuts
+    down could only print a traceback or kill the process by the signal.
+    """
+    try:
+        status = main()
+    except SystemExit as exc:  # a command's own exit (an interrupted run's status)
+        status = exc.code
+    if status == interrupted_status():
+        signal.signal(signal.SIGINT, signal.SIG_IGN)
+    sys.exit(status)
+
+
 if __name__ == "__main__":  # pragma: no cover
-    sys.exit(main())
+    console()

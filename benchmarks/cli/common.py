@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import contextlib
+import signal
 from pathlib import Path
 
 
@@ -98,7 +99,6 @@ def run_profile_from_args(args, profile, *, force: bool = False):
 
     check_out_dir(args.out)
     executor = executor_from_args(args)
-    said = False
     try:
         return run_profile(
             profile, args.out, executor=executor, force=force, progress=not args.no_progress
@@ -109,17 +109,12 @@ def run_profile_from_args(args, profile, *, force: bool = False):
             f"cached in {args.out / 'cache'}; run the same command again to resume.",
             file=sys.stderr,
         )
-        said = True
+        # From here a further Ctrl-C ends the running tasks at once instead of raising,
+        # so it can neither break the shutdown below nor escape as the process exits.
+        signal.signal(signal.SIGINT, lambda signum, frame: executor.kill())
         raise SystemExit(interrupted_status()) from None
     finally:
-        try:
-            executor.close()
-        except KeyboardInterrupt:
-            if not said:
-                raise
-            # A second Ctrl-C while the running tasks end: close() killed the workers,
-            # and the run has said already that it was interrupted.
-            raise SystemExit(interrupted_status()) from None
+        executor.close()
 
 
 def add_method_args(parser) -> None:

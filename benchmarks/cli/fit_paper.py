@@ -9,7 +9,13 @@ Writes, atomically, into ``--out``:
 * ``fit_paper.json`` -- the best condition, its values cell by cell against the paper's,
   K of 12 and the strict count, the ranking rule, the grid, and, under the best
   condition, the CSM setting that reproduces most of the paper's CSM values (ties: the
-  smallest sum of absolute errors).
+  smallest sum of absolute errors), ``conditions_csv`` (the CSV's row count and SHA-256,
+  by which the report knows it is the table of this fit, whole) and ``provenance``
+  (commit, code version, packages, machine, date: :func:`benchmarks.provenance.collect`).
+
+``--grid`` is a shipped grid's name (whatever the working directory holds), or a file:
+an argument with a path separator or ending in ``.toml``, or a name no grid is shipped
+under; the first line printed says which grid was read.
 
 The summary prints both counts; the last line stays
 ``best: <conditions> reproduced=K/12 within 0.01``.
@@ -33,7 +39,7 @@ FIT_JSON = "fit_paper.json"
 
 def add_parser(subparsers) -> None:
     p = subparsers.add_parser("fit-paper", help=HELP, description=HELP)
-    p.add_argument("--out", required=True, type=Path, help="output directory")
+    p.add_argument("--out", required=True, help="output directory")
     p.add_argument(
         "--grid",
         default="paper",
@@ -63,20 +69,37 @@ def paper_target() -> dict:
 
 
 def run(args) -> int:
+    import hashlib
+
     from bench_common.atomic import atomic_write_csv, atomic_write_json
 
+    from .. import provenance
     from ..executor import LocalExecutor
     from ..fit_paper import fit_paper, load_grid
+    from . import CliError
 
+    if not str(args.out).strip():
+        raise CliError(f"Invalid --out. Should be a directory path. Got: {args.out!r}")
     grid = load_grid(args.grid)
-    out = check_out_dir(args.out)
+    out = check_out_dir(Path(args.out))
     target = paper_target()
+    print(f"grid: {grid.source}")
     start = time.perf_counter()
     with LocalExecutor(workers=args.workers) as executor, locked_out(out):
         fit = fit_paper(grid, target, executor=executor, progress=not args.no_progress)
         fit["elapsed_s"] = time.perf_counter() - start
         fit["workers"] = executor.workers
-        atomic_write_csv(out / CONDITIONS_CSV, fit.pop("rows"))
+        rows = fit.pop("rows")
+        written = atomic_write_csv(out / CONDITIONS_CSV, rows)
+        # By which the report knows the table is the one this fit wrote, whole.
+        fit["conditions_csv"] = {
+            "file": CONDITIONS_CSV,
+            "rows": len(rows),
+            "sha256": hashlib.sha256(written.read_bytes()).hexdigest(),
+        }
+        fit["provenance"] = provenance.collect(
+            executor=type(executor).__name__, workers=executor.workers
+        )
         atomic_write_json(out / FIT_JSON, fit)
     best = fit["best"]
     print(f"{len(grid.conditions())} conditions in {fit['elapsed_s']:.1f} s -> {out}")

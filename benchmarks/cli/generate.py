@@ -30,6 +30,13 @@ DEFAULT_SIZE = "256x256"
 DEFAULT_SEQUENCE_SIZE = "240x320"
 
 
+def _distances() -> str:
+    """Each obstacle's default distance, from the registry."""
+    from synthetic.obstacles import OBSTACLES
+
+    return ", ".join(f"{k} {v.params['distance'][0]:g} m" for k, v in OBSTACLES.items())
+
+
 def add_parser(subparsers) -> argparse.ArgumentParser:
     parser = subparsers.add_parser(
         "generate",
@@ -64,8 +71,16 @@ def add_parser(subparsers) -> argparse.ArgumentParser:
         "--frames",
         default=None,
         metavar="N",
-        help="frames of the --sequence, at least 1 (the walk must end at least 0.5 m before "
-        "the obstacle, which stands 7 m ahead for the stairs)",
+        help="frames of the --sequence, at least 1 (the walk, 1.4 m/s, must end at least "
+        "0.5 m before the obstacle, which stands --distance ahead)",
+    )
+    parser.add_argument(
+        "--distance",
+        default=None,
+        metavar="M",
+        help="metres from the first frame's camera to the obstacle's front (default: the "
+        f"obstacle's own: {_distances()}); the wearable profile's walks give theirs in "
+        "params.distance",
     )
     parser.add_argument(
         "--fps", default="30", metavar="F", help="frames per second of the --sequence (default: 30)"
@@ -86,9 +101,10 @@ def add_parser(subparsers) -> argparse.ArgumentParser:
     )
     parser.add_argument(
         "--antialias",
-        default="1",
+        default=None,
         metavar="K",
-        help="supersampling per axis for the image only (default: 1, none)",
+        help="supersampling per axis for the image only (default: 1 for the flat shapes; "
+        "for obstacles and a --sequence the renderer's default, as in the profiles)",
     )
     parser.add_argument(
         "--degrade",
@@ -181,6 +197,7 @@ def _number(text: str, option: str, low: float, high: float) -> float:
 
 def _run_sequence(args) -> int:
     """``--sequence``: render the walk, degrade it and write it (benchmarks.sequence_files)."""
+    from benchmarks.cases import degradation_seed
     from benchmarks.imageio import display_name
     from benchmarks.sequence_files import MANIFEST, VIDEO, write_sequence
     from benchmarks.sequences import degrade_sequence
@@ -197,14 +214,24 @@ def _run_sequence(args) -> int:
     frames = _integer(args.frames, "--frames", minimum=1)
     fps = _number(args.fps, "--fps", 1.0, 1000.0)
     seed = _integer(args.seed, "--seed", minimum=0)
-    antialias = _integer(args.antialias, "--antialias", minimum=1)
+    scene = {}
+    if args.antialias is not None:
+        scene["antialias"] = _integer(args.antialias, "--antialias", minimum=1)
+    if args.distance is not None:
+        low, high = OBSTACLES[args.sequence].params["distance"][1:3]
+        scene["distance"] = _number(args.distance, "--distance", low, high)
     size = _size(args.size or DEFAULT_SEQUENCE_SIZE)
     steps = _steps(args.degrade)
+    # The noise of the profiles' walks (benchmarks.sequence_runner): one degradation on a
+    # walk of seed S reproduces that walk's frames.
+    noise_seed = degradation_seed(seed, "+".join(kind for kind, _ in steps), stream=2)
     # Fail on a walk into the obstacle (the walk made at the smallest size), a bad size or
     # a bad level (one plain frame at that size) before anything is written.
-    make_sequence(args.sequence, frames=frames, fps=fps, size=(8, 8), antialias=antialias)
-    probe = make_sequence(args.sequence, frames=1, size=size, antialias=1, shadows=False)
-    degrade_sequence(probe, steps, seed=seed)
+    make_sequence(args.sequence, frames=frames, fps=fps, **{**scene, "size": (8, 8)})
+    probe = make_sequence(
+        args.sequence, frames=1, size=size, shadows=False, **{**scene, "antialias": 1}
+    )
+    degrade_sequence(probe, steps, seed=noise_seed)
     out = check_out_dir(args.out)
     _check_room(
         out,
@@ -215,10 +242,8 @@ def _run_sequence(args) -> int:
         option="--frames",
     )
     print(f"Rendering {frames} frames of {args.sequence} at {size[0]}x{size[1]}", file=sys.stderr)
-    walk = make_sequence(
-        args.sequence, frames=frames, fps=fps, size=size, seed=seed, antialias=antialias
-    )
-    walk = degrade_sequence(walk, steps, seed=seed)
+    walk = make_sequence(args.sequence, frames=frames, fps=fps, size=size, seed=seed, **scene)
+    walk = degrade_sequence(walk, steps, seed=noise_seed)
     with tqdm(total=frames, desc="write", unit="frame", file=sys.stderr) as bar:
         write_sequence(walk, out, fps=fps, seed=seed, progress=bar.update)
     print(
@@ -236,6 +261,8 @@ def run(args) -> int:
         return _run_sequence(args)
     if args.frames is not None:
         raise CliError(f"Invalid --frames. Should come with --sequence. Got: {args.frames!r}")
+    if args.distance is not None:
+        raise CliError(f"Invalid --distance. Should come with --sequence. Got: {args.distance!r}")
     shapes_text = DEFAULT_SHAPES if args.shapes is None else args.shapes
     shapes = [s.strip() for s in shapes_text.split(",") if s.strip()]
     if not shapes:
@@ -247,7 +274,10 @@ def run(args) -> int:
         raise CliError(f"Invalid --shapes. Should not repeat a shape. Got: {shapes_text!r}")
     count = _integer("1" if args.count is None else args.count, "--count", minimum=1)
     seed = _integer(args.seed, "--seed", minimum=0)
-    antialias = _integer(args.antialias, "--antialias", minimum=1)
+    # None: each shape's own default (1 for the flat shapes, the renderer's for obstacles).
+    antialias = (
+        None if args.antialias is None else _integer(args.antialias, "--antialias", minimum=1)
+    )
     size = _size(args.size or DEFAULT_SIZE)
     steps = _steps(args.degrade)
     # Fail on a bad size, level or shape parameter before anything is written.

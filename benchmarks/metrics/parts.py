@@ -211,7 +211,8 @@ def obstacle_scores(
         ``part_recall`` (:func:`part_scores`), ``part_recall_horizontal`` and
         ``part_recall_vertical`` (the same over the visible parts of that
         :func:`part_orientation`; NaN when there is none), ``first_nosing_found`` (1.0 or
-        0.0 for a scene with a :data:`FIRST_NOSING` part, NaN otherwise) and
+        0.0 for a scene whose :data:`FIRST_NOSING` part has a pixel in the frame, NaN
+        otherwise: a nosing out of view is neither found nor missed) and
         ``ground_false_rate`` (:func:`false_contour_rate` on ``ground``); every one NaN
         without parts (``ground_false_rate`` without ground): not applicable, not zero.
 
@@ -244,8 +245,9 @@ def obstacle_scores(
         out["part_recall"] = float(scores["part_recall"])
         out["part_recall_horizontal"] = _recall(by_orientation["horizontal"])
         out["part_recall_vertical"] = _recall(by_orientation["vertical"])
-        if FIRST_NOSING in parts:
-            out["first_nosing_found"] = float(scores["parts"][FIRST_NOSING]["found"])
+        first = scores["parts"].get(FIRST_NOSING)
+        if first is not None and first["pixels"]:
+            out["first_nosing_found"] = float(first["found"])
         if ground is not None:
             out["ground_false_rate"] = false_contour_rate(pred, gt, ground, max_dist=max_dist)
     return out

@@ -6,7 +6,7 @@ detection of the previous frame is expected where its world point projects in th
 current one. **Flicker** counts what the motion does not explain: previous detections
 whose expected position has no detection within ``max_dist`` (they vanished) and current
 detections with no expected previous detection within ``max_dist`` (they appeared), over
-the detections of both frames.
+the detections of both frames whose counterpart in the other frame can be known.
 """
 
 from __future__ import annotations
@@ -20,11 +20,50 @@ from bench_common.checks import check_number
 
 from ._checks import check_pair
 
-__all__ = ["first_kept", "flicker"]
+__all__ = ["first_kept", "flicker", "seen_before"]
+
+
+def seen_before(motion) -> np.ndarray:
+    """The pixels of the current frame whose point the previous frame showed, known.
+
+    A current pixel is seen before when a point of the previous frame with a known motion
+    lands in it (rounded to the nearest pixel centre). The motion is sampled every half
+    pixel, bilinearly between pixel centres (NaN next to an unknown pixel), so a view that
+    expands by less than 2 times between frames leaves no gaps.
+
+    Parameters
+    ----------
+    motion : ndarray of float, shape (H, W, 2)
+        As for :func:`flicker`.
+
+    Returns
+    -------
+    ndarray of bool, shape (H, W)
+    """
+    h, w = motion.shape[:2]
+    samples = [
+        motion,
+        (motion[:, :-1] + motion[:, 1:]) / 2,
+        (motion[:-1] + motion[1:]) / 2,
+        (motion[:-1, :-1] + motion[:-1, 1:] + motion[1:, :-1] + motion[1:, 1:]) / 4,
+    ]
+    landed = np.concatenate([sample.reshape(-1, 2) for sample in samples])
+    landed = np.rint(landed[np.isfinite(landed).all(axis=1)])
+    inside = (landed[:, 0] >= 0) & (landed[:, 0] < w) & (landed[:, 1] >= 0) & (landed[:, 1] < h)
+    cols, rows = landed[inside].astype(np.intp).T
+    out = np.zeros((h, w), bool)
+    out[rows, cols] = True
+    return out
 
 
 def flicker(previous, current, motion, *, max_dist=1.0) -> float:
     """Share of the detections of two consecutive frames that the motion does not explain.
+
+    Only detections whose counterpart in the other frame can be known are counted, the
+    same rule both ways: a previous detection whose point is unknown (the sky) or leaves
+    the frame, and a current detection whose point the previous frame did not show with a
+    known motion (the sky, or what comes into view; :func:`seen_before`), are left out.
+    Each counted detection is matched against every detection of the other frame.
 
     Parameters
     ----------
@@ -32,15 +71,15 @@ def flicker(previous, current, motion, *, max_dist=1.0) -> float:
         Contour maps of two consecutive frames.
     motion : array_like of float, shape (H, W, 2)
         Where each pixel of the previous frame is in the current one, as ``(x, y)`` =
-        (column, row); NaN where it is unknown (the sky), and those detections are left out.
+        (column, row); NaN where it is unknown (the sky).
     max_dist : float, optional
         Tolerance in pixels (inclusive).
 
     Returns
     -------
     float
-        ``(vanished + appeared) / (previous detections + current detections)`` in [0, 1];
-        0.0 when neither frame has a detection.
+        ``(vanished + appeared) / (counted previous + counted current detections)`` in
+        [0, 1]; 0.0 when none is counted.
 
     Examples
     --------
@@ -59,18 +98,25 @@ def flicker(previous, current, motion, *, max_dist=1.0) -> float:
             f"Invalid motion. Should have shape {(*previous.shape, 2)}. Got: {motion.shape}"
         )
     max_dist = check_number(max_dist, name="max_dist", positive=True)
+    h, w = previous.shape
     expected = motion[previous]
     expected = expected[np.isfinite(expected).all(axis=1)]
-    found = np.argwhere(current)[:, ::-1].astype(np.float64)  # (x, y)
-    total = len(expected) + len(found)
+    landing = np.rint(expected)
+    stays = (landing[:, 0] >= 0) & (landing[:, 0] < w) & (landing[:, 1] >= 0) & (landing[:, 1] < h)
+    found = np.argwhere(current & seen_before(motion))[:, ::-1].astype(np.float64)  # (x, y)
+    every_found = np.argwhere(current)[:, ::-1].astype(np.float64)
+    counted = expected[stays]
+    total = len(counted) + len(found)
     if total == 0:
         return 0.0
-    vanished = len(expected) if len(found) == 0 else _unmatched(expected, found, max_dist)
-    appeared = len(found) if len(expected) == 0 else _unmatched(found, expected, max_dist)
+    vanished = _unmatched(counted, every_found, max_dist)
+    appeared = _unmatched(found, expected, max_dist)
     return float((vanished + appeared) / total)
 
 
 def _unmatched(points: np.ndarray, others: np.ndarray, max_dist: float) -> int:
+    if len(points) == 0 or len(others) == 0:
+        return len(points)
     distance, _ = cKDTree(others).query(points, k=1, distance_upper_bound=max_dist + 1e-9)
     return int(np.count_nonzero(~np.isfinite(distance)))
 
