@@ -267,7 +267,7 @@ def _one_sided_text(name: str, entry: dict) -> list:
     if entry.get("contour", {}).get("name") != "inner4" or not shapes:
         return []
     caps = " and ".join(
-        f"{ONE_SIDED_RECALL[s]:.2f} on the {s} (F1 at most {ONE_SIDED_F1[s]:.2f})" for s in shapes
+        f"{ONE_SIDED_RECALL[s]:.2f} on the {s} (F1 about {ONE_SIDED_F1[s]:.2f})" for s in shapes
     )
     return [
         Paragraph(
@@ -275,10 +275,10 @@ def _one_sided_text(name: str, entry: dict) -> list:
             "`inner4` both sides of every internal boundary are truth pixels, while "
             "against the ground only the object side is. A thin detector that marks each "
             "step on one side only is therefore capped: with one-to-one matching its 1-px "
-            "recall is at most that of the truth's one-sided version (each internal boundary on one side, `synthetic.one_sided_contour`), "
-            f"{caps}, at full precision. Measured from the generator at 256 x 256, seeds "
-            "0-2 (not from this run's scenes); a detector marking both sides, or a thicker "
-            "line, is not capped."
+            "recall is about that of the truth's one-sided version (each internal boundary "
+            f"on one side, `synthetic.one_sided_contour`): {caps}, at full precision, "
+            "measured on seeds 0-2 at 256 x 256 (other seeds and sizes differ by a few "
+            "thousandths). A detector marking both sides, or a thicker line, is not capped."
         )
     ]
 
@@ -470,6 +470,41 @@ def _space_text(ctx: _Context) -> str:
     )
 
 
+#: A tuned setting below the defaults by more than this (tolerance F1) is named.
+BELOW_DEFAULTS = 0.01
+
+
+def _tuned_below_defaults(ctx: _Context) -> str:
+    """The clean shapes where a method's tuned setting scores below its defaults on the
+    evaluation seeds: the tuning seeds can prefer a setting by less than the spread
+    between seeds, and the table should not hide it."""
+    keys = ["shape", "label"]
+    if "tol_f1" not in ctx.table.columns:
+        return ""
+    means = {
+        protocol: T.clean_rows(ctx.table, protocol=protocol, groups=["shapes"])
+        .groupby(keys)["tol_f1"]
+        .mean()
+        for protocol in ("default", "tuned")
+    }
+    both = pd.concat(means, axis=1).dropna()
+    below = both[both["tuned"] < both["default"] - BELOW_DEFAULTS]
+    if below.empty:
+        return ""
+    listed = "; ".join(
+        f"{_label_of(ctx, label)} on the {shape}: {r['tuned']:.3f} tuned against "
+        f"{r['default']:.3f} at its defaults"
+        for (shape, label), r in below.iterrows()
+    )
+    return (
+        f" Tuned is below the defaults by more than {BELOW_DEFAULTS:g} in {len(below)} of "
+        f"{len(both)} (shape, method) pairs: {listed}. The rule keeps the best mean on the "
+        "tuning seeds, which need not be the best on the evaluation seeds; the tuning "
+        "table of the Provenance section gives the chosen setting's tuning F1 beside the "
+        "defaults' (own)."
+    )
+
+
 def _table1_fair(ctx: _Context) -> list:
     blocks = [Heading("Table 1 (b): a fair protocol")]
     frame = T.table1_fair(ctx.table, ctx.paper, ctx.labels)
@@ -514,7 +549,8 @@ def _table1_fair(ctx: _Context) -> list:
             "the difference from them mixes the 1-px tolerance, the tuning and the scenes, "
             "and isolates none of them. Against Table 1 (a) (pixel-exact, default "
             "parameters, the same scene generator, its first evaluation seed) the change is "
-            "the tolerance and the tuning together."
+            "the tolerance, the tuning and the mean over every evaluation seed together."
+            + _tuned_below_defaults(ctx)
         ),
         ctx.add_table(
             "table1_fair_protocol",

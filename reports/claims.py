@@ -583,9 +583,11 @@ def ga_converges(optimizers, *, view: str = "optimizers") -> Check:
     last = len(best) - 1  # generations after the initial population (generation 0)
     settled = next(g for g, b in enumerate(best) if b >= best[-1] - GA_CONVERGED_WITHIN)
     low, high = GA_GENERATIONS
+    gains = [g for g in range(1, len(best)) if best[g] > best[g - 1]]
     numbers = (
         f"best fitness within {GA_CONVERGED_WITHIN:g} of its final {best[-1]:.4f} from "
-        f"generation {settled} of {last}"
+        f"generation {settled} of {last}; last gain at generation "
+        f"{gains[-1] if gains else 0}"
     )
     if last - settled < GA_PLATEAU:  # still improving near the end
         if last < high:

@@ -244,9 +244,24 @@ def _set_ups(rows: list[dict], conditions: pd.DataFrame) -> str:
         if parts
         else " No one condition key tells them apart: the combination does."
     )
+    # The condition that fits the most rows as well as each fits on its own.
+    counts: dict[int, int] = {}
+    for r in rows:
+        for index in r["matching"]:
+            counts[index] = counts.get(index, 0) + 1
+    most = ""
+    if counts:
+        index = min(counts, key=lambda i: (-counts[i], i))
+        others = [r for r in rows if index not in r["matching"]]
+        label = _label(conditions.set_index("index").loc[index].to_dict())
+        most = (
+            f" The condition `{label}` fits {counts[index]} of the {len(rows)} rows as well "
+            f"as each fits on its own; {_names(others)} "
+            f"need{'s' if len(others) == 1 else ''} another."
+        )
     return (
         "No condition fits every row as well as the row fits on its own: the paper's rows "
-        f"look like different set-ups.{split}"
+        f"look like different set-ups.{most}{split}"
     )
 
 
@@ -500,7 +515,8 @@ def table1c(ctx) -> list:
         Paragraph(
             "The paper does not say how its ground truth was drawn, how large its images "
             "were, or whether they were noisy. `csm-bench fit-paper` scored Sobel and Canny "
-            "at MATLAB's defaults, pixel-exact, on the three shapes (the mean over scene "
+            "at MATLAB's default thresholds (Sobel with and without thinning, a key of the "
+            "grid), pixel-exact, on the three shapes (the mean over scene "
             f"seeds {_values(grid.get('seeds', []))}) under every condition of the grid "
             f"{grid.get('source', '')}: ground-truth definitions "
             f"{_values(grid.get('contours', []))}; image sides {_values(grid.get('sizes', []))}; "

@@ -342,6 +342,7 @@ class TestGeneticAlgorithm:
         best = [min(0.5, 0.1 + 0.01 * g) for g in range(61)]  # reaches 0.5 at generation 40
         check = C.ga_converges({"records": _ga_records(best)})
         assert check.passed is True and "generation 40 of 60" in check.numbers
+        assert check.numbers.endswith("last gain at generation 40")
 
     def test_converges_too_fast(self):
         best = [min(0.5, 0.4 + 0.01 * g) for g in range(61)]  # at 0.5 from generation 10

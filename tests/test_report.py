@@ -837,3 +837,31 @@ class TestCrossJaccard:
         half[8:16] = 0
         row = self._run(tmp_path, {"csm": square, "sobel": half, "canny": square, "hed": other})
         assert "canny-csm 1" in row and "| not reproduced |" in row
+
+
+class TestTunedBelowDefaults:
+    def _ctx(self, tuned_f1):
+        from types import SimpleNamespace
+
+        rows = []
+        for protocol, f1 in (("default", 0.84), ("tuned", tuned_f1)):
+            for seed in (0, 1):
+                rows.append(
+                    {"protocol": protocol, "group": "shapes", "shape": "rectangle",
+                     "sweep": "none", "sweep_value": 0.0, "degradation": "none",
+                     "level": 0.0, "seed": seed, "method": "canny", "label": "canny",
+                     "tol_f1": f1}
+                )  # fmt: skip
+        return SimpleNamespace(table=pd.DataFrame(rows), metadata={})
+
+    def test_a_tuned_setting_below_the_defaults_is_named(self):
+        from reports.build import _tuned_below_defaults
+
+        text = _tuned_below_defaults(self._ctx(0.74))
+        assert "in 1 of 1 (shape, method) pairs" in text
+        assert "canny on the rectangle: 0.740 tuned against 0.840 at its defaults" in text
+
+    def test_none_below_says_nothing(self):
+        from reports.build import _tuned_below_defaults
+
+        assert _tuned_below_defaults(self._ctx(0.835)) == ""  # within 0.01

@@ -59,7 +59,7 @@ def test_inner4_cap_is_stated_for_multi_region_groups_only():
     entry = {"contour": {"name": "inner4"}, "shapes": {"door": {}, "staircase": {}}}
     (paragraph,) = build._one_sided_text("navigation", entry)
     cap = ONE_SIDED_RECALL["staircase"]
-    assert f"{cap:.2f} on the staircase (F1 at most {2 * cap / (1 + cap):.2f})" in paragraph.text
+    assert f"{cap:.2f} on the staircase (F1 about {2 * cap / (1 + cap):.2f})" in paragraph.text
     assert "both sides of every internal boundary are truth pixels" in paragraph.text
     assert (
         build._one_sided_text("shapes", {"contour": {"name": "inner4"}, "shapes": {"circle": {}}})
