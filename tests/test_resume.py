@@ -465,25 +465,74 @@ class TestInterruptCount:
         assert info.value.total == TOTAL_TASKS - 3 * 4 * 3
 
 
-def test_the_program_ignores_ctrl_c_once_a_command_was_interrupted(monkeypatch):
-    # The interrupted run has stopped its workers and said so: a Ctrl-C while the
-    # interpreter shuts down must not print a traceback or kill it by the signal.
-    import benchmarks.cli as cli
+class TestInterruptRule:
+    """The program's Ctrl-C rule: the first raises, later ones only run the registered
+    actions, and the program leaves Ctrl-C ignored once interrupted."""
 
-    def interrupted():
-        raise SystemExit(cli.interrupted_status())
+    def test_only_the_first_ctrl_c_raises(self):
+        import benchmarks.cli as cli
 
-    previous = signal.getsignal(signal.SIGINT)
-    monkeypatch.setattr(cli, "main", interrupted)
-    try:
-        with pytest.raises(SystemExit) as info:
-            cli.console()
-        assert info.value.code == 130
-        assert signal.getsignal(signal.SIGINT) is signal.SIG_IGN
-        monkeypatch.setattr(cli, "main", lambda: 0)
-        signal.signal(signal.SIGINT, previous)
-        with pytest.raises(SystemExit) as info:
-            cli.console()
-        assert info.value.code == 0 and signal.getsignal(signal.SIGINT) is previous
-    finally:
-        signal.signal(signal.SIGINT, previous)
+        calls = []
+        previous = signal.getsignal(signal.SIGINT)
+        with cli._interrupt_handling(final=False):
+            with pytest.raises(KeyboardInterrupt):
+                signal.raise_signal(signal.SIGINT)
+            signal.raise_signal(signal.SIGINT)  # ignored: nothing registered
+            with cli.on_repeated_interrupt(lambda: calls.append("kill")):
+                signal.raise_signal(signal.SIGINT)
+                signal.raise_signal(signal.SIGINT)
+            signal.raise_signal(signal.SIGINT)  # the action is no longer registered
+            assert cli.interrupted_status() == 130
+        assert calls == ["kill", "kill"]
+        assert signal.getsignal(signal.SIGINT) is previous
+
+    def test_sigterm_takes_the_same_path_with_its_own_status(self):
+        import benchmarks.cli as cli
+
+        with cli._interrupt_handling(final=False):
+            with pytest.raises(KeyboardInterrupt):
+                signal.raise_signal(signal.SIGTERM)
+            signal.raise_signal(signal.SIGINT)  # a later Ctrl-C does not raise either
+            assert cli.interrupted_status() == 143
+
+    def test_the_program_leaves_ctrl_c_ignored_once_interrupted(self):
+        # An interrupted run has stopped its workers and said so: no moment may remain,
+        # up to the interpreter's exit, in which a further Ctrl-C raises.
+        import benchmarks.cli as cli
+
+        previous = signal.getsignal(signal.SIGINT), signal.getsignal(signal.SIGTERM)
+        try:
+            with cli._interrupt_handling(final=True):
+                with pytest.raises(KeyboardInterrupt):
+                    signal.raise_signal(signal.SIGINT)
+            assert signal.getsignal(signal.SIGINT) is signal.SIG_IGN
+            assert signal.getsignal(signal.SIGTERM) is signal.SIG_IGN
+        finally:
+            signal.signal(signal.SIGINT, previous[0])
+            signal.signal(signal.SIGTERM, previous[1])
+        with cli._interrupt_handling(final=True):
+            pass  # not interrupted: the handlers come back
+        assert (signal.getsignal(signal.SIGINT), signal.getsignal(signal.SIGTERM)) == previous
+
+    def test_an_interrupted_command_exits_130_through_console(self, monkeypatch, capsys):
+        import argparse
+
+        import benchmarks.cli as cli
+
+        def interrupted(args):
+            raise KeyboardInterrupt
+
+        parser = argparse.ArgumentParser()
+        parser.set_defaults(func=interrupted, command="x")
+        monkeypatch.setattr(cli, "build_parser", lambda: parser)
+        monkeypatch.setattr(sys, "argv", ["csm-bench"])
+        previous = signal.getsignal(signal.SIGINT), signal.getsignal(signal.SIGTERM)
+        try:
+            with pytest.raises(SystemExit) as info:
+                cli.console()
+            assert info.value.code == 130
+            assert signal.getsignal(signal.SIGINT) is signal.SIG_IGN
+        finally:
+            signal.signal(signal.SIGINT, previous[0])
+            signal.signal(signal.SIGTERM, previous[1])
+        assert capsys.readouterr().err == "csm-bench: interrupted.\n"

@@ -17,7 +17,7 @@ import signal
 import sys
 import threading
 
-__all__ = ["CliError", "console", "interrupted_status", "main"]
+__all__ = ["CliError", "console", "interrupted_status", "main", "on_repeated_interrupt"]
 
 #: Subcommand modules, in the order ``--help`` lists them.
 COMMANDS = [
@@ -63,10 +63,47 @@ def build_parser() -> argparse.ArgumentParser:
 #: The signal that interrupted this invocation (SIGINT unless SIGTERM came).
 _interrupted_by = signal.SIGINT
 
+#: Whether this invocation was interrupted already, and what a further Ctrl-C does.
+_interrupt = {"seen": False, "repeat": []}
+
 
 def interrupted_status() -> int:
     """The exit status of an interrupted command: 128 + the signal's number."""
     return 128 + int(_interrupted_by)
+
+
+def on_repeated_interrupt(action):
+    """Call ``action()`` (no arguments, from the signal handler) on every Ctrl-C after the
+    first, while the returned context is open.
+
+    A command that waits for work to end after the first Ctrl-C (running tasks) gives the
+    second one a meaning this way, for example ``executor.kill``.
+    """
+
+    @contextlib.contextmanager
+    def registered():
+        _interrupt["repeat"].append(action)
+        try:
+            yield
+        finally:
+            _interrupt["repeat"].remove(action)
+
+    return registered()
+
+
+def _sigint(signum, frame) -> None:
+    """Ctrl-C: the first raises KeyboardInterrupt; every later one only runs the actions of
+    :func:`on_repeated_interrupt`.
+
+    A second KeyboardInterrupt would break the clean-up the first started (waiting for
+    running tasks, removing temporary files, the one-line message), or escape as a
+    traceback while the interpreter shuts down.
+    """
+    if not _interrupt["seen"]:
+        _interrupt["seen"] = True
+        raise KeyboardInterrupt
+    for action in list(_interrupt["repeat"]):
+        action()
 
 
 def _terminate_as_interrupt(signum, frame) -> None:
@@ -76,37 +113,51 @@ def _terminate_as_interrupt(signum, frame) -> None:
     Ctrl-C (bench_common.atomic), that handler holds SIGTERM too until the file is whole.
     """
     global _interrupted_by
-    _interrupted_by = signal.SIGTERM
+    if not _interrupt["seen"]:
+        _interrupted_by = signal.SIGTERM
     handler = signal.getsignal(signal.SIGINT)
     if callable(handler):
         handler(signal.SIGINT, frame)
     else:  # SIGINT ignored (a background job of a script): interrupt anyway
-        raise KeyboardInterrupt
+        _sigint(signal.SIGINT, frame)
 
 
 @contextlib.contextmanager
-def _sigterm_as_interrupt():
+def _interrupt_handling(*, final: bool):
+    """Ctrl-C and SIGTERM by :func:`_sigint`'s rule while a command runs.
+
+    On leaving, the previous handlers come back, unless ``final`` (the program itself,
+    about to exit) and the command was interrupted: then Ctrl-C stays ignored, so that
+    no moment is left in which a further one could raise.
+    """
     global _interrupted_by
     _interrupted_by = signal.SIGINT
+    _interrupt["seen"] = False
     if threading.current_thread() is not threading.main_thread():
         yield  # signal handlers belong to the main thread
         return
     previous = signal.signal(signal.SIGTERM, _terminate_as_interrupt)
-    previous_sigint = signal.getsignal(signal.SIGINT)  # a command may replace it
+    previous_sigint = signal.signal(signal.SIGINT, _sigint)
     try:
         yield
     finally:
-        signal.signal(signal.SIGTERM, previous)
-        signal.signal(signal.SIGINT, previous_sigint)
+        if final and _interrupt["seen"]:
+            # _sigint no longer raises once seen, so switching it off leaves no gap.
+            signal.signal(signal.SIGINT, signal.SIG_IGN)
+            signal.signal(signal.SIGTERM, signal.SIG_IGN)
+        else:
+            signal.signal(signal.SIGTERM, previous)
+            signal.signal(signal.SIGINT, previous_sigint)
 
 
-def main(argv: list[str] | None = None) -> int:
+def main(argv: list[str] | None = None, *, _final: bool = False) -> int:
     parser = build_parser()
     args = parser.parse_args(argv)
-    with _sigterm_as_interrupt():
+    with _interrupt_handling(final=_final):
         try:
             return int(args.func(args) or 0)
         except KeyboardInterrupt:
+            _interrupt["seen"] = True  # also when raised by code, not by the signal
             print("csm-bench: interrupted.", file=sys.stderr)
             return interrupted_status()
         except (CliError, ValueError, OSError) as exc:
@@ -117,16 +168,13 @@ def main(argv: list[str] | None = None) -> int:
 def console() -> None:
     """The ``csm-bench`` program: :func:`main`, then exit with its status.
 
-    After an interrupted command a further Ctrl-C is ignored: the command has stopped
-    its workers and said so, and a KeyboardInterrupt raised while the interpreter shuts
-    down could only print a traceback or kill the process by the signal.
+    After an interrupted command every further Ctrl-C or SIGTERM is ignored: the command
+    has stopped its workers and said so.
     """
     try:
-        status = main()
+        status = main(_final=True)
     except SystemExit as exc:  # a command's own exit (an interrupted run's status)
         status = exc.code
-    if status == interrupted_status():
-        signal.signal(signal.SIGINT, signal.SIG_IGN)
     sys.exit(status)
 
 

@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import contextlib
-import signal
 from pathlib import Path
 
 
@@ -95,26 +94,26 @@ def run_profile_from_args(args, profile, *, force: bool = False):
     import sys
 
     from ..runner import RunInterrupted, run_profile
-    from . import interrupted_status
+    from . import interrupted_status, on_repeated_interrupt
 
     check_out_dir(args.out)
     executor = executor_from_args(args)
-    try:
-        return run_profile(
-            profile, args.out, executor=executor, force=force, progress=not args.no_progress
-        )
-    except RunInterrupted as exc:
-        print(
-            f"csm-bench {args.command}: interrupted: {exc.done}/{exc.total} tasks finished and "
-            f"cached in {args.out / 'cache'}; run the same command again to resume.",
-            file=sys.stderr,
-        )
-        # From here a further Ctrl-C ends the running tasks at once instead of raising,
-        # so it can neither break the shutdown below nor escape as the process exits.
-        signal.signal(signal.SIGINT, lambda signum, frame: executor.kill())
-        raise SystemExit(interrupted_status()) from None
-    finally:
-        executor.close()
+    # The first Ctrl-C waits for the running tasks; a further one, even while the pool
+    # shuts down, ends them at once.
+    with on_repeated_interrupt(executor.kill):
+        try:
+            return run_profile(
+                profile, args.out, executor=executor, force=force, progress=not args.no_progress
+            )
+        except RunInterrupted as exc:
+            print(
+                f"csm-bench {args.command}: interrupted: {exc.done}/{exc.total} tasks finished "
+                f"and cached in {args.out / 'cache'}; run the same command again to resume.",
+                file=sys.stderr,
+            )
+            raise SystemExit(interrupted_status()) from None
+        finally:
+            executor.close()
 
 
 def add_method_args(parser) -> None:
