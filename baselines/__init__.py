@@ -1,9 +1,13 @@
 """Contour detectors behind one interface: Sobel, Canny, ONNX edge models and CSM.
 
+:mod:`baselines.base` is the interface, :mod:`baselines.params` the declared parameters
+and :mod:`baselines.registry` the table of detectors by name; one module per detector.
+
 >>> import baselines
 >>> detector = baselines.get("sobel")
 """
 
+from .params import Param
 from .registry import (
     Detector,
     available,
@@ -16,6 +20,7 @@ from .registry import (
 
 __all__ = [
     "Detector",
+    "Param",
     "available",
     "describe",
     "detector_class",

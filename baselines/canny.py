@@ -3,15 +3,16 @@
 from __future__ import annotations
 
 import math
-import numbers
 
 import cv2
 import numpy as np
 
+from bench_common.checks import is_finite_real
 from csm.image import as_gray
 
+from .base import Detector, hammersley
 from .matlab import canny_local_maxima, canny_thresholds, hysteresis, smooth_gradient
-from .registry import Detector, hammersley, register
+from .params import Param
 
 __all__ = ["CannyDetector"]
 
@@ -36,23 +37,18 @@ _APPLIES_TO = {
 _MAX_SIGMA = 1000.0
 
 
-def _is_real(value) -> bool:
-    return isinstance(value, numbers.Real) and not isinstance(value, bool) and math.isfinite(value)
-
-
-def _check_thresholds(thresholds):
+def _check_thresholds(thresholds) -> tuple[float, float]:
+    """A ``(low, high)`` pair of thresholds (the names of :data:`_MODES` are the spec's)."""
     if isinstance(thresholds, str):
-        if thresholds not in _MODES:
-            raise ValueError(
-                f"Invalid thresholds. Should be 'matlab', 'median' or a (low, high) pair. "
-                f"Got: {thresholds!r}"
-            )
-        return thresholds
+        raise ValueError(
+            f"Invalid thresholds. Should be 'matlab', 'median' or a (low, high) pair. "
+            f"Got: {thresholds!r}"
+        )
     try:
         pair = tuple(thresholds)
     except TypeError:
         pair = None
-    if pair is None or len(pair) != 2 or not all(_is_real(t) for t in pair):
+    if pair is None or len(pair) != 2 or not all(is_finite_real(t) for t in pair):
         raise ValueError(
             f"Invalid thresholds. Should be 'matlab', 'median' or a (low, high) pair of "
             f"numbers. Got: {thresholds!r}"
@@ -65,19 +61,6 @@ def _check_thresholds(thresholds):
     return (low, high)
 
 
-def _check_option(name: str, value, *, low: float, high: float, open_low: bool, open_high: bool):
-    ok = _is_real(value)
-    if ok:
-        ok = (value > low if open_low else value >= low) and (
-            value < high if open_high else value <= high
-        )
-    if not ok:
-        interval = f"{'(' if open_low else '['}{low:g}, {high:g}{')' if open_high else ']'}"
-        raise ValueError(f"Invalid {name}. Should be in {interval}. Got: {value!r}")
-    return float(value)
-
-
-@register("canny", description="Canny edges: fixed, median-rule or MATLAB-default thresholds")
 class CannyDetector(Detector):
     """Canny edge detector with three threshold policies.
 
@@ -167,9 +150,37 @@ class CannyDetector(Detector):
     [7]
     """
 
+    name = "canny"
+    description = "Canny edges: fixed, median-rule or MATLAB-default thresholds"
     defaults_chosen = (
         "MATLAB edge(I, 'canny')'s documented defaults: sigma sqrt(2), 70 % of the pixels "
         "not edges, low threshold 0.4 x high; nothing tuned"
+    )
+    # Smoothing beyond _MAX_SIGMA px flattens any image, while its kernel (8 sigma taps)
+    # would take unbounded time and memory: such values are refused (_resolve).
+    PARAMS = (
+        Param("thresholds", "(low, high) pair", choices=_MODES, coerce=_check_thresholds),
+        Param("sigma", "number", minimum=0, maximum=1),
+        Param("blur_sigma", "number", minimum=0, maximum=math.inf, open_maximum=True),
+        Param(
+            "gaussian_sigma",
+            "number",
+            minimum=0,
+            maximum=math.inf,
+            open_minimum=True,
+            open_maximum=True,
+        ),
+        Param(
+            "percent_not_edges",
+            "number",
+            minimum=0,
+            maximum=1,
+            open_minimum=True,
+            open_maximum=True,
+        ),
+        Param(
+            "threshold_ratio", "number", minimum=0, maximum=1, open_minimum=True, open_maximum=True
+        ),
     )
 
     def __init__(
@@ -182,63 +193,57 @@ class CannyDetector(Detector):
         percent_not_edges=_DEFAULTS["percent_not_edges"],
         threshold_ratio=_DEFAULTS["threshold_ratio"],
     ):
-        thresholds = _check_thresholds(thresholds)
-        # Smoothing beyond _MAX_SIGMA px flattens any image, while its kernel (8 sigma
-        # taps) would take unbounded time and memory: such values are rejected.
-        options = {
-            "sigma": _check_option("sigma", sigma, low=0, high=1, open_low=False, open_high=False),
-            "blur_sigma": _check_option(
-                "blur_sigma", blur_sigma, low=0, high=math.inf, open_low=False, open_high=True
-            ),
-            "gaussian_sigma": _check_option(
-                "gaussian_sigma",
-                gaussian_sigma,
-                low=0,
-                high=math.inf,
-                open_low=True,
-                open_high=True,
-            ),
-            "percent_not_edges": _check_option(
-                "percent_not_edges", percent_not_edges, low=0, high=1, open_low=True, open_high=True
-            ),
-            "threshold_ratio": _check_option(
-                "threshold_ratio", threshold_ratio, low=0, high=1, open_low=True, open_high=True
-            ),
-        }
+        super().__init__(
+            **self._values(
+                {
+                    "thresholds": thresholds,
+                    "sigma": sigma,
+                    "blur_sigma": blur_sigma,
+                    "gaussian_sigma": gaussian_sigma,
+                    "percent_not_edges": percent_not_edges,
+                    "threshold_ratio": threshold_ratio,
+                }
+            )
+        )
+
+    @classmethod
+    def _resolve(cls, values):
         for name in ("blur_sigma", "gaussian_sigma"):
-            if options[name] > _MAX_SIGMA:
+            if values[name] > _MAX_SIGMA:
                 raise ValueError(
                     f"Invalid {name}. Should be at most {_MAX_SIGMA:g} pixels. "
-                    f"Got: {options[name]!r}"
+                    f"Got: {values[name]!r}"
                 )
+        thresholds = values["thresholds"]
         mode = thresholds if isinstance(thresholds, str) else "fixed"
-        for name, value in options.items():
-            if mode not in _APPLIES_TO[name] and value != _DEFAULTS[name]:
+        for name, value in values.items():
+            if name in _APPLIES_TO and mode not in _APPLIES_TO[name] and value != _DEFAULTS[name]:
                 raise ValueError(
                     f"Invalid {name}. It applies only to thresholds="
                     f"{' or '.join(_APPLIES_TO[name])}; thresholds is {thresholds!r}. "
                     f"Got: {value!r}"
                 )
-        super().__init__(thresholds=thresholds, **options)
+        return values
 
-    def _tune_grid(self):
-        """Settings of the two hysteresis thresholds, this detector's own first.
+    @classmethod
+    def _tune_grid(cls, params):
+        """Settings of the two hysteresis thresholds, the detector's own first.
 
-        Over the Hammersley set (:func:`baselines.registry.hammersley`) of two numbers:
+        Over the Hammersley set (:func:`baselines.base.hammersley`) of two numbers:
         ``high`` and ``low = ratio * high``, the ratio in [0.2, 0.8]. In MATLAB mode
         ``high`` is set, as MATLAB sets it, by ``percent_not_edges`` (the quantile of
         the magnitude; ``1 - percent_not_edges`` geometric in [0.003, 0.5]), the ratio
         is ``threshold_ratio`` and the smoothing stays; with a fixed pair ``high`` is
         geometric in [10, 400] gray levels. The median rule's ``sigma`` takes values
-        evenly spaced in [0.05, 1] (:func:`baselines.registry.spread_settings`).
+        evenly spaced in [0.05, 1] (:func:`baselines.base.spread_settings`).
         """
-        mode = self.params["thresholds"]
+        mode = params["thresholds"]
         if mode == "median":
 
             def grid(count):
                 return [{"sigma": float(v)} for v in np.round(np.linspace(0.05, 1.0, count), 3)]
 
-            return {"sigma": self.params["sigma"]}, grid
+            return {"sigma": params["sigma"]}, grid
 
         def pairs(count):
             points = hammersley(count)
@@ -256,9 +261,9 @@ class CannyDetector(Detector):
             ]
 
         if mode == "matlab":
-            own = {key: self.params[key] for key in ("percent_not_edges", "threshold_ratio")}
+            own = {key: params[key] for key in ("percent_not_edges", "threshold_ratio")}
         else:
-            own = {"thresholds": self.params["thresholds"]}
+            own = {"thresholds": params["thresholds"]}
         return own, pairs
 
     def _sweep(self, image, settings) -> list[np.ndarray]:

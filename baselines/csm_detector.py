@@ -16,12 +16,12 @@ from pathlib import Path
 import numpy as np
 
 import csm
-from bench_common.checks import check_number
 from bench_common.naming import unknown_name_error
+from csm.configs import check_block, check_threshold, float32_threshold
 from csm.optimize import DEFAULT_BOUNDS
-from csm.submatrix import check_block, check_threshold, float32_threshold
 
-from .registry import Detector, _canonical, hammersley, register
+from .base import Detector, _canonical, hammersley
+from .params import Param
 
 __all__ = [
     "DEFAULT_PRESET",
@@ -67,19 +67,34 @@ def _preset_text(preset) -> str:
 def load_preset(preset) -> dict:
     """A CSM preset: a shipped name or the path of a JSON file.
 
-    The JSON holds ``configs`` (a list of ``{"m", "n", "threshold"}``) and optionally
-    ``threshold_mode`` and ``seams``, as written by ``csm-bench optimize``.
+    The JSON is what ``csm-bench optimize`` writes, parsed by :func:`csm.load_configs`
+    (its ``configs``, ``threshold_mode`` and ``seams``); this finds the file.
+
+    Returns
+    -------
+    dict
+        ``{"configs": [csm.Config, ...], "threshold_mode": str, "seams": bool}``.
     """
+    text = _preset_text(preset)
     try:
-        data = json.loads(_preset_text(preset))
-        configs = [csm.Config.coerce(c) for c in data["configs"]]
-    except (json.JSONDecodeError, KeyError, TypeError) as exc:
+        return csm.load_configs(json.loads(text))
+    except ValueError as exc:  # json.JSONDecodeError included
         raise ValueError(f"Invalid preset {str(preset)!r}: {exc}") from None
-    return {
-        "configs": configs,
-        "threshold_mode": data.get("threshold_mode", "raw"),
-        "seams": bool(data.get("seams", False)),
-    }
+
+
+def _check_configs(configs) -> tuple[csm.Config, ...]:
+    """``configs`` as the :class:`csm.Config` values ``csm.combined_edges`` takes: the one
+    conversion of a profile's or a caller's configurations."""
+    if not isinstance(configs, (list, tuple)):
+        raise ValueError(
+            f"Invalid configs. Should be a list of (m, n, threshold). Got: {configs!r}"
+        )
+    if not configs:
+        raise ValueError(f"Invalid configs. Should hold at least one. Got: {configs!r}")
+    try:
+        return tuple(csm.Config.coerce(c) for c in configs)
+    except ValueError as exc:
+        raise ValueError(f"Invalid configs {configs!r}: {exc}") from None
 
 
 def preset_ground_truth(preset) -> str:
@@ -111,21 +126,20 @@ def preset_ground_truth(preset) -> str:
     return f"preset {preset}, fitness {fitness!r}{where}"
 
 
-@register("csm", description="Combined submatrix method (Poliarus & Poliakov 2026)")
 class CombinedSubmatrix(Detector):
     """The combined submatrix method: the union of several submatrix configurations.
 
     Parameters
     ----------
-    configs : list of (m, n, threshold) or csm.Config, optional
+    configs : list of (m, n, threshold), dict or csm.Config, optional
         The configurations; default those of ``preset``.
     preset : str, optional
         A shipped preset name or a JSON path (see :func:`load_preset`); used when
         ``configs`` is not given. Default :data:`DEFAULT_PRESET` (``"paper-ga"``).
     threshold_mode : {"raw", "rms"}, optional
-        Default: the preset's.
+        Default: the preset's ("raw" with ``configs``).
     seams : bool, optional
-        Default: the preset's.
+        Default: the preset's (False with ``configs``).
     threshold_scale : float, optional
         Factor applied to every configuration's threshold (default 1).
     backend : {"auto", "numba", "numpy"}, optional
@@ -134,16 +148,29 @@ class CombinedSubmatrix(Detector):
 
     Notes
     -----
-    :meth:`strength` is :func:`csm.combined_strength`, the largest ratio of a line's
-    distance to its configuration's threshold, so ``strength > 1`` is :meth:`detect`.
+    ``configs`` is converted once, to the :class:`csm.Config` values that
+    :func:`csm.combined_edges` takes; :attr:`params` records them as
+    ``{"m", "n", "threshold"}`` dicts (JSON). :meth:`strength` is
+    :func:`csm.combined_strength`, the largest ratio of a line's distance to its
+    configuration's threshold, so ``strength > 1`` is :meth:`detect`.
 
     The tuned protocol (:meth:`tune_space`) spends its budget on block sizes and
     thresholds together.
     """
 
+    name = "csm"
+    description = "Combined submatrix method (Poliarus & Poliakov 2026)"
     defaults_chosen = (
         "the paper's own procedure: its GA and fitness (0.7 cosine + 0.3 F1 against Canny) "
         "on 15 clean synthetic scenes that no profile evaluates (preset paper-ga)"
+    )
+    PARAMS = (
+        Param("configs", "configs", coerce=_check_configs),
+        Param("preset", "path", rule="a preset name or the path of a JSON file"),
+        Param("threshold_mode", "choice", choices=csm.THRESHOLD_MODES),
+        Param("seams", "bool"),
+        Param("threshold_scale", "number", minimum=0, open_minimum=True),
+        Param("backend", "choice", choices=csm.BACKENDS),
     )
 
     #: The tuning space's contrast range: a pair's threshold, in gray levels per pixel
@@ -160,66 +187,55 @@ class CombinedSubmatrix(Detector):
         threshold_scale=1.0,
         backend="auto",
     ):
-        if backend not in csm.BACKENDS:
-            raise ValueError(f"Invalid backend. Should be one of {csm.BACKENDS}. Got: {backend!r}")
-        self._backend = backend
+        values = self._values(
+            {
+                "configs": configs,
+                "preset": preset,
+                "threshold_mode": threshold_mode,
+                "seams": seams,
+                "threshold_scale": threshold_scale,
+                "backend": backend,
+            }
+        )
+        self._backend = values["backend"]
         # The preset the configurations come from (None: given as configs).
-        self._preset = preset if configs is None else None
-        base = load_preset(preset) if configs is None else {"configs": None}
-        if configs is not None and not isinstance(configs, (list, tuple)):
-            raise ValueError(
-                f"Invalid configs. Should be a list of (m, n, threshold). Got: {configs!r}"
-            )
-        if configs is None:
-            configs = base["configs"]
-        else:
-            try:
-                configs = [csm.Config.coerce(c) for c in configs]
-            except ValueError as exc:
-                raise ValueError(f"Invalid configs {configs!r}: {exc}") from None
-        if not configs:
-            raise ValueError(f"Invalid configs. Should hold at least one. Got: {configs!r}")
-        threshold_mode = (
-            base.get("threshold_mode", "raw") if threshold_mode is None else threshold_mode
-        )
-        if threshold_mode not in csm.THRESHOLD_MODES:
-            raise ValueError(
-                f"Invalid threshold_mode. Should be one of {csm.THRESHOLD_MODES}. Got: {threshold_mode!r}"
-            )
-        seams = base.get("seams", False) if seams is None else seams
-        if not isinstance(seams, bool):
-            raise ValueError(f"Invalid seams. Should be True or False. Got: {seams!r}")
-        threshold_scale = check_number(threshold_scale, name="threshold_scale", positive=True)
-        super().__init__(
-            configs=[c.to_dict() for c in configs],
-            threshold_mode=threshold_mode,
-            seams=seams,
-            threshold_scale=threshold_scale,
-        )
+        self._preset = values["preset"] if configs is None else None
+        super().__init__(**self._record(values))
         # Every threshold multiplied by threshold_scale: the tuned protocol's knob.
-        self._configs = [csm.Config(c.m, c.n, c.threshold * threshold_scale) for c in configs]
+        scale = values["threshold_scale"]
+        self._configs = [csm.Config(c.m, c.n, c.threshold * scale) for c in values["configs"]]
 
-    @staticmethod
-    def _preset_params(preset) -> dict:
-        """The parameters a preset gives: its configs, threshold_mode and seams."""
-        data = load_preset(preset)
+    @classmethod
+    def _resolve(cls, values):
+        # Without configs, the preset gives them, and the defaults of threshold_mode and seams.
+        if values["configs"] is None:
+            base = load_preset(values["preset"])
+        else:
+            base = {"configs": values["configs"], "threshold_mode": "raw", "seams": False}
         return {
-            "configs": [c.to_dict() for c in data["configs"]],
-            "threshold_mode": data["threshold_mode"],
-            "seams": data["seams"],
-            "threshold_scale": 1.0,
+            **values,
+            **{key: base[key] if values[key] is None else values[key] for key in base},
+        }
+
+    @classmethod
+    def _record(cls, values):
+        return {
+            "configs": [c.to_dict() for c in values["configs"]],
+            "threshold_mode": values["threshold_mode"],
+            "seams": values["seams"],
+            "threshold_scale": values["threshold_scale"],
         }
 
     @classmethod
     def default_params(cls) -> dict:
         # configs, threshold_mode and seams default to the preset's.
-        return cls._preset_params(DEFAULT_PRESET)
+        return cls.check_params({})
 
     def overrides(self) -> dict:
         # Another preset: named, and what is set otherwise than that preset's own.
         if self._preset is None or self._preset == DEFAULT_PRESET:
             return super().overrides()
-        own = self._preset_params(self._preset)
+        own = self.check_params({"preset": self._preset})
         return {"preset": str(self._preset)} | {
             key: _canonical(value)
             for key, value in self.params.items()
@@ -238,11 +254,12 @@ class CombinedSubmatrix(Detector):
             backend=self._backend,
         )
 
-    def _tune_grid(self):
-        """Block sizes and thresholds together: ``budget`` settings, this detector's first.
+    @classmethod
+    def _tune_grid(cls, params):
+        """Block sizes and thresholds together: ``budget`` settings, the detector's first.
 
         The other ``budget - 1`` are one joint low-discrepancy sample of ``(m, n,
-        threshold)``, the 3-D Hammersley set (:func:`baselines.registry.hammersley`):
+        threshold)``, the 3-D Hammersley set (:func:`baselines.base.hammersley`):
         each a symmetric pair ``m x n + n x m`` (one configuration when ``m == n``)
         sharing one threshold; ``m`` and ``n`` integers uniform over the GA's bounds
         (:data:`csm.optimize.DEFAULT_BOUNDS`, 2 to 32 for either mode); the threshold
@@ -250,10 +267,10 @@ class CombinedSubmatrix(Detector):
         ``sqrt(max(m, n))`` in raw mode. ``threshold_mode`` and ``seams`` stay this
         detector's. The same budget gives the same settings.
         """
-        own = {"configs": self.params["configs"], "threshold_scale": self.params["threshold_scale"]}
-        mode = self.params["threshold_mode"]
+        own = {"configs": params["configs"], "threshold_scale": params["threshold_scale"]}
+        mode = params["threshold_mode"]
         bounds = DEFAULT_BOUNDS[mode]
-        low, high = self.TUNE_CONTRAST
+        low, high = cls.TUNE_CONTRAST
 
         def side(u, key):
             lo, hi = bounds[key]
@@ -318,7 +335,6 @@ def _sm_default() -> dict:
     }
 
 
-@register("sm", description="Submatrix method: one block size and one threshold")
 class Submatrix(Detector):
     """The plain submatrix method (SM) with one ``block=(m, n)`` and one ``threshold``.
 
@@ -339,44 +355,61 @@ class Submatrix(Detector):
     ``strength > threshold`` is :meth:`detect`.
     """
 
+    name = "sm"
+    description = "Submatrix method: one block size and one threshold"
     defaults_chosen = (
         "the best one-configuration candidate of the same search as csm's preset "
         "(paper-ga): same images, GA, fitness and budget"
     )
+    PARAMS = (
+        Param("block", "block", coerce=check_block),
+        Param("threshold", "threshold", coerce=check_threshold),
+        Param("threshold_mode", "choice", choices=csm.THRESHOLD_MODES),
+        Param("seams", "bool"),
+    )
 
     def __init__(self, *, block=None, threshold=None, threshold_mode="raw", seams=None):
-        default = _sm_default()
-        block = check_block(default["block"] if block is None else block)
-        threshold = default["threshold"] if threshold is None else threshold
-        seams = default["seams"] if seams is None else seams
-        threshold = check_threshold(threshold)
-        if threshold_mode not in csm.THRESHOLD_MODES:
-            raise ValueError(
-                f"Invalid threshold_mode. Should be one of {csm.THRESHOLD_MODES}. Got: {threshold_mode!r}"
-            )
-        if not isinstance(seams, bool):
-            raise ValueError(f"Invalid seams. Should be True or False. Got: {seams!r}")
         super().__init__(
-            block=list(block), threshold=threshold, threshold_mode=threshold_mode, seams=seams
+            **self.check_params(
+                {
+                    "block": block,
+                    "threshold": threshold,
+                    "threshold_mode": threshold_mode,
+                    "seams": seams,
+                }
+            )
         )
 
     @classmethod
-    def default_params(cls) -> dict:
+    def _resolve(cls, values):
         # block, threshold and seams default to the preset search's best single one.
         default = _sm_default()
-        return {**default, "block": list(default["block"]), "threshold_mode": "raw"}
+        checks = {"block": check_block, "threshold": check_threshold, "seams": bool}
+        return {
+            **values,
+            **{key: check(default[key]) for key, check in checks.items() if values[key] is None},
+        }
+
+    @classmethod
+    def _record(cls, values):
+        return {**values, "block": list(values["block"])}
+
+    @classmethod
+    def default_params(cls) -> dict:
+        return cls.check_params({})
 
     def detect(self, image):
         return self.strength(image) > float32_threshold(self.params["threshold"])
 
-    def _tune_grid(self):
-        """This detector's threshold, then thresholds geometric in [4, 512] (its block
+    @classmethod
+    def _tune_grid(cls, params):
+        """The detector's threshold, then thresholds geometric in [4, 512] (its block
         and mode kept)."""
 
         def grid(count):
             return [{"threshold": float(t)} for t in np.round(np.geomspace(4.0, 512.0, count), 3)]
 
-        return {"threshold": self.params["threshold"]}, grid
+        return {"threshold": params["threshold"]}, grid
 
     def _sweep(self, image, settings):
         # One strength map serves every threshold; another block or mode is computed anew.

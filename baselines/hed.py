@@ -37,12 +37,11 @@ from pathlib import Path
 import numpy as np
 
 from bench_common.atomic import atomic_path, atomic_write_bytes
-from bench_common.checks import check_number
 from bench_common.cpu import isa_class
 
 from .model_cache import cache_dir, check_recorded_hash, read_record, sha256_file, write_record
-from .onnx_model import OnnxEdgeModel, SoftMapDetector, open_session, require
-from .registry import register
+from .onnx_model import MAX_THREADS, OnnxEdgeModel, SoftMapDetector, open_session, require
+from .params import Param
 
 __all__ = [
     "BLOCKS",
@@ -558,7 +557,6 @@ def hed_model_path(*, quantized: bool = False) -> Path:
     return path
 
 
-@register("hed", description="HED (Xie & Tu 2015), BSDS500 weights, onnxruntime, thinned")
 class HedDetector(SoftMapDetector):
     """HED (Xie & Tu 2015), BSDS500 weights, onnxruntime, thinned.
 
@@ -584,20 +582,24 @@ class HedDetector(SoftMapDetector):
         "found 0.5 best of 0.3/0.5/0.7)"
     )
 
+    name = "hed"
+    description = "HED (Xie & Tu 2015), BSDS500 weights, onnxruntime, thinned"
+    PARAMS = (
+        Param("threshold", "number", minimum=0, maximum=1),
+        Param("threads", "integer", minimum=1, maximum=MAX_THREADS),
+    )
     strength_range = (0.0, 1.0)
     _quantized = False
 
     def __init__(self, *, threshold: float = DEFAULT_THRESHOLD, threads: int = 1):
-        check_number(threshold, name="threshold")
-        if not 0.0 <= threshold <= 1.0:
-            raise ValueError(f"Invalid threshold. Should be in [0, 1]. Got: {threshold!r}")
-        super().__init__(threshold=float(threshold), threads=threads)
+        super().__init__(**self._values({"threshold": threshold, "threads": threads}))
         path = hed_model_path(quantized=self._quantized)
         self._sha256 = check_recorded_hash(path, fix=_rebuild_hint(self._quantized))
-        self.model = OnnxEdgeModel(path, channel_order="BGR", mean=HED_MEAN_BGR, threads=threads)
+        self.model = OnnxEdgeModel(
+            path, channel_order="BGR", mean=HED_MEAN_BGR, threads=self.params["threads"]
+        )
 
 
-@register("hed-int8", description="HED quantised to int8 (static, 7-bit weights), thinned")
 class HedInt8Detector(HedDetector):
     """HED quantised to int8 (static, 7-bit weights, onnxruntime), thinned.
 
@@ -610,4 +612,6 @@ class HedInt8Detector(HedDetector):
     checked against fp32 on first use. Same parameters as ``hed``.
     """
 
+    name = "hed-int8"
+    description = "HED quantised to int8 (static, 7-bit weights), thinned"
     _quantized = True

@@ -40,8 +40,9 @@ import numpy as np
 from bench_common.checks import check_int, check_number
 from csm.image import as_rgb
 
+from .base import Detector
 from .model_cache import sha256_file
-from .registry import Detector, register
+from .params import Param
 from .thinning import thin_edges, thin_edges_sweep
 
 __all__ = [
@@ -75,6 +76,10 @@ _TOML_KEYS = (
     "output",
     "activation",
 )
+
+#: More intra-op threads than this is a typo, not a machine: onnxruntime would try to
+#: start them all.
+MAX_THREADS = 256
 
 #: onnxruntime's graph optimisation levels by the names :func:`session_optimization` takes.
 #: Below "all" there is no NCHWc layout (whose block size MLAS picks by CPU), so float
@@ -450,13 +455,14 @@ class SoftMapDetector(Detector):
     def detect(self, image) -> np.ndarray:
         return thin_edges(self.strength(image), threshold=self.params["threshold"])
 
-    def _tune_grid(self):
-        """This detector's threshold, then thresholds evenly spaced in [0.05, 0.95]."""
+    @classmethod
+    def _tune_grid(cls, params):
+        """The detector's threshold, then thresholds evenly spaced in [0.05, 0.95]."""
 
         def grid(count):
             return [{"threshold": float(t)} for t in np.round(np.linspace(0.05, 0.95, count), 3)]
 
-        return {"threshold": self.params["threshold"]}, grid
+        return {"threshold": params["threshold"]}, grid
 
     def with_params(self, setting: dict) -> Detector:
         """A twin sharing this detector's model session, when only the threshold changes."""
@@ -483,7 +489,6 @@ class SoftMapDetector(Detector):
         return self._sha256 if level == "all" else f"{self._sha256};ort-optimization={level}"
 
 
-@register("onnx", description="Any ONNX edge model described by a TOML file, thinned")
 class OnnxDetector(SoftMapDetector):
     """Any ONNX edge model described by a TOML file, thinned.
 
@@ -497,25 +502,33 @@ class OnnxDetector(SoftMapDetector):
         onnxruntime intra-op threads.
     """
 
+    name = "onnx"
+    description = "Any ONNX edge model described by a TOML file, thinned"
     defaults_chosen = "the model's TOML file (its threshold) as given; nothing tuned"
+    PARAMS = (
+        Param("model", "path", rule="the path of a TOML description"),
+        Param("threshold", "number"),
+        Param("threads", "integer", minimum=1, maximum=MAX_THREADS),
+    )
 
     def __init__(self, *, model, threshold: float = 0.5, threads: int = 1):
-        check_number(threshold, name="threshold")
-        super().__init__(model=str(model), threshold=float(threshold), threads=threads)
-        self.model = OnnxEdgeModel.from_toml(model, threads=threads)
+        super().__init__(
+            **self._values({"model": model, "threshold": threshold, "threads": threads})
+        )
+        self.model = OnnxEdgeModel.from_toml(self.params["model"], threads=self.params["threads"])
         self._sha256 = sha256_file(self.model.path)
-        self._description_sha256 = sha256_file(model)
+        self._description_sha256 = sha256_file(self.params["model"])
         if self.model.activation == "sigmoid":
             self.strength_range = (0.0, 1.0)
+
+    @classmethod
+    def _resolve(cls, values):
+        read_description(values["model"])  # the description's keys (no model is loaded)
+        return values
 
     def fingerprint(self) -> str:
         # The description's preprocessing decides the maps as much as the weights do.
         return f"{super().fingerprint()};description={self._description_sha256}"
-
-
-#: More intra-op threads than this is a typo, not a machine: onnxruntime would try to
-#: start them all.
-MAX_THREADS = 256
 
 
 def _check_threads(threads) -> int:

@@ -1,23 +1,23 @@
-"""One interface and one registry for every contour detector, CSM included.
+"""The registry of detectors by name: the shipped ones in one table, and users' plugins.
 
-Runners never special-case a method: they ask the registry for a detector by name and
-call :meth:`Detector.detect` (a one-pixel-wide boolean contour map) or
-:meth:`Detector.strength` (a soft map, for threshold sweeps).
+The table :data:`BUILTIN` names the class of each detector shipped with csm-bench;
+its module is imported the first time the name is asked for, so that importing
+:mod:`baselines` loads no detector, and no detector module imports this one (they
+import :mod:`baselines.base`). :func:`register` adds a plugin's class under a new name.
 """
 
 from __future__ import annotations
 
-import inspect
-import json
-from abc import ABC, abstractmethod
+import importlib
+import types
 from collections.abc import Callable
 
-import numpy as np
-
-from bench_common.checks import check_int
 from bench_common.naming import unknown_name_error
 
+from .base import MAX_TUNE_BUDGET, Detector, hammersley, spread_settings
+
 __all__ = [
+    "BUILTIN",
     "MAX_TUNE_BUDGET",
     "Detector",
     "available",
@@ -29,311 +29,45 @@ __all__ = [
     "spread_settings",
 ]
 
+#: Every detector shipped with csm-bench: name -> ``"module:Class"`` (read-only).
+BUILTIN = types.MappingProxyType(
+    {
+        "canny": "baselines.canny:CannyDetector",
+        "csm": "baselines.csm_detector:CombinedSubmatrix",
+        "hed": "baselines.hed:HedDetector",
+        "hed-int8": "baselines.hed:HedInt8Detector",
+        "onnx": "baselines.onnx_model:OnnxDetector",
+        "sm": "baselines.csm_detector:Submatrix",
+        "sobel": "baselines.sobel:SobelDetector",
+    }
+)
+
+# The classes by name: the shipped ones once imported, and the registered plugins.
 _REGISTRY: dict[str, type[Detector]] = {}
 
-#: The most parameter settings a tuning space gives (a profile's ``tune_budget`` too):
-#: each is scored on every tuning case.
-MAX_TUNE_BUDGET = 1000
+
+def _builtin(name: str) -> type[Detector]:
+    module, _, attribute = BUILTIN[name].partition(":")
+    cls = getattr(importlib.import_module(module), attribute)
+    if cls.name != name:  # the table and the class's own name disagree: a packaging bug
+        raise TypeError(f"{BUILTIN[name]} is named {cls.name!r}, not {name!r}")
+    return _REGISTRY.setdefault(name, cls)
 
 
-class Detector(ABC):
-    """Base class of every detector.
-
-    Subclasses take their options as keyword arguments in ``__init__``, validate them
-    there (``ValueError`` naming the parameter and the value), and store them in
-    ``self.params`` so that a run can record exactly what produced a result.
-
-    The tuned protocol asks a detector for :meth:`tune_space` (``budget`` parameter
-    settings, the detector's own first) and scores them with :meth:`detect_sweep`; a
-    detector that does not override :meth:`_tune_grid` has nothing to tune.
-
-    Attributes
-    ----------
-    name : str
-        The registry name, set by :func:`register`.
-    description : str
-        One line for ``csm-bench methods``.
-    strength_range : tuple of float or None
-        The range of :meth:`strength` values when it is fixed (e.g. (0, 1) for
-        probabilities), else None.
-    deterministic_across_cpus : bool
-        True when the maps are the same bits on every x86-64 CPU (integer or float64
-        arithmetic): the regression check then allows 1e-9. False for ONNX models,
-        whose kernels onnxruntime picks by instruction set.
-    defaults_chosen : str
-        How the default parameters were chosen (never on ground truth), for the report;
-        :meth:`defaults_text` says what a detector sets otherwise.
-    """
-
-    name: str = ""
-    description: str = ""
-    defaults_chosen: str = ""
-    strength_range: tuple[float, float] | None = None
-    deterministic_across_cpus: bool = True
-
-    def __init__(self, **params):
-        self.params = dict(params)
-
-    @abstractmethod
-    def detect(self, image) -> np.ndarray:
-        """Boolean contour map of shape (H, W)."""
-
-    @abstractmethod
-    def strength(self, image) -> np.ndarray:
-        """Soft edge map of shape (H, W), float32, larger means more edge-like."""
-
-    def _tune_grid(self) -> tuple[dict, Callable[[int], list[dict]]] | None:
-        """The tuned protocol's space: ``(own, grid)`` for :func:`spread_settings`, or None
-        (nothing to tune). ``own`` is this detector's setting, ``grid(count)`` ``count``
-        settings spread over the space."""
-        return None
-
-    def _tuning(self) -> tuple[dict, Callable[[int], list[dict]]]:
-        space = self._tune_grid()
-        if space is None:
-            raise ValueError(f"Method {self.name!r} has nothing to tune.")
-        return space
-
-    def tune_space(self, budget: int) -> list[dict]:
-        """``budget`` distinct parameter settings for the tuned protocol.
-
-        Each setting is a dict of parameters that overrides :attr:`params`; the first
-        is this detector's own (so tuning can never choose worse than it on the cases
-        it is tuned on). Deterministic: the same detector and budget give the same list.
-
-        Raises
-        ------
-        ValueError
-            ``budget`` is not an integer in [1, :meth:`max_tune_budget`], or the method
-            has nothing to tune.
-        """
-        check_int(budget, name="budget")
-        own, grid = self._tuning()
-        try:
-            return spread_settings(own, grid, budget)
-        except ValueError:
-            limit = self.max_tune_budget()
-            if budget <= limit:
-                raise
-            raise ValueError(
-                f"Invalid budget. Should be at most {limit}, the distinct settings of the "
-                f"tuning space of method {self.name!r} with these parameters. Got: {budget!r}"
-            ) from None
-
-    def max_tune_budget(self) -> int:
-        """The largest budget :meth:`tune_space` accepts: the distinct settings of its
-        space (own included), at most :data:`MAX_TUNE_BUDGET`.
-
-        Raises
-        ------
-        ValueError
-            The method has nothing to tune.
-        """
-        own, grid = self._tuning()
-        return min(MAX_TUNE_BUDGET, len(_distinct([own, *grid(MAX_TUNE_BUDGET)])))
-
-    @property
-    def tunable(self) -> bool:
-        """Whether :meth:`tune_space` gives settings (the class overrides :meth:`_tune_grid`)."""
-        return type(self)._tune_grid is not Detector._tune_grid
-
-    @classmethod
-    def default_params(cls) -> dict:
-        """The parameters the constructor's signature gives by default.
-
-        A default of None (resolved at construction, e.g. from a preset) is left out;
-        a class whose defaults are resolved so overrides this.
-        """
-        return {
-            name: p.default
-            for name, p in inspect.signature(cls.__init__).parameters.items()
-            if p.kind is p.KEYWORD_ONLY and p.default is not p.empty and p.default is not None
-        }
-
-    def overrides(self) -> dict:
-        """The parameters this detector sets otherwise than :meth:`default_params`, as
-        JSON gives them back (``{"thinning": False}``)."""
-        defaults = {k: _canonical(v) for k, v in self.default_params().items()}
-        return {
-            key: _canonical(value)
-            for key, value in self.params.items()
-            if key in defaults and _canonical(value) != defaults[key]
-        }
-
-    def ground_truth_note(self) -> str:
-        """How this detector's parameters were tuned on ground truth, or "" (they were not)."""
-        return ""
-
-    def defaults_text(self) -> str:
-        """How this detector's parameters were chosen, for the report's Methods table.
-
-        :attr:`defaults_chosen` at the defaults; ``"set in the profile: thinning=false,
-        overriding the defaults (MATLAB ...)"`` for parameters set otherwise; first
-        ``"tuned on ground truth: ..."`` when they were (:meth:`ground_truth_note`).
-        """
-        note, overrides = self.ground_truth_note(), self.overrides()
-        parts = [f"tuned on ground truth: {note}"] if note else []
-        if overrides:
-            values = ", ".join(f"{key}={json.dumps(value)}" for key, value in overrides.items())
-            parts.append(
-                f"set in the profile: {values}, overriding the defaults ({self.defaults_chosen})"
-            )
-        else:
-            parts.append(self.defaults_chosen)
-        return "; ".join(parts)
-
-    @classmethod
-    def parameter_names(cls) -> tuple[str, ...]:
-        """The keyword options of the constructor (what a setting may set)."""
-        return tuple(
-            name
-            for name, p in inspect.signature(cls.__init__).parameters.items()
-            if p.kind is p.KEYWORD_ONLY
-        )
-
-    def check_setting(self, setting) -> dict:
-        """``setting`` if it is a dict of this class's parameters (values are checked by
-        the constructor), else a ValueError naming them and the setting."""
-        names = self.parameter_names()
-        unknown = sorted(map(str, set(setting) - set(names))) if isinstance(setting, dict) else []
-        if not isinstance(setting, dict) or unknown:
-            raise ValueError(
-                f"Invalid setting. Should be a dict of parameters of method {self.name!r} "
-                f"({', '.join(names)})"
-                + (f"; unknown: {', '.join(map(repr, unknown))}" if unknown else "")
-                + f". Got: {setting!r}"
-            )
-        return setting
-
-    def with_params(self, setting: dict) -> Detector:
-        """A detector of this class with :attr:`params` overridden by ``setting``.
-
-        Raises
-        ------
-        ValueError
-            ``setting`` is not a dict of this class's parameters, or a value is invalid.
-        """
-        return type(self)(**{**self.params, **self.check_setting(setting)})
-
-    def detect_sweep(self, image, settings) -> list[np.ndarray]:
-        """Contour maps of ``image`` under each setting (dicts, see :meth:`tune_space`).
-
-        Raises
-        ------
-        ValueError
-            ``settings`` is not a list (or tuple) of dicts of this class's parameters
-            (:meth:`check_setting`), or a value is invalid.
-        """
-        if not isinstance(settings, (list, tuple)):
-            raise ValueError(
-                f"Invalid settings. Should be a list of dicts of parameters. Got: {settings!r}"
-            )
-        return self._sweep(image, [self.check_setting(setting) for setting in settings])
-
-    def _sweep(self, image, settings: list[dict]) -> list[np.ndarray]:
-        """:meth:`detect_sweep` on checked settings. The default builds one detector per
-        setting; detectors whose maps derive from maps that the settings share override
-        it to compute those once."""
-        return [self.with_params(setting).detect(image) for setting in settings]
-
-    def fingerprint(self) -> str:
-        """Version of any external artefact (e.g. a model file's SHA-256), else ""."""
-        return ""
-
-    def spec(self) -> dict:
-        """A JSON-serialisable description: the name and every parameter."""
-        return {"method": self.name, "params": _jsonable(self.params)}
-
-    def __repr__(self) -> str:
-        args = ", ".join(f"{k}={v!r}" for k, v in self.params.items())
-        return f"{type(self).__name__}({args})"
-
-
-def spread_settings(own: dict, grid: Callable[[int], list[dict]], budget: int) -> list[dict]:
-    """``budget`` distinct settings: ``own`` first, then the points of ``grid(budget - 1)``.
-
-    A grid point equal to ``own`` is dropped and the grid taken one point finer
-    (``grid(budget)``, cut to length), so that the count is exact whatever ``own`` is;
-    where rounding merges points of those, the grid of :data:`MAX_TUNE_BUDGET` points is
-    cut instead. Linear in ``budget``.
+def register(name: str, *, description: str = "") -> Callable[[type[Detector]], type[Detector]]:
+    """Class decorator that registers a :class:`Detector` subclass under ``name``.
 
     Raises
     ------
     ValueError
-        ``budget`` is not an integer in [1, :data:`MAX_TUNE_BUDGET`], or more than the
-        distinct settings of ``own`` and ``grid(MAX_TUNE_BUDGET)``.
+        When another class has the name (a shipped detector's included).
     """
-    budget = check_int(budget, name="budget")
-    if budget > MAX_TUNE_BUDGET:
-        raise ValueError(f"Invalid budget. Should be at most {MAX_TUNE_BUDGET}. Got: {budget!r}")
-    for size in dict.fromkeys((budget - 1, budget, MAX_TUNE_BUDGET)):
-        settings = _distinct([own, *grid(size)])
-        if len(settings) >= budget:
-            return settings[:budget]
-    raise ValueError(
-        f"Invalid budget. Should be at most {len(settings)}, the distinct settings of the "
-        f"grid. Got: {budget!r}"
-    )
-
-
-def _distinct(settings: list[dict]) -> list[dict]:
-    """``settings`` without repeats (equal as JSON), in order."""
-    seen: dict[str, dict] = {}
-    for setting in settings:
-        seen.setdefault(json.dumps(_jsonable(setting), sort_keys=True), setting)
-    return list(seen.values())
-
-
-#: Bases of the Hammersley set's radical inverses, one per dimension after the first.
-_PRIMES = (2, 3, 5, 7, 11, 13)
-
-
-def hammersley(count: int, *, dims: int = 2) -> np.ndarray:
-    """The Hammersley set of ``count`` points in [0, 1)^dims, shape (count, dims).
-
-    Column 0 is ``(i + 0.5) / count``, column ``j >= 1`` the radical inverse of ``i`` in
-    the ``j``-th prime (2, 3, 5, ...): a deterministic low-discrepancy set of any size,
-    for a budget over ``dims`` parameters at once.
-    """
-    if isinstance(dims, bool) or not isinstance(dims, int) or not 1 <= dims <= len(_PRIMES) + 1:
-        raise ValueError(
-            f"Invalid dims. Should be an integer in [1, {len(_PRIMES) + 1}]. Got: {dims!r}"
-        )
-    index = np.arange(count)
-    columns = [(index + 0.5) / max(count, 1)]
-    for base in _PRIMES[: dims - 1]:
-        inverse = np.zeros(count)
-        digits, scale = index.copy(), 1.0 / base
-        while digits.any():
-            inverse += (digits % base) * scale
-            digits //= base
-            scale /= base
-        columns.append(inverse)
-    return np.column_stack(columns)
-
-
-def _canonical(value):
-    """A parameter as JSON would give it back (tuples as lists, numpy scalars as Python)."""
-    return json.loads(json.dumps(_jsonable(value)))
-
-
-def _jsonable(value):
-    if isinstance(value, dict):
-        return {str(k): _jsonable(v) for k, v in value.items()}
-    if isinstance(value, (list, tuple)):
-        return [_jsonable(v) for v in value]
-    if isinstance(value, np.generic):
-        return value.item()
-    if hasattr(value, "to_dict"):
-        return _jsonable(value.to_dict())
-    return value
-
-
-def register(name: str, *, description: str = "") -> Callable[[type[Detector]], type[Detector]]:
-    """Class decorator that registers a :class:`Detector` subclass under ``name``."""
 
     def decorator(cls: type[Detector]) -> type[Detector]:
-        if name in _REGISTRY and _REGISTRY[name] is not cls:
+        # A name of the table is taken unless the table names this very class (whose
+        # module may be importing; it is not imported again here).
+        taken = _REGISTRY[name] is not cls if name in _REGISTRY else name in BUILTIN
+        if taken and BUILTIN.get(name) != f"{cls.__module__}:{cls.__qualname__}":
             raise ValueError(f"A detector named {name!r} is already registered.")
         cls.name = name
         cls.description = description or (cls.__doc__ or "").strip().splitlines()[0]
@@ -343,22 +77,14 @@ def register(name: str, *, description: str = "") -> Callable[[type[Detector]], 
     return decorator
 
 
-def _load_plugins() -> None:
-    # Importing the detector modules registers them; done lazily so that importing
-    # the registry alone stays cheap and free of import cycles.
-    from . import detectors  # noqa: F401
-
-
 def available() -> list[str]:
-    """Sorted names of every registered detector."""
-    _load_plugins()
-    return sorted(_REGISTRY)
+    """Sorted names of every detector, shipped or registered (none is imported)."""
+    return sorted({*BUILTIN, *_REGISTRY})
 
 
 def describe() -> dict[str, str]:
     """Mapping of detector name to its one-line description."""
-    _load_plugins()
-    return {name: _REGISTRY[name].description for name in sorted(_REGISTRY)}
+    return {name: detector_class(name).description for name in available()}
 
 
 def detector_class(name: str) -> type[Detector]:
@@ -369,11 +95,13 @@ def detector_class(name: str) -> type[Detector]:
     ValueError
         For an unknown name, with close matches and the list of names.
     """
-    _load_plugins()
     try:
         return _REGISTRY[name]
     except (KeyError, TypeError):
-        raise unknown_name_error("method", name, _REGISTRY) from None
+        pass
+    if isinstance(name, str) and name in BUILTIN:
+        return _builtin(name)
+    raise unknown_name_error("method", name, available())
 
 
 def get(name: str, **params) -> Detector:

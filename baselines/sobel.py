@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import math
-import numbers
 
 import cv2
 import numpy as np
@@ -11,8 +10,9 @@ from skimage.filters import threshold_otsu
 
 from csm.image import as_gray
 
+from .base import Detector
 from .matlab import sobel_thinning
-from .registry import Detector, register
+from .params import Param
 
 __all__ = ["SobelDetector", "sobel_gradients"]
 
@@ -39,9 +39,6 @@ def _square(threshold: float) -> float:
     return threshold * threshold if threshold < 1e150 else math.inf
 
 
-@register(
-    "sobel", description="Sobel gradient magnitude; fixed, fraction, Otsu or MATLAB threshold"
-)
 class SobelDetector(Detector):
     """Sobel edge detector with MATLAB-compatible automatic threshold and thinning.
 
@@ -104,44 +101,31 @@ class SobelDetector(Detector):
     [6]
     """
 
+    name = "sobel"
+    description = "Sobel gradient magnitude; fixed, fraction, Otsu or MATLAB threshold"
     defaults_chosen = (
         "MATLAB edge(I, 'sobel')'s documented defaults: threshold 2 x sqrt(mean of the "
         "squared gradient), thinning; nothing tuned"
     )
+    PARAMS = (
+        Param("threshold", "number", minimum=0, choices=_POLICIES),
+        Param("fraction", "number", minimum=0, maximum=1),
+        Param("thinning", "bool"),
+    )
 
     def __init__(self, *, threshold="matlab", fraction=_DEFAULT_FRACTION, thinning=True):
-        if isinstance(threshold, str):
-            if threshold not in _POLICIES:
-                raise ValueError(
-                    f"Invalid threshold. Should be a number >= 0 or one of "
-                    f"{', '.join(map(repr, _POLICIES))}. Got: {threshold!r}"
-                )
-        elif (
-            isinstance(threshold, bool)
-            or not isinstance(threshold, numbers.Real)
-            or not np.isfinite(threshold)
-            or threshold < 0
-        ):
-            raise ValueError(
-                f"Invalid threshold. Should be a number >= 0 or one of "
-                f"{', '.join(map(repr, _POLICIES))}. Got: {threshold!r}"
-            )
-        if (
-            isinstance(fraction, bool)
-            or not isinstance(fraction, numbers.Real)
-            or not 0 <= fraction <= 1
-        ):
-            raise ValueError(f"Invalid fraction. Should be in [0, 1]. Got: {fraction!r}")
-        if threshold != "fraction" and fraction != _DEFAULT_FRACTION:
+        super().__init__(
+            **self._values({"threshold": threshold, "fraction": fraction, "thinning": thinning})
+        )
+
+    @classmethod
+    def _resolve(cls, values):
+        if values["threshold"] != "fraction" and values["fraction"] != _DEFAULT_FRACTION:
             raise ValueError(
                 f"Invalid fraction. It applies only to threshold='fraction'; "
-                f"threshold is {threshold!r}. Got: {fraction!r}"
+                f"threshold is {values['threshold']!r}. Got: {values['fraction']!r}"
             )
-        if not isinstance(thinning, (bool, np.bool_)):
-            raise ValueError(f"Invalid thinning. Should be True or False. Got: {thinning!r}")
-        if not isinstance(threshold, str):
-            threshold = float(threshold)
-        super().__init__(threshold=threshold, fraction=float(fraction), thinning=bool(thinning))
+        return values
 
     def _cutoff(self, squared: np.ndarray) -> float:
         # Every policy is applied to the squared magnitude, as MATLAB compares b itself.
@@ -179,12 +163,13 @@ class SobelDetector(Detector):
             return squared > cutoff
         return sobel_thinning(squared, gx, gy, cutoff)
 
-    def _tune_grid(self):
-        """This detector's threshold, then fixed thresholds spaced geometrically in [8, 1024]
-        gray levels (:func:`baselines.registry.spread_settings`)."""
-        own = {"threshold": self.params["threshold"]}
+    @classmethod
+    def _tune_grid(cls, params):
+        """The detector's threshold, then fixed thresholds spaced geometrically in [8, 1024]
+        gray levels (:func:`baselines.base.spread_settings`)."""
+        own = {"threshold": params["threshold"]}
         if own["threshold"] == "fraction":
-            own["fraction"] = self.params["fraction"]
+            own["fraction"] = params["fraction"]
         # A fixed threshold takes the default fraction (the constructor's rule).
         reset = {"fraction": _DEFAULT_FRACTION} if "fraction" in own else {}
 

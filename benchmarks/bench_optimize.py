@@ -17,8 +17,8 @@ import pytest
 import synthetic
 from benchmarks.tune_defaults import tuning_scenes
 from csm import optimize
-from csm._fitness import ImageObjective, canny_reference
-from csm.optimize import _decode
+from csm.fitness import ImageObjective, canny_reference
+from csm.genes import decode
 
 SIZE = (512, 512)
 
@@ -62,7 +62,7 @@ def test_one_generation_paper(benchmark, image, backend):
             seams=False,
             backend=backend,
         )
-        return [objective(_decode(row, False)) for row in genes]
+        return [objective(decode(row, False)) for row in genes]
 
     scores = benchmark(generation)
     assert len(scores) == 50
@@ -88,7 +88,7 @@ def test_tuning_generation_paper(benchmark, backend):
             )
             for s, reference in zip(scenes, references, strict=True)
         ]
-        return [np.mean([obj(_decode(row, True)) for obj in objectives]) for row in genes]
+        return [np.mean([obj(decode(row, True)) for obj in objectives]) for row in genes]
 
     scores = benchmark.pedantic(generation, rounds=3, iterations=1)
     assert len(scores) == 50

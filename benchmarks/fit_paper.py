@@ -53,6 +53,7 @@ import numpy as np
 
 from bench_common.checks import check_number
 from bench_common.naming import unknown_name_error
+from bench_common.results.fit_paper import CONDITION_KEYS
 from csm.optimize import DEFAULT_BOUNDS
 
 __all__ = [
@@ -71,7 +72,6 @@ __all__ = [
 SHAPES = ("rectangle", "triangle", "circle")
 METHODS = ("sobel", "canny")
 METRICS = ("precision", "recall")
-CONDITION_KEYS = ("contour", "size", "noise_sigma", "sobel_thinning")
 NOISE = "gaussian_noise"
 
 _TOP_KEYS = {

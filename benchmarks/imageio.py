@@ -9,12 +9,13 @@ that is not valid UTF-8, in any call that takes one (``cv2.imread``, ``cv2.Video
 from __future__ import annotations
 
 import contextlib
-import os
 import tempfile
 import warnings
 from pathlib import Path
 
 import numpy as np
+
+from bench_common.naming import display_name
 
 from .limits import MAX_IMAGE_PIXELS
 
@@ -22,7 +23,6 @@ __all__ = [
     "IMAGE_SUFFIXES",
     "ascii_text",
     "decode_image",
-    "display_name",
     "encode_png",
     "list_images",
     "opencv_path",
@@ -32,25 +32,12 @@ __all__ = [
 IMAGE_SUFFIXES = (".png", ".jpg", ".jpeg", ".bmp", ".tif", ".tiff", ".webp", ".pgm", ".ppm")
 
 
-def display_name(name) -> str:
-    r"""``name`` (a str or path) as text any terminal prints: the bytes of a file name
-    that are not valid UTF-8 are written ``\xNN``, as ``ls -b`` does.
-
-    Examples
-    --------
-    >>> display_name(os.fsdecode(b"caf\xe9.png"))
-    'caf\\xe9.png'
-    >>> display_name("café.png")
-    'café.png'
-    """
-    return os.fsencode(os.fspath(name)).decode("utf-8", "backslashreplace")
-
-
 def ascii_text(text) -> str:
     r"""``text`` with every non-ASCII character escaped, for ``cv2.putText``.
 
     Examples
     --------
+    >>> import os
     >>> ascii_text("café.png"), ascii_text(os.fsdecode(b"caf\xe9.png"))
     ('caf\\xe9.png', 'caf\\xe9.png')
     """

@@ -135,7 +135,7 @@ def comparison_summary(results, images, *, truths=None, references=None) -> dict
     import baselines
     import csm
     from benchmarks.metrics import boundary_scores, cosine_similarity, pixel_scores
-    from csm._fitness import canny_reference
+    from csm.fitness import canny_reference
 
     images = _as_list(images)
     if references is None:

@@ -270,23 +270,26 @@ def _levels(value, key: str, source: str) -> tuple[float, ...]:
     return tuple(float(v) for v in value)
 
 
-# Parameters are checked by the code that uses them, once here, so that a bad value
-# fails before any work starts, with the file and the table in the message.
+# Parameters are checked against what the code that uses them declares (a detector's
+# class, synthetic's scene parameters), once here, without building a detector or
+# rendering a scene, so that a bad value fails before any work starts, with the file
+# and the table in the message.
 
 
 def _check_method_params(
     name: str, params: dict, tune: bool, budget: int, where: str, source: str
 ) -> None:
-    import baselines
+    from baselines import detector_class
 
+    cls = detector_class(name)
     try:
-        detector = baselines.get(name, **params)
+        checked = cls.check_params(params)
     except ValueError as exc:
         raise _fail(source, f"{where}.params: {exc}") from None
-    if tune and not detector.tunable:
+    if tune and not cls.can_tune():
         raise _fail(source, f"{where}: 'tune' is true, but method {name!r} has nothing to tune")
     if tune:
-        limit = detector.max_tune_budget()
+        limit = cls.tune_limit(checked)
         if budget > limit:
             raise _fail(
                 source,
@@ -295,8 +298,8 @@ def _check_method_params(
                 f"Got: {budget!r}",
             )
         try:  # every setting of the tuned protocol is a valid detector
-            for setting in detector.tune_space(budget):
-                detector.with_params(setting)
+            for setting in cls.tune_settings(checked, budget):
+                cls.check_params({**checked, **setting})
         except ValueError as exc:
             raise _fail(source, f"{where}: tuning space: {exc}") from None
 
@@ -330,7 +333,7 @@ def _check_scene_params(shapes, params, sweep, size, where: str, source: str) ->
             scene_params = dict(params) if value is None else {**params, sweep[0]: value}
             key = "params" if value is None else f"sweep.{sweep[0]} = {value!r}"
             try:
-                synthetic.make_scene(shape, size=size, seed=0, **scene_params)
+                synthetic.check_scene_params(shape, size=size, **scene_params)
             except ValueError as exc:
                 raise _fail(source, f"{where}.{key} (shape {shape!r}): {exc}") from None
 
@@ -348,16 +351,13 @@ def _contour(table: dict, params: dict, sweep, where: str, source: str) -> str:
 
 
 def _check_levels(kind: str, levels, key: str, source: str) -> None:
-    import numpy as np
-
     import synthetic
 
     if kind == "none":
         return
-    probe = np.zeros((8, 8), np.uint8)
     for level in levels:
         try:
-            synthetic.degrade(probe, kind, level)
+            synthetic.check_level(kind, level)
         except ValueError as exc:
             raise _fail(source, f"{key!r}: {exc}") from None
 
@@ -423,12 +423,12 @@ def _check_scene_degradation(kind: str, levels, shapes, params, key: str, source
 
 
 def _sequence_spec(table, index: int, size, seeds, source: str) -> SequenceSpec:
-    """A ``[[sequences]]`` table, every key checked; the walk is made once at 8 x 8 pixels,
-    so that a parameter out of range or a walk into the obstacle fails here."""
+    """A ``[[sequences]]`` table, every key checked, without rendering a frame: a parameter
+    out of range or a walk into the obstacle fails here."""
     from bench_common.checks import check_size
     from synthetic.obstacles import OBSTACLES
     from synthetic.scene import MAX_PIXELS, MIN_SIZE
-    from synthetic.walk import make_sequence
+    from synthetic.walk import check_sequence_params
 
     where = f"sequences[{index}]"
     if not isinstance(table, dict):
@@ -464,9 +464,7 @@ def _sequence_spec(table, index: int, size, seeds, source: str) -> SequenceSpec:
     except ValueError as exc:
         raise _fail(source, f"{where}.params.size: {exc}") from None
     try:
-        make_sequence(
-            obstacle, frames=frames, fps=float(fps), **{**params, "size": (MIN_SIZE,) * 2}
-        )
+        check_sequence_params(obstacle, frames=frames, fps=float(fps), **{**params, "size": size})
     except ValueError as exc:
         raise _fail(source, f"{where}: {exc}") from None
     return SequenceSpec(

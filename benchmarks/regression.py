@@ -65,11 +65,11 @@ from baselines.registry import detector_class
 from bench_common.atomic import atomic_write_text
 from bench_common.cpu import cpu_flags
 from bench_common.naming import unknown_name_error
+from bench_common.results import CASE_COLUMNS
 
 from . import provenance
 from .metrics import METRICS, get_metric
 from .profiles import profile_names
-from .runner import CASE_COLUMNS
 
 __all__ = [
     "BASELINE_FORMAT",

@@ -1,12 +1,13 @@
 """The runner: profile -> cases -> (scene, detector) -> maps -> scores -> table on disk.
 
 One runner serves every grid. Each (case, method) task is a pure function of its
-description, so it can run in any process of any executor; its result is stored in a
-cache under a key derived from everything that determines it (case, method and
-parameters, protocol, metric settings, code, model fingerprint and, for methods whose
-results depend on it, the CPU class: :mod:`benchmarks.cache_key`), written atomically.
-A rerun skips cached tasks, so an interrupted sweep resumes where it stopped and ends
-with the same table as an uninterrupted one.
+description, so it can run in any process of any executor; it runs on the task engine
+(:mod:`benchmarks.engine`), which stores its result in a cache under a key derived from
+everything that determines it (case, method and parameters, protocol, metric settings,
+code, model fingerprint and, for methods whose results depend on it, the CPU class:
+:mod:`benchmarks.cache_key`), and builds each detector once per process. A rerun skips
+cached tasks, so an interrupted sweep resumes where it stopped and ends with the same
+table as an uninterrupted one.
 
 Two protocols share the machinery:
 
@@ -26,59 +27,42 @@ from __future__ import annotations
 
 import dataclasses
 import hashlib
-import io
 import json
 import re
 import time
-import warnings
 from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
 import pandas as pd
-from tqdm.auto import tqdm
 
 import baselines
 import synthetic
-from bench_common.atomic import atomic_path, atomic_write_csv, atomic_write_json
+from bench_common.atomic import atomic_path
 from bench_common.lock import lock_directory
+from bench_common.results import (
+    CASE_COLUMNS,
+    RESULTS_FORMAT,
+    TUNING_COLUMNS,
+    metric_record,
+    write_results,
+)
+from bench_common.results.rules import FOUND_FRACTION
 
 from . import provenance
 from .cache_key import cache_key, check_worker, code_hash, cpu_class
 from .cases import Case, build_cases, degradation_spec, render_case
+from .engine import CachedTask, detector_for, forget_detectors, run_cached, warm_up
 from .executor import Executor, LocalExecutor
-from .metrics.parts import FOUND_FRACTION
 from .profiles import MethodSpec, Profile
 
 __all__ = [
-    "CASE_COLUMNS",
     "RunResult",
     "Task",
     "choose_settings",
-    "detector_for",
     "execute_task",
-    "read_side_table",
-    "run_cached",
     "run_profile",
 ]
-
-CASE_COLUMNS = [
-    "protocol",
-    "group",
-    "shape",
-    "sweep",
-    "sweep_value",
-    "degradation",
-    "level",
-    "seed",
-    "method",
-    "label",
-]
-RESULTS_FORMAT = 1
-
-#: The columns of ``tuning.csv`` after the case columns: the setting's index in the
-#: method's tuning space, its parameters (JSON) and its scores on the case.
-TUNING_COLUMNS = ["setting", "params", "tol_precision", "tol_recall", "tol_f1"]
 
 #: How a part's orientation is decided, in the words of metadata.json.
 ORIENTATION_RULE = (
@@ -95,7 +79,7 @@ TUNING_RULE = (
 
 
 @dataclass(frozen=True)
-class Task:
+class Task(CachedTask):
     """One detector on one case: scored (``kind="score"``) or swept (``"sweep"``)."""
 
     kind: str
@@ -133,13 +117,15 @@ class Task:
             cpu=self.cpu,
         )
 
+    def compute(self) -> list[dict]:
+        """:func:`execute_task`."""
+        return execute_task(self)
 
-# Per-process caches: a detector is built (and an ONNX session opened) once per process.
-_DETECTORS: dict[str, baselines.Detector] = {}
+    def reusable(self) -> bool:
+        """Whether every map the task writes decodes (true for a task without maps): a
+        cached task whose map is damaged or missing is run again, which rewrites it."""
+        return self.maps_dir is None or all(map(_map_readable, _map_paths(self).values()))
 
-
-#: (detector, image shape) pairs this process has already run once, see execute_task.
-_WARMED: set[tuple[int, tuple]] = set()
 
 #: This process's last rendered cases, by case: a case's methods are neighbouring tasks,
 #: and an obstacle scene costs more to render than most detectors take on it.
@@ -157,34 +143,6 @@ def _rendered(case: Case) -> tuple:
         image.setflags(write=False)  # shared by the case's methods, as scene.image is
         _SCENES[key] = (scene, image)
     return _SCENES[key]
-
-
-def detector_for(
-    method: str, params: dict, *, fingerprint: str | None = None, setting: dict | None = None
-) -> baselines.Detector:
-    """This process's detector for ``method`` and ``params``, with ``setting`` over them.
-
-    One whose fingerprint is not ``fingerprint`` (a task's) is built anew: its model
-    file changed since this process built it. A setting's detector derives from the
-    one of ``params`` (:meth:`baselines.Detector.with_params`: a model shares its session).
-    """
-    key = json.dumps([method, params, setting or {}], sort_keys=True, default=str)
-    detector = _DETECTORS.get(key)
-    if detector is None or fingerprint not in (None, detector.fingerprint()):
-        if detector is not None:
-            _WARMED.difference_update({w for w in _WARMED if w[0] == id(detector)})
-        if setting:
-            base = detector_for(method, params, fingerprint=fingerprint)
-            detector = _DETECTORS[key] = base.with_params(setting)
-        else:
-            detector = _DETECTORS[key] = baselines.get(method, **params)
-    return detector
-
-
-def _forget_detectors() -> None:
-    """Drop this process's detectors, so that a run keys its tasks on fresh fingerprints."""
-    _DETECTORS.clear()
-    _WARMED.clear()
 
 
 def _case_fields(task: Task) -> dict:
@@ -223,12 +181,6 @@ def _map_readable(path: Path) -> bool:
     except ValueError:  # missing, truncated or not a PNG
         return False
     return True
-
-
-def _maps_intact(task: Task) -> bool:
-    """Whether every map a task writes decodes (always true for a task without maps): a
-    cached task whose map is damaged or missing is run again, which rewrites it."""
-    return task.maps_dir is None or all(map(_map_readable, _map_paths(task).values()))
 
 
 def _save_maps(task: Task, scene, image, edges) -> None:
@@ -277,13 +229,7 @@ def execute_task(task: Task) -> list[dict]:
                 }
             )
         return rows
-    warm_key = (id(detector), image.shape)  # detectors live as long as the process
-    if warm_key not in _WARMED:
-        # A detector's first call in a process pays one-time costs (lazy imports, caches,
-        # first allocations; 3-5x a later call for CSM and Sobel) that are not the
-        # method's: run it once untimed, so every timed call is a steady-state one.
-        detector.detect(image)
-        _WARMED.add(warm_key)
+    warm_up(detector, image)  # the timed call is a steady-state one
     start = time.perf_counter()
     edges = detector.detect(image)
     elapsed = time.perf_counter() - start
@@ -301,83 +247,6 @@ def execute_task(task: Task) -> list[dict]:
     return [{**base, **scores, "time_s": elapsed}]
 
 
-def _write_entry(path: Path, rows: list[dict]) -> None:
-    # JSON objects are written with sorted keys: the column order is kept beside them,
-    # so that a table assembled from cached rows has the columns of a fresh one. JSON
-    # has no NaN (a metric that does not apply, e.g. part recall of a flat shape): null.
-    columns = list(rows[0]) if rows else []
-    rows = [
-        {k: None if isinstance(v, float) and np.isnan(v) else v for k, v in row.items()}
-        for row in rows
-    ]
-    atomic_write_json(path, {"columns": columns, "rows": rows})
-
-
-def _read_entry(path: Path) -> list[dict]:
-    entry = json.loads(path.read_text())
-    columns = entry["columns"]
-    nan = float("nan")
-    return [
-        {name: nan if row[name] is None else row[name] for name in columns} for row in entry["rows"]
-    ]
-
-
-def run_cached(
-    tasks,
-    *,
-    executor: Executor,
-    cache_dir: Path,
-    force: bool,
-    desc: str,
-    progress,
-    counts: dict,
-    work=execute_task,
-    intact=_maps_intact,
-):
-    """Rows of every task, in task order, computing only those not cached (by ``work``,
-    which returns a task's rows; the walking sequences have their own). A cached entry
-    is reused only when ``intact(task)`` (by default: the maps it saved are all there).
-
-    Adds the number of tasks, cached and computed to ``counts``.
-    """
-    results: list[list[dict] | None] = [None] * len(tasks)
-    paths = [cache_dir / f"{task.key()}.json" for task in tasks]  # one hash per task
-    todo: list[int] = []
-    for i, path in enumerate(paths):
-        if not force and path.is_file() and intact(tasks[i]):
-            try:
-                results[i] = _read_entry(path)
-                continue
-            except (ValueError, KeyError, TypeError):
-                pass  # unreadable entry: recompute it
-        todo.append(i)
-    bar = tqdm(
-        total=len(tasks),
-        initial=len(tasks) - len(todo),
-        desc=desc,
-        unit="task",
-        disable=not progress,
-        dynamic_ncols=True,
-    )
-    try:
-        for j, rows in executor.imap_unordered(work, [tasks[i] for i in todo]):
-            i = todo[j]
-            _write_entry(paths[i], rows)
-            results[i] = rows
-            bar.update(1)
-    except KeyboardInterrupt:
-        # Counted on disk: an entry whose rename the Ctrl-C waited for is cached even
-        # though the interrupt came before its rows were counted here.
-        done = sum(path.is_file() for path in paths)
-        bar.close()
-        raise RunInterrupted(done, len(tasks)) from None
-    bar.close()
-    counts["total"] += len(tasks)
-    counts["computed"] += len(todo)
-    counts["cached"] += len(tasks) - len(todo)
-    return [row for rows in results for row in rows]
-
-
 # A temporary file of ``atomic_path``: "." + final name + "." + mkstemp's 8 random
 # characters + the final name's suffix.
 _TEMPORARY = re.compile(r"^\.(?P<name>.+(?P<suffix>\.[^.]+))\.[A-Za-z0-9_]{8}(?P=suffix)$")
@@ -392,14 +261,6 @@ def _remove_stale_temporaries(out: Path) -> None:
     for path in out.rglob(".*"):
         if path.is_file() and _TEMPORARY.match(path.name):
             path.unlink(missing_ok=True)
-
-
-class RunInterrupted(KeyboardInterrupt):
-    """Ctrl-C during a run: how much finished (it is cached) and how much there was."""
-
-    def __init__(self, done: int, total: int):
-        super().__init__(f"{done}/{total} tasks finished")
-        self.done, self.total = done, total
 
 
 @dataclass
@@ -595,6 +456,10 @@ def run_profile(
         another process is running into ``out`` (:func:`bench_common.lock.lock_directory`:
         refused at once, rather than both runs computing every task).
     """
+    # This process builds each method's detector once for the run, fresh (a model file
+    # may have changed since it built them): their fingerprints, CPU classes and tuning
+    # spaces key the tasks, and a worker in this process reuses them.
+    forget_detectors()
     for spec in profile.methods:
         if spec.tune and not detector_for(spec.name, dict(spec.params)).tunable:
             raise ValueError(f"Method {spec.label!r} has tune = true but nothing to tune.")
@@ -618,7 +483,6 @@ def _run_locked(profile: Profile, out: Path, *, executor, force, progress, save_
     own_executor = executor is None
     executor = executor or LocalExecutor()
     code = code_hash()
-    _forget_detectors()  # a model file may have changed since this process built them
     started = time.perf_counter()
     try:
         eval_cases = build_cases(profile, role="eval")
@@ -651,7 +515,7 @@ def _run_locked(profile: Profile, out: Path, *, executor, force, progress, save_
             desc=f"{profile.name}: default + tuning",
             progress=progress,
             counts=counts,
-        )
+        ).rows
         n_default = sum(1 for _ in tasks)
         default_rows = rows[:n_default]
         tuning = pd.DataFrame(rows[n_default:])
@@ -687,7 +551,7 @@ def _run_locked(profile: Profile, out: Path, *, executor, force, progress, save_
             desc=f"{profile.name}: tuned",
             progress=progress,
             counts=counts,
-        )
+        ).rows
         sequences = None
         if profile.sequences:
             from .sequence_runner import run_sequences
@@ -748,21 +612,23 @@ def _run_locked(profile: Profile, out: Path, *, executor, force, progress, save_
         # How the obstacle columns decide "found" and "orientation".
         "parts": {"found_fraction": FOUND_FRACTION, "orientation": ORIENTATION_RULE},
         "metrics": {
-            name: {
-                "higher_is_better": metrics.get_metric(name).higher_is_better,
-                "unit": metrics.get_metric(name).unit,
-                "description": metrics.get_metric(name).description,
-            }
+            name: metric_record(
+                higher_is_better=metrics.get_metric(name).higher_is_better,
+                unit=metrics.get_metric(name).unit,
+                description=metrics.get_metric(name).description,
+                bounds=metrics.get_metric(name).bounds,
+            )
             for name in metric_names
         },
-        "time_s": {
-            "higher_is_better": False,
-            "unit": "s",
-            "description": (
+        "time_s": metric_record(
+            higher_is_better=False,
+            unit="s",
+            description=(
                 "wall time of one detect() call, single-threaded, after an untimed first "
                 "call of that detector at that size in the worker"
             ),
-        },
+            bounds=None,
+        ),
         # Tasks of this invocation: those found in the cache were not recomputed.
         "tasks": counts,
         "elapsed_s": round(time.perf_counter() - started, 3),
@@ -774,247 +640,3 @@ def _run_locked(profile: Profile, out: Path, *, executor, force, progress, save_
     metadata = write_results(out, table, tuning, metadata, sequences=sequences)
     return RunResult(table=table, tuning=tuning, metadata=metadata, out=out)
 
-
-def write_results(
-    out: Path,
-    table: pd.DataFrame,
-    tuning: pd.DataFrame,
-    metadata: dict,
-    *,
-    sequences=None,
-) -> dict:
-    """Write the results files atomically (metadata last: its presence marks a complete run).
-
-    Returns the metadata written: ``metadata`` with ``rows``, ``results_sha256`` and
-    ``tuning_sha256``, the row count of ``results.csv`` and the SHA-256 of both tables,
-    by which :func:`read_results` knows they are the ones the run wrote, whole. Each
-    table of ``sequences`` (:func:`benchmarks.sequence_runner.run_sequences`: name ->
-    table) is written as ``<name>.csv``, its SHA-256 recorded as ``<name>_sha256``
-    (:func:`read_side_table` reads it).
-    """
-    results = atomic_write_csv(out / "results.csv", table)
-    tuning_file = atomic_write_csv(out / "tuning.csv", tuning)
-    metadata = {
-        **metadata,
-        "rows": len(table),
-        "results_sha256": hashlib.sha256(results.read_bytes()).hexdigest(),
-        "tuning_sha256": hashlib.sha256(tuning_file.read_bytes()).hexdigest(),
-    }
-    for name, side in (sequences or {}).items():
-        side_file = atomic_write_csv(out / f"{name}.csv", side)
-        metadata[f"{name}_sha256"] = hashlib.sha256(side_file.read_bytes()).hexdigest()
-    try:
-        import pyarrow  # noqa: F401
-    except ImportError:
-        pass
-    else:
-        # Through a file object: pyarrow refuses a file name that is not valid UTF-8.
-        with atomic_path(out / "results.parquet") as tmp, open(tmp, "wb") as fh:
-            table.to_parquet(fh, index=False)
-    atomic_write_json(out / "metadata.json", metadata)
-    return metadata
-
-
-# The keys of metadata.json a report reads, with the types it needs: a dict is an object
-# whose listed keys are checked when present ("*": every value), [t] an array of t,
-# (t, t) an array of exactly two; float is any number. Other keys are not checked.
-_METADATA_TYPES = {
-    "rows": int,
-    "results_sha256": str,
-    "tuning_sha256": str,
-    "sequences_sha256": str,
-    "sequence_parts_sha256": str,
-    "elapsed_s": float,
-    "profile": {
-        "size": (int, int),
-        "max_dist": float,
-        "methods": [{"name": str, "label": str}],
-        "scenes": [{"shapes": [str], "degradations": {"*": list}}],
-    },
-    "provenance": {"git": {"commit": str}, "models": dict, "packages": dict},
-    "methods": {"*": {"method": str, "params": dict}},
-    "tuned": {
-        "*": {
-            "budget": int,
-            "chosen": [
-                {
-                    "group": str,
-                    "degradation": str,
-                    "level": float,
-                    "setting": int,
-                    "params": dict,
-                    "mean_tol_f1": float,
-                }
-            ],
-        }
-    },
-    "tuning": {"budget": int, "seeds": [int], "groups": [str], "methods": [str]},
-    "degradations": {"*": {"unit": str}},
-    "scenes": {
-        "*": {
-            "size": (int, int),
-            "contour": {"name": str, "definition": str},
-            "shapes": {"*": {"description": str, "gray_levels": {"*": float}, "drawn": dict}},
-        }
-    },
-}
-_TYPE_NAMES = {int: "an integer", float: "a number", str: "a string", list: "an array"}
-
-
-def _check_types(value, spec, key: str, path: Path) -> None:
-    """A ValueError naming ``path`` and ``key`` unless ``value`` has the type of ``spec``."""
-    if isinstance(spec, dict) or spec is dict:
-        expected, ok = "an object", isinstance(value, dict)
-    elif isinstance(spec, list):
-        expected, ok = "an array", isinstance(value, list)
-    elif isinstance(spec, tuple):
-        expected = f"an array of {len(spec)}"
-        ok = isinstance(value, list) and len(value) == len(spec)
-    else:
-        expected = _TYPE_NAMES[spec]
-        kinds = (int, float) if spec is float else spec
-        ok = isinstance(value, kinds) and not isinstance(value, bool)
-    if not ok:
-        where = f"key {key!r}" if key else "the top level"
-        raise ValueError(
-            f"Invalid metadata.json {str(path)!r}: {where} should be {expected}. Got: {value!r}"
-        )
-    if isinstance(spec, dict):
-        for name, sub in spec.items():
-            for child in value if name == "*" else [name] if name in value else []:
-                _check_types(value[child], sub, f"{key}.{child}" if key else child, path)
-    elif isinstance(spec, (list, tuple)):
-        for i, item in enumerate(value):
-            sub = spec[0] if isinstance(spec, list) else spec[i]
-            _check_types(item, sub, f"{key}[{i}]", path)
-
-
-def _read_metadata(path: Path) -> dict:
-    try:
-        metadata = json.loads(path.read_text(encoding="utf-8"))
-    except UnicodeDecodeError as exc:
-        raise ValueError(
-            f"Invalid metadata.json {str(path)!r}: not UTF-8 text: {exc.reason} at byte {exc.start}"
-        ) from None
-    except json.JSONDecodeError as exc:
-        raise ValueError(
-            f"Invalid metadata.json {str(path)!r}: not valid JSON: {exc.msg} at line "
-            f"{exc.lineno}, column {exc.colno}"
-        ) from None
-    _check_types(metadata, _METADATA_TYPES, "", path)
-    if "rows" not in metadata:
-        raise ValueError(
-            f"Invalid metadata.json {str(path)!r}: missing key 'rows' (the row count of "
-            "results.csv, which every csm-bench run records)"
-        )
-    return metadata
-
-
-def _read_csv(path: Path, data: bytes) -> pd.DataFrame:
-    try:
-        return pd.read_csv(io.BytesIO(data))
-    except (pd.errors.ParserError, UnicodeDecodeError) as exc:
-        raise ValueError(
-            f"Invalid {path.name} {str(path)!r}: not a readable CSV table: {exc}"
-        ) from None
-
-
-def _table_bytes(path: Path) -> bytes:
-    """The bytes of a table a run wrote, or a ValueError naming it and how to rewrite it."""
-    try:
-        return path.read_bytes()
-    except OSError as exc:
-        problem = "missing" if isinstance(exc, FileNotFoundError) else exc.strerror or str(exc)
-        raise ValueError(
-            f"Invalid results directory {str(path.parent)!r}: {path.name} is {problem} "
-            f"({str(path)!r}); rerun `csm-bench run` into this directory (with the same "
-            "profile) to rewrite it from its cache"
-        ) from None
-
-
-def read_results(out) -> tuple[pd.DataFrame, pd.DataFrame, dict]:
-    """Load ``results.csv``, ``tuning.csv`` and ``metadata.json`` from a results directory.
-
-    ``results.csv`` must have the row count and the SHA-256 that ``metadata.json``
-    records. A directory written before the hash was recorded is read with a
-    ``UserWarning``, its table checked by the row count alone.
-
-    Raises
-    ------
-    ValueError
-        No ``metadata.json``; ``metadata.json`` not JSON, or a key of the wrong type
-        (the message names the file and the key); ``results.csv`` or ``tuning.csv``
-        missing or unreadable (the message names the file and how to rewrite it), not a
-        CSV table, or not the table the run wrote (truncated, edited or from another run).
-    """
-    out = Path(out)
-    meta_path = out / "metadata.json"
-    if not meta_path.is_file():
-        raise ValueError(f"Not a results directory (no metadata.json): {str(out)!r}")
-    metadata = _read_metadata(meta_path)
-    results_path = out / "results.csv"
-    data = _table_bytes(results_path)  # hashed and parsed once: both see the same bytes
-    table = _read_csv(results_path, data)
-    if len(table) != metadata["rows"]:
-        raise ValueError(
-            f"Invalid results.csv {str(results_path)!r}: {len(table)} rows, but metadata.json "
-            f"records {metadata['rows']}: the table is truncated or was edited; rerun "
-            "`csm-bench run` into this directory to rewrite it from its cache"
-        )
-    recorded = metadata.get("results_sha256")
-    if recorded is None:
-        warnings.warn(
-            f"{str(meta_path)!r} records no results_sha256 (written by an older csm-bench): "
-            "results.csv is checked by its row count only",
-            UserWarning,
-            stacklevel=2,
-        )
-    else:
-        _check_digest(results_path, data, recorded)
-    tuning_path = out / "tuning.csv"
-    tuning_data = _table_bytes(tuning_path)
-    if "tuning_sha256" in metadata:  # recorded since the tuning table is checked too
-        _check_digest(tuning_path, tuning_data, metadata["tuning_sha256"])
-    tuning = _read_csv(tuning_path, tuning_data) if len(tuning_data) > 1 else pd.DataFrame()
-    return table, tuning, metadata
-
-
-def read_side_table(out, name: str) -> pd.DataFrame | None:
-    """A table a run wrote beside ``results.csv`` (``sequences.csv``: ``name="sequences"``), checked
-    against the SHA-256 ``metadata.json`` records for it (``<name>_sha256``).
-
-    Returns None when the metadata records none (the run had nothing to write there; a
-    file without a record is another run's and is not read).
-
-    Raises
-    ------
-    ValueError
-        No ``metadata.json``, the file missing although recorded, not a CSV table, or not
-        the one the run wrote.
-    """
-    out = Path(out)
-    meta_path = out / "metadata.json"
-    if not meta_path.is_file():
-        raise ValueError(f"Not a results directory (no metadata.json): {str(out)!r}")
-    recorded = _read_metadata(meta_path).get(f"{name}_sha256")
-    if recorded is None:
-        return None
-    path = out / f"{name}.csv"
-    if not path.is_file():
-        raise ValueError(
-            f"Missing {path.name} {str(path)!r}: metadata.json records it; rerun `csm-bench "
-            "run` into this directory to rewrite it from its cache"
-        )
-    data = path.read_bytes()
-    _check_digest(path, data, recorded)
-    return _read_csv(path, data)
-
-
-def _check_digest(path: Path, data: bytes, recorded: str) -> None:
-    """A ValueError naming ``path`` unless ``data`` (its bytes) has the recorded SHA-256."""
-    if hashlib.sha256(data).hexdigest() != recorded:
-        raise ValueError(
-            f"Invalid {path.name} {str(path)!r}: its SHA-256 differs from the one "
-            "metadata.json records: it was changed after the run; rerun `csm-bench run` into "
-            "this directory to rewrite it from its cache"
-        )

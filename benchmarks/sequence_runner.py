@@ -5,20 +5,16 @@ A profile's ``[[sequences]]`` (:class:`benchmarks.profiles.SequenceSpec`) expand
 renders a case's frames (:func:`synthetic.walk.make_sequence`; rendering costs far more
 than detecting, so a case is rendered once for all the methods) and scores every method
 of the profile, with its profile parameters, by :func:`benchmarks.sequences.score_sequence`.
-Tasks run through the runner's executor and cache (:func:`benchmarks.runner.run_cached`),
-under a key derived from everything that determines them, so a rerun reuses them and the
+Tasks run on the task engine (:func:`benchmarks.engine.run_cached`), through the runner's
+executor and cache, under a key derived from everything that determines them, so a rerun reuses them and the
 tables are the same whatever the number of workers.
 
-The run writes two tables beside ``results.csv`` (:func:`benchmarks.runner.write_results`,
-their SHA-256 in ``metadata.json``), read back by :func:`read_sequences`:
-
-``sequences.csv``
-    :data:`LEAD_COLUMNS` then :data:`benchmarks.sequences.FRAME_COLUMNS`, one row per
-    method, case and frame;
-``sequence_parts.csv``
-    :data:`LEAD_COLUMNS` then :data:`benchmarks.sequences.PART_COLUMNS`, one row per
-    method, case and part of the obstacle (``critical`` marks the obstacle's critical
-    part, :data:`benchmarks.sequences.CRITICAL_PARTS`).
+The run writes two tables beside ``results.csv`` (:func:`bench_common.results.write_results`,
+their SHA-256 in ``metadata.json``), read back by
+:func:`bench_common.results.sequences.read_sequences`, which holds their columns:
+``sequences.csv``, one row per method, case and frame, and ``sequence_parts.csv``, one row
+per method, case and part of the obstacle (``critical`` marks the obstacle's critical
+part, :data:`benchmarks.sequences.CRITICAL_PARTS`).
 """
 
 from __future__ import annotations
@@ -30,32 +26,31 @@ from dataclasses import asdict, dataclass, field
 import numpy as np
 import pandas as pd
 
+from bench_common.results.rules import FLOODED_GROUND, FOUND_FRACTION
+from bench_common.results.sequences import (
+    FRAMES_TABLE,
+    PARTS_TABLE,
+    frame_table,
+    lead_typed,
+    part_table,
+)
+
 from .cache_key import cache_key, check_worker, cpu_class
 from .cases import degradation_seed
-from .metrics.flood import FLOODED_GROUND
-from .metrics.parts import FOUND_FRACTION
-from .sequences import CRITICAL_PARTS, degrade_sequence, frame_table, part_table, score_sequence
+from .engine import CachedTask, detector_for, run_cached
+from .sequences import CRITICAL_PARTS, degrade_sequence, score_sequence
 
 __all__ = [
-    "FRAMES_TABLE",
-    "LEAD_COLUMNS",
-    "PARTS_TABLE",
     "SCORING",
     "SequenceCase",
     "SequenceTask",
     "build_sequence_cases",
     "execute_sequence_task",
     "labelled_tables",
-    "read_sequences",
     "render_sequence",
     "run_sequences",
 ]
 
-#: The columns before the scores in both tables (``method`` is the method's label).
-LEAD_COLUMNS = ["method", "obstacle", "seed", "degradation", "level"]
-#: The names of the two tables (``<name>.csv``, ``<name>_sha256`` in metadata.json).
-FRAMES_TABLE = "sequences"
-PARTS_TABLE = "sequence_parts"
 FORMAT = 2  # 2: a critical part per obstacle, and the flood-aware part columns
 #: How the tables are scored, in the words of metadata.json (``sequence_scoring``).
 SCORING = {
@@ -132,7 +127,7 @@ def render_sequence(case: SequenceCase) -> list:
 
 
 @dataclass(frozen=True)
-class SequenceTask:
+class SequenceTask(CachedTask):
     """Every method of a profile on one sequence case."""
 
     case: SequenceCase
@@ -157,6 +152,10 @@ class SequenceTask:
             cpu=json.dumps([m[4] for m in self.methods]),
         )
 
+    def compute(self) -> list[dict]:
+        """:func:`execute_sequence_task`."""
+        return execute_sequence_task(self)
+
 
 def _json_safe(records: list[dict]) -> list[dict]:
     """Records with NaN and <NA> as None: cache entries are strict JSON."""
@@ -177,8 +176,6 @@ def execute_sequence_task(task: SequenceTask) -> list[dict]:
     """Render the task's sequence and score every method on it: one row per method,
     ``{"label", "frames": [records], "parts": [records]}``."""
     import cv2
-
-    from .runner import detector_for
 
     cv2.setNumThreads(1)
     frames = render_sequence(task.case)
@@ -220,7 +217,7 @@ def run_sequences(profile, *, executor, cache_dir, force, progress, counts, code
     ----------
     profile : benchmarks.profiles.Profile
     executor, cache_dir, force, progress, counts
-        As for :func:`benchmarks.runner.run_cached`.
+        As for :func:`benchmarks.engine.run_cached`.
     code : str
         :func:`benchmarks.cache_key.code_hash`.
 
@@ -230,8 +227,6 @@ def run_sequences(profile, *, executor, cache_dir, force, progress, counts, code
         ``{FRAMES_TABLE: per frame, PARTS_TABLE: per part}``, rows in grid order
         (case, then method in profile order, then frame or part).
     """
-    from .runner import detector_for, run_cached
-
     methods = []
     for spec in profile.methods:
         params = dict(spec.params)
@@ -252,58 +247,28 @@ def run_sequences(profile, *, executor, cache_dir, force, progress, counts, code
         desc=f"{profile.name}: sequences",
         progress=progress,
         counts=counts,
-        work=execute_sequence_task,
-        intact=lambda task: True,  # a sequence saves no maps
-    )
+    ).rows
     per_case = len(methods)
     frames, parts = [], []
     for i, row in enumerate(rows):
         lead = _lead(row["label"], cases[i // per_case])
         frames.extend({**lead, **record} for record in row["frames"])
         parts.extend({**lead, **record} for record in row["parts"])
-    return {FRAMES_TABLE: _typed(frame_table, frames), PARTS_TABLE: _typed(part_table, parts)}
-
-
-def _typed(build, records: list[dict]) -> pd.DataFrame:
-    """``build(records)`` (:func:`~benchmarks.sequences.frame_table` or
-    :func:`~benchmarks.sequences.part_table`) with the lead columns' dtypes."""
-    table = build(records)
-    return table.astype({"seed": "int64", "level": "float64"}) if len(table) else table
+    return {
+        FRAMES_TABLE: lead_typed(frame_table, frames),
+        PARTS_TABLE: lead_typed(part_table, parts),
+    }
 
 
 def labelled_tables(scores, lead: dict) -> dict[str, pd.DataFrame]:
     """The two tables of one method's :class:`~benchmarks.sequences.SequenceScores`, as the
-    run writes them: ``lead`` (a value for each of :data:`LEAD_COLUMNS`) first."""
+    run writes them: ``lead`` (a value for each of
+    :data:`~bench_common.results.sequences.LEAD_COLUMNS`) first."""
     return {
-        FRAMES_TABLE: _typed(
+        FRAMES_TABLE: lead_typed(
             frame_table, [{**lead, **r} for r in scores.frames.to_dict("records")]
         ),
-        PARTS_TABLE: _typed(part_table, [{**lead, **r} for r in scores.parts.to_dict("records")]),
-    }
-
-
-def read_sequences(out) -> dict[str, pd.DataFrame] | None:
-    """The two sequence tables of a results directory, checked against the SHA-256 that
-    ``metadata.json`` records, with the dtypes of :func:`run_sequences`'s tables
-    (``found_frame`` and ``kept_frame`` nullable Int64).
-
-    Returns
-    -------
-    dict of str to pandas.DataFrame, or None
-        ``{"sequences": ..., "sequence_parts": ...}``; None for a run without sequences.
-
-    Raises
-    ------
-    ValueError
-        As :func:`benchmarks.runner.read_side_table`.
-    """
-    from .runner import read_side_table
-
-    frames = read_side_table(out, FRAMES_TABLE)
-    parts = read_side_table(out, PARTS_TABLE)
-    if frames is None or parts is None:
-        return None
-    return {
-        FRAMES_TABLE: _typed(frame_table, frames.to_dict("records")),
-        PARTS_TABLE: _typed(part_table, parts.to_dict("records")),
+        PARTS_TABLE: lead_typed(
+            part_table, [{**lead, **r} for r in scores.parts.to_dict("records")]
+        ),
     }

@@ -4,18 +4,19 @@ A walking sequence (:func:`synthetic.walk.make_sequence`) is a list of street sc
 per frame, each with exact ground truth. :func:`score_sequence` runs a detector on every
 frame and gives two tables:
 
-* per frame (:data:`FRAME_COLUMNS`): the tolerance precision, recall and F1 of the whole
-  contour (:func:`benchmarks.metrics.boundary_scores`), the part recall
-  (:func:`benchmarks.metrics.parts.part_scores`), the flicker against the previous frame
+* per frame (:data:`~bench_common.results.sequences.FRAME_COLUMNS`): the tolerance
+  precision, recall and F1 of the whole contour (:func:`benchmarks.metrics.boundary_scores`),
+  the part recall (:func:`benchmarks.metrics.parts.part_scores`), the flicker against the previous frame
   (:func:`benchmarks.metrics.temporal.flicker`, through the known motion,
   :func:`synthetic.walk.motion`; NaN on frame 0) and the false contour rate on the
   textured ground (:func:`benchmarks.metrics.parts.false_contour_rate`);
-* per part (:data:`PART_COLUMNS`): the first frame where the part is found, the first
-  frame from which it is found in every later frame
+* per part (:data:`~bench_common.results.sequences.PART_COLUMNS`): the first frame where
+  the part is found, the first frame from which it is found in every later frame
   (:func:`benchmarks.metrics.temporal.first_kept`), and the camera's distance to the
   obstacle at those frames; ``<NA>`` and NaN when it never is. The same four again with
   the ``_unflooded`` suffix count a part as not found in a frame whose map floods the
-  ground (:mod:`benchmarks.metrics.flood`).
+  ground (:mod:`bench_common.results.rules`). The tables' columns and dtypes are the
+  results layer's (:mod:`bench_common.results.sequences`), which reads them back.
 
 The truth of a frame is a :class:`FrameTruth`, built from the scenes
 (:func:`sequence_truth`) or read back from the files of ``csm-bench generate --sequence``
@@ -33,44 +34,20 @@ import numpy as np
 import pandas as pd
 
 from bench_common.checks import check_number
-
-from .metrics.flood import flooded
-from .metrics.parts import FOUND_FRACTION
+from bench_common.results.rules import FOUND_FRACTION, flooded
+from bench_common.results.sequences import UNFLOODED, frame_table, part_table
 
 __all__ = [
-    "FRAME_COLUMNS",
-    "PART_COLUMNS",
     "FrameTruth",
     "SequenceScores",
     "CRITICAL_PARTS",
-    "UNFLOODED",
     "critical_part",
     "degrade_sequence",
-    "frame_table",
-    "part_table",
     "score_maps",
     "score_sequence",
     "sequence_truth",
 ]
 
-#: The columns of the per-frame table, in order.
-FRAME_COLUMNS = [
-    "frame",
-    "time_s",
-    "distance_m",
-    "tol_precision",
-    "tol_recall",
-    "tol_f1",
-    "part_recall",
-    "flicker",
-    "ground_false_rate",
-]
-#: When and where a part is found and kept: the raw columns (a part found by its matched
-#: fraction) and the flood-aware ones (``_unflooded``: not found in a flooded frame).
-_WHEN = ["found_frame", "kept_frame", "found_distance_m", "kept_distance_m"]
-UNFLOODED = "_unflooded"
-#: The columns of the per-part table, in order.
-PART_COLUMNS = ["part", "critical", *_WHEN, *(c + UNFLOODED for c in _WHEN)]
 #: Each obstacle's critical part: the edge a blind walker must find first, the one that
 #: trips or stops them. Stairs: the first step's nosing (the edge the foot meets, up or
 #: down); curb: its top edge (the step up, and the line of the road's end); pole and
@@ -131,8 +108,9 @@ class FrameTruth:
 
 @dataclass(frozen=True, eq=False)
 class SequenceScores:
-    """The two tables of a scored sequence: ``frames`` (:data:`FRAME_COLUMNS`) and ``parts``
-    (:data:`PART_COLUMNS`)."""
+    """The two tables of a scored sequence: ``frames``
+    (:data:`~bench_common.results.sequences.FRAME_COLUMNS`) and ``parts``
+    (:data:`~bench_common.results.sequences.PART_COLUMNS`)."""
 
     frames: pd.DataFrame
     parts: pd.DataFrame
@@ -337,32 +315,6 @@ def score_maps(
     return SequenceScores(frames=frame_table(rows), parts=part_table(part_rows))
 
 
-def frame_table(rows: list[dict]) -> pd.DataFrame:
-    """The per-frame table of records (:data:`FRAME_COLUMNS` and any leading columns),
-    with its dtypes: ``frame`` int64, the scores float64 (NaN for a missing flicker)."""
-    table = pd.DataFrame(rows, columns=_columns(rows, FRAME_COLUMNS))
-    return table.astype({"frame": "int64", **{c: "float64" for c in FRAME_COLUMNS[1:]}})
-
-
-def part_table(rows: list[dict]) -> pd.DataFrame:
-    """The per-part table of records (:data:`PART_COLUMNS` and any leading columns), with
-    its dtypes: ``critical`` bool, the frames nullable Int64 (``<NA>`` for never), the
-    distances float64 (NaN for never)."""
-    table = pd.DataFrame(rows, columns=_columns(rows, PART_COLUMNS))
-    for column in PART_COLUMNS:
-        if column.startswith(("found_frame", "kept_frame")):
-            table[column] = pd.array(
-                [pd.NA if pd.isna(v) else int(v) for v in table[column]], dtype="Int64"
-            )
-    distances = {c: "float64" for c in PART_COLUMNS if "_distance_m" in c}
-    return table.astype({"critical": "bool", **distances})
-
-
-def _columns(rows: list[dict], tail: list[str]) -> list[str]:
-    lead = [c for c in (rows[0] if rows else {}) if c not in tail]
-    return [*lead, *tail]
-
-
 def score_sequence(
     detector, frames, *, fps=30.0, max_dist=1.0, found_fraction=FOUND_FRACTION
 ) -> SequenceScores:
@@ -385,8 +337,10 @@ def score_sequence(
     Returns
     -------
     SequenceScores
-        ``frames``: one row per frame (:data:`FRAME_COLUMNS`); ``parts``: one row per
-        part of the obstacle, nearest first (:data:`PART_COLUMNS`).
+        ``frames``: one row per frame
+        (:data:`~bench_common.results.sequences.FRAME_COLUMNS`); ``parts``: one row per
+        part of the obstacle, nearest first
+        (:data:`~bench_common.results.sequences.PART_COLUMNS`).
 
     Raises
     ------

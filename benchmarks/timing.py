@@ -12,8 +12,9 @@ Each row also keeps the quartiles of its rounds, so the table shows how much noi
 there was. The speed targets (:data:`TARGETS`) are marked pass/fail, never asserted.
 
 Run ``python -m benchmarks.timing BENCHMARK_JSON [--out RESULTS_DIR]`` to print the
-table (Markdown) and write ``timing.json`` into the results directory, where the
-report picks it up. The file says where its times come from (:func:`timing_source`):
+table (Markdown) and write ``timing.json`` into the results directory
+(:mod:`bench_common.results.timing`, which also names the two references, :data:`REFERENCE`
+and :data:`SOBEL`), where the report picks it up. The file says where its times come from (:func:`timing_source`):
 a report built from one run may show the timings of another.
 """
 
@@ -21,34 +22,24 @@ from __future__ import annotations
 
 import argparse
 import json
-import math
 import sys
 from functools import cache
 from pathlib import Path
 
 import numpy as np
 
-from bench_common.atomic import atomic_write_text
+from bench_common.results.timing import REFERENCE, SOBEL, write_timing
 
 __all__ = [
     "FRAMES",
-    "REFERENCE",
     "SIZES",
-    "SOBEL",
     "TARGETS",
     "bench_frame",
     "format_markdown",
     "load_benchmarks",
-    "read_timing",
     "timing_source",
     "timing_table",
-    "write_timing",
 ]
-
-#: The references every time is divided by: single-threaded ``cv2.Canny`` (thresholds
-#: 100, 200) and ``cv2.Sobel`` dx plus dy (two CV_16S calls, 3x3) on the same frame.
-REFERENCE = "cv2.Canny"
-SOBEL = "cv2.Sobel dx+dy"
 
 #: Frame sizes of the detector benchmarks: label -> (rows, columns).
 SIZES = {"256x256": (256, 256), "640x480": (480, 640)}
@@ -286,46 +277,6 @@ def format_markdown(rows: list[dict]) -> str:
             f"| {spread} | {rounds} | {canny} | {sobel} | {r['target'] or ''} |"
         )
     return "\n".join(lines)
-
-
-def write_timing(rows: list[dict], out, *, source: dict | None = None) -> Path:
-    """Write ``timing.json`` into the results directory ``out``.
-
-    The file holds ``{"source": source, "rows": rows}``: ``source`` as given by
-    :func:`timing_source` (None if unknown), and the rows NaN-free, each with
-    those of :func:`timing_table`.
-    """
-    clean = [
-        {k: (None if isinstance(v, float) and not math.isfinite(v) else v) for k, v in r.items()}
-        for r in rows
-    ]
-    # Key order kept (not sorted): the report shows the columns in this order.
-    text = json.dumps({"source": source, "rows": clean}, indent=2, allow_nan=False)
-    return atomic_write_text(Path(out) / "timing.json", text + "\n")
-
-
-def read_timing(path) -> tuple[list[dict], dict | None]:
-    """The rows and source of a ``timing.json``; an older file (a bare list of rows)
-    has no source (None).
-
-    Raises
-    ------
-    ValueError
-        If the file cannot be read or holds neither form.
-    """
-    path = Path(path)
-    try:
-        data = json.loads(path.read_text(encoding="utf-8"))
-    except (OSError, ValueError) as exc:
-        raise ValueError(f"Invalid timing file {str(path)!r}: {exc}") from None
-    if isinstance(data, list):
-        return data, None
-    if isinstance(data, dict) and isinstance(data.get("rows"), list):
-        return data["rows"], data.get("source")
-    raise ValueError(
-        f"Invalid timing file {str(path)!r}. Should hold {{'source': ..., 'rows': [...]}}. "
-        f"Got: {type(data).__name__}"
-    )
 
 
 def main(argv: list[str] | None = None) -> int:

@@ -314,7 +314,7 @@ def tune(
         procedure, the scenes, the paper fitness of the choice and of every candidate,
         and, labelled as such, their tolerance F1 against the true contours.
     """
-    from csm._fitness import canny_reference
+    from csm.fitness import canny_reference
 
     scenes = tuning_scenes() if scenes is None else scenes
     if not scenes:

@@ -18,8 +18,6 @@ import numpy as np
 import pandas as pd
 from scipy import special
 
-from benchmarks.metrics import METRICS
-
 from .paper import PAPER_METHOD, PAPER_SHAPES
 
 __all__ = [
@@ -38,14 +36,6 @@ __all__ = [
 
 #: Columns that identify one scored scene (without the method).
 SCENE_KEYS = ["protocol", "group", "shape", "sweep", "sweep_value", "degradation", "level", "seed"]
-
-#: Range of each bounded metric, for clipping intervals; unbounded metrics are absent.
-#: Derived from the registry: every "fraction" lies in [0, 1]; the angle between two
-#: non-negative matrices lies in [0, 90] degrees.
-BOUNDS = {
-    **{name: (0.0, 1.0) for name, metric in METRICS.items() if metric.unit == "fraction"},
-    "angle_deg": (0.0, 90.0),
-}
 
 TABLE1_METRICS = ["precision", "recall", "f1", "iou", "time_s"]
 FAIR_METRICS = {"tol_precision": "precision", "tol_recall": "recall", "tol_f1": "f1"}
@@ -86,8 +76,12 @@ def clean_rows(table, *, protocol, groups=None, shapes=None, only_first_seed=Fal
     return rows.drop_duplicates(subset=[*SCENE_KEYS, "label"], keep="first")
 
 
-def summarize(rows: pd.DataFrame, by: list[str], metrics: list[str]) -> pd.DataFrame:
+def summarize(rows: pd.DataFrame, by: list[str], metrics: list[str], *, bounds) -> pd.DataFrame:
     """Mean and 95% t-interval of each metric over the rows of each group of ``by``.
+
+    ``bounds`` (metric -> ``(low, high)``, as the run recorded them:
+    :func:`bench_common.results.metric_bounds`) clips the intervals; a metric absent from
+    it is unbounded.
 
     Returns
     -------
@@ -106,7 +100,7 @@ def summarize(rows: pd.DataFrame, by: list[str], metrics: list[str]) -> pd.DataF
         tcrit = np.where(n >= 2, special.stdtrit(np.maximum(n - 1, 1), 0.975), np.nan)
         half = tcrit * out["sd"].to_numpy(dtype=float) / np.sqrt(n)
     half = np.where(n >= 2, np.nan_to_num(half, nan=0.0), np.nan)  # sd 0 -> zero width
-    low, high = zip(*(BOUNDS.get(m, (-np.inf, np.inf)) for m in out["metric"]))
+    low, high = zip(*(bounds.get(m, (-np.inf, np.inf)) for m in out["metric"]))
     out["lo"] = np.maximum(out["mean"] - half, low)
     out["hi"] = np.minimum(out["mean"] + half, high)
     return out[[*by, "metric", "mean", "lo", "hi", "n"]]
@@ -156,7 +150,9 @@ def table1_paper(table: pd.DataFrame, paper: pd.DataFrame, labels: list[str]) ->
     return _order(pd.DataFrame(out), labels)
 
 
-def table1_fair(table: pd.DataFrame, paper: pd.DataFrame, labels: list[str]) -> pd.DataFrame:
+def table1_fair(
+    table: pd.DataFrame, paper: pd.DataFrame, labels: list[str], *, bounds
+) -> pd.DataFrame:
     """Table 1 under the fair protocol: tuned thresholds, 1-px tolerance, over seeds.
 
     Columns: ``shape, label, method, paper_method, n`` and per tolerance metric
@@ -164,7 +160,7 @@ def table1_fair(table: pd.DataFrame, paper: pd.DataFrame, labels: list[str]) -> 
     pixel-exact value of the same quantity) and ``<m>_diff``.
     """
     rows = clean_rows(table, protocol="tuned", groups=["shapes"], shapes=PAPER_SHAPES)
-    summary = summarize(rows, ["shape", "label", "method"], list(FAIR_METRICS))
+    summary = summarize(rows, ["shape", "label", "method"], list(FAIR_METRICS), bounds=bounds)
     if summary.empty:
         return pd.DataFrame()
     out = []
@@ -191,7 +187,7 @@ def table1_fair(table: pd.DataFrame, paper: pd.DataFrame, labels: list[str]) -> 
     return _order(pd.DataFrame(out), labels)
 
 
-def robustness_summary(table: pd.DataFrame, *, group: str = "shapes") -> pd.DataFrame:
+def robustness_summary(table: pd.DataFrame, *, bounds, group: str = "shapes") -> pd.DataFrame:
     """F1 and IoU (default protocol, pixel-exact) and tolerance F1 (tuned) per level.
 
     Long form: ``protocol, degradation, level, shape, label, metric, mean, lo, hi, n``;
@@ -203,11 +199,13 @@ def robustness_summary(table: pd.DataFrame, *, group: str = "shapes") -> pd.Data
             rows[rows["protocol"] == "default"],
             ["protocol", "degradation", "level", "shape", "label"],
             ["f1", "iou"],
+            bounds=bounds,
         ),
         summarize(
             rows[rows["protocol"] == "tuned"],
             ["protocol", "degradation", "level", "shape", "label"],
             ["tol_f1"],
+            bounds=bounds,
         ),
     ]
     parts = [p for p in parts if not p.empty]
@@ -216,7 +214,7 @@ def robustness_summary(table: pd.DataFrame, *, group: str = "shapes") -> pd.Data
     return pd.concat(parts, ignore_index=True)  # grid order: shapes, levels as run
 
 
-def similarity_summary(table: pd.DataFrame) -> pd.DataFrame:
+def similarity_summary(table: pd.DataFrame, *, bounds) -> pd.DataFrame:
     """Cosine, angle and Jaccard per shape and method: default protocol, clean, over seeds.
 
     Only scenes without a sweep (the orientation sweep's rectangles would repeat the
@@ -224,10 +222,10 @@ def similarity_summary(table: pd.DataFrame) -> pd.DataFrame:
     """
     rows = clean_rows(table, protocol="default")
     rows = rows[rows["sweep"] == "none"]
-    return summarize(rows, ["shape", "label"], ["cosine", "angle_deg", "jaccard"])
+    return summarize(rows, ["shape", "label"], ["cosine", "angle_deg", "jaccard"], bounds=bounds)
 
 
-def rotation_summary(table: pd.DataFrame, *, group: str = "orientation") -> pd.DataFrame:
+def rotation_summary(table: pd.DataFrame, *, bounds, group: str = "orientation") -> pd.DataFrame:
     """F1 (pixel and 1 px) against the swept scene parameter, default protocol.
 
     Long form: ``sweep, degradation, level, sweep_value, label, metric, mean, lo, hi, n``;
@@ -240,11 +238,14 @@ def rotation_summary(table: pd.DataFrame, *, group: str = "orientation") -> pd.D
     rows.loc[rows["level"] == 0, "degradation"] = "none"
     rows = rows.drop_duplicates(subset=[*SCENE_KEYS, "label"], keep="first")
     return summarize(
-        rows, ["sweep", "degradation", "level", "sweep_value", "label"], ["f1", "tol_f1"]
+        rows,
+        ["sweep", "degradation", "level", "sweep_value", "label"],
+        ["f1", "tol_f1"],
+        bounds=bounds,
     )
 
 
-def navigation_summary(table: pd.DataFrame, *, group: str = "navigation") -> pd.DataFrame:
+def navigation_summary(table: pd.DataFrame, *, bounds, group: str = "navigation") -> pd.DataFrame:
     """The staircase/door results: default protocol, per shape, level and method."""
     rows = table[(table["group"] == group) & (table["protocol"] == "default")].copy()
     if rows.empty:
@@ -255,6 +256,7 @@ def navigation_summary(table: pd.DataFrame, *, group: str = "navigation") -> pd.
         rows,
         ["shape", "degradation", "level", "label"],
         ["f1", "tol_precision", "tol_recall", "tol_f1", "iou"],
+        bounds=bounds,
     )
 
 

@@ -12,10 +12,10 @@ caller (the ``csm-bench generate`` command) to write.
 """
 
 from .dataset import FORMAT_VERSION, degrade_scene, read_scene, scene_files
-from .degrade import DEGRADATIONS, Degradation, apply_degradations, degrade
+from .degrade import DEGRADATIONS, Degradation, apply_degradations, check_level, degrade
 from .describe import describe_scenes
 from .raster import CONTOURS
-from .scene import MIN_SIZE, SCENES, Scene, make_scene, one_sided_contour
+from .scene import MIN_SIZE, SCENES, Scene, check_scene_params, make_scene, one_sided_contour
 from .shapes import SHAPES, ShapeSpec
 
 __all__ = [
@@ -29,6 +29,8 @@ __all__ = [
     "Scene",
     "ShapeSpec",
     "apply_degradations",
+    "check_level",
+    "check_scene_params",
     "degrade",
     "degrade_scene",
     "describe_scenes",

@@ -21,7 +21,7 @@ from bench_common.naming import unknown_name_error
 from . import sensor
 from .checks import check_seed
 
-__all__ = ["DEGRADATIONS", "Degradation", "apply_degradations", "degrade"]
+__all__ = ["DEGRADATIONS", "Degradation", "apply_degradations", "check_level", "degrade"]
 
 
 @dataclass(frozen=True)
@@ -218,6 +218,21 @@ def _check_image(image) -> np.ndarray:
     return image
 
 
+def check_level(kind, level) -> float:
+    """``level`` as a float if it is a valid level of the degradation ``kind`` (its
+    declared range, :data:`DEGRADATIONS`), else a ValueError naming the kind and the
+    level; no image is degraded.
+
+    Examples
+    --------
+    >>> check_level("jpeg", 50)
+    50.0
+    """
+    if not isinstance(kind, str) or kind not in DEGRADATIONS:
+        raise unknown_name_error("degradation", kind, DEGRADATIONS)
+    return _check_level(DEGRADATIONS[kind], level)
+
+
 def _check_level(spec: Degradation, level) -> float:
     ok = is_finite_real(level) and level >= 0
     ok = ok and (spec.maximum is None or level <= spec.maximum)
@@ -273,10 +288,8 @@ def degrade(image, kind, level, *, seed=0) -> np.ndarray:
     True
     """
     image = _check_image(image)
-    if not isinstance(kind, str) or kind not in DEGRADATIONS:
-        raise unknown_name_error("degradation", kind, DEGRADATIONS)
+    level = check_level(kind, level)
     spec = DEGRADATIONS[kind]
-    level = _check_level(spec, level)
     seed = _check_seed(seed)
     if level == 0 or image.size == 0:  # nothing to degrade
         return image.copy()

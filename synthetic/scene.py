@@ -13,9 +13,9 @@ from bench_common.naming import unknown_name_error
 from .checks import check_seed
 from .obstacles import OBSTACLES
 from .raster import CONTOURS, contour_map, one_sided_contour_map, render
-from .shapes import SHAPES, build_shape
+from .shapes import SHAPES, build_shape, check_shape_params
 
-__all__ = ["MIN_SIZE", "SCENES", "Scene", "make_scene", "one_sided_contour"]
+__all__ = ["MIN_SIZE", "SCENES", "Scene", "check_scene_params", "make_scene", "one_sided_contour"]
 
 #: Every scene generator by name, with its description: the flat shapes of
 #: :data:`synthetic.SHAPES` and the obstacles in perspective of
@@ -104,6 +104,56 @@ def _check_size(size) -> tuple[int, int]:
     return int(size[0]), int(size[1])
 
 
+def _check_options(size, seed, antialias, contour) -> tuple:
+    """A flat scene's ``size``, ``seed``, ``antialias`` and ``contour``, checked."""
+    size = _check_size(size)
+    seed = check_seed(seed)
+    # More samples than MAX_ANTIALIAS per axis change a gray level by well under one
+    # step, and the supersampled canvas grows with its square: a typo like 10**6 would
+    # exhaust memory instead of failing.
+    antialias = 1 if antialias is None else antialias
+    if not is_integer(antialias) or not 1 <= antialias <= MAX_ANTIALIAS:
+        raise ValueError(
+            f"Invalid antialias. Should be an integer in [1, {MAX_ANTIALIAS}]. Got: {antialias!r}"
+        )
+    if not isinstance(contour, str) or contour not in CONTOURS:
+        raise unknown_name_error("contour", contour, CONTOURS)
+    return size, seed, int(antialias), contour
+
+
+def check_scene_params(
+    shape, *, size=(256, 256), seed=0, antialias=None, contour="inner4", **params
+) -> None:
+    """Check the arguments of :func:`make_scene` without building or rendering the scene.
+
+    Every parameter is checked against its declared range (the flat shapes'
+    :data:`synthetic.shapes.BOUNDS`, the obstacles' :data:`synthetic.obstacles.OBSTACLES`,
+    the street options of :func:`synthetic.street.check_street_params`), and the gray
+    levels of adjacent regions must differ. What depends on the values the seed draws is
+    checked by :func:`make_scene` only: a staircase's steps per pixel of its height, a
+    door's frame against its size, and a shape that shows no edge.
+
+    Raises
+    ------
+    ValueError
+        The message :func:`make_scene` gives for the same argument.
+    """
+    if isinstance(shape, str) and shape in OBSTACLES:
+        from .street import check_street_params  # street builds on Scene: not above
+
+        _check_size(size)
+        check_seed(seed)
+        if not isinstance(contour, str) or contour not in CONTOURS:
+            raise unknown_name_error("contour", contour, CONTOURS)
+        given = params if antialias is None else {**params, "antialias": antialias}
+        check_street_params(shape, given)
+        return
+    if not isinstance(shape, str) or shape not in SHAPES:
+        raise unknown_name_error("shape", shape, SCENES)
+    size = _check_options(size, seed, antialias, contour)[0]
+    check_shape_params(shape, params, size)
+
+
 def make_scene(
     shape, *, size=(256, 256), seed=0, antialias=None, contour="inner4", **params
 ) -> Scene:
@@ -182,18 +232,7 @@ def make_scene(
         )
     if not isinstance(shape, str) or shape not in SHAPES:
         raise unknown_name_error("shape", shape, SCENES)
-    size = _check_size(size)
-    seed = check_seed(seed)
-    # More samples than MAX_ANTIALIAS per axis change a gray level by well under one
-    # step, and the supersampled canvas grows with its square: a typo like 10**6 would
-    # exhaust memory instead of failing.
-    antialias = 1 if antialias is None else antialias
-    if not is_integer(antialias) or not 1 <= antialias <= MAX_ANTIALIAS:
-        raise ValueError(
-            f"Invalid antialias. Should be an integer in [1, {MAX_ANTIALIAS}]. Got: {antialias!r}"
-        )
-    if not isinstance(contour, str) or contour not in CONTOURS:
-        raise unknown_name_error("contour", contour, CONTOURS)
+    size, seed, antialias, contour = _check_options(size, seed, antialias, contour)
     built, used, labels = build_shape(shape, size, np.random.default_rng(seed), params)
     image = render(
         built.regions, built.intensities, built.background, size, antialias=int(antialias)

@@ -17,7 +17,7 @@ from __future__ import annotations
 import math
 import types
 from collections.abc import Callable
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 
@@ -26,7 +26,7 @@ from bench_common.naming import unknown_name_error
 
 from .raster import Circle, Polygon, label_map
 
-__all__ = ["SHAPES", "ShapeSpec", "build_shape"]
+__all__ = ["BOUNDS", "SHAPES", "Bound", "ShapeSpec", "build_shape", "check_shape_params"]
 
 #: Default gray levels. A bright object on a dark ground, contrast 150.
 BACKGROUND = 50
@@ -109,6 +109,103 @@ FIXED = types.MappingProxyType(
 
 
 @dataclass(frozen=True)
+class Bound:
+    """The declared range of a scene parameter: a finite number (an integer with
+    ``integer``) within ``low`` and ``high`` (each open or closed, None for none)."""
+
+    low: float | None = None
+    high: float | None = None
+    low_open: bool = False
+    high_open: bool = False
+    integer: bool = False
+    why: str = ""
+
+    def check(self, shape: str, name: str, value):
+        """``value`` as a float (an int for an integer), else the ValueError
+        ``Invalid <name> for shape <shape>. Should be <rule>. Got: <value>``."""
+        ok = is_finite_real(value)
+        if ok and self.integer:
+            ok = float(value).is_integer()
+        if ok and self.low is not None:
+            ok = value > self.low if self.low_open else value >= self.low
+        if ok and self.high is not None:
+            ok = value < self.high if self.high_open else value <= self.high
+        if not ok:
+            kind = "an integer" if self.integer else "a finite number"
+            bounds = []
+            if self.low is not None:
+                bounds.append(f"{'>' if self.low_open else '>='} {self.low}")
+            if self.high is not None:
+                bounds.append(f"{'<' if self.high_open else '<='} {self.high}")
+            rule = f"{kind} {' and '.join(bounds)}".strip() + (f" ({self.why})" if self.why else "")
+            raise ValueError(
+                f"Invalid {name} for shape {shape!r}. Should be {rule}. Got: {value!r}"
+            )
+        return int(value) if self.integer else float(value)
+
+
+_LENGTH = Bound(low=0, low_open=True, high=MAX_LENGTH)
+_ANGLE = Bound()
+_LEVEL = Bound(low=0, high=255)
+# The upper bound is the image's last column (cx) or row (cy): see _bound.
+_IN_IMAGE = Bound(low=0, why="the shape's centre lies in the image")
+_PLACED = {"cx": _IN_IMAGE, "cy": _IN_IMAGE}
+#: The declared range of every parameter of each generator (read-only). A staircase's
+#: steps are also at most one per pixel of its height, a door's frame narrower than half
+#: its width and lower than its height: relations to drawn values, checked when the
+#: scene is made.
+BOUNDS = types.MappingProxyType(
+    {
+        "rectangle": {"width": _LENGTH, "height": _LENGTH, "rotation": _ANGLE, **_PLACED},
+        "triangle": {"radius": _LENGTH, "rotation": _ANGLE, **_PLACED},
+        "circle": {"radius": _LENGTH, **_PLACED},
+        "staircase": {
+            "width": _LENGTH,
+            "height": _LENGTH,
+            "steps": Bound(
+                low=1,
+                high=MAX_STEPS,
+                integer=True,
+                why=f"at most {MAX_STEPS}, and one per pixel of height",
+            ),
+            "riser_fraction": Bound(low=0, high=1, low_open=True, high_open=True),
+            "tilt": Bound(low=0, high=1, high_open=True),
+            **_PLACED,
+        },
+        "door": {
+            "width": _LENGTH,
+            "height": _LENGTH,
+            "frame_width": Bound(low=0, high=MAX_LENGTH),
+            "rotation": _ANGLE,
+            **_PLACED,
+        },
+    }
+)
+#: The pairs of gray levels of adjacent regions, which must differ (a door's frame pairs
+#: only when it has a frame).
+ADJACENT = types.MappingProxyType(
+    {
+        "rectangle": (("foreground", "background"),),
+        "triangle": (("foreground", "background"),),
+        "circle": (("foreground", "background"),),
+        "staircase": (("tread", "riser"), ("tread", "background"), ("riser", "background")),
+        "door": (("door", "background"), ("door", "frame"), ("frame", "background")),
+    }
+)
+
+
+def _bound(shape: str, name: str, size) -> Bound:
+    """The range of ``name`` for ``shape`` in an image of ``size``."""
+    if name in LEVELS[shape]:
+        return _LEVEL
+    bound = BOUNDS[shape][name]
+    if bound is _IN_IMAGE:
+        h, w = size
+        return replace(bound, high=(w if name == "cx" else h) - 1)
+    return bound
+
+
+@dataclass(frozen=True)
 class ShapeSpec:
     """One scene generator: its name, description, parameters and builder."""
 
@@ -137,64 +234,28 @@ class _Params:
         self.used: dict = {}
         self.levels: set = set()  # the gray-level parameters
 
-    def number(
-        self,
-        name,
-        default,
-        *,
-        low=None,
-        high=None,
-        low_open=False,
-        high_open=False,
-        integer=False,
-        why="",
-    ):
-        value = self.given.get(name, default)
-        ok = is_finite_real(value)
-        if ok and integer:
-            ok = float(value).is_integer()
-        if ok and low is not None:
-            ok = value > low if low_open else value >= low
-        if ok and high is not None:
-            ok = value < high if high_open else value <= high
-        if not ok:
-            kind = "an integer" if integer else "a finite number"
-            bounds = []
-            if low is not None:
-                bounds.append(f"{'>' if low_open else '>='} {low}")
-            if high is not None:
-                bounds.append(f"{'<' if high_open else '<='} {high}")
-            rule = f"{kind} {' and '.join(bounds)}".strip() + (f" ({why})" if why else "")
-            raise ValueError(
-                f"Invalid {name} for shape {self.shape!r}. Should be {rule}. Got: {value!r}"
-            )
-        value = int(value) if integer else float(value)
+    def number(self, name, default, bound: Bound = _ANGLE):
+        """The given value of ``name`` (else ``default``), checked against ``bound``."""
+        value = bound.check(self.shape, name, self.given.get(name, default))
         self.used[name] = value
         return value
 
-    def length(self, name, default, *, zero=False):
-        """A size in pixels: > 0 (>= 0 with ``zero``) and at most :data:`MAX_LENGTH`."""
-        return self.number(name, default, low=0, low_open=not zero, high=MAX_LENGTH)
+    def declared(self, name, default, size=None):
+        """A parameter in its declared range (:data:`BOUNDS`), or ``default``."""
+        return self.number(name, default, _bound(self.shape, name, size))
 
     def intensity(self, name):
         self.levels.add(name)
-        return self.number(name, LEVELS[self.shape][name], low=0, high=255)
+        return self.number(name, LEVELS[self.shape][name], _LEVEL)
 
     def drawn(self, name, u, scale=1.0):
         """A drawn size or angle (:data:`DRAWN`), or the given value."""
-        return self.number(name, DRAWN[self.shape][name].value(u, scale))
-
-    def drawn_length(self, name, u, scale):
-        return self.length(name, DRAWN[self.shape][name].value(u, scale))
+        return self.declared(name, DRAWN[self.shape][name].value(u, scale))
 
     def centre(self, default, size) -> tuple[float, float]:
         """``(cx, cy)``, in the image: a shape centred outside it shows half of itself at
         most (the shapes are centrally symmetric; the triangle nearly so)."""
-        h, w = size
-        why = "the shape's centre lies in the image"
-        cx = self.number("cx", default[0], low=0, high=w - 1, why=why)
-        cy = self.number("cy", default[1], low=0, high=h - 1, why=why)
-        return cx, cy
+        return self.declared("cx", default[0], size), self.declared("cy", default[1], size)
 
     def geometry(self) -> str:
         """The parameters that place and size the shape, as ``name=value, ...``."""
@@ -204,14 +265,17 @@ class _Params:
         return any(name in self.given for name in names)
 
 
-def _distinct(shape: str, **levels) -> None:
-    # Adjacent regions of equal gray level would put contour pixels on no visible step.
-    (a, va), (b, vb) = levels.items()
-    if va == vb:
-        raise ValueError(
-            f"Invalid intensities for shape {shape!r}: {a} and {b} must differ "
-            f"(adjacent regions). Got: {a}={va!r}, {b}={vb!r}"
-        )
+def _distinct(shape: str, levels: dict, *, frame: bool = True) -> None:
+    """The gray levels of adjacent regions (:data:`ADJACENT`) differ: else contour pixels
+    would lie on no visible step. ``frame``: the door has a frame."""
+    for a, b in ADJACENT[shape]:
+        if not frame and "frame" in (a, b):
+            continue
+        if levels[a] == levels[b]:
+            raise ValueError(
+                f"Invalid intensities for shape {shape!r}: {a} and {b} must differ "
+                f"(adjacent regions). Got: {a}={levels[a]!r}, {b}={levels[b]!r}"
+            )
 
 
 def _cos_sin(degrees: float) -> tuple[float, float]:
@@ -253,14 +317,14 @@ def _room(size) -> float:
 def _rectangle(rng, size, p: _Params) -> Built:
     h, w = size
     u = rng.random(5)
-    width = p.drawn_length("width", u[0], _room(size))
-    height = p.drawn_length("height", u[1], _room(size))
+    width = p.drawn("width", u[0], _room(size))
+    height = p.drawn("height", u[1], _room(size))
     rotation = p.drawn("rotation", u[2])
     # Placing by the circumradius makes the centre independent of the rotation.
     radius = math.hypot(width, height) / 2
     cx, cy = p.centre((_place(u[3], radius, w), _place(u[4], radius, h)), size)
     fg, bg = p.intensity("foreground"), p.intensity("background")
-    _distinct(p.shape, foreground=fg, background=bg)
+    _distinct(p.shape, {"foreground": fg, "background": bg})
     vertices = _rotate(_box(cx, cy, width, height), (cx, cy), rotation)
     return Built([Polygon(tuple(vertices))], [fg], bg, {"kind": "polygon", "vertices": vertices})
 
@@ -268,11 +332,11 @@ def _rectangle(rng, size, p: _Params) -> Built:
 def _triangle(rng, size, p: _Params) -> Built:
     h, w = size
     u = rng.random(4)
-    radius = p.drawn_length("radius", u[0], _room(size) / 2)
+    radius = p.drawn("radius", u[0], _room(size) / 2)
     rotation = p.drawn("rotation", u[1])
     cx, cy = p.centre((_place(u[2], radius, w), _place(u[3], radius, h)), size)
     fg, bg = p.intensity("foreground"), p.intensity("background")
-    _distinct(p.shape, foreground=fg, background=bg)
+    _distinct(p.shape, {"foreground": fg, "background": bg})
     apex = [(cx, cy - radius)]
     vertices = [_rotate(apex, (cx, cy), rotation + k * 120.0)[0] for k in range(3)]
     return Built([Polygon(tuple(vertices))], [fg], bg, {"kind": "polygon", "vertices": vertices})
@@ -281,10 +345,10 @@ def _triangle(rng, size, p: _Params) -> Built:
 def _circle(rng, size, p: _Params) -> Built:
     h, w = size
     u = rng.random(3)
-    radius = p.drawn_length("radius", u[0], _room(size) / 2)
+    radius = p.drawn("radius", u[0], _room(size) / 2)
     cx, cy = p.centre((_place(u[1], radius, w), _place(u[2], radius, h)), size)
     fg, bg = p.intensity("foreground"), p.intensity("background")
-    _distinct(p.shape, foreground=fg, background=bg)
+    _distinct(p.shape, {"foreground": fg, "background": bg})
     geometry = {"kind": "circle", "center": (cx, cy), "radius": radius}
     return Built([Circle((cx, cy), radius)], [fg], bg, geometry)
 
@@ -292,26 +356,21 @@ def _circle(rng, size, p: _Params) -> Built:
 def _staircase(rng, size, p: _Params) -> Built:
     h, w = size
     u = rng.random(5)
-    width = p.drawn_length("width", u[0], w - 1 - 2 * MARGIN)
-    height = p.drawn_length("height", u[1], h - 1 - 2 * MARGIN)
+    width = p.drawn("width", u[0], w - 1 - 2 * MARGIN)
+    height = p.drawn("height", u[1], h - 1 - 2 * MARGIN)
     # At most one step per 4 rows, so every tread and riser keeps pixels of its own.
     drawn_steps = FEWEST_STEPS + int(STEP_CHOICES * u[2])
     drawn_steps = min(drawn_steps, max(1, int(height // ROWS_PER_STEP)))
     # Each step adds two regions, each a pass over the image: the cap keeps a typo (10**9)
     # from running for hours. Steps thinner than a pixel would lose their rows.
     most = min(MAX_STEPS, max(1, math.floor(height)))
-    why = f"at most {MAX_STEPS}, and one per pixel of height"
-    steps = p.number("steps", drawn_steps, low=1, high=most, integer=True, why=why)
+    steps = p.number("steps", drawn_steps, replace(BOUNDS[p.shape]["steps"], high=most))
     fixed = FIXED[p.shape]
-    riser_fraction = p.number(
-        "riser_fraction", fixed["riser_fraction"], low=0, high=1, low_open=True, high_open=True
-    )
-    tilt = p.number("tilt", fixed["tilt"], low=0, high=1, high_open=True)
+    riser_fraction = p.declared("riser_fraction", fixed["riser_fraction"])
+    tilt = p.declared("tilt", fixed["tilt"])
     cx, cy = p.centre((_place(u[3], width / 2, w), _place(u[4], height / 2, h)), size)
     tread, riser, bg = p.intensity("tread"), p.intensity("riser"), p.intensity("background")
-    _distinct(p.shape, tread=tread, riser=riser)
-    _distinct(p.shape, tread=tread, background=bg)
-    _distinct(p.shape, riser=riser, background=bg)
+    _distinct(p.shape, {"tread": tread, "riser": riser, "background": bg})
 
     bottom, step = cy + height / 2, height / steps
 
@@ -341,7 +400,7 @@ def _door(rng, size, p: _Params) -> Built:
     h, w = size
     u = rng.random(5)
     drawn = DRAWN[p.shape]
-    rotation = p.number("rotation", FIXED[p.shape]["rotation"])
+    rotation = p.declared("rotation", FIXED[p.shape]["rotation"])
     height = drawn["height"].value(u[0], h - 1 - 2 * MARGIN)
     # Two columns at least, so that a drawn door is never lost between pixel centres.
     width = min(max(drawn["width"].value(u[1], height), 2.0), 0.9 * (w - 3))
@@ -352,9 +411,9 @@ def _door(rng, size, p: _Params) -> Built:
         ex, ey = _extents(width, height, rotation)
         scale = min(1.0, (w - 3) / (2 * ex), (h - 3) / (2 * ey))
         height, width, frame_width = height * scale, width * scale, frame_width * scale
-    height = p.length("height", height)
-    width = p.length("width", width)
-    frame_width = p.length("frame_width", frame_width, zero=True)
+    height = p.declared("height", height)
+    width = p.declared("width", width)
+    frame_width = p.declared("frame_width", frame_width)
     if not (frame_width < width / 2 and frame_width < height):
         raise ValueError(
             f"Invalid frame_width for shape 'door'. Should be < width / 2 and < height. "
@@ -363,15 +422,13 @@ def _door(rng, size, p: _Params) -> Built:
     ex, ey = _extents(width, height, rotation)
     cx, cy = p.centre((_place(u[3], ex, w), _place(u[4], ey, h)), size)
     door, frame, bg = p.intensity("door"), p.intensity("frame"), p.intensity("background")
-    _distinct(p.shape, door=door, background=bg)
+    _distinct(p.shape, {"door": door, "frame": frame, "background": bg}, frame=frame_width > 0)
     outer = _box(cx, cy, width, height)
     (x0, y0), (x1, y1) = outer[0], outer[2]
     # The leaf stands on the floor (the frame's own bottom edge): jambs and a head, no sill.
     leaf = _corners(x0 + frame_width, y0 + frame_width, x1 - frame_width, y1)
     polygons, intensities = [leaf], [door]
     if frame_width > 0:
-        _distinct(p.shape, door=door, frame=frame)
-        _distinct(p.shape, frame=frame, background=bg)
         polygons, intensities = [outer, leaf], [frame, door]
     polygons = [_rotate(q, (cx, cy), rotation) for q in polygons]
     geometry = {"kind": "polygons", "polygons": polygons, "intensities": intensities}
@@ -473,16 +530,9 @@ def build_shape(shape: str, size, rng, given: dict) -> tuple[Built, dict, np.nda
         contour, which every metric scores as perfect for a detector finding nothing),
         or one region covers the whole image.
     """
-    if shape not in SHAPES:
-        raise unknown_name_error("shape", shape, SHAPES)
-    spec = SHAPES[shape]
-    for name in given:
-        if name not in spec.params:
-            raise unknown_name_error(
-                "parameter", name, spec.params, context=f" for shape {shape!r}"
-            )
+    _check_names(shape, given)
     params = _Params(shape, given)
-    built = spec.build(rng, size, params)
+    built = SHAPES[shape].build(rng, size, params)
     labels = label_map(built.regions, size)
     if labels.min() == labels.max():  # one label everywhere: no step anywhere
         what = (
@@ -492,3 +542,34 @@ def build_shape(shape: str, size, rng, given: dict) -> tuple[Built, dict, np.nda
         ).format(*size)
         raise ValueError(f"Invalid geometry for shape {shape!r}: {what}. Got: {params.geometry()}")
     return built, params.used, labels
+
+
+def _check_names(shape, given: dict) -> None:
+    if shape not in SHAPES:
+        raise unknown_name_error("shape", shape, SHAPES)
+    for name in given:
+        if name not in SHAPES[shape].params:
+            raise unknown_name_error(
+                "parameter", name, SHAPES[shape].params, context=f" for shape {shape!r}"
+            )
+
+
+def check_shape_params(shape: str, given: dict, size) -> None:
+    """Check the given parameters of a flat shape without building it.
+
+    Each against its declared range (:data:`BOUNDS`, the gray levels in [0, 255]), and
+    the gray levels of adjacent regions, which must differ (:data:`ADJACENT`). What
+    depends on drawn values is checked by :func:`build_shape` only: a staircase's steps
+    per pixel of its height, a door's frame against its size, and a shape that shows no
+    edge.
+
+    Raises
+    ------
+    ValueError
+        The messages of :func:`build_shape`.
+    """
+    _check_names(shape, given)
+    for name, value in given.items():
+        _bound(shape, name, size).check(shape, name, value)
+    levels = {**LEVELS[shape], **{k: v for k, v in given.items() if k in LEVELS[shape]}}
+    _distinct(shape, levels, frame=given.get("frame_width", 1) != 0)

@@ -51,6 +51,7 @@ __all__ = [
     "SKY",
     "WHITE",
     "StreetScene",
+    "check_street_params",
     "make_street",
     "street_contour",
 ]
@@ -271,6 +272,72 @@ def _check_option(name, value, low, high) -> float:
     return float(value)
 
 
+def _check_camera(camera) -> Camera:
+    if camera is None:
+        return Camera()
+    if isinstance(camera, dict):  # as recorded in params
+        unknown = sorted(set(camera) - set(CAMERA_FIELDS))
+        if unknown:
+            raise ValueError(f"Invalid camera. Unknown fields {unknown}. Got: {camera!r}")
+        camera = Camera(**camera)
+    if not isinstance(camera, Camera):
+        raise ValueError(f"Invalid camera. Should be a synthetic.pinhole.Camera. Got: {camera!r}")
+    return camera
+
+
+def _check_sun(sun) -> tuple[float, float]:
+    if not (isinstance(sun, tuple | list) and len(sun) == 2):
+        raise ValueError(f"Invalid sun. Should be (elevation, azimuth) in degrees. Got: {sun!r}")
+    return _check_option("sun elevation", sun[0], 5.0, 90.0), _check_option(
+        "sun azimuth", sun[1], -180.0, 180.0
+    )
+
+
+def _check_shadows(shadows) -> bool:
+    if not isinstance(shadows, bool):
+        raise ValueError(f"Invalid shadows. Should be True or False. Got: {shadows!r}")
+    return shadows
+
+
+def _check_antialias(antialias) -> int:
+    if not (isinstance(antialias, int) and 1 <= antialias <= 8):
+        raise ValueError(f"Invalid antialias. Should be an integer in [1, 8]. Got: {antialias!r}")
+    return antialias
+
+
+#: The checks of :func:`make_street`'s options besides the obstacle's own parameters (and
+#: ``size``, ``seed`` and ``contour``), by name.
+_OPTIONS = types.MappingProxyType(
+    {
+        "camera": _check_camera,
+        "texture": lambda texture: _check_option("texture", texture, 0.0, 2.0),
+        "sun": _check_sun,
+        "shadows": _check_shadows,
+        "antialias": _check_antialias,
+        "rolling_shutter": lambda skew: _check_option("rolling_shutter", skew, -MAX_SKEW, MAX_SKEW),
+    }
+)
+
+
+def check_street_params(shape, given: dict) -> None:
+    """Check the given parameters of an obstacle scene without rendering it: the
+    obstacle's own (each in its declared range, :data:`synthetic.obstacles.OBSTACLES`)
+    and :func:`make_street`'s options (``camera``, ``texture``, ``sun``, ``shadows``,
+    ``antialias``, ``rolling_shutter``).
+
+    Raises
+    ------
+    ValueError
+        The messages of :func:`make_street`.
+    """
+    if not isinstance(shape, str) or shape not in OBSTACLES:
+        raise unknown_name_error("shape", shape, OBSTACLES)
+    _check_params(shape, OBSTACLES[shape], {k: v for k, v in given.items() if k not in _OPTIONS})
+    for name, value in given.items():
+        if name in _OPTIONS:
+            _OPTIONS[name](value)
+
+
 def make_street(
     shape,
     *,
@@ -338,30 +405,16 @@ def make_street(
         raise unknown_name_error("shape", shape, OBSTACLES)
     spec = OBSTACLES[shape]
     used = _check_params(shape, spec, params)
-    if camera is None:
-        camera = Camera()
-    elif isinstance(camera, dict):  # as recorded in params
-        unknown = sorted(set(camera) - set(CAMERA_FIELDS))
-        if unknown:
-            raise ValueError(f"Invalid camera. Unknown fields {unknown}. Got: {camera!r}")
-        camera = Camera(**camera)
-    if not isinstance(camera, Camera):
-        raise ValueError(f"Invalid camera. Should be a synthetic.pinhole.Camera. Got: {camera!r}")
+    camera = _check_camera(camera)
     size = _check_size(size)
-    texture = _check_option("texture", texture, 0.0, 2.0)
-    if not (isinstance(sun, tuple | list) and len(sun) == 2):
-        raise ValueError(f"Invalid sun. Should be (elevation, azimuth) in degrees. Got: {sun!r}")
-    elevation = _check_option("sun elevation", sun[0], 5.0, 90.0)
-    azimuth = _check_option("sun azimuth", sun[1], -180.0, 180.0)
-    if not isinstance(shadows, bool):
-        raise ValueError(f"Invalid shadows. Should be True or False. Got: {shadows!r}")
-    if not (isinstance(antialias, int) and 1 <= antialias <= 8):
-        raise ValueError(f"Invalid antialias. Should be an integer in [1, 8]. Got: {antialias!r}")
+    texture = _OPTIONS["texture"](texture)
+    elevation, azimuth = _OPTIONS["sun"](sun)
+    shadows = _OPTIONS["shadows"](shadows)
+    antialias = _OPTIONS["antialias"](antialias)
     if not isinstance(contour, str) or contour not in CONTOURS:
         raise unknown_name_error("contour", contour, CONTOURS)
     seed = check_seed(seed)
-
-    skew = _check_option("rolling_shutter", rolling_shutter, -MAX_SKEW, MAX_SKEW)
+    skew = _OPTIONS["rolling_shutter"](rolling_shutter)
 
     layout = spec.build(used, camera)
     items = layout.items

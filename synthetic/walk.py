@@ -19,11 +19,20 @@ from dataclasses import dataclass, replace
 import numpy as np
 
 from bench_common.checks import is_finite_real
+from bench_common.naming import unknown_name_error
 
 from .pinhole import Camera
+from .scene import check_scene_params
 from .street import OBSTACLES, StreetScene, make_street
 
-__all__ = ["Gait", "distance_ahead", "make_sequence", "motion", "walking_cameras"]
+__all__ = [
+    "Gait",
+    "check_sequence_params",
+    "distance_ahead",
+    "make_sequence",
+    "motion",
+    "walking_cameras",
+]
 
 
 @dataclass(frozen=True)
@@ -149,11 +158,31 @@ def make_sequence(shape, *, frames, fps=30.0, gait=None, start=None, **scene) ->
         For bad arguments, or a walk that would reach the obstacle (the camera's last
         position must stay at least 0.5 m before its front).
     """
+    cameras = _walk(shape, frames, fps, gait, start, scene)
+    return [make_street(shape, camera=camera, **scene) for camera in cameras]
+
+
+def check_sequence_params(shape, *, frames, fps=30.0, gait=None, start=None, **scene) -> None:
+    """Check the arguments of :func:`make_sequence` without rendering a frame: the walk,
+    that it stops short of the obstacle, and the scene's parameters
+    (:func:`synthetic.check_scene_params`).
+
+    Raises
+    ------
+    ValueError
+        The message :func:`make_sequence` gives for the same argument.
+    """
+    _walk(shape, frames, fps, gait, start, scene)
+    check_scene_params(shape, **scene)
+
+
+def _walk(shape, frames, fps, gait, start, scene: dict) -> list[Camera]:
+    """The cameras of a walk towards ``shape``, checked (:func:`make_sequence`)."""
     if "camera" in scene:
         raise ValueError("Invalid camera. A sequence moves its own camera: give start= instead.")
     cameras = walking_cameras(frames, fps=fps, gait=gait, start=start)
     if not isinstance(shape, str) or shape not in OBSTACLES:
-        make_street(shape)  # raises the registry's "Unknown shape" error
+        raise unknown_name_error("shape", shape, OBSTACLES)
     distance = scene.get("distance", OBSTACLES[shape].params["distance"][0])
     if is_finite_real(distance) and distance - cameras[-1].y < 0.5:
         raise ValueError(
@@ -161,7 +190,7 @@ def make_sequence(shape, *, frames, fps=30.0, gait=None, start=None, **scene) ->
             f"{distance - cameras[-1].y:.2f} m before the obstacle, closer than 0.5 m. "
             f"Got: {frames!r}"
         )
-    return [make_street(shape, camera=camera, **scene) for camera in cameras]
+    return cameras
 
 
 def distance_ahead(frame: StreetScene) -> float:

@@ -195,11 +195,11 @@ class TestBothRunners:
         # A worker that outlives a run (a dask worker) holds the detector it built; a
         # task keyed on the new model file must not run the old one.
         import baselines
-        from benchmarks import runner
+        from benchmarks import engine, runner
         from benchmarks.cases import Case
 
-        monkeypatch.setattr(runner, "_DETECTORS", {})
-        monkeypatch.setattr(runner, "_WARMED", set())
+        monkeypatch.setattr(engine, "_DETECTORS", {})
+        monkeypatch.setattr(engine, "_WARMED", set())
         params = {"model": str(bsds.model)}
         case = Case(group="shapes", shape="rectangle", seed=0, size=(64, 64))
 

@@ -5,8 +5,9 @@ from __future__ import annotations
 import pandas as pd
 import pytest
 
-from reports import claims as C
 from reports.claims import CLAIMS, KINDS, VERDICTS, VIEWS, Check, Claim, evaluate_claims, tally
+from reports.claims import checks as C
+from reports.claims import ga as G
 
 METRICS = ("precision", "recall", "f1", "tol_precision", "tol_recall", "tol_f1", "cosine",
            "cosine_excess", "jaccard", "iou")  # fmt: skip
@@ -340,48 +341,48 @@ def _ga_records(best, *, optimizer="ga", fitness="paper"):
 class TestGeneticAlgorithm:
     def test_converges_within_30_to_50(self):
         best = [min(0.5, 0.1 + 0.01 * g) for g in range(61)]  # reaches 0.5 at generation 40
-        check = C.ga_converges({"records": _ga_records(best)})
+        check = G.ga_converges({"records": _ga_records(best)})
         assert check.passed is True and "generation 40 of 60" in check.numbers
         assert check.numbers.endswith("last gain at generation 40")
 
     def test_converges_too_fast(self):
         best = [min(0.5, 0.4 + 0.01 * g) for g in range(61)]  # at 0.5 from generation 10
-        assert C.ga_converges({"records": _ga_records(best)}).passed is False
+        assert G.ga_converges({"records": _ga_records(best)}).passed is False
 
     def test_still_improving(self):
         rising = [0.1 + 0.01 * g for g in range(21)]
-        assert C.ga_converges({"records": _ga_records(rising)}).passed is None  # too short
+        assert G.ga_converges({"records": _ga_records(rising)}).passed is None  # too short
         rising = [0.1 + 0.01 * g for g in range(71)]
-        check = C.ga_converges({"records": _ga_records(rising)})
+        check = G.ga_converges({"records": _ga_records(rising)})
         assert check.passed is False and "still improving after generation 50" in check.numbers
 
     def test_other_optimizers_are_ignored(self):
         records = _ga_records([0.5] * 61)
         records += _ga_records([0.6, 0.9], optimizer="de")
         records += _ga_records([0.6, 0.9], fitness="truth")
-        assert "generation 0 of 60" in C.ga_converges({"records": records}).numbers
+        assert "generation 0 of 60" in G.ga_converges({"records": records}).numbers
 
     def test_final_values(self):
         ga = {"elapsed_s": 120.0, "evaluations": 1000, "cosine": 0.4, "default_cosine": 0.5,
               "initial_cosine": 0.3, "scores": {"reference": {"precision": 0.2, "recall": 0.9, "f1": 0.3},
                          "truth": {"precision": 0.9, "recall": 0.9, "f1": 0.9}}}  # fmt: skip
         data = {"records": [], "final": {"paper": {"ga": ga}, "truth": {"ga": {}}}}
-        assert C.ga_recall_high_f1_low(data).passed is True
-        assert C.ga_takes_minutes(data).passed is True
+        assert G.ga_recall_high_f1_low(data).passed is True
+        assert G.ga_takes_minutes(data).passed is True
         # Compared with where the search started, not with the default setting.
-        check = C.ga_closer_to_image(data)
+        check = G.ga_closer_to_image(data)
         assert check.passed is True
         assert check.numbers == (
             "cosine at the optimum 0.4, at the start 0.3, of CSM's default setting 0.5"
         )
-        assert C.ga_closer_to_image({**data, "final": {"paper": {"ga": {
+        assert G.ga_closer_to_image({**data, "final": {"paper": {"ga": {
             **ga, "initial_cosine": None}}}}).passed is None  # fmt: skip
         ga |= {"elapsed_s": 2.5, "cosine": 0.2}
         ga["scores"]["reference"]["f1"] = 0.6
-        assert C.ga_recall_high_f1_low(data).passed is False
-        check = C.ga_takes_minutes(data)
+        assert G.ga_recall_high_f1_low(data).passed is False
+        check = G.ga_takes_minutes(data)
         assert check.passed is False and "ours: 2.5 s for 1000" in check.numbers
-        assert C.ga_closer_to_image(data).passed is False
+        assert G.ga_closer_to_image(data).passed is False
 
     @pytest.mark.parametrize(
         "data", [None, {}, [], {"records": [], "final": {"paper": {"de": {}}, "truth": {"ga": {}}}}]

@@ -72,11 +72,12 @@ class TestRecordedWithResults:
         assert provenance.collect()["cpu_flags"] == cpu.cpu_flags()
 
     def test_benchmark_json_and_timing_source(self, tmp_path):
+        from bench_common.results.timing import read_timing, write_timing
         from benchmarks import conftest, timing
 
         machine_info = {"cpu": {"brand_raw": "AMD EPYC", "count": 2}}
         conftest.pytest_benchmark_update_machine_info(None, machine_info)  # at bench time
         source = timing.timing_source({"machine_info": machine_info})
         assert source["cpu_flags"] == cpu.cpu_flags() and source["cpu"] == "AMD EPYC"
-        timing.write_timing([], tmp_path, source=source)
-        assert timing.read_timing(tmp_path / "timing.json")[1]["cpu_flags"] == cpu.cpu_flags()
+        write_timing([], tmp_path, source=source)
+        assert read_timing(tmp_path / "timing.json")[1]["cpu_flags"] == cpu.cpu_flags()

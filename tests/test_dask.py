@@ -13,10 +13,11 @@ import dask.distributed as distributed
 import pandas as pd
 import pytest
 
+from bench_common.results import read_results
 from benchmarks.cli import main
 from benchmarks.executor import DaskExecutor, LocalExecutor, make_executor
 from benchmarks.profiles import load_profile
-from benchmarks.runner import read_results, run_profile
+from benchmarks.runner import run_profile
 
 # Small but complete: three methods, two tuned, two shapes, two noise levels, a tuned
 # group (so the tuning sweep and the tuned protocol run too).

@@ -16,13 +16,15 @@ from __future__ import annotations
 
 import math
 import numbers
+import re
 import warnings
+from collections import Counter
 from collections.abc import Iterable, Sequence
 from fractions import Fraction
 
 import numpy as np
 import pytest
-from hypothesis import HealthCheck, assume, given, settings
+from hypothesis import HealthCheck, assume, event, given, settings
 from hypothesis import strategies as st
 
 import baselines
@@ -171,18 +173,30 @@ def _is_int(value) -> bool:
     return isinstance(value, numbers.Integral) and not isinstance(value, (bool, np.bool_))
 
 
+#: The largest tile side, as documented (OpenCV's largest image side).
+MAX_BLOCK = 2**31 - 1
+
+
 def _block_ok(block) -> bool:
-    """The documented rule of a block: a pair of integers in [1, csm.submatrix.MAX_BLOCK]."""
+    """The documented rule of a block: a pair of integers in [1, MAX_BLOCK]."""
     try:
         m, n = block
     except (TypeError, ValueError):
         return False
-    return all(_is_int(v) and 1 <= v <= csm.submatrix.MAX_BLOCK for v in (m, n))
+    return all(_is_int(v) and 1 <= v <= MAX_BLOCK for v in (m, n))
 
 
 def _threshold_ok(value) -> bool:
     real = isinstance(value, numbers.Real) and not isinstance(value, (bool, np.bool_))
     return real and value >= 0  # NaN fails the comparison
+
+
+def _as_float(value) -> float:
+    """A real number as a float: an int beyond any float is above every distance, as inf."""
+    try:
+        return float(value)
+    except OverflowError:
+        return math.inf
 
 
 def _mode_ok(mode) -> bool:
@@ -193,39 +207,46 @@ def _seams_ok(seams) -> bool:
     return isinstance(seams, (bool, np.bool_))
 
 
-def _config_ok(config) -> bool:
-    """A csm.Config, a {"m", "n", "threshold"} mapping or an (m, n, threshold) triple."""
+def _read_config(config) -> tuple[tuple | None, set[str]]:
+    """``((m, n, threshold), set())`` for a valid configuration (a csm.Config, a
+    {"m", "n", "threshold"} mapping or an (m, n, threshold) triple), else ``(None, what is
+    wrong)``: "config" (its form), "block", "threshold"."""
     if isinstance(config, csm.Config):
-        return True
+        return (config.m, config.n, config.threshold), set()
     if isinstance(config, dict):
         if set(config) != {"m", "n", "threshold"}:
-            return False
-        return _block_ok((config["m"], config["n"])) and _threshold_ok(config["threshold"])
-    try:
-        m, n, threshold = config
-    except (TypeError, ValueError):
-        return False
-    return _block_ok((m, n)) and _threshold_ok(threshold)
+            return None, {"config"}
+        m, n, threshold = config["m"], config["n"], config["threshold"]
+    else:
+        try:
+            m, n, threshold = config
+        except (TypeError, ValueError):
+            return None, {"config"}
+    wrong = {"block"} if not _block_ok((m, n)) else set()
+    wrong |= {"threshold"} if not _threshold_ok(threshold) else set()
+    return (None if wrong else (m, n, threshold)), wrong
 
 
-def _configs_ok(configs) -> bool:
+def _read_configs(configs) -> tuple[list | None, set[str]]:
     """One configuration (a Config, a mapping, a triple of numbers) or a non-empty
-    iterable of them."""
+    iterable of them, read by the documented rules: ``([(m, n, threshold), ...], set())``,
+    else ``(None, the names a refusal may give)``: "configs" or those of each wrong one."""
     single = isinstance(configs, (csm.Config, dict)) or (
         isinstance(configs, Sequence)
         and len(configs) == 3
         and all(isinstance(v, numbers.Number) for v in configs)
     )
-    if single:
-        return _config_ok(configs)
-    if not isinstance(configs, Iterable):
-        return False
-    items = list(configs)
-    return bool(items) and all(_config_ok(c) for c in items)
+    if not single and not isinstance(configs, Iterable):
+        return None, {"configs"}
+    read = [_read_config(c) for c in ([configs] if single else list(configs))]
+    if not read:
+        return None, {"configs"}
+    wrong = set().union(*(w for _, w in read))
+    return (None if wrong else [t for t, _ in read]), wrong
 
 
 # Valid values of the CSM parameters, numpy scalars and extremes included.
-SIZES = st.integers(1, 40) | st.integers(1, 40).map(np.int64) | st.just(csm.submatrix.MAX_BLOCK)
+SIZES = st.integers(1, 40) | st.integers(1, 40).map(np.int64) | st.just(MAX_BLOCK)
 VALID_BLOCKS = st.tuples(SIZES, SIZES) | st.lists(SIZES, min_size=2, max_size=2)
 VALID_THRESHOLDS = (
     st.floats(0, 1e300) | st.integers(0, 10**12) | st.just(math.inf) | st.just(np.float32(7))
@@ -242,8 +263,40 @@ VALID_CONFIGS = VALID_CONFIG | st.lists(VALID_CONFIG, min_size=1, max_size=3)
 
 def _mostly(valid):
     """``valid`` three times in four, else any value: with four parameters drawn so, all
-    are valid in about a third of the examples."""
-    return st.integers(0, 3).flatmap(lambda k: valid if k else CSM_ODD_VALUES)
+    are valid in a third of the examples or more."""
+    return st.integers(0, 3).flatmap(lambda k: CSM_ODD_VALUES if k == 3 else valid)
+
+
+# Configurations, mostly valid, some of a wrong value, some of a wrong form.
+ANY_CONFIG = (
+    _mostly(VALID_CONFIG)
+    | st.tuples(_mostly(SIZES), _mostly(SIZES), _mostly(VALID_THRESHOLDS))
+    | st.fixed_dictionaries(
+        {"m": _mostly(SIZES), "n": _mostly(SIZES), "threshold": _mostly(VALID_THRESHOLDS)}
+    )
+)
+
+
+def _outcome(bad) -> str:
+    """The outcome the rules predict, "valid" or "invalid <names>": a hypothesis event,
+    and the key to count the examples by."""
+    outcome = f"invalid {' '.join(sorted(bad))}" if bad else "valid"
+    event(outcome)
+    return outcome
+
+
+def _check_refusal(result, bad):
+    """``result`` is a ValueError whose message names one of the parameters in ``bad``."""
+    assert isinstance(result, ValueError), (sorted(bad), result)
+    named = [name for name in bad if re.search(rf"\bInvalid {name}\b", str(result))]
+    assert named, (sorted(bad), str(result))
+
+
+def _check_enough_valid(outcomes, at_least=0.2):
+    """At least ``at_least`` of the examples were valid input: a test that hardly ever drew
+    any would pass even if every call were refused."""
+    total = sum(outcomes.values())
+    assert outcomes["valid"] >= at_least * total, f"valid in too few examples: {outcomes}"
 
 
 def _call(fn, *args, **kwargs):
@@ -349,58 +402,78 @@ class TestSubmatrix:
         np.testing.assert_array_equal(edges, strength > np.float32(min(threshold, 3.4e38)))
         np.testing.assert_array_equal(combined, cstrength > 1)
 
-    @given(
-        block=_mostly(VALID_BLOCKS),
-        threshold=_mostly(VALID_THRESHOLDS),
-        mode=_mostly(VALID_MODES),
-        seams=_mostly(VALID_SEAMS),
-    )
-    @settings(max_examples=300)
-    def test_any_parameters(self, block, threshold, mode, seams):
-        # Valid parameters must give a map, invalid ones a ValueError naming one of them.
+    def test_any_parameters(self):
+        # Valid parameters, by the documented rules, must give the map of the same values in
+        # plain Python types; invalid ones a ValueError naming one of them.
         image = _fill((9, 11), np.uint8, "random", 0)
-        result = _call(
-            csm.submatrix_edges,
-            image,
-            block=block,
-            threshold=threshold,
-            threshold_mode=mode,
-            seams=seams,
-        )
-        bad = [
-            name
-            for name, ok in (
-                ("block", _block_ok(block)),
-                ("threshold", _threshold_ok(threshold)),
-                ("threshold_mode", _mode_ok(mode)),
-                ("seams", _seams_ok(seams)),
-            )
-            if not ok
-        ]
-        if not bad:
-            _check_map(result, image, np.bool_)
-        else:
-            assert isinstance(result, ValueError), (bad, result)
-            assert any(f"Invalid {name}" in str(result) for name in bad), (bad, str(result))
+        outcomes = Counter()
 
-    @given(
-        configs=VALID_CONFIGS | CSM_ODD_VALUES | st.lists(VALID_CONFIG | CSM_ODD_VALUES, max_size=3)
-    )
-    @settings(max_examples=300)
-    def test_any_configs(self, configs):
-        image = _fill((9, 11), np.uint8, "random", 0)
-        result = _call(csm.combined_edges, image, configs)
-        if _configs_ok(configs):
-            _check_map(result, image, np.bool_)
-            want = np.zeros(image.shape, bool)
-            for config in csm.submatrix._coerce_configs(configs):
-                want |= csm.submatrix_edges(image, block=config.block, threshold=config.threshold)
-            np.testing.assert_array_equal(result, want)
-        else:
-            assert isinstance(result, ValueError), (configs, result)
-            assert any(
-                f"Invalid {name}" in str(result) for name in ("config", "block", "threshold")
+        @given(
+            block=_mostly(VALID_BLOCKS),
+            threshold=_mostly(VALID_THRESHOLDS),
+            mode=_mostly(VALID_MODES),
+            seams=_mostly(VALID_SEAMS),
+        )
+        @settings(max_examples=300)
+        def check(block, threshold, mode, seams):
+            result = _call(
+                csm.submatrix_edges,
+                image,
+                block=block,
+                threshold=threshold,
+                threshold_mode=mode,
+                seams=seams,
             )
+            bad = [
+                name
+                for name, ok in (
+                    ("block", _block_ok(block)),
+                    ("threshold", _threshold_ok(threshold)),
+                    ("threshold_mode", _mode_ok(mode)),
+                    ("seams", _seams_ok(seams)),
+                )
+                if not ok
+            ]
+            outcomes[_outcome(bad)] += 1
+            if not bad:
+                _check_map(result, image, np.bool_)
+                plain = csm.submatrix_edges(
+                    image,
+                    block=(int(block[0]), int(block[1])),
+                    threshold=_as_float(threshold),
+                    threshold_mode=str(mode),
+                    seams=bool(seams),
+                )
+                np.testing.assert_array_equal(result, plain)
+            else:
+                _check_refusal(result, bad)
+
+        check()
+        _check_enough_valid(outcomes)
+
+    def test_any_configs(self):
+        # Valid configurations, by the documented rules, must give the union (logical OR)
+        # of their submatrix maps; invalid ones a ValueError naming what is wrong.
+        image = _fill((9, 11), np.uint8, "random", 0)
+        outcomes = Counter()
+
+        @given(configs=_mostly(VALID_CONFIGS) | ANY_CONFIG | st.lists(ANY_CONFIG, max_size=3))
+        @settings(max_examples=300)
+        def check(configs):
+            result = _call(csm.combined_edges, image, configs)
+            triples, bad = _read_configs(configs)
+            outcomes[_outcome(bad)] += 1
+            if triples is not None:
+                _check_map(result, image, np.bool_)
+                want = np.zeros(image.shape, bool)
+                for m, n, threshold in triples:
+                    want |= csm.submatrix_edges(image, block=(m, n), threshold=threshold)
+                np.testing.assert_array_equal(result, want)
+            else:
+                _check_refusal(result, bad)
+
+        check()
+        _check_enough_valid(outcomes)
 
     @given(
         which=st.sampled_from(["none", "same", "copy", "shape", "dtype", "rgb"]) | CSM_ODD_VALUES,

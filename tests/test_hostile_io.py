@@ -22,11 +22,11 @@ import numpy as np
 import pytest
 from cli_helpers import TINY_PROFILE, files, one_line_error, run_cli, write_video
 
+from bench_common.naming import display_name
 from benchmarks.cli import main
 from benchmarks.imageio import (
     ascii_text,
     decode_image,
-    display_name,
     encode_png,
     opencv_path,
     read_image,

@@ -16,7 +16,9 @@ from test_submatrix import BLOCK_LISTS, MODES, THRESHOLDS, UINT8_IMAGES
 
 import csm
 from csm import Config, PairDifferences, _kernel, _rowpass, combined_edges, combined_strength
-from csm.submatrix import _squared_cutoff, float32_threshold
+from csm.configs import float32_threshold
+from csm.fitness import ImageObjective, canny_reference
+from csm.sums import squared_cutoff
 
 
 def assert_same(image, configs, *, mode="raw", seams=False):
@@ -147,7 +149,7 @@ class TestRowPass:
     def test_configurations_are_routed(self):
         widths = [2, 16, 3, 1, 15]
         configs = tuple(Config(k + 1, n, 60.0) for k, n in enumerate(widths))
-        plan = _kernel._row_plan(configs, 48, 70, "raw", _squared_cutoff, float32_threshold)
+        plan = _kernel._row_plan(configs, 48, 70, "raw", squared_cutoff, float32_threshold)
         np.testing.assert_array_equal(plan.powers[0], [1, 4, 0])  # log2 of the powers of two
         np.testing.assert_array_equal(plan.others[0], [3, 15])  # summed along the rows too
         np.testing.assert_array_equal(plan.others[1], [3, 5])
@@ -159,12 +161,12 @@ class TestRowPass:
         extras = (Config(2, 17, 60.0), Config(2, 80, 60.0), Config(2, 4, 300.0))
         for extra in (*extras, Config(2, 5, 60.0)):
             plan = _kernel._row_plan(
-                (*configs, extra), 48, 70, "raw", _squared_cutoff, float32_threshold
+                (*configs, extra), 48, 70, "raw", squared_cutoff, float32_threshold
             )
             assert plan.transposed
             assert plan.powers[0].size == plan.others[0].size == 0
             arrays, wide = _kernel._column_plan(
-                (*configs, extra), 1, 70, "raw", _squared_cutoff, float32_threshold
+                (*configs, extra), 1, 70, "raw", squared_cutoff, float32_threshold
             )
             assert wide == ((extra,) if extra.threshold >= 256 else ())
             np.testing.assert_array_equal(
@@ -176,7 +178,7 @@ class TestRowPass:
         # equal height sharing its group; seven configurations: the last loop of four
         # ORs its last configuration again.
         configs = tuple(Config(m, 2, 40.0) for m in [16, 2, 8, 4, 2, 3, 6])
-        plan = _kernel._row_plan(configs, 70, 45, "raw", _squared_cutoff, float32_threshold)
+        plan = _kernel._row_plan(configs, 70, 45, "raw", squared_cutoff, float32_threshold)
         heights, sources, groups = plan.vertical[:3]
         np.testing.assert_array_equal(heights, [2, 3, 4, 6, 8, 16])
         np.testing.assert_array_equal(sources, [-1, -1, 0, 1, 2, 4])
@@ -209,7 +211,7 @@ class TestRowPass:
                 height,
                 width,
                 mode,
-                _squared_cutoff,
+                squared_cutoff,
                 float32_threshold,
             )
             assert not plan.wide_vertical
@@ -227,7 +229,7 @@ class TestRowPass:
                 480,
                 640,
                 "raw",
-                _squared_cutoff,
+                squared_cutoff,
                 float32_threshold,
             )
             assert not (plan.wide_vertical or plan.transposed)
@@ -242,7 +244,7 @@ class TestRowPass:
 
         preset = load_preset("paper-ga")
         configs = tuple(preset["configs"])
-        plan = _kernel._row_plan(configs, 480, 640, "raw", _squared_cutoff, float32_threshold)
+        plan = _kernel._row_plan(configs, 480, 640, "raw", squared_cutoff, float32_threshold)
         assert plan.transposed and not plan.wide_vertical
         np.testing.assert_array_equal(plan.vertical[1], [-1, -1])  # both from the rows
         for frame in FRAMES:
@@ -262,7 +264,7 @@ class TestRowPass:
         img = np.random.default_rng(11).integers(0, 256, (40, 70), dtype=np.uint8)
         configs = [(16, 2, 30.0), (2, 16, 30.0), extra]
         plan = _kernel._row_plan(
-            tuple(map(Config.coerce, configs)), 40, 70, "rms", _squared_cutoff, float32_threshold
+            tuple(map(Config.coerce, configs)), 40, 70, "rms", squared_cutoff, float32_threshold
         )
         assert plan.wide_vertical == ((Config.coerce(extra),) if vertical else ())
         assert plan.transposed == horizontal
@@ -293,6 +295,41 @@ class TestBackends:
         combined_edges(img, [(4, 4, 50.0)], differences=PairDifferences(img))
         combined_edges(img, [(4, 4, 50.0)], backend="numpy")
         assert len(calls) == 2
+
+    @pytest.mark.parametrize(
+        ("kind", "backend", "compiled", "kernel"),
+        [
+            ("uint8", "auto", True, True),
+            ("uint8", "numba", True, True),
+            ("uint8", "numpy", True, False),
+            ("uint8", "auto", False, False),  # NUMBA_DISABLE_JIT=1
+            ("float", "auto", True, False),
+            ("rgb", "auto", True, False),  # its gray levels are floats
+        ],
+    )
+    def test_the_fitness_takes_the_kernel_for_uint8_maps(
+        self, monkeypatch, kind, backend, compiled, kernel
+    ):
+        # csm.fitness.ImageObjective computes contour maps where combined_edges would.
+        scene = np.random.default_rng(7).integers(0, 256, (64, 80), dtype=np.uint8)
+        img = {"uint8": scene, "float": scene / 255.0, "rgb": np.dstack([scene] * 3)}[kind]
+        calls = []
+        real = _kernel.combined_edges
+
+        def spy(*args, **kwargs):
+            calls.append(args[0].shape)
+            return real(*args, **kwargs)
+
+        monkeypatch.setattr(_kernel, "combined_edges", spy)
+        monkeypatch.setattr(_kernel, "COMPILED", compiled)
+        ref = canny_reference(img)
+        obj = ImageObjective(
+            img, kind="paper", target=ref, threshold_mode="raw", seams=True, backend=backend
+        )
+        configs = [(3, 5, 90.0), (5, 3, 90.0)]
+        expected = combined_edges(img, configs, seams=True, backend="numpy")
+        np.testing.assert_array_equal(obj.edges(configs), expected)
+        assert calls == ([scene.shape] if kernel else [])
 
     def test_rgb_and_float_agree_across_backends(self):
         rgb = np.random.default_rng(6).integers(0, 256, (16, 18, 3), dtype=np.uint8)

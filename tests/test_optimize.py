@@ -22,8 +22,8 @@ from csm import (
     optimize,
     submatrix_edges,
 )
-from csm import _operators as ops
-from csm._fitness import ImageObjective, canny_reference, tolerance_f1, tolerance_matches
+from csm import genes as ops
+from csm.fitness import ImageObjective, canny_reference, tolerance_f1, tolerance_matches
 
 # ------------------------------------------------------------------------ fixtures
 
@@ -173,41 +173,6 @@ class TestKernels:
             )
             np.testing.assert_array_equal(obj.edges(configs), expected)
 
-    @pytest.mark.parametrize(
-        ("kind", "backend", "compiled", "kernel"),
-        [
-            ("uint8", "auto", True, True),
-            ("uint8", "numba", True, True),
-            ("uint8", "numpy", True, False),
-            ("uint8", "auto", False, False),  # NUMBA_DISABLE_JIT=1
-            ("float", "auto", True, False),
-            ("rgb", "auto", True, False),  # its gray levels are floats
-        ],
-    )
-    def test_kernel_computes_the_uint8_maps(
-        self, scene, monkeypatch, kind, backend, compiled, kernel
-    ):
-        from csm import _kernel
-
-        img = {"uint8": scene, "float": scene / 255.0, "rgb": np.dstack([scene] * 3)}[kind]
-        calls = []
-        real = _kernel.combined_edges
-
-        def spy(*args, **kwargs):
-            calls.append(args[0].shape)
-            return real(*args, **kwargs)
-
-        monkeypatch.setattr(_kernel, "combined_edges", spy)
-        monkeypatch.setattr(_kernel, "COMPILED", compiled)
-        ref = canny_reference(img)
-        obj = ImageObjective(
-            img, kind="paper", target=ref, threshold_mode="raw", seams=True, backend=backend
-        )
-        configs = [(3, 5, 90.0), (5, 3, 90.0)]
-        expected = combined_edges(img, configs, seams=True, backend="numpy")
-        np.testing.assert_array_equal(obj.edges(configs), expected)
-        assert calls == ([scene.shape] if kernel else [])
-
     def test_numba_backend_refuses_a_float_image(self, scene):
         with pytest.raises(ValueError, match="backend 'numba'.*float64"):
             ImageObjective(
@@ -217,14 +182,14 @@ class TestKernels:
 
     def test_masked_sum_is_exact(self):
         # 255 everywhere: the largest sums; any rounding would show.
-        from csm._fitness import _MaskedSum
+        from csm.fitness import MaskedSum
 
         img = np.full((300, 301), 255, np.uint8)
         img[::7] = np.random.default_rng(4).integers(0, 256, (43, 301), dtype=np.uint8)
         mask = np.random.default_rng(5).random(img.shape) < 0.6
-        total = _MaskedSum(img)(mask)
+        total = MaskedSum(img)(mask)
         assert total == int(img[mask].sum(dtype=np.int64))
-        assert _MaskedSum(img)(np.zeros_like(mask)) == 0
+        assert MaskedSum(img)(np.zeros_like(mask)) == 0
 
     @pytest.mark.parametrize("kind", ["uint8", "float", "rgb"])
     def test_paper_fitness_matches_metrics(self, scene, kind):

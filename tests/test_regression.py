@@ -16,6 +16,7 @@ import baselines
 from baselines.hed import HED_MEAN_BGR, hed_model_path
 from baselines.onnx_model import OPTIMIZATION_VARIABLE, OnnxEdgeModel
 from baselines.registry import detector_class
+from bench_common.results.timing import read_timing
 from benchmarks import regression, timing
 from benchmarks.cases import build_cases, render_case
 from benchmarks.cli import main
@@ -859,7 +860,7 @@ class TestTimingTable:
         (tmp_path / "bench.json").write_text(json.dumps(data))
         assert timing.main([str(tmp_path / "bench.json"), "--out", str(tmp_path)]) == 0
         assert "| cv2.Canny | 640x480 | clean |" in capsys.readouterr().out
-        rows, source = timing.read_timing(tmp_path / "timing.json")
+        rows, source = read_timing(tmp_path / "timing.json")
         assert len(rows) == 7
         assert {"method", "size", "frame", "time_s", "ratio_to_canny", "ratio_to_sobel"} <= set(
             rows[0]
@@ -878,19 +879,6 @@ class TestTimingTable:
     def test_source_unknown_without_metadata(self, data):
         assert set(timing.timing_source(data["benchmarks"]).values()) == {None}
         assert timing.timing_source(data)["commit"] is None
-
-    def test_read_timing_accepts_the_older_bare_list(self, tmp_path):
-        (tmp_path / "timing.json").write_text(json.dumps([{"method": "csm", "time_s": 1.0}]))
-        assert timing.read_timing(tmp_path / "timing.json") == (
-            [{"method": "csm", "time_s": 1.0}],
-            None,
-        )
-        (tmp_path / "timing.json").write_text(json.dumps({"rows": 3}))
-        with pytest.raises(ValueError, match="Invalid timing file .*Got: dict"):
-            timing.read_timing(tmp_path / "timing.json")
-        (tmp_path / "timing.json").write_text("{")
-        with pytest.raises(ValueError, match="Invalid timing file"):
-            timing.read_timing(tmp_path / "timing.json")
 
     def test_invalid(self, tmp_path, capsys):
         with pytest.raises(ValueError, match="Should be pytest-benchmark JSON"):

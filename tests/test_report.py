@@ -12,12 +12,12 @@ import numpy as np
 import pandas as pd
 import pytest
 
+from bench_common.results import read_results, write_results
 from benchmarks.cli import main
-from benchmarks.runner import read_results, write_results
 from reports import build_report
-from reports.build import REQUIRED_COLUMNS, load_results
 from reports.claims import CLAIMS
 from reports.document import fmt_number, markdown_table
+from reports.loading import REQUIRED_COLUMNS, load_results
 from reports.paper import load_paper_table1, paper_as_results
 from reports.tables import clean_rows, summarize
 
@@ -320,15 +320,16 @@ class TestMarkdownTable:
 class TestSummarize:
     def test_t_interval_by_hand(self):
         rows = pd.DataFrame({"g": ["a", "a"], "f1": [0.2, 0.4], "time_s": [0.2, 0.4]})
-        out = summarize(rows, ["g"], ["f1", "time_s"]).set_index("metric")
+        out = summarize(rows, ["g"], ["f1", "time_s"], bounds={"f1": (0.0, 1.0)})
+        out = out.set_index("metric")
         half = 12.706204736 * np.std([0.2, 0.4], ddof=1) / np.sqrt(2)
         assert out.loc["time_s", "mean"] == pytest.approx(0.3)
         assert out.loc["time_s", "lo"] == pytest.approx(0.3 - half)
-        assert out.loc["f1", "lo"] == 0.0 and out.loc["f1", "hi"] == 1.0  # clipped to [0, 1]
+        assert out.loc["f1", "lo"] == 0.0 and out.loc["f1", "hi"] == 1.0  # clipped to its bounds
         assert out.loc["f1", "n"] == 2
 
     def test_single_seed_has_no_interval(self):
-        out = summarize(pd.DataFrame({"g": ["a"], "f1": [0.5]}), ["g"], ["f1"])
+        out = summarize(pd.DataFrame({"g": ["a"], "f1": [0.5]}), ["g"], ["f1"], bounds={})
         assert np.isnan(out["lo"].iloc[0]) and out["mean"].iloc[0] == 0.5
 
     def test_clean_rows_counts_each_seed_once(self):
@@ -484,7 +485,7 @@ class TestBuildReport:
 
     @pytest.mark.parametrize("same_commit", [True, False])
     def test_timing_source_is_stated(self, tmp_path, same_commit):
-        from benchmarks.timing import write_timing
+        from bench_common.results.timing import write_timing
 
         table = _table(groups=("shapes",))
         metadata = _metadata(table)
@@ -855,13 +856,13 @@ class TestTunedBelowDefaults:
         return SimpleNamespace(table=pd.DataFrame(rows), metadata={})
 
     def test_a_tuned_setting_below_the_defaults_is_named(self):
-        from reports.build import _tuned_below_defaults
+        from reports.sections.table1 import _tuned_below_defaults
 
         text = _tuned_below_defaults(self._ctx(0.74))
         assert "in 1 of 1 (shape, method) pairs" in text
         assert "canny on the rectangle: 0.740 tuned against 0.840 at its defaults" in text
 
     def test_none_below_says_nothing(self):
-        from reports.build import _tuned_below_defaults
+        from reports.sections.table1 import _tuned_below_defaults
 
         assert _tuned_below_defaults(self._ctx(0.835)) == ""  # within 0.01

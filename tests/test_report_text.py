@@ -9,9 +9,10 @@ from html.parser import HTMLParser
 import pytest
 
 import synthetic
+from bench_common.results import read_results
 from benchmarks.executor import LocalExecutor
 from benchmarks.profiles import load_profile
-from benchmarks.runner import read_results, run_profile
+from benchmarks.runner import run_profile
 from reports import build_report
 
 # In-process: no worker forked from the test process (and faster for a few cases).

@@ -25,10 +25,11 @@ import pytest
 
 import synthetic
 from bench_common.lock import LOCK_NAME
-from benchmarks import runner
+from benchmarks import engine
+from benchmarks.engine import RunInterrupted
 from benchmarks.executor import LocalExecutor
 from benchmarks.profiles import load_profile
-from benchmarks.runner import RunInterrupted, run_profile
+from benchmarks.runner import run_profile
 
 # 3 shapes x 4 levels x 3 seeds x 3 methods + tuning: 156 tasks, several seconds on
 # two workers, so a signal lands mid-sweep.
@@ -433,7 +434,7 @@ class TestTiming:
 
         detector = SlowStart()
         monkeypatch.setattr(runner, "detector_for", lambda method, params, **_: detector)
-        monkeypatch.setattr(runner, "_WARMED", set())
+        monkeypatch.setattr(engine, "_WARMED", set())
         case = Case(group="shapes", shape="rectangle", seed=0, size=(32, 32))
         task = runner.Task("score", case, "slow", "slow", {}, "default", 1.0, "test")
         first = runner.execute_task(task)[0]["time_s"]
@@ -450,15 +451,15 @@ class TestInterruptCount:
         # on disk, so the message must count it (it is what a rerun will reuse).
         out = tmp_path / "out"
         written = []
-        real = runner._write_entry
+        real = engine._write_entry
 
-        def write_then_ctrl_c(path, rows):
-            real(path, rows)
+        def write_then_ctrl_c(path, key, rows):
+            real(path, key, rows)
             written.append(path)
             if len(written) == 3:
                 raise KeyboardInterrupt
 
-        monkeypatch.setattr(runner, "_write_entry", write_then_ctrl_c)
+        monkeypatch.setattr(engine, "_write_entry", write_then_ctrl_c)
         with LocalExecutor(workers=1) as executor, pytest.raises(RunInterrupted) as info:
             run_profile(load_profile(profile_path), out, executor=executor, progress=False)
         assert info.value.done == len(_finished(out)) == 3

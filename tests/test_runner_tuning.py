@@ -9,11 +9,12 @@ import pandas as pd
 import pytest
 
 import baselines
+from bench_common.results import read_results
 from benchmarks import metrics
 from benchmarks.cases import Case, render_case
 from benchmarks.executor import LocalExecutor
 from benchmarks.profiles import load_profile
-from benchmarks.runner import choose_settings, read_results, run_profile
+from benchmarks.runner import choose_settings, run_profile
 
 BUDGET = 5
 PROFILE = textwrap.dedent(
@@ -273,6 +274,23 @@ class TestSmallRun:
         assert metadata["tuned"] == json.loads(json.dumps(result.metadata["tuned"]))
         pd.testing.assert_frame_equal(tuning, result.tuning, check_dtype=False)
 
+    def test_metadata_records_each_metrics_direction_unit_and_bounds(self, run):
+        """What a report needs of a column, taken from the registry when the run wrote it."""
+        _, result = run
+        _, _, metadata = read_results(result.out)
+        columns = [c for c in result.table.columns if c in metrics.METRICS]
+        assert columns and set(metadata["metrics"]) == set(columns)
+        assert (metadata["time_s"]["unit"], metadata["time_s"]["bounds"]) == ("s", None)
+        for name in columns:
+            record = metadata["metrics"][name]
+            metric = metrics.get_metric(name)
+            bounds = None if metric.bounds is None else list(metric.bounds)
+            assert (record["higher_is_better"], record["unit"], record["bounds"]) == (
+                metric.higher_is_better,
+                metric.unit,
+                bounds,
+            )
+
     @pytest.mark.parametrize("name", ["tuning.csv", "results.csv"])
     def test_a_missing_table_is_named_with_how_to_rewrite_it(self, run, tmp_path, name):
         _, result = run
@@ -291,7 +309,7 @@ class TestSmallRun:
 
 
 class TestNavigationSection:
-    """reports.navigation on the small run: defaults beside tuned, from the files alone."""
+    """reports.sections.navigation on the small run: defaults beside tuned, from the files alone."""
 
     class Context:
         def __init__(self, out):
@@ -306,7 +324,7 @@ class TestNavigationSection:
 
     def test_defaults_and_tuned_per_condition(self, run):
         from reports.document import render_markdown
-        from reports.navigation import navigation_tuned
+        from reports.sections.navigation import navigation_tuned
 
         _, result = run
         ctx = self.Context(result.out)

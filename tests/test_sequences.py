@@ -13,17 +13,22 @@ from cli_helpers import one_line_error, run_cli
 
 import baselines
 import synthetic
-from benchmarks.executor import LocalExecutor
-from benchmarks.metrics.flood import FLOODED_GROUND
-from benchmarks.profiles import SequenceSpec, load_profile
-from benchmarks.runner import read_results, run_profile
-from benchmarks.sequence_files import MANIFEST, VIDEO, read_sequence, write_sequence
-from benchmarks.sequence_runner import LEAD_COLUMNS, SequenceCase, read_sequences, render_sequence
-from benchmarks.sequences import (
-    CRITICAL_PARTS,
+from bench_common.results import read_results
+from bench_common.results.rules import FLOODED_GROUND
+from bench_common.results.sequences import (
     FRAME_COLUMNS,
+    LEAD_COLUMNS,
     PART_COLUMNS,
     UNFLOODED,
+    read_sequences,
+)
+from benchmarks.executor import LocalExecutor
+from benchmarks.profiles import SequenceSpec, load_profile
+from benchmarks.runner import run_profile
+from benchmarks.sequence_files import MANIFEST, VIDEO, read_sequence, write_sequence
+from benchmarks.sequence_runner import SequenceCase, render_sequence
+from benchmarks.sequences import (
+    CRITICAL_PARTS,
     critical_part,
     degrade_sequence,
     score_maps,

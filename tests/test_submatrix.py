@@ -333,18 +333,10 @@ class TestOneShotDifferences:
         np.testing.assert_array_equal(kept.rows, rows)
         np.testing.assert_array_equal(kept.cols, cols)
 
-    def test_one_shot_frees_each_direction_and_recomputes_on_demand(self):
-        img = np.random.default_rng(10).integers(0, 256, (20, 30), dtype=np.uint8)
-        diffs = PairDifferences._one_shot(img)
-        edges = diffs.edges([Config(4, 4, 50.0)])
-        assert diffs._store == [None, None]
-        np.testing.assert_array_equal(edges, combined_edges(img, [(4, 4, 50.0)]))
-        np.testing.assert_array_equal(diffs.rows, PairDifferences(img).rows)
-
 
 class TestSquaredCutoff:
     def test_matches_square_roots_of_every_integer(self):
-        from csm.submatrix import _squared_cutoff
+        from csm.sums import squared_cutoff
 
         sums = np.arange(0, 300_000, dtype=np.float64)
         roots = np.sqrt(sums).astype(np.float32)
@@ -353,12 +345,13 @@ class TestSquaredCutoff:
         thresholds += list(rng.uniform(0, 547, 500))
         for t in thresholds:
             t32 = np.float32(t)
-            np.testing.assert_array_equal(sums > _squared_cutoff(t32), roots > t32, err_msg=str(t))
+            np.testing.assert_array_equal(sums > squared_cutoff(t32), roots > t32, err_msg=str(t))
 
     def test_huge_threshold(self):
-        from csm.submatrix import _squared_cutoff, float32_threshold
+        from csm.configs import float32_threshold
+        from csm.sums import squared_cutoff
 
-        assert _squared_cutoff(float32_threshold(1e300)) > 2**62
+        assert squared_cutoff(float32_threshold(1e300)) > 2**62
 
 
 class TestInputs:
@@ -592,7 +585,7 @@ class TestHostileInputs:
         rng = np.random.default_rng(2)
         img = rng.integers(0, 256, (20, 17), dtype=np.uint8).astype(dtype)
         img = img / 255 if dtype == np.float64 else img
-        big = csm.submatrix.MAX_BLOCK
+        big = csm.configs.MAX_BLOCK
         for pair in ([(2**30, 2, 40.0), (2, 2, 40.0)], [(big, big, 40.0), (1, 1, 90.0)]):
             same = [(min(m, 20), min(n, 17), t) for m, n, t in pair]
             diffs = PairDifferences(img)

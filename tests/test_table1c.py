@@ -8,8 +8,10 @@ import json
 import pandas as pd
 import pytest
 
+from bench_common.results.fit_paper import FIT_JSON
 from reports.document import Bullets, Heading, Paragraph, Table
-from reports.table1c import FIT_JSON, TITLE, row_fits, table1c, unexplained_cells
+from reports.sections.table1c import TITLE, table1c
+from reports.sections.table1c_fit import row_fits, unexplained_cells
 
 SHAPES = ("rectangle", "triangle", "circle")
 CELLS = [(s, m, k) for s in SHAPES for m in ("sobel", "canny") for k in ("precision", "recall")]

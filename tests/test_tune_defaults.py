@@ -157,7 +157,7 @@ class TestTune:
     def test_paper_scores_are_the_papers_fitness(self, small_scenes):
         from benchmarks.metrics import cosine_similarity, pixel_scores
         from csm import combined_edges
-        from csm._fitness import canny_reference
+        from csm.fitness import canny_reference
 
         configs = [Config(4, 8, 40.0), Config(8, 4, 40.0)]
         references = [canny_reference(s["image"]) for s in small_scenes]
@@ -194,7 +194,7 @@ class TestShippedPresets:
         assert chosen["fitness"] == doc["fitness"]
 
     def test_the_default_reproduces_its_paper_fitness(self):
-        from csm._fitness import canny_reference
+        from csm.fitness import canny_reference
 
         doc = _preset_document(DEFAULT_PRESET)
         assert doc["fitness"] == pytest.approx(

@@ -13,22 +13,22 @@ import pytest
 
 import baselines
 import synthetic
-from benchmarks import runner
+from bench_common.results import read_results, write_results
+from bench_common.results.sequences import part_table
+from bench_common.results.timing import write_timing
+from benchmarks import engine, runner
 from benchmarks.cases import SCENE_DEGRADATIONS, Case, render_case
 from benchmarks.executor import LocalExecutor
 from benchmarks.metrics import METRICS
 from benchmarks.metrics.parts import obstacle_scores, part_orientation
 from benchmarks.profiles import load_profile
 from benchmarks.regression import baseline_from_table, compare, load_baseline, save_baseline
-from benchmarks.runner import read_results, run_profile, write_results
-from benchmarks.sequences import part_table
-from benchmarks.timing import write_timing
+from benchmarks.runner import run_profile
 from reports.build import build_report
-from reports.claims import CLAIMS, evaluate_claims, wearable_hv
-from reports.wearable import (
-    _distance_blocks,
-    _overall_table,
-    _recall_table,
+from reports.claims import CLAIMS, evaluate_claims
+from reports.claims.checks import wearable_hv
+from reports.sections.wearable import _distance_blocks, _overall_table, _recall_table
+from reports.sections.wearable_tables import (
     first_step_distances,
     part_recall_summary,
     real_time_methods,
@@ -93,7 +93,7 @@ def oracle(monkeypatch):
 
     monkeypatch.setattr(runner, "render_case", render)
     monkeypatch.setattr(runner, "detector_for", lambda method, params, **_: detector)
-    monkeypatch.setattr(runner, "_WARMED", set())
+    monkeypatch.setattr(engine, "_WARMED", set())
     monkeypatch.setattr(runner, "_SCENES", {})
     return detector
 

@@ -1,20 +1,18 @@
 """One table and one PR figure from several ``csm-bench eval-bsds`` output folders.
 
 Each run folder holds ``summary.json`` (scores, protocol, provenance) and
-``thresholds.csv`` (the dataset-level curve); nothing is recomputed. Runs are only put
+``thresholds.csv`` (the dataset-level curve; :mod:`bench_common.results.bsds` reads them);
+nothing is recomputed. Runs are only put
 side by side when they were scored on the same split under the same protocol
 (thresholds, tolerance, thinning); the NMS may differ and is part of each row's name.
 """
 
 from __future__ import annotations
 
-import json
-import warnings
 from pathlib import Path
 
-import numpy as np
-
 from bench_common.atomic import atomic_write_text
+from bench_common.results.bsds import read_bsds_run
 
 from .evaluate import Summary
 from .plots import plot_pr_curves
@@ -39,22 +37,16 @@ _SHARED = ("n_thresholds", "max_dist", "thin")
 
 
 def load_run(directory) -> tuple[dict, Summary]:
-    """The ``summary.json`` record and the :class:`Summary` of one eval-bsds folder.
+    """The ``summary.json`` record and the :class:`Summary` of one eval-bsds folder
+    (:func:`bench_common.results.bsds.read_bsds_run`).
 
     Raises
     ------
     ValueError
         When the folder does not hold a readable ``summary.json`` and ``thresholds.csv``.
     """
-    directory = Path(directory)
+    record, curve = read_bsds_run(directory)
     try:
-        record = json.loads((directory / "summary.json").read_text(encoding="utf-8"))
-        _check_record(record)
-        with warnings.catch_warnings():  # an empty table: refused below, not warned about
-            warnings.simplefilter("ignore", UserWarning)
-            curve = np.loadtxt(directory / "thresholds.csv", delimiter=",", skiprows=1, ndmin=2)
-        if curve.shape[0] == 0:
-            raise ValueError("thresholds.csv holds no row")
         scores = {k: record[k] for k in Summary.__dataclass_fields__ if k in record}
         summary = Summary(
             **scores,
@@ -63,24 +55,12 @@ def load_run(directory) -> tuple[dict, Summary]:
             precision=curve[:, 2],
             f=curve[:, 3],
         )
-    except (OSError, ValueError, KeyError, TypeError, IndexError) as exc:
+    except (ValueError, TypeError) as exc:
         raise ValueError(
             f"Invalid run folder {str(directory)!r}: not the output of csm-bench eval-bsds "
             f"({type(exc).__name__}: {exc})"
         ) from None
     return record, summary
-
-
-def _check_record(record) -> None:
-    """A TypeError unless ``record`` has the types :func:`compare_runs` reads."""
-    if not isinstance(record, dict) or not isinstance(record.get("label"), str):
-        raise TypeError("summary.json should be an object with a 'label' string")
-    for key in ("protocol", "provenance"):
-        if not isinstance(record.get(key, {}), dict):
-            raise TypeError(f"summary.json's {key!r} should be an object. Got: {record[key]!r}")
-    git = record.get("provenance", {}).get("git") or {}
-    if not isinstance(git, dict) or not isinstance(git.get("commit", ""), str):
-        raise TypeError(f"summary.json's 'provenance.git' is malformed. Got: {git!r}")
 
 
 def _name(record: dict) -> str:

@@ -1,28 +1,29 @@
 """Evaluating a method or a folder of prediction maps on a BSDS split, with a cache.
 
-Each image is one task (run by a :mod:`benchmarks.executor`); its counts are stored as
-JSON under ``cache_dir`` keyed by :func:`benchmarks.cache_key.cache_key` of everything
-that determines them: the code (:func:`~benchmarks.cache_key.code_hash`), the protocol
-(version, thresholds, tolerance, thinning, NMS), the method's name and every parameter,
-its model's fingerprint, the CPU class for methods whose maps depend on it, and the
-digests of the ground-truth file and of the image file (or of the prediction file). A
-rerun reads them back instead of recomputing; ``force=True`` recomputes.
+Each image is one task (:class:`BsdsTask`) of the task engine
+(:func:`benchmarks.engine.run_cached`, on a :mod:`benchmarks.executor`): its counts are
+stored under ``cache_dir`` keyed by :func:`benchmarks.cache_key.cache_key` of
+everything that determines them: the code (:func:`~benchmarks.cache_key.code_hash`,
+a hash of the sources), the protocol (version, thresholds, tolerance, thinning, NMS),
+the method's name and every parameter, its model's fingerprint, the CPU class for
+methods whose maps depend on it, and the digests of the ground-truth file and of the
+image file (or of the prediction file). A rerun reads them back instead of
+recomputing; ``force=True`` recomputes. A worker builds the method's detector once
+(:func:`benchmarks.engine.detector_for`) and reuses it for every image.
 """
 
 from __future__ import annotations
 
-import json
 import time
 from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
-from tqdm import tqdm
 
 from baselines.model_cache import sha256_file
-from bench_common.atomic import atomic_write_json
 from bench_common.checks import check_int
 from benchmarks.cache_key import cache_key, check_worker, code_hash, cpu_class
+from benchmarks.engine import CachedTask, detector_for, forget_detectors, run_cached
 from benchmarks.executor import make_executor
 from benchmarks.imageio import decode_image
 
@@ -35,24 +36,94 @@ from .evaluate import (
 )
 from .loader import BsdsItem, list_bsds, read_boundaries, read_image
 
-__all__ = ["NMS_PARAMS", "BsdsRun", "evaluate_split", "read_prediction"]
+__all__ = ["NMS_PARAMS", "BsdsRun", "BsdsTask", "evaluate_split", "read_prediction"]
 
 #: Parameters of :func:`baselines.thinning.edge_nms` under ``nms=True``: those of HED's
 #: ``nms_process.m`` (``edgesNmsMex(E, O, 1, 5, 1.01)``).
 NMS_PARAMS = {"radius": 1, "border": 5, "multiplier": 1.01}
 
 
+def _digests(item: BsdsItem, prediction: Path | None) -> dict:
+    """The SHA-256 of an image's input files: its ground truth and its image (for a
+    method) or its prediction file."""
+    files = {"gt_sha256": sha256_file(item.gt_path)}
+    if prediction is None:
+        files["image_sha256"] = sha256_file(item.image_path)
+    else:
+        files["prediction_sha256"] = sha256_file(prediction)
+    return files
+
+
 @dataclass(frozen=True)
-class _Task:
+class BsdsTask(CachedTask):
+    """One image of a split, evaluated with a method or a prediction file.
+
+    Its one row: ``image_id``, ``counts`` (:meth:`ImageCounts.to_dict`) and ``seconds``
+    (the CPU time of the map and the counts).
+    """
+
     item: BsdsItem
-    method: dict | None  # {"method": name, "params": {...}} or None
+    method: dict | None  # the detector's spec: {"method": name, "params": every one}, or None
+    params: dict  # the parameters it is built with, as given
     prediction: Path | None
     protocol: dict
-    cache_file: Path | None
-    force: bool
     code: str  # benchmarks.cache_key.code_hash
+    digests: dict  # _digests of the input files
     model: str = ""  # the detector's fingerprint
     cpu: str = ""  # benchmarks.cache_key.cpu_class of the detector
+
+    def key(self) -> str:
+        """The cache key: :func:`benchmarks.cache_key.cache_key` of this task."""
+        return cache_key(
+            code=self.code,
+            params={"protocol": self.protocol, "method": self.method},
+            model=self.model,
+            inputs={"image_id": self.item.image_id, **self.digests},
+            cpu=self.cpu,
+        )
+
+    def compute(self) -> list[dict]:
+        """The image's counts.
+
+        Raises
+        ------
+        ValueError
+            When an input file changed since the task was keyed: its counts are not
+            those of the digests in the key.
+        """
+        start = time.process_time()
+        boundaries = read_boundaries(self.item.gt_path)
+        if self.method is not None:
+            detector = detector_for(self.method["method"], self.params, fingerprint=self.model)
+            check_worker(detector, model=self.model, cpu=self.cpu)
+            image = read_image(self.item.image_path)
+            pb = normalise_strength(
+                detector.strength(image), strength_range=getattr(detector, "strength_range", None)
+            )
+        else:
+            pb = read_prediction(self.prediction, boundaries[0].shape)
+        if self.protocol.get("nms"):
+            from baselines.thinning import edge_nms
+
+            # The suppression of the HED/RCF/BDCN evaluation scripts (nms_process.m),
+            # applied to method maps and prediction PNGs alike.
+            pb = edge_nms(pb, **NMS_PARAMS)
+        counts = evaluate_image(
+            pb,
+            boundaries,
+            n_thresholds=self.protocol["n_thresholds"],
+            max_dist=self.protocol["max_dist"],
+            thin=self.protocol["thin"],
+        )
+        seconds = time.process_time() - start
+        # The files are hashed again: counts of a file that changed while it was read
+        # are not stored under its former digest.
+        if _digests(self.item, self.prediction) != self.digests:
+            raise ValueError(
+                f"Invalid BSDS image {self.item.image_id!r}: its files changed during the "
+                "evaluation; evaluate again once they no longer change"
+            )
+        return [{"image_id": self.item.image_id, "counts": counts.to_dict(), "seconds": seconds}]
 
 
 @dataclass
@@ -92,79 +163,6 @@ def read_prediction(path, shape) -> np.ndarray:
     if raw.dtype not in (np.uint8, np.uint16):
         raise ValueError(f"Invalid prediction {str(path)!r}: 8- or 16-bit PNG expected")
     return raw.astype(np.float64) / scale
-
-
-def _cache_key(task: _Task) -> str:
-    files = {"gt_sha256": sha256_file(task.item.gt_path)}
-    if task.method is not None:
-        files["image_sha256"] = sha256_file(task.item.image_path)
-    else:
-        files["prediction_sha256"] = sha256_file(task.prediction)
-    return cache_key(
-        code=task.code,
-        params={"protocol": task.protocol, "method": task.method},
-        model=task.model,
-        inputs={"image_id": task.item.image_id, **files},
-        cpu=task.cpu,
-    )
-
-
-def _run_task(task: _Task) -> dict:
-    # Module-level so that process pools can pickle it.
-    key = cache_file = None
-    if task.cache_file is not None:
-        key = _cache_key(task)
-        cache_file = task.cache_file.with_name(f"{task.cache_file.name}-{key[:20]}.json")
-        if not task.force and cache_file.is_file():
-            try:
-                data = json.loads(cache_file.read_text(encoding="utf-8"))
-                if data.get("key") == key:
-                    return {
-                        "image_id": task.item.image_id,
-                        "counts": data["counts"],
-                        "seconds": data["seconds"],
-                        "cached": True,
-                    }
-            except (OSError, ValueError, KeyError):
-                pass  # a damaged cache entry is recomputed
-    start = time.process_time()
-    boundaries = read_boundaries(task.item.gt_path)
-    if task.method is not None:
-        import baselines
-
-        detector = baselines.get(task.method["method"], **task.method["params"])
-        check_worker(detector, model=task.model, cpu=task.cpu)
-        image = read_image(task.item.image_path)
-        pb = normalise_strength(
-            detector.strength(image), strength_range=getattr(detector, "strength_range", None)
-        )
-    else:
-        pb = read_prediction(task.prediction, boundaries[0].shape)
-    if task.protocol.get("nms"):
-        from baselines.thinning import edge_nms
-
-        # The suppression of the HED/RCF/BDCN evaluation scripts (nms_process.m),
-        # applied to method maps and prediction PNGs alike.
-        pb = edge_nms(pb, **NMS_PARAMS)
-    counts = evaluate_image(
-        pb,
-        boundaries,
-        n_thresholds=task.protocol["n_thresholds"],
-        max_dist=task.protocol["max_dist"],
-        thin=task.protocol["thin"],
-    )
-    seconds = time.process_time() - start
-    result = {
-        "image_id": task.item.image_id,
-        "counts": counts.to_dict(),
-        "seconds": seconds,
-        "cached": False,
-    }
-    # The files are hashed again: counts of a file that changed while it was read are
-    # not stored under its former digest.
-    if cache_file is not None and _cache_key(task) == key:
-        atomic_write_json(cache_file, {"key": key, **result})
-    return result
 
 
 def evaluate_split(
@@ -246,9 +244,11 @@ def evaluate_split(
     model = cpu = ""
     prediction_dir = None
     if method is not None:
-        import baselines
-
-        detector = baselines.get(method, **(params or {}))  # validates name and params
+        # Built once in this process, fresh (its model file may have changed since an
+        # earlier evaluation): it validates the name and parameters, gives the keys its
+        # spec, fingerprint and CPU class, and a worker in this process reuses it.
+        forget_detectors()
+        detector = detector_for(method, params or {})
         spec = detector.spec()
         model = detector.fingerprint()
         cpu = cpu_class(detector)
@@ -269,30 +269,36 @@ def evaluate_split(
                 f"image(s): {', '.join(missing[:5])}{' ...' if len(missing) > 5 else ''}"
             )
         source = {"kind": "predictions", "folder": str(prediction_dir)}
-    cache = Path(cache_dir) if cache_dir is not None else None
-    code = code_hash() if cache is not None else ""
-    tasks = [
-        _Task(
-            item=item,
-            method=spec,
-            prediction=None if prediction_dir is None else prediction_dir / f"{item.image_id}.png",
-            protocol=protocol,
-            cache_file=None if cache is None else cache / item.image_id,
-            force=force,
-            code=code,
-            model=model,
-            cpu=cpu,
+    code = code_hash()
+    tasks = []
+    for item in items:
+        prediction = None if prediction_dir is None else prediction_dir / f"{item.image_id}.png"
+        tasks.append(
+            BsdsTask(
+                item=item,
+                method=spec,
+                params=dict(params or {}),
+                prediction=prediction,
+                protocol=protocol,
+                code=code,
+                digests=_digests(item, prediction),
+                model=model,
+                cpu=cpu,
+            )
         )
-        for item in items
-    ]
-    results: list[dict | None] = [None] * len(tasks)
     with make_executor(executor, workers=workers, scheduler=scheduler) as pool:
-        bar = tqdm(total=len(tasks), desc="BSDS images", unit="img", disable=not progress)
-        with bar:
-            for index, result in pool.imap_unordered(_run_task, tasks):
-                results[index] = result
-                bar.update(1)
-    for r in results:
-        r["counts"] = ImageCounts.from_dict(r["counts"])
+        done = run_cached(
+            tasks,
+            executor=pool,
+            cache_dir=cache_dir,
+            force=force,
+            progress=progress,
+            desc="BSDS images",
+            unit="img",
+        )
+    results = [
+        {**row, "counts": ImageCounts.from_dict(row["counts"]), "cached": cached}
+        for (row,), cached in zip(done.per_task, done.cached, strict=True)
+    ]
     summary = summarize([r["counts"] for r in results])
     return BsdsRun(per_image=results, summary=summary, protocol=protocol, source=source)

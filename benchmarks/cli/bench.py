@@ -192,6 +192,8 @@ def _check(args) -> int:
 
 def _timing(args) -> int:
     """Run the pytest-benchmark files and write the ratio table; the exit code."""
+    from bench_common.results.timing import write_timing
+
     from .. import timing
 
     folder = Path(__file__).resolve().parent.parent
@@ -225,7 +227,7 @@ def _timing(args) -> int:
     data = timing.load_benchmarks(json_path)
     rows = timing.timing_table(data)
     print(timing.format_markdown(rows))
-    print(f"timing: {timing.write_timing(rows, args.out, source=timing.timing_source(data))}")
+    print(f"timing: {write_timing(rows, args.out, source=timing.timing_source(data))}")
     return 0 if code == 0 else 1
 
 

@@ -19,8 +19,8 @@ def add_parser(subparsers) -> None:
 
 
 def run(args) -> int:
+    from bench_common.naming import display_name
     from benchmarks.bsds.compare import write_comparison
-    from benchmarks.imageio import display_name
 
     rows = write_comparison(args.runs, check_out_dir(args.out))
     width = max(len(r["method"]) for r in rows)

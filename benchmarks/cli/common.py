@@ -93,7 +93,8 @@ def run_profile_from_args(args, profile, *, force: bool = False):
     """
     import sys
 
-    from ..runner import RunInterrupted, run_profile
+    from ..engine import RunInterrupted
+    from ..runner import run_profile
     from . import interrupted_status, on_repeated_interrupt
 
     check_out_dir(args.out)

@@ -97,7 +97,7 @@ def _detect(detector, image: np.ndarray, *, method: str, path: Path) -> np.ndarr
 
     from baselines.onnx_model import SoftMapDetector
     from baselines.thinning import thin_edges
-    from benchmarks.imageio import display_name
+    from bench_common.naming import display_name
 
     height, width = image.shape[:2]
     scale = math.sqrt(MAX_MODEL_PIXELS / (height * width))
@@ -145,7 +145,8 @@ def _outputs(path: Path, image: np.ndarray, detectors: dict, stem: str) -> tuple
 def run(args) -> int:
     import baselines
     from bench_common.atomic import atomic_write_bytes
-    from benchmarks.imageio import display_name, encode_png, list_images, read_image
+    from bench_common.naming import display_name
+    from benchmarks.imageio import encode_png, list_images, read_image
 
     methods = args.method or ["csm"]
     if len(set(methods)) != len(methods):

@@ -88,11 +88,11 @@ def run(args) -> int:
 
 def _evaluate(args, params) -> int:
     """Evaluate into ``args.out`` (locked by the caller) and write the results files."""
-    from bench_common.atomic import atomic_write_csv, atomic_write_json
+    from bench_common.naming import display_name
+    from bench_common.results.bsds import PR_CURVE, write_bsds_run
     from benchmarks.bsds.evaluate import image_best
     from benchmarks.bsds.plots import plot_pr_curves
     from benchmarks.bsds.runner import evaluate_split
-    from benchmarks.imageio import display_name
 
     out: Path = args.out
     result = evaluate_split(
@@ -128,16 +128,10 @@ def _evaluate(args, params) -> int:
                 "cached": r["cached"],
             }
         )
-    atomic_write_csv(out / "per_image.csv", per_image)
-    atomic_write_json(
-        out / "per_image.json",
-        [{**row, "counts": r["counts"].to_dict()} for row, r in zip(per_image, result.per_image)],
-    )
     thr_rows = [
         {"threshold": round(float(t), 6), "recall": float(r), "precision": float(p), "f": float(f)}
         for t, r, p, f in zip(s.thresholds, s.recall, s.precision, s.f)
     ]
-    atomic_write_csv(out / "thresholds.csv", thr_rows)
     scores = s.scores()
     summary = {
         "label": label,
@@ -162,10 +156,15 @@ def _evaluate(args, params) -> int:
             images_from_cache=sum(bool(r["cached"]) for r in result.per_image),
         ),
     }
-    atomic_write_json(out / "summary.json", summary)
-    flat = {"label": label, "split": args.split, **scores}
-    atomic_write_csv(out / "summary.csv", [flat])
-    plot_pr_curves({label: s}, out / "pr_curve.png", title=f"BSDS500 {args.split}")
+    write_bsds_run(
+        out,
+        summary=summary,
+        scores=scores,
+        thresholds=thr_rows,
+        per_image=per_image,
+        counts=[r["counts"].to_dict() for r in result.per_image],
+    )
+    plot_pr_curves({label: s}, out / PR_CURVE, title=f"BSDS500 {args.split}")
     print(f"{s.n_images} images; results in {display_name(out)}")
     print(s.line())
     return 0

@@ -29,12 +29,12 @@ from __future__ import annotations
 import time
 from pathlib import Path
 
+from bench_common.results.fit_paper import CONDITIONS_CSV, FIT_JSON
+
 from .common import check_out_dir, locked_out
 
 HELP = "Search the conditions (ground truth, size, noise, thinning) that reproduce Table 1."
 
-CONDITIONS_CSV = "fit_paper_conditions.csv"
-FIT_JSON = "fit_paper.json"
 
 
 def add_parser(subparsers) -> None:

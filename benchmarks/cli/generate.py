@@ -197,8 +197,8 @@ def _number(text: str, option: str, low: float, high: float) -> float:
 
 def _run_sequence(args) -> int:
     """``--sequence``: render the walk, degrade it and write it (benchmarks.sequence_files)."""
+    from bench_common.naming import display_name
     from benchmarks.cases import degradation_seed
-    from benchmarks.imageio import display_name
     from benchmarks.sequence_files import MANIFEST, VIDEO, write_sequence
     from benchmarks.sequences import degrade_sequence
     from synthetic.obstacles import OBSTACLES
@@ -255,7 +255,7 @@ def _run_sequence(args) -> int:
 
 def run(args) -> int:
     import synthetic
-    from benchmarks.imageio import display_name
+    from bench_common.naming import display_name
 
     if args.sequence is not None:
         return _run_sequence(args)

@@ -70,8 +70,7 @@ def _build_hed(args) -> int:
 
 def _list(args) -> int:
     from baselines.model_cache import cache_dir
-
-    from ..imageio import display_name
+    from bench_common.naming import display_name
 
     directory = cache_dir()
     print(f"model cache: {directory}")

@@ -197,10 +197,11 @@ def _plot_optimizers(records, path) -> None:
 def run(args) -> int:
     import csm
     from bench_common.atomic import atomic_write_json
-    from benchmarks.imageio import display_name, read_image
+    from bench_common.naming import display_name
+    from benchmarks.imageio import read_image
     from benchmarks.metrics import boundary_scores, pixel_scores
     from benchmarks.optimizer_comparison import comparison_summary, run_optimizers
-    from csm._fitness import canny_reference
+    from csm.fitness import canny_reference
     from csm.optimize import OPTIMIZERS
 
     check_out_dir(args.out)

@@ -30,9 +30,8 @@ def add_parser(subparsers) -> None:
 
 
 def run(args) -> int:
+    from bench_common.naming import display_name
     from reports import build_report
-
-    from ..imageio import display_name
 
     if args.out is not None:
         check_out_dir(args.out)

@@ -27,7 +27,8 @@ def add_parser(subparsers) -> None:
 
 
 def run(args) -> int:
-    from ..imageio import display_name
+    from bench_common.naming import display_name
+
     from ..profiles import load_profile
 
     result = run_profile_from_args(args, load_profile(args.profile), force=args.force)

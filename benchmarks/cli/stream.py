@@ -170,7 +170,7 @@ def _score_truth(maps: dict, truth, manifest: dict, max_frames) -> dict:
 def run(args) -> int:
     import baselines
     from bench_common.atomic import atomic_write_csv, atomic_write_json
-    from benchmarks.imageio import display_name
+    from bench_common.naming import display_name
     from benchmarks.sequence_files import check_video, read_sequence
     from benchmarks.video import parse_size, stream
 

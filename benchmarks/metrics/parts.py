@@ -25,13 +25,13 @@ import numpy as np
 from scipy import ndimage
 
 from bench_common.checks import check_number
+from bench_common.results.rules import FOUND_FRACTION  # what "found" means, for the reader too
 
 from ._checks import check_edge_map, check_pair, check_same_shape
 from .boundary import match_edges
 
 __all__ = [
     "FIRST_NOSING",
-    "FOUND_FRACTION",
     "ORIENTATIONS",
     "false_contour_rate",
     "obstacle_scores",
@@ -39,8 +39,6 @@ __all__ = [
     "part_scores",
 ]
 
-#: Share of a part's contour pixels that must be matched for the part to be found.
-FOUND_FRACTION = 0.5
 #: The part of a staircase whose detection matters first: its nearest step's nosing.
 FIRST_NOSING = "nosing_1"
 #: How a part runs in the image (:func:`part_orientation`).

@@ -5,11 +5,13 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 from bench_common.naming import unknown_name_error
+from bench_common.results import UNIT_BOUNDS
+from bench_common.results.rules import FOUND_FRACTION
 
 from ._checks import check_edge_map, check_pair, check_same_shape
 from .boundary import boundary_scores, bsds_max_dist
 from .distance import distance_scores
-from .parts import FOUND_FRACTION, obstacle_scores
+from .parts import obstacle_scores
 from .pixel import pixel_scores
 from .similarity import angle_from_cosine, chance_cosine, cosine_similarity, jaccard
 
@@ -30,12 +32,16 @@ class Metric:
         The direction, for reports and the regression check.
     unit : str
         ``"fraction"`` (in [0, 1]), ``"cosine"`` (a difference of cosines, in [-1, 1]),
-        ``"degrees"`` or ``"px"``.
+        ``"degrees"`` (the angle between two non-negative matrices, in [0, 90]) or
+        ``"px"`` (unbounded).
     description : str
         One line for reports.
     family : str
         One of ``FAMILIES``: "pixel", "boundary", "similarity", "distance", "obstacle"
         (the critical parts of an obstacle scene; NaN for a scene without parts).
+    bounds : tuple of float or None
+        The range of the values, from the unit (:data:`bench_common.results.UNIT_BOUNDS`,
+        where a reader of ``metadata.json`` finds the same rule); None when unbounded.
     """
 
     name: str
@@ -47,6 +53,10 @@ class Metric:
     def __post_init__(self):
         if self.family not in FAMILIES:
             raise unknown_name_error("metric family", self.family, FAMILIES)
+
+    @property
+    def bounds(self) -> tuple[float, float] | None:
+        return UNIT_BOUNDS.get(self.unit)
 
 
 _SPECS = [

@@ -1,4 +1,4 @@
-"""Fast fitness kernels of the optimiser: one image, thousands of CSM configurations.
+"""The optimiser's fitness: one image, thousands of CSM configurations scored fast.
 
 Everything that does not depend on the candidate is computed once per image: the
 image's norm, the reference packed to bits, the true contour's dilation and index. A
@@ -27,11 +27,15 @@ from collections import OrderedDict
 
 import numpy as np
 
+from .backends import kernel_for
+from .configs import float32_threshold
+from .differences import PairDifferences
 from .image import as_gray
-from .submatrix import PairDifferences, _kernel_call, combined_edges, float32_threshold
+from .submatrix import combined_edges
 
 __all__ = [
     "ImageObjective",
+    "MaskedSum",
     "ToleranceMatcher",
     "canny_reference",
     "tolerance_f1",
@@ -188,7 +192,7 @@ class ImageObjective:
         self.backend = backend
         # The kernel where combined_edges would run it (uint8, numba compiling); it needs
         # neither the differences nor their cache.
-        self._gray = gray if _kernel_call(gray, backend, None)[0] is not None else None
+        self._gray = gray if kernel_for(gray, backend, None)[0] is not None else None
         if self._gray is None:
             # Prefix sums make each new block size a gather rather than a pass over the
             # image: the population visits hundreds of block sizes.
@@ -196,7 +200,7 @@ class ImageObjective:
             self._cache: OrderedDict[tuple[int, int], tuple] = OrderedDict()
             self._cached_bytes = 0
             self._edges = np.empty(self.shape, dtype=bool)
-        self._image_sum = _MaskedSum(gray)
+        self._image_sum = MaskedSum(gray)
         self._norm = self._image_sum.norm
         if kind == "truth":
             self._matcher = ToleranceMatcher(target)
@@ -308,7 +312,7 @@ else:  # numpy < 2.0
         return int(_BITS[packed].sum(dtype=np.int64))
 
 
-class _MaskedSum:
+class MaskedSum:
     """Sum of a gray image over a bool mask, exact and without BLAS.
 
     An 8-bit image is summed by OpenCV: the pixels inside the mask copied onto zeros
@@ -317,6 +321,22 @@ class _MaskedSum:
     exact below 2**53 > 255 x 8192**2): exact integer arithmetic, four times faster than
     popcounts of bit planes and several times faster than a float dot product when BLAS
     threads compete for the cores.
+
+    Parameters
+    ----------
+    gray : ndarray, shape (H, W)
+        Gray levels (:func:`csm.image.as_gray`): uint8, or float64 summed by numpy.
+
+    Attributes
+    ----------
+    norm : float
+        The image's Euclidean norm, ``sqrt(sum(gray ** 2))``.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> MaskedSum(np.array([[1, 2], [3, 4]], np.uint8))(np.array([[True, False], [True, True]]))
+    8.0
     """
 
     def __init__(self, gray: np.ndarray):

@@ -5,52 +5,35 @@ Reads what ``csm-bench fit-paper --out DIR`` wrote into the results directory:
 ``fit_paper_conditions.csv`` (every condition tried), which must be the table the JSON
 records (its row count and SHA-256), with every column the section reads. Runs nothing
 and imports no package that computes results: the section is a function of those two
-files, or one paragraph saying what is wrong with them.
+files (read through :mod:`bench_common.results.fit_paper`), or one paragraph saying what is
+wrong with them.
 """
 
 from __future__ import annotations
 
-import hashlib
-import io
-import json
 from pathlib import Path
 
-import numpy as np
 import pandas as pd
 
-from .document import Bullets, Heading, Paragraph, fmt_number
+from bench_common.results.fit_paper import (
+    CONDITION_KEYS,
+    CONDITIONS_CSV,
+    FIT_JSON,
+    read_conditions,
+    read_fit,
+)
 
-__all__ = [
-    "CONDITIONS_CSV",
-    "FIT_JSON",
-    "TITLE",
-    "missed_cells",
-    "row_fits",
-    "table1c",
-    "unexplained_cells",
-]
+from ..document import Bullets, Heading, Paragraph, fmt_number
+from .table1c_fit import condition_label, missed_cells, row_fits, value_text
 
-FIT_JSON = "fit_paper.json"
-CONDITIONS_CSV = "fit_paper_conditions.csv"
+__all__ = ["TITLE", "table1c"]
+
 TITLE = "Table 1 (c): under the conditions that best reproduce the paper"
-CONDITION_KEYS = ("contour", "size", "noise_sigma", "sobel_thinning")
 _NAMES = {"sobel": "Sobel", "canny": "Canny", "csm": "CSM"}
 
 
-def _text(value) -> str:
-    if isinstance(value, (bool, np.bool_)):
-        return str(bool(value)).lower()
-    if isinstance(value, (float, np.floating)):
-        return f"{float(value):g}"
-    return str(value)
-
-
-def _label(row) -> str:
-    return " ".join(f"{key}={_text(row[key])}" for key in CONDITION_KEYS)
-
-
 def _values(values) -> str:
-    return ", ".join(_text(v) for v in values)
+    return ", ".join(value_text(v) for v in values)
 
 
 def _cell_name(cell: dict) -> str:
@@ -81,124 +64,6 @@ def _cells_frame(cells: list[dict], relative: str) -> tuple[pd.DataFrame, pd.Dat
     return numbers, display
 
 
-def missed_cells(fit: dict, conditions: pd.DataFrame) -> list[dict]:
-    """The paper's cells that the best condition does not reproduce, and the closest any
-    condition came.
-
-    Parameters
-    ----------
-    fit : dict
-        ``fit_paper.json``.
-    conditions : pandas.DataFrame
-        ``fit_paper_conditions.csv``: one row per condition tried.
-
-    Returns
-    -------
-    list of dict
-        Per missed cell: ``shape``, ``method``, ``metric``, ``paper``; ``closest`` (the
-        value nearest the paper's over every condition), ``closest_error``,
-        ``closest_condition``, ``closest_reproduced`` (how many of the values that
-        condition reproduces; for a cell some condition reproduces, that one of them which
-        reproduces most) and ``closest_reproduced_strict`` (how many by the strict count);
-        ``reproducing`` (how many conditions reproduce it); ``low`` and ``high`` (the range
-        over every condition);
-        ``explained`` (some condition reproduces it within the tolerance) and ``others``
-        (the same method and metric on the other shapes under the closest condition:
-        ``{shape: (ours, paper)}``).
-    """
-    tolerance = float(fit["tolerance"])
-    paper = {(c["shape"], c["method"], c["metric"]): c["paper"] for c in fit["best"]["cells"]}
-    out = []
-    for cell in fit["best"]["cells"]:
-        if cell["within"]:
-            continue
-        key = (cell["shape"], cell["method"], cell["metric"])
-        errors = (conditions["_".join(key)] - cell["paper"]).abs()
-        within = conditions[errors <= tolerance]
-        if within.empty:
-            closest = conditions.loc[errors.idxmin()]
-        else:  # of the conditions reproducing it, the one reproducing most in all
-            order = ["reproduced", "abs_error_sum", "index"]
-            closest = within.sort_values(order, ascending=[False, True, True]).iloc[0]
-        others = {
-            shape: (float(closest["_".join((shape, *key[1:]))]), paper[(shape, *key[1:])])
-            for shape in dict.fromkeys(c["shape"] for c in fit["best"]["cells"])
-            if shape != cell["shape"]
-        }
-        out.append(
-            {
-                **{k: cell[k] for k in ("shape", "method", "metric", "paper")},
-                "closest": float(closest["_".join(key)]),
-                "closest_error": float(abs(closest["_".join(key)] - cell["paper"])),
-                "reproducing": len(within),
-                "closest_condition": _label(closest),
-                "closest_reproduced": int(closest["reproduced"]),
-                "closest_reproduced_strict": int(closest["reproduced_strict"]),
-                "low": float(conditions["_".join(key)].min()),
-                "high": float(conditions["_".join(key)].max()),
-                "explained": bool(errors.min() <= tolerance),
-                "others": others,
-            }
-        )
-    return out
-
-
-def row_fits(fit: dict, conditions: pd.DataFrame) -> list[dict]:
-    """Each of the paper's rows (a method on a shape) on its own: the conditions that fit it.
-
-    A row's fit under a condition is ranked by the fit's own rule, over the row's values
-    only: most within the tolerance, then the smallest sum of absolute errors, then grid
-    order.
-
-    Parameters
-    ----------
-    fit : dict
-        ``fit_paper.json``.
-    conditions : pandas.DataFrame
-        ``fit_paper_conditions.csv``: one row per condition tried.
-
-    Returns
-    -------
-    list of dict
-        Per row, in the order of the fit's cells: ``shape``, ``method``, ``compared``
-        (its values), ``reproduced`` (the most of them any condition reproduces),
-        ``abs_error_sum`` and ``condition`` (the label of the condition ranked first),
-        ``index`` (its grid index), ``matching`` (the grid indices of every condition
-        reproducing ``reproduced`` values) and ``admitted`` (per condition key, the
-        sorted values among those conditions).
-    """
-    tolerance = float(fit["tolerance"])
-    rows: dict[tuple, list[dict]] = {}
-    for cell in fit["best"]["cells"]:
-        rows.setdefault((cell["shape"], cell["method"]), []).append(cell)
-    out = []
-    for (shape, method), cells in rows.items():
-        errors = [
-            (conditions["_".join((shape, method, c["metric"]))] - c["paper"]).abs() for c in cells
-        ]
-        within = sum((e <= tolerance).astype(int) for e in errors)
-        error = sum(errors)
-        ranked = conditions.assign(_within=within, _error=error).sort_values(
-            ["_within", "_error", "index"], ascending=[False, True, True]
-        )
-        top = ranked.iloc[0]
-        matching = ranked[ranked["_within"] == top["_within"]]
-        out.append(
-            {
-                "shape": shape,
-                "method": method,
-                "compared": len(cells),
-                "reproduced": int(top["_within"]),
-                "abs_error_sum": float(top["_error"]),
-                "condition": _label(top),
-                "index": int(top["index"]),
-                "matching": sorted(int(i) for i in matching["index"]),
-                "admitted": {key: sorted(set(matching[key].tolist())) for key in CONDITION_KEYS},
-            }
-        )
-    return out
-
-
 def _row_name(row: dict) -> str:
     return f"{row['shape']} {_NAMES.get(row['method'], row['method'])}"
 
@@ -206,7 +71,7 @@ def _row_name(row: dict) -> str:
 def _admitted_text(values: list) -> str:
     if len(values) <= 4:
         return _values(values)
-    return f"{_text(values[0])} to {_text(values[-1])} ({len(values)} values)"
+    return f"{value_text(values[0])} to {value_text(values[-1])} ({len(values)} values)"
 
 
 def _names(rows: list[dict]) -> str:
@@ -222,7 +87,7 @@ def _set_ups(rows: list[dict], conditions: pd.DataFrame) -> str:
         first = conditions.set_index("index").loc[min(common)]
         return (
             f"{len(common)} condition{'s' if len(common) != 1 else ''} fit every row as well "
-            f"as the row fits on its own, the first `{_label(first.to_dict())}`: the paper's "
+            f"as the row fits on its own, the first `{condition_label(first.to_dict())}`: the paper's "
             "rows are consistent with one set-up."
         )
     parts = []
@@ -253,7 +118,7 @@ def _set_ups(rows: list[dict], conditions: pd.DataFrame) -> str:
     if counts:
         index = min(counts, key=lambda i: (-counts[i], i))
         others = [r for r in rows if index not in r["matching"]]
-        label = _label(conditions.set_index("index").loc[index].to_dict())
+        label = condition_label(conditions.set_index("index").loc[index].to_dict())
         most = (
             f" The condition `{label}` fits {counts[index]} of the {len(rows)} rows as well "
             f"as each fits on its own; {_names(others)} "
@@ -275,7 +140,10 @@ def _row_blocks(ctx, fit: dict, conditions: pd.DataFrame) -> list:
                 "abs_error_sum": r["abs_error_sum"],
                 "condition": r["condition"],
                 "matching": len(r["matching"]),
-                **{f"admitted_{k}": " ".join(map(_text, r["admitted"][k])) for k in CONDITION_KEYS},
+                **{
+                    f"admitted_{k}": " ".join(map(value_text, r["admitted"][k]))
+                    for k in CONDITION_KEYS
+                },
             }
             for r in rows
         ]
@@ -307,11 +175,6 @@ def _row_blocks(ctx, fit: dict, conditions: pd.DataFrame) -> list:
             "Each paper row's best condition on its own, and the conditions as good for it",
         ),
     ]
-
-
-def unexplained_cells(fit: dict, conditions: pd.DataFrame) -> list[dict]:
-    """The cells of :func:`missed_cells` that no tried condition reproduces."""
-    return [cell for cell in missed_cells(fit, conditions) if not cell["explained"]]
 
 
 def _others_text(cell: dict) -> str:
@@ -380,108 +243,6 @@ def _missing_blocks() -> list:
     ]
 
 
-#: What the section reads of ``fit_paper.json``: top-level keys, and keys of ``best``,
-#: of each of its cells and of ``conditions_csv`` (the record of the conditions table).
-_FIT_KEYS = ("best", "tolerance", "relative_tolerance", "rule", "strict_rule", "conditions_csv")
-_BEST_KEYS = ("label", "reproduced", "reproduced_strict", "cells_compared", "cells")
-_CELL_KEYS = ("shape", "method", "metric", "ours", "paper", "within", "within_relative")
-_CSV_KEYS = ("rows", "sha256")
-#: Columns of ``fit_paper_conditions.csv`` besides one per cell of the fit (numbers).
-_NUMBER_COLUMNS = (
-    "index",
-    "size",
-    "noise_sigma",
-    "reproduced",
-    "reproduced_strict",
-    "abs_error_sum",
-)
-_CONDITION_COLUMNS = ("index", *CONDITION_KEYS, *_NUMBER_COLUMNS[1:])
-
-
-def _is_number(value) -> bool:
-    return isinstance(value, (int, float)) and not isinstance(value, bool)
-
-
-def _read_fit(path: Path) -> tuple[dict | None, str]:
-    """``fit_paper.json``, or None and what is wrong with it (a file of an older
-    csm-bench, or not one of ``fit-paper``'s)."""
-    try:
-        fit = json.loads(path.read_text(encoding="utf-8"))
-    except (OSError, UnicodeDecodeError, json.JSONDecodeError) as exc:
-        return None, f"not JSON ({exc})"
-    missing = [k for k in _FIT_KEYS if not isinstance(fit, dict) or k not in fit]
-    if not missing:
-        missing = [f"best.{k}" for k in _BEST_KEYS if k not in (fit["best"] or {})]
-    if not missing:
-        record = fit["conditions_csv"] if isinstance(fit["conditions_csv"], dict) else {}
-        missing = [f"conditions_csv.{k}" for k in _CSV_KEYS if k not in record]
-    if missing:
-        return None, f"no {', '.join(missing)} (written by an older csm-bench?)"
-    for key in ("tolerance", "relative_tolerance"):
-        if not _is_number(fit[key]):
-            return None, f"{key} should be a number. Got: {fit[key]!r}"
-    cells = fit["best"]["cells"]
-    if not isinstance(cells, list) or not cells:
-        return None, f"best.cells should be a non-empty list. Got: {cells!r}"
-    for i, cell in enumerate(cells):
-        if (
-            not isinstance(cell, dict)
-            or any(k not in cell for k in _CELL_KEYS)
-            or not all(isinstance(cell[k], str) for k in ("shape", "method", "metric"))
-        ):
-            return (
-                None,
-                f"best.cells[{i}] should have the keys {', '.join(_CELL_KEYS)}. Got: {cell!r}",
-            )
-    record = fit["conditions_csv"]
-    if isinstance(record["rows"], bool) or not isinstance(record["rows"], int):
-        return None, f"conditions_csv.rows should be an integer. Got: {record['rows']!r}"
-    return fit, ""
-
-
-def _read_conditions(path: Path, fit: dict) -> tuple[pd.DataFrame | None, str]:
-    """``fit_paper_conditions.csv``, or None and what is wrong with it: missing, not a CSV
-    table, without a column the section reads, a cell not a finite number, or not the
-    table ``fit_paper.json`` records (``conditions_csv``: its row count and SHA-256)."""
-    record = fit["conditions_csv"]
-    try:
-        data = path.read_bytes()
-    except OSError as exc:
-        return None, "it is missing" if isinstance(exc, FileNotFoundError) else str(exc)
-    try:
-        conditions = pd.read_csv(io.BytesIO(data))
-    except (pd.errors.ParserError, pd.errors.EmptyDataError, UnicodeDecodeError) as exc:
-        return None, f"not a CSV table ({exc})"
-    cells = fit["best"]["cells"]
-    values = list(dict.fromkeys("_".join((c["shape"], c["method"], c["metric"])) for c in cells))
-    missing = [c for c in (*_CONDITION_COLUMNS, *values) if c not in conditions.columns]
-    if missing:
-        return None, f"no column {', '.join(map(repr, missing))}"
-    if conditions.empty:
-        return None, "no rows"
-    if len(conditions) != record["rows"]:
-        return None, (
-            f"{len(conditions)} rows, but {FIT_JSON} records {record['rows']} "
-            "(conditions_csv.rows): the table is truncated, edited or from another fit"
-        )
-    for column in (*values, *_NUMBER_COLUMNS):
-        numbers = pd.to_numeric(conditions[column], errors="coerce")
-        bad = ~np.isfinite(numbers.to_numpy(dtype=float))
-        if bad.any():
-            row = int(np.flatnonzero(bad)[0])
-            return None, (
-                f"column {column!r} should hold finite numbers. Got: "
-                f"{conditions[column].tolist()[row]!r} (row {row + 1})"
-            )
-    digest = hashlib.sha256(data).hexdigest()
-    if digest != record["sha256"]:
-        return None, (
-            f"its SHA-256 is {digest}, but {FIT_JSON} records {record['sha256']!r} "
-            "(conditions_csv.sha256): the table was edited or comes from another fit"
-        )
-    return conditions, ""
-
-
 def _refused(name: str, problem: str) -> list:
     return [
         Paragraph(
@@ -496,17 +257,17 @@ def table1c(ctx) -> list:
     """The section's blocks, from ``ctx.results_dir`` (the builder's context).
 
     ``ctx`` needs ``results_dir`` (a Path) and ``add_table(name, numbers, display,
-    caption)``, as :class:`reports.build._Context` has.
+    caption)``, as :class:`reports.sections.context.Context` has.
     """
     folder = Path(ctx.results_dir)
     blocks = [Heading(TITLE)]
     path = folder / FIT_JSON
     if not path.is_file():
         return blocks + _missing_blocks()
-    fit, problem = _read_fit(path)
+    fit, problem = read_fit(path)
     if fit is None:
         return blocks + _refused(FIT_JSON, problem)
-    conditions, problem = _read_conditions(folder / CONDITIONS_CSV, fit)
+    conditions, problem = read_conditions(folder / CONDITIONS_CSV, fit)
     if conditions is None:
         return blocks + _refused(CONDITIONS_CSV, problem)
     best, tolerance = fit["best"], float(fit["tolerance"])

@@ -1,7 +1,8 @@
-"""Genetic operators on a population of gene vectors (one row per individual).
+"""The optimiser's gene vectors: their layout, decoding and genetic operators.
 
-A gene vector holds (m, n, threshold) for each configuration. Integer genes (block
-sizes) are stored as whole floats and stay whole; every random draw comes from the
+A gene vector holds (m, n, threshold) for each configuration; a population is an
+array of them, one row per individual. Integer genes (block sizes) are stored as whole
+floats and stay whole under every operator; every random draw comes from the
 ``numpy.random.Generator`` passed in, so the optimiser is reproducible.
 """
 
@@ -9,7 +10,74 @@ from __future__ import annotations
 
 import numpy as np
 
-__all__ = ["diversity", "mutate", "random_population", "tournament", "two_point_crossover"]
+from .configs import Config
+
+__all__ = [
+    "decode",
+    "diversity",
+    "mutate",
+    "random_population",
+    "search_space",
+    "to_configs",
+    "tournament",
+    "two_point_crossover",
+]
+
+
+def search_space(bounds, count) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """The gene vector's bounds for ``count`` configurations.
+
+    Parameters
+    ----------
+    bounds : mapping
+        ``{"m": (lo, hi), "n": (lo, hi), "threshold": (lo, hi)}``, checked.
+    count : int
+        Configurations per gene vector.
+
+    Returns
+    -------
+    low, high : ndarray of float, shape (3 * count,)
+        Each gene's bounds.
+    integer : ndarray of bool, shape (3 * count,)
+        True for the integer genes (m and n).
+    """
+    low = np.array([bounds["m"][0], bounds["n"][0], bounds["threshold"][0]] * count, dtype=float)
+    high = np.array([bounds["m"][1], bounds["n"][1], bounds["threshold"][1]] * count, dtype=float)
+    integer = np.array([True, True, False] * count)
+    return low, high, integer
+
+
+def decode(genes, symmetric) -> list[tuple[int, int, float]]:
+    """The ``(m, n, threshold)`` triples of a gene vector.
+
+    Parameters
+    ----------
+    genes : sequence of float
+        ``(m, n, threshold)`` per configuration, flat.
+    symmetric : bool
+        Follow each triple (m, n, t) with (n, m, t), the paper's structure.
+
+    Returns
+    -------
+    list of (int, int, float)
+
+    Examples
+    --------
+    >>> decode([4.0, 8.0, 30.0], True)
+    [(4, 8, 30.0), (8, 4, 30.0)]
+    """
+    triples = []
+    for k in range(0, len(genes), 3):
+        m, n, t = int(genes[k]), int(genes[k + 1]), float(genes[k + 2])
+        triples.append((m, n, t))
+        if symmetric:
+            triples.append((n, m, t))
+    return triples
+
+
+def to_configs(genes, symmetric) -> list[Config]:
+    """:func:`decode` as checked :class:`csm.Config` objects."""
+    return [Config(m, n, t) for m, n, t in decode(genes, symmetric)]
 
 
 def random_population(rng, size, low, high, integer) -> np.ndarray:

@@ -14,18 +14,17 @@ import json
 import numpy as np
 import pandas as pd
 
-from .document import Bullets, Heading, Paragraph, fmt_number
-from .tables import SCENE_KEYS, summarize
+from bench_common.results import metric_bounds
+
+from ..document import Bullets, Heading, Paragraph, fmt_number
+from ..tables import SCENE_KEYS, summarize
+from .context import condition_text
 
 __all__ = ["GROUP", "TITLE", "navigation_tuned", "navigation_tuned_summary"]
 
 GROUP = "navigation"
 TITLE = "Navigation scenes: defaults against tuned"
 SHAPES = ("staircase", "door")
-
-
-def _condition(degradation: str, level: float) -> str:
-    return "clean" if degradation == "none" or level == 0 else f"{degradation} {level:g}"
 
 
 def _settings(metadata: dict, group: str) -> dict:
@@ -58,7 +57,7 @@ def navigation_tuned_summary(table: pd.DataFrame, metadata: dict, *, group: str 
     rows = rows.assign(degradation=rows["degradation"].where(rows["level"] != 0, "none"))
     rows = rows.drop_duplicates(subset=[*SCENE_KEYS, "label"], keep="first")
     keys = ["shape", "degradation", "level", "label"]
-    summary = summarize(rows, [*keys, "protocol"], ["tol_f1"])
+    summary = summarize(rows, [*keys, "protocol"], ["tol_f1"], bounds=metric_bounds(metadata))
     default = summary[summary["protocol"] == "default"].set_index(keys)
     tuned = summary[summary["protocol"] == "tuned"].set_index(keys)
     out = default[["mean", "lo", "hi", "n"]].rename(
@@ -95,7 +94,7 @@ def _best(frame: pd.DataFrame, column: str) -> str:
 
 def navigation_tuned(ctx) -> list:
     """The section's blocks. ``ctx`` needs ``table``, ``metadata`` and ``add_table(name,
-    numbers, display, caption)``, as :class:`reports.build._Context` has."""
+    numbers, display, caption)``, as :class:`reports.sections.context.Context` has."""
     blocks = [Heading(TITLE)]
     summary = navigation_tuned_summary(ctx.table, ctx.metadata)
     if summary.empty:
@@ -120,7 +119,7 @@ def navigation_tuned(ctx) -> list:
         {
             "shape": summary["shape"],
             "condition": [
-                _condition(d, lv) for d, lv in zip(summary["degradation"], summary["level"])
+                condition_text(d, lv) for d, lv in zip(summary["degradation"], summary["level"])
             ],
             "method": summary["label"],
             "defaults": [
@@ -147,7 +146,7 @@ def navigation_tuned(ctx) -> list:
         ["shape", "degradation", "level"], sort=False
     ):
         lines.append(
-            f"{shape}, {_condition(degradation, level)}: best at defaults "
+            f"{shape}, {condition_text(degradation, level)}: best at defaults "
             f"{_best(frame, 'default')}, best tuned {_best(frame, 'tuned')}."
         )
     blocks.append(Bullets(tuple(lines)))

@@ -1,0 +1,41 @@
+"""The saved maps of a results directory (``maps/<case>/image.png``, ``truth.png`` and one
+``<label>.png`` per method), read back for the report's figures."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+
+__all__ = ["read_map"]
+
+
+def read_map(path) -> np.ndarray | None:
+    """A map PNG as gray uint8, None when it is missing (a grey tile); a damaged one is
+    an error naming it, not a grey tile.
+
+    Read through bytes: OpenCV crashes on a file name that is not valid UTF-8.
+
+    Raises
+    ------
+    ValueError
+        If the file is empty, truncated or not an image.
+    """
+    import cv2
+
+    path = Path(path)
+    if not path.is_file():
+        return None
+    data = np.fromfile(path, dtype=np.uint8)
+    try:
+        image = cv2.imdecode(data, cv2.IMREAD_UNCHANGED) if data.size else None
+    except cv2.error:  # OpenCV's own checks of the header
+        image = None
+    if image is None or image.size == 0 or image.dtype != np.uint8 or image.ndim not in (2, 3):
+        raise ValueError(
+            f"Cannot read {str(path)!r} as a map (not an 8-bit image, truncated or empty); "
+            "`csm-bench run` with the same --profile and --out rewrites it"
+        )
+    if image.ndim == 3:  # colour in OpenCV's order, alpha dropped
+        image = cv2.cvtColor(np.ascontiguousarray(image[:, :, :3]), cv2.COLOR_BGR2GRAY)
+    return image
