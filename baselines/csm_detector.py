@@ -2,7 +2,7 @@
 
 ``csm`` is the combined submatrix method with several configurations (by default the
 ``paper-ga`` preset, chosen without ground truth by the paper's GA and fitness in
-``benchmarks/tune_defaults.py``, see ``baselines/presets/README.md``); ``sm`` is the
+``benchmarks/studies/tune_defaults.py``, see ``baselines/presets/README.md``); ``sm`` is the
 plain submatrix method, one block size and one threshold.
 """
 
@@ -100,7 +100,7 @@ def _check_configs(configs) -> tuple[csm.Config, ...]:
 def preset_ground_truth(preset) -> str:
     """How a preset was tuned on ground truth, from what its JSON records; "" if it was not.
 
-    The fitness is ``procedure.fitness`` (``benchmarks/tune_defaults.py``: ``"truth: ..."``
+    The fitness is ``procedure.fitness`` (``benchmarks/studies/tune_defaults.py``: ``"truth: ..."``
     or ``"paper: ..."``) or ``fitness_name`` (``csm-bench optimize``); ``truth`` (its
     first word) scores against true contours.
 

@@ -83,7 +83,7 @@ MAX_THREADS = 256
 
 #: onnxruntime's graph optimisation levels by the names :func:`session_optimization` takes.
 #: Below "all" there is no NCHWc layout (whose block size MLAS picks by CPU), so float
-#: convolutions sum in another order: what benchmarks.regression measures the spread with.
+#: convolutions sum in another order: what benchmarks.checks.regression measures the spread with.
 OPTIMIZATION_LEVELS = {
     "all": "ORT_ENABLE_ALL",
     "extended": "ORT_ENABLE_EXTENDED",

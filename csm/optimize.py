@@ -253,7 +253,7 @@ def _executor(options):
 
     # A fork server, not fork: a worker forked from a process that has run OpenCV's
     # thread pool (the fitness's Canny reference) can hang in its first OpenCV call
-    # (csm imports no other package here, so not benchmarks.executor.worker_context).
+    # (csm imports no other package here, so not benchmarks.running.executor.worker_context).
     methods = multiprocessing.get_all_start_methods()
     context = multiprocessing.get_context("forkserver" if "forkserver" in methods else None)
     pool = ProcessPoolExecutor(max_workers=options.workers, mp_context=context)

@@ -1,7 +1,7 @@
 """Reports: results files -> Markdown, self-contained HTML and CSV tables.
 
 ``build_report(results_dir, *, out)`` reads a results directory written by
-:func:`benchmarks.runner.run_profile` and writes ``report.md`` (figures as PNG files
+:func:`benchmarks.running.runner.run_profile` and writes ``report.md`` (figures as PNG files
 beside it), ``report.html`` (one file, figures embedded) and ``tables/*.csv``. It runs
 no detector and imports no package of the suite but :mod:`bench_common`: it reads the
 files through the results layer (:mod:`bench_common.results`), which carries each

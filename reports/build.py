@@ -1,6 +1,6 @@
 """Build the report of a results directory: Markdown, self-contained HTML, CSV tables.
 
-:func:`build_report` reads what :func:`benchmarks.runner.run_profile` wrote (and the
+:func:`build_report` reads what :func:`benchmarks.running.runner.run_profile` wrote (and the
 optional ``timing.json``, ``optimizers.json`` and ``fit_paper.json``) through the results
 layer (:mod:`bench_common.results`) and runs no detector. Each section
 (:mod:`reports.sections`) is a function of the loaded results returning report blocks; a
@@ -64,7 +64,7 @@ def build_report(results_dir, *, out=None) -> dict:
     Parameters
     ----------
     results_dir : str or Path
-        A directory written by :func:`benchmarks.runner.run_profile`.
+        A directory written by :func:`benchmarks.running.runner.run_profile`.
     out : str or Path, optional
         Where to write the report (default ``results_dir / "report"``).
 

@@ -766,12 +766,12 @@ class TestBsdsTable:
 
 
 class TestSpeedTarget:
-    """The timing table marks the BSDS rows of ``benchmarks/bench_bsds.py``."""
+    """The timing table marks the BSDS rows of ``benchmarks/checks/bench_bsds.py``."""
 
     @staticmethod
     def table(val_seconds):
-        from benchmarks import timing
-        from benchmarks.bench_bsds import SIZE, SYNTHETIC_METHOD, VAL_METHOD
+        from benchmarks.checks import timing
+        from benchmarks.checks.bench_bsds import SIZE, SYNTHETIC_METHOD, VAL_METHOD
 
         rows = [(SYNTHETIC_METHOD, 0.5), (VAL_METHOD, val_seconds)]
         return timing.timing_table(

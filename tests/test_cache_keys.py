@@ -18,11 +18,11 @@ from pathlib import Path
 import pytest
 from bsds_fixture import BSDS_THRESHOLDS
 
-from benchmarks import cache_key
 from benchmarks.bsds import evaluate_split
-from benchmarks.executor import LocalExecutor
-from benchmarks.profiles import load_profile
-from benchmarks.runner import run_profile
+from benchmarks.running import cache_key
+from benchmarks.running.executor import LocalExecutor
+from benchmarks.running.profiles import load_profile
+from benchmarks.running.runner import run_profile
 
 ROOT = Path(__file__).resolve().parents[1]
 
@@ -105,8 +105,8 @@ class TestKey:
     def test_every_task_field_is_in_the_main_runners_key(self):
         from dataclasses import fields, replace
 
-        from benchmarks.cases import Case
-        from benchmarks.runner import Task
+        from benchmarks.running.cases import Case
+        from benchmarks.running.runner import Task
 
         case = Case(group="shapes", shape="rectangle", seed=0, size=(64, 64))
         task = Task("score", case, "sobel", "sobel", {"threshold": 1.0}, "default", 1.0, "code")
@@ -195,8 +195,8 @@ class TestBothRunners:
         # A worker that outlives a run (a dask worker) holds the detector it built; a
         # task keyed on the new model file must not run the old one.
         import baselines
-        from benchmarks import engine, runner
-        from benchmarks.cases import Case
+        from benchmarks.running import engine, runner
+        from benchmarks.running.cases import Case
 
         monkeypatch.setattr(engine, "_DETECTORS", {})
         monkeypatch.setattr(engine, "_WARMED", set())
@@ -268,9 +268,9 @@ _SCRIPT = textwrap.dedent(
 
     import baselines
     from benchmarks.bsds import evaluate_split
-    from benchmarks.executor import LocalExecutor
-    from benchmarks.profiles import load_profile
-    from benchmarks.runner import run_profile
+    from benchmarks.running.executor import LocalExecutor
+    from benchmarks.running.profiles import load_profile
+    from benchmarks.running.runner import run_profile
 
     root, profile, out = map(Path, sys.argv[1:])
     assert Path(baselines.__file__).is_relative_to(Path.cwd()), baselines.__file__

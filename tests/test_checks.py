@@ -43,7 +43,7 @@ def test_call_sites_refuse_bools_with_the_shared_message():
     from baselines.thinning import edge_nms
     from benchmarks.bsds.correspond import match_radius
     from benchmarks.bsds.evaluate import thresholds
-    from benchmarks.executor import LocalExecutor
+    from benchmarks.running.executor import LocalExecutor
 
     with pytest.raises(ValueError, match=r"Invalid workers\. Should be an integer >= 1"):
         LocalExecutor(workers=True)

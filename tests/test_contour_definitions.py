@@ -8,8 +8,8 @@ import pytest
 from scipy import ndimage
 
 import synthetic
-from benchmarks.cases import build_cases, render_case
-from benchmarks.profiles import load_profile
+from benchmarks.running.cases import build_cases, render_case
+from benchmarks.running.profiles import load_profile
 from synthetic.raster import contour_map
 
 DEFINITIONS = ("inner4", "perim8", "outer", "band2")

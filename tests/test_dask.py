@@ -15,9 +15,9 @@ import pytest
 
 from bench_common.results import read_results
 from benchmarks.cli import main
-from benchmarks.executor import DaskExecutor, LocalExecutor, make_executor
-from benchmarks.profiles import load_profile
-from benchmarks.runner import run_profile
+from benchmarks.running.executor import DaskExecutor, LocalExecutor, make_executor
+from benchmarks.running.profiles import load_profile
+from benchmarks.running.runner import run_profile
 
 # Small but complete: three methods, two tuned, two shapes, two noise levels, a tuned
 # group (so the tuning sweep and the tuned protocol run too).

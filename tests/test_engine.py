@@ -2,7 +2,7 @@
 
 A detector registered here counts its constructions and takes its fingerprint (the
 version of its "model") when it is built. The synthetic runner and the BSDS evaluation
-run it through :mod:`benchmarks.engine`: a changed parameter, a changed code hash or a
+run it through :mod:`benchmarks.running.engine`: a changed parameter, a changed code hash or a
 changed fingerprint is computed again in both, an unchanged rerun is served whole from
 the cache, and one local worker builds the detector once for every task.
 """
@@ -17,13 +17,13 @@ from bsds_fixture import BSDS_THRESHOLDS
 
 import baselines
 from baselines import registry
-from benchmarks import engine
-from benchmarks import runner as synthetic_runner
 from benchmarks.bsds import evaluate_split
 from benchmarks.bsds import runner as bsds_runner
-from benchmarks.cases import Case
-from benchmarks.executor import LocalExecutor
-from benchmarks.profiles import load_profile
+from benchmarks.running import engine
+from benchmarks.running import runner as synthetic_runner
+from benchmarks.running.cases import Case
+from benchmarks.running.executor import LocalExecutor
+from benchmarks.running.profiles import load_profile
 
 
 class Counting(baselines.Detector):

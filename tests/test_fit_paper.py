@@ -11,8 +11,8 @@ import pandas as pd
 import pytest
 
 import synthetic
-from benchmarks import fit_paper as fp
-from benchmarks.executor import LocalExecutor
+from benchmarks.running.executor import LocalExecutor
+from benchmarks.studies import fit_paper as fp
 from tests.cli_helpers import files, one_line_error, run_cli
 
 TINY = """

@@ -17,7 +17,7 @@ import pytest
 from cli_helpers import TINY_PROFILE, files, one_line_error, run_cli
 from PIL import Image
 
-from benchmarks.imageio import read_image
+from benchmarks.files.imageio import read_image
 
 RNG = np.random.default_rng(0)
 GRAY = (RNG.random((40, 50)) * 255).astype(np.uint8)

@@ -24,14 +24,14 @@ from cli_helpers import TINY_PROFILE, files, one_line_error, run_cli, write_vide
 
 from bench_common.naming import display_name
 from benchmarks.cli import main
-from benchmarks.imageio import (
+from benchmarks.files.imageio import (
     ascii_text,
     decode_image,
     encode_png,
     opencv_path,
     read_image,
 )
-from benchmarks.limits import MAX_IMAGE_PIXELS
+from benchmarks.files.limits import MAX_IMAGE_PIXELS
 
 RNG = np.random.default_rng(14)
 GRAY = (RNG.random((40, 50)) * 255).astype(np.uint8)

@@ -220,7 +220,7 @@ class TestRowPass:
                 assert_same(img, configs, mode=mode, seams=seams)
 
     def test_the_benchmarks_configurations_on_the_bench_frame(self):
-        from benchmarks.timing import bench_frame
+        from benchmarks.checks.timing import bench_frame
 
         frame = bench_frame("640x480", "noise10")
         for configs in ([(16, 2, 60.0), (2, 16, 60.0)], [(2, 3, 187.8), (3, 2, 187.8)]):
@@ -240,7 +240,7 @@ class TestRowPass:
         # 29 x 32 + 32 x 29: 29 columns take the transposed frame, where two band
         # heights of roots share a loop (both directions), as do the frame's.
         from baselines.csm_detector import load_preset
-        from benchmarks.timing import FRAMES, bench_frame
+        from benchmarks.checks.timing import FRAMES, bench_frame
 
         preset = load_preset("paper-ga")
         configs = tuple(preset["configs"])

@@ -642,9 +642,9 @@ def files(tmp_path):
 
 class TestCli:
     def test_workers_run_on_the_suites_executor(self, files, monkeypatch, capsys):
-        # --workers 2 evaluates on benchmarks.executor.LocalExecutor (workers that die
+        # --workers 2 evaluates on benchmarks.running.executor.LocalExecutor (workers that die
         # with the parent), and finds what one process finds.
-        from benchmarks import executor
+        from benchmarks.running import executor
 
         started = []
         real = executor.LocalExecutor.__init__

@@ -5,7 +5,7 @@ from __future__ import annotations
 
 import pytest
 
-from benchmarks.profiles import load_profile
+from benchmarks.running.profiles import load_profile
 
 HEAD = """
 name = "reserved"

@@ -9,8 +9,8 @@ import pytest
 
 from baselines import Detector, registry
 from benchmarks.cli import main
-from benchmarks.profiles import load_profile
-from benchmarks.runner import run_profile
+from benchmarks.running.profiles import load_profile
+from benchmarks.running.runner import run_profile
 
 PROFILE = """
 name = "tiny"

@@ -17,13 +17,8 @@ from baselines.hed import HED_MEAN_BGR, hed_model_path
 from baselines.onnx_model import OPTIMIZATION_VARIABLE, OnnxEdgeModel
 from baselines.registry import detector_class
 from bench_common.results.timing import read_timing
-from benchmarks import regression, timing
-from benchmarks.cases import build_cases, render_case
-from benchmarks.cli import main
-from benchmarks.executor import LocalExecutor
-from benchmarks.metrics import METRICS
-from benchmarks.profiles import SceneGroup, load_profile
-from benchmarks.regression import (
+from benchmarks.checks import regression, timing
+from benchmarks.checks.regression import (
     EXACT_TOLERANCE,
     MODEL_FLOOR,
     SAFETY_FACTOR,
@@ -38,7 +33,12 @@ from benchmarks.regression import (
     summarize_update,
     uncovered,
 )
-from benchmarks.runner import run_profile
+from benchmarks.cli import main
+from benchmarks.metrics import METRICS
+from benchmarks.running.cases import build_cases, render_case
+from benchmarks.running.executor import LocalExecutor
+from benchmarks.running.profiles import SceneGroup, load_profile
+from benchmarks.running.runner import run_profile
 
 
 def _row(**changes) -> dict:
@@ -854,11 +854,11 @@ class TestTimingTable:
             "machine_info": {
                 "python_version": "3.11.7",
                 "cpu": {"brand_raw": "Xeon", "count": 2},
-                "cpu_flags": flags,  # what benchmarks/conftest.py adds
+                "cpu_flags": flags,  # what benchmarks/checks/conftest.py adds
             },
         }
         (tmp_path / "bench.json").write_text(json.dumps(data))
-        assert timing.main([str(tmp_path / "bench.json"), "--out", str(tmp_path)]) == 0
+        assert main(["timing-table", str(tmp_path / "bench.json"), "--out", str(tmp_path)]) == 0
         assert "| cv2.Canny | 640x480 | clean |" in capsys.readouterr().out
         rows, source = read_timing(tmp_path / "timing.json")
         assert len(rows) == 7
@@ -883,8 +883,10 @@ class TestTimingTable:
     def test_invalid(self, tmp_path, capsys):
         with pytest.raises(ValueError, match="Should be pytest-benchmark JSON"):
             timing.timing_table([1][0])
-        assert timing.main([str(tmp_path / "none.json")]) == 2
-        assert capsys.readouterr().err.startswith("benchmarks.timing: error: Invalid")
+        assert main(["timing-table", str(tmp_path / "none.json")]) == 2
+        err = capsys.readouterr().err
+        assert err.startswith("csm-bench timing-table: error: Invalid benchmark JSON"), err
+        assert "none.json" in err and "Traceback" not in err
 
 
 class TestBenchFrame:

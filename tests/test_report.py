@@ -466,9 +466,9 @@ class TestBuildReport:
                 [{"method": "csm", "size": "640x480", "time_s": 0.001, "ratio_to_canny": 0.4}]
             )
         )
-        # The format of benchmarks.optimizer_comparison (`csm-bench optimize --compare`).
+        # The format of benchmarks.studies.optimizer_comparison (`csm-bench optimize --compare`).
         import csm
-        from benchmarks.optimizer_comparison import comparison_summary
+        from benchmarks.studies.optimizer_comparison import comparison_summary
 
         image = np.zeros((24, 24), np.uint8)
         image[6:18, 6:18] = 200

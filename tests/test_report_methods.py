@@ -7,9 +7,9 @@ import json
 
 import pytest
 
-from benchmarks.executor import LocalExecutor
-from benchmarks.profiles import load_profile
-from benchmarks.runner import run_profile
+from benchmarks.running.executor import LocalExecutor
+from benchmarks.running.profiles import load_profile
+from benchmarks.running.runner import run_profile
 from reports import build_report
 
 SHAPES = """

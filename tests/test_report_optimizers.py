@@ -6,10 +6,10 @@ import json
 
 import pytest
 
-from benchmarks.executor import LocalExecutor
-from benchmarks.optimizer_comparison import run_comparison
-from benchmarks.profiles import OptimizerSpec, load_profile
-from benchmarks.runner import run_profile
+from benchmarks.running.executor import LocalExecutor
+from benchmarks.running.profiles import OptimizerSpec, load_profile
+from benchmarks.running.runner import run_profile
+from benchmarks.studies.optimizer_comparison import run_comparison
 from reports import build_report
 
 # In-process: no worker forked from the test process (and faster for a few cases).

@@ -10,9 +10,9 @@ import pytest
 
 import synthetic
 from bench_common.results import read_results
-from benchmarks.executor import LocalExecutor
-from benchmarks.profiles import load_profile
-from benchmarks.runner import run_profile
+from benchmarks.running.executor import LocalExecutor
+from benchmarks.running.profiles import load_profile
+from benchmarks.running.runner import run_profile
 from reports import build_report
 
 # In-process: no worker forked from the test process (and faster for a few cases).

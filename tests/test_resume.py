@@ -25,11 +25,11 @@ import pytest
 
 import synthetic
 from bench_common.lock import LOCK_NAME
-from benchmarks import engine
-from benchmarks.engine import RunInterrupted
-from benchmarks.executor import LocalExecutor
-from benchmarks.profiles import load_profile
-from benchmarks.runner import run_profile
+from benchmarks.running import engine
+from benchmarks.running.engine import RunInterrupted
+from benchmarks.running.executor import LocalExecutor
+from benchmarks.running.profiles import load_profile
+from benchmarks.running.runner import run_profile
 
 # 3 shapes x 4 levels x 3 seeds x 3 methods + tuning: 156 tasks, several seconds on
 # two workers, so a signal lands mid-sweep.
@@ -337,7 +337,7 @@ class TestOrphans:
         script = textwrap.dedent(
             """
             import os, sys, threading, time
-            from benchmarks import executor
+            from benchmarks.running import executor
             pid = os.fork()
             if pid == 0:
                 parent = os.getppid()
@@ -417,8 +417,8 @@ class TestTiming:
         import time as time_module
 
         import baselines
-        from benchmarks import runner
-        from benchmarks.cases import Case
+        from benchmarks.running import runner
+        from benchmarks.running.cases import Case
 
         class SlowStart(baselines.Detector):
             calls = 0

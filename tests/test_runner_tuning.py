@@ -11,10 +11,10 @@ import pytest
 import baselines
 from bench_common.results import read_results
 from benchmarks import metrics
-from benchmarks.cases import Case, render_case
-from benchmarks.executor import LocalExecutor
-from benchmarks.profiles import load_profile
-from benchmarks.runner import choose_settings, run_profile
+from benchmarks.running.cases import Case, render_case
+from benchmarks.running.executor import LocalExecutor
+from benchmarks.running.profiles import load_profile
+from benchmarks.running.runner import choose_settings, run_profile
 
 BUDGET = 5
 PROFILE = textwrap.dedent(

@@ -10,7 +10,7 @@ import pytest
 from cli_helpers import one_line_error, run_cli
 
 from benchmarks.cli import main
-from benchmarks.sequence_files import MANIFEST, MOTION, VIDEO, read_sequence
+from benchmarks.files.sequence_files import MANIFEST, MOTION, VIDEO, read_sequence
 
 ARGS = ["--frames", "3", "--size", "48x64"]
 
@@ -71,7 +71,7 @@ class TestOverwrite:
         # A write cut short after its first frame must not leave the old manifest
         # describing a folder that now mixes two walks.
         folder = _copy(walks, tmp_path)
-        import benchmarks.sequence_files as files
+        import benchmarks.files.sequence_files as files
 
         calls = []
 

@@ -1,4 +1,4 @@
-"""Walking sequences scored: benchmarks.sequences, their files, the profile section, the
+"""Walking sequences scored: benchmarks.running.sequences, their files, the profile section, the
 runner's tables and ``csm-bench generate --sequence`` / ``csm-bench stream --truth``."""
 
 from __future__ import annotations
@@ -22,12 +22,12 @@ from bench_common.results.sequences import (
     UNFLOODED,
     read_sequences,
 )
-from benchmarks.executor import LocalExecutor
-from benchmarks.profiles import SequenceSpec, load_profile
-from benchmarks.runner import run_profile
-from benchmarks.sequence_files import MANIFEST, VIDEO, read_sequence, write_sequence
-from benchmarks.sequence_runner import SequenceCase, render_sequence
-from benchmarks.sequences import (
+from benchmarks.files.sequence_files import MANIFEST, VIDEO, read_sequence, write_sequence
+from benchmarks.running.executor import LocalExecutor
+from benchmarks.running.profiles import SequenceSpec, load_profile
+from benchmarks.running.runner import run_profile
+from benchmarks.running.sequence_runner import SequenceCase, render_sequence
+from benchmarks.running.sequences import (
     CRITICAL_PARTS,
     critical_part,
     degrade_sequence,
@@ -363,7 +363,7 @@ class TestRunner:
         # Each method's rows are score_sequence's on the same frames.
         for degradation, level in (("none", 0.0), ("gaussian_noise", 10.0)):
             walk = make_sequence("curb", frames=3, size=(48, 64), antialias=1, seed=0)
-            from benchmarks.sequence_runner import SequenceCase
+            from benchmarks.running.sequence_runner import SequenceCase
 
             case = SequenceCase("curb", 3, 30.0, 0, (48, 64), degradation, level)
             walk = degrade_sequence(walk, [(degradation, level)], seed=case.degradation_seed())

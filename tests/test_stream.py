@@ -1,4 +1,4 @@
-"""Tests of ``benchmarks.video`` and ``csm-bench stream`` on a video the test writes."""
+"""Tests of ``benchmarks.running.video`` and ``csm-bench stream`` on a video the test writes."""
 
 from __future__ import annotations
 
@@ -16,7 +16,7 @@ import baselines
 import csm
 from baselines.csm_detector import CombinedSubmatrix
 from benchmarks.cli import main
-from benchmarks.video import MethodStats, annotate, open_source, parse_size, stream
+from benchmarks.running.video import MethodStats, annotate, open_source, parse_size, stream
 
 N_FRAMES = 20
 SIZE = (96, 64)  # width, height

@@ -10,8 +10,8 @@ import pytest
 
 import baselines
 from baselines.csm_detector import DEFAULT_PRESET, load_preset, preset_names
-from benchmarks import tune_defaults as td
-from benchmarks.profiles import load_profile, profile_names
+from benchmarks.running.profiles import load_profile, profile_names
+from benchmarks.studies import tune_defaults as td
 from csm import Config, load_configs
 
 

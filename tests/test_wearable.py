@@ -16,14 +16,14 @@ import synthetic
 from bench_common.results import read_results, write_results
 from bench_common.results.sequences import part_table
 from bench_common.results.timing import write_timing
-from benchmarks import engine, runner
-from benchmarks.cases import SCENE_DEGRADATIONS, Case, render_case
-from benchmarks.executor import LocalExecutor
+from benchmarks.checks.regression import baseline_from_table, compare, load_baseline, save_baseline
 from benchmarks.metrics import METRICS
 from benchmarks.metrics.parts import obstacle_scores, part_orientation
-from benchmarks.profiles import load_profile
-from benchmarks.regression import baseline_from_table, compare, load_baseline, save_baseline
-from benchmarks.runner import run_profile
+from benchmarks.running import engine, runner
+from benchmarks.running.cases import SCENE_DEGRADATIONS, Case, render_case
+from benchmarks.running.executor import LocalExecutor
+from benchmarks.running.profiles import load_profile
+from benchmarks.running.runner import run_profile
 from reports.build import build_report
 from reports.claims import CLAIMS, evaluate_claims
 from reports.claims.checks import wearable_hv

@@ -42,7 +42,7 @@ def run_fresh(code: str) -> str:
 def test_local_executor_workers_call_opencv():
     out = run_fresh(
         """
-        from benchmarks.executor import LocalExecutor
+        from benchmarks.running.executor import LocalExecutor
 
         with LocalExecutor(workers=2) as executor:
             # cv2.setNumThreads is where a forked worker hung.
@@ -70,7 +70,7 @@ def test_optimize_own_pool_calls_opencv():
 def test_workers_see_the_environment_of_the_pools_start(monkeypatch):
     # A fork server started earlier (by another pool) has an older environment: the
     # workers must still see the creator's, as forked ones would.
-    from benchmarks.executor import LocalExecutor
+    from benchmarks.running.executor import LocalExecutor
 
     with LocalExecutor(workers=2) as executor:
         assert set(
@@ -83,6 +83,6 @@ def test_workers_see_the_environment_of_the_pools_start(monkeypatch):
 
 
 def test_pool_is_not_plain_fork():
-    from benchmarks.executor import worker_context
+    from benchmarks.running.executor import worker_context
 
     assert worker_context().get_start_method() != "fork"

@@ -1,6 +1,6 @@
 """``metadata.json``: what a run records beside its tables, and the checks of its types.
 
-The runner (:func:`benchmarks.runner.run_profile`) builds the record; this module knows
+The runner (:func:`benchmarks.running.runner.run_profile`) builds the record; this module knows
 its form: the keys a report reads and their types (:func:`read_metadata`), and what each
 metric's ``unit`` says about its range (:data:`UNIT_BOUNDS`, :func:`metric_bounds`).
 """

@@ -1,6 +1,6 @@
 """The walking sequences' two tables in a results directory, and reading them back.
 
-:func:`benchmarks.sequence_runner.run_sequences` scores every method on every walking
+:func:`benchmarks.running.sequence_runner.run_sequences` scores every method on every walking
 sequence; the run writes two tables beside ``results.csv``
 (:func:`bench_common.results.write_results`, their SHA-256 in ``metadata.json``):
 

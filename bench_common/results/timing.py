@@ -1,6 +1,6 @@
 """``timing.json``: the timing benchmarks' table in a results directory.
 
-:mod:`benchmarks.timing` builds the rows from pytest-benchmark JSON and writes them here;
+:mod:`benchmarks.checks.timing` builds the rows from pytest-benchmark JSON and writes them here;
 the report reads them back.
 """
 
@@ -28,8 +28,8 @@ def write_timing(rows: list[dict], out, *, source: dict | None = None) -> Path:
     """Write ``timing.json`` into the results directory ``out``.
 
     The file holds ``{"source": source, "rows": rows}``: ``source`` as given by
-    :func:`benchmarks.timing.timing_source` (None if unknown), and the rows NaN-free,
-    each with those of :func:`benchmarks.timing.timing_table`.
+    :func:`benchmarks.checks.timing.timing_source` (None if unknown), and the rows NaN-free,
+    each with those of :func:`benchmarks.checks.timing.timing_table`.
     """
     clean = [
         {k: (None if isinstance(v, float) and not math.isfinite(v) else v) for k, v in r.items()}

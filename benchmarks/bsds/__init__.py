@@ -8,8 +8,8 @@
 - :mod:`.compare`: one table and PR figure from several runs' folders.
 """
 
-from .correspond import correspond_pixels, match_radius
-from .evaluate import (
+from benchmarks.bsds.correspond import correspond_pixels, match_radius
+from benchmarks.bsds.evaluate import (
     ImageCounts,
     Summary,
     average_precision,
@@ -20,8 +20,8 @@ from .evaluate import (
     summarize,
     thresholds,
 )
-from .loader import list_bsds, load_bsds, read_boundaries, read_image
-from .runner import BsdsRun, evaluate_split, read_prediction
+from benchmarks.bsds.loader import list_bsds, load_bsds, read_boundaries, read_image
+from benchmarks.bsds.runner import BsdsRun, evaluate_split, read_prediction
 
 __all__ = [
     "BsdsRun",

@@ -13,9 +13,8 @@ from pathlib import Path
 
 from bench_common.atomic import atomic_write_text
 from bench_common.results.bsds import read_bsds_run
-
-from .evaluate import Summary
-from .plots import plot_pr_curves
+from benchmarks.bsds.evaluate import Summary
+from benchmarks.bsds.plots import plot_pr_curves
 
 __all__ = ["COLUMNS", "compare_runs", "load_run", "write_comparison"]
 

@@ -32,8 +32,7 @@ from scipy.sparse import csr_matrix
 from scipy.sparse.csgraph import min_weight_full_bipartite_matching
 
 from bench_common.checks import check_number
-
-from ._kernels import update_matching
+from benchmarks.bsds._kernels import update_matching
 
 __all__ = ["CandidatePairs", "IncrementalMatching", "correspond_pixels", "match_radius"]
 

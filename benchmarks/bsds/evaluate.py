@@ -14,9 +14,8 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from bench_common.checks import check_int
-
-from ._kernels import thin as _thin
-from .correspond import CandidatePairs, IncrementalMatching, match_radius
+from benchmarks.bsds._kernels import thin as _thin
+from benchmarks.bsds.correspond import CandidatePairs, IncrementalMatching, match_radius
 
 __all__ = [
     "ImageCounts",

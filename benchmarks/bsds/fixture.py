@@ -2,7 +2,7 @@
 
 :func:`write_bsds` lays out any images and annotations as the release does;
 :func:`write_synthetic_bsds` writes a synthetic split with soft prediction maps, the
-fixed input of the evaluation's timing benchmark (``benchmarks/bench_bsds.py``), so
+fixed input of the evaluation's timing benchmark (``benchmarks/checks/bench_bsds.py``), so
 that it needs nothing beside the clone.
 """
 
@@ -16,8 +16,7 @@ import scipy.io
 
 from bench_common.atomic import atomic_write_bytes
 from bench_common.checks import check_int
-
-from ..imageio import encode_png
+from benchmarks.files.imageio import encode_png
 
 __all__ = ["SYNTHETIC_SHAPE", "write_bsds", "write_synthetic_bsds"]
 
@@ -99,8 +98,7 @@ def write_synthetic_bsds(
     """
     import baselines
     import synthetic
-
-    from .evaluate import normalise_strength
+    from benchmarks.bsds.evaluate import normalise_strength
 
     n_images = check_int(n_images, name="n_images")
     n_annotators = check_int(n_annotators, name="n_annotators")

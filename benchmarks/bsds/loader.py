@@ -14,7 +14,7 @@ from pathlib import Path
 import numpy as np
 import scipy.io
 
-from benchmarks import imageio
+from benchmarks.files import imageio
 
 __all__ = ["BsdsItem", "list_bsds", "load_bsds", "read_boundaries", "read_image"]
 

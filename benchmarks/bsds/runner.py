@@ -1,15 +1,15 @@
 """Evaluating a method or a folder of prediction maps on a BSDS split, with a cache.
 
 Each image is one task (:class:`BsdsTask`) of the task engine
-(:func:`benchmarks.engine.run_cached`, on a :mod:`benchmarks.executor`): its counts are
-stored under ``cache_dir`` keyed by :func:`benchmarks.cache_key.cache_key` of
-everything that determines them: the code (:func:`~benchmarks.cache_key.code_hash`,
+(:func:`benchmarks.running.engine.run_cached`, on a :mod:`benchmarks.running.executor`): its counts are
+stored under ``cache_dir`` keyed by :func:`benchmarks.running.cache_key.cache_key` of
+everything that determines them: the code (:func:`~benchmarks.running.cache_key.code_hash`,
 a hash of the sources), the protocol (version, thresholds, tolerance, thinning, NMS),
 the method's name and every parameter, its model's fingerprint, the CPU class for
 methods whose maps depend on it, and the digests of the ground-truth file and of the
 image file (or of the prediction file). A rerun reads them back instead of
 recomputing; ``force=True`` recomputes. A worker builds the method's detector once
-(:func:`benchmarks.engine.detector_for`) and reuses it for every image.
+(:func:`benchmarks.running.engine.detector_for`) and reuses it for every image.
 """
 
 from __future__ import annotations
@@ -22,19 +22,18 @@ import numpy as np
 
 from baselines.model_cache import sha256_file
 from bench_common.checks import check_int
-from benchmarks.cache_key import cache_key, check_worker, code_hash, cpu_class
-from benchmarks.engine import CachedTask, detector_for, forget_detectors, run_cached
-from benchmarks.executor import make_executor
-from benchmarks.imageio import decode_image
-
-from .evaluate import (
+from benchmarks.bsds.evaluate import (
     PROTOCOL_VERSION,
     ImageCounts,
     evaluate_image,
     normalise_strength,
     summarize,
 )
-from .loader import BsdsItem, list_bsds, read_boundaries, read_image
+from benchmarks.bsds.loader import BsdsItem, list_bsds, read_boundaries, read_image
+from benchmarks.files.imageio import decode_image
+from benchmarks.running.cache_key import cache_key, check_worker, code_hash, cpu_class
+from benchmarks.running.engine import CachedTask, detector_for, forget_detectors, run_cached
+from benchmarks.running.executor import make_executor
 
 __all__ = ["NMS_PARAMS", "BsdsRun", "BsdsTask", "evaluate_split", "read_prediction"]
 
@@ -67,13 +66,13 @@ class BsdsTask(CachedTask):
     params: dict  # the parameters it is built with, as given
     prediction: Path | None
     protocol: dict
-    code: str  # benchmarks.cache_key.code_hash
+    code: str  # benchmarks.running.cache_key.code_hash
     digests: dict  # _digests of the input files
     model: str = ""  # the detector's fingerprint
-    cpu: str = ""  # benchmarks.cache_key.cpu_class of the detector
+    cpu: str = ""  # benchmarks.running.cache_key.cpu_class of the detector
 
     def key(self) -> str:
-        """The cache key: :func:`benchmarks.cache_key.cache_key` of this task."""
+        """The cache key: :func:`benchmarks.running.cache_key.cache_key` of this task."""
         return cache_key(
             code=self.code,
             params={"protocol": self.protocol, "method": self.method},
@@ -203,7 +202,7 @@ def evaluate_split(
     workers : int, optional
         Processes (1: in this process; None: all cores).
     executor, scheduler : str, optional
-        Where images run, see :func:`benchmarks.executor.make_executor`.
+        Where images run, see :func:`benchmarks.running.executor.make_executor`.
     limit : int, optional
         Evaluate only the first ``limit`` images (sorted by id).
     force : bool, optional

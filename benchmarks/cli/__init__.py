@@ -33,6 +33,9 @@ COMMANDS = [
     "bsds_table",
     "stream",
     "fit_paper",
+    "tune_defaults",
+    "timing_table",
+    "memory",
 ]
 
 

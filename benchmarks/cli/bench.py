@@ -8,7 +8,7 @@
    ``<file stem>.baseline.json`` beside the file (never in the source tree), unless
    ``--baseline`` names another.
    With ``--measure-spread``, the methods that are not exact across CPUs (ONNX models)
-   run again under :data:`benchmarks.regression.SPREAD_VARIANTS`, into
+   run again under :data:`benchmarks.checks.regression.SPREAD_VARIANTS`, into
    ``--out/spread/``: with ``--update-baseline`` their spread sets their tolerances,
    without it the check also fails when a tolerance does not cover its spread.
 2. With ``--timing`` (the default), run the pytest-benchmark files
@@ -25,8 +25,8 @@ import subprocess
 import sys
 from pathlib import Path
 
-from . import CliError
-from .common import add_executor_args, check_out_dir, run_profile_from_args
+from benchmarks.cli import CliError
+from benchmarks.cli.common import add_executor_args, check_out_dir, run_profile_from_args
 
 HELP = "Check the metrics against the committed baseline and run the timing benchmarks."
 
@@ -93,7 +93,7 @@ def _command(args, *flags: str, baseline: Path | None = None) -> str:
 
 def _baseline_file(args) -> Path:
     """The baseline file of this invocation, checked before anything runs."""
-    from .. import regression
+    from benchmarks.checks import regression
 
     default = regression.baseline_path(args.profile)
     path = args.baseline or default
@@ -116,7 +116,7 @@ def _baseline_file(args) -> Path:
 
 
 def _load(path: Path, args) -> dict:
-    from .. import regression
+    from benchmarks.checks import regression
 
     baseline = regression.load_baseline(path)
     if baseline.get("upgraded_from") == 1:
@@ -131,8 +131,8 @@ def _load(path: Path, args) -> dict:
 
 def _check(args) -> int:
     """Run the profile and compare (or update the baseline); the exit code."""
-    from .. import regression
-    from ..profiles import load_profile
+    from benchmarks.checks import regression
+    from benchmarks.running.profiles import load_profile
 
     profile = load_profile(args.profile)
     check_out_dir(args.out)
@@ -193,10 +193,9 @@ def _check(args) -> int:
 def _timing(args) -> int:
     """Run the pytest-benchmark files and write the ratio table; the exit code."""
     from bench_common.results.timing import write_timing
+    from benchmarks.checks import timing
 
-    from .. import timing
-
-    folder = Path(__file__).resolve().parent.parent
+    folder = Path(__file__).resolve().parents[1] / "checks"
     files = sorted(str(p) for p in folder.glob("bench_*.py"))
     if not files:
         raise CliError(f"no benchmark files bench_*.py in {str(folder)!r}")

@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from .common import check_out_dir
+from benchmarks.cli.common import check_out_dir
 
 HELP = "Put several eval-bsds results side by side: a table (CSV, Markdown) and PR curves."
 

@@ -14,7 +14,7 @@ def check_out_dir(path, *, option: str = "--out", file: bool = False) -> Path:
     a directory, else the first write would fail with a bare "[Errno 17] File exists"
     or "[Errno 20] Not a directory".
     """
-    from . import CliError
+    from benchmarks.cli import CliError
 
     path = Path(path)
     if file and path.is_dir():
@@ -80,7 +80,7 @@ def add_executor_args(parser) -> None:
 
 
 def executor_from_args(args):
-    from ..executor import make_executor
+    from benchmarks.running.executor import make_executor
 
     return make_executor(args.executor, workers=args.workers, scheduler=args.scheduler)
 
@@ -93,9 +93,9 @@ def run_profile_from_args(args, profile, *, force: bool = False):
     """
     import sys
 
-    from ..engine import RunInterrupted
-    from ..runner import run_profile
-    from . import interrupted_status, on_repeated_interrupt
+    from benchmarks.cli import interrupted_status, on_repeated_interrupt
+    from benchmarks.running.engine import RunInterrupted
+    from benchmarks.running.runner import run_profile
 
     check_out_dir(args.out)
     executor = executor_from_args(args)

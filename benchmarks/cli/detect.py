@@ -9,9 +9,9 @@ from pathlib import Path
 
 import numpy as np
 
-from ..limits import MAX_IMAGE_PIXELS, MAX_MODEL_PIXELS
-from . import CliError
-from .common import add_method_args, check_out_dir
+from benchmarks.cli import CliError
+from benchmarks.cli.common import add_method_args, check_out_dir
+from benchmarks.files.limits import MAX_IMAGE_PIXELS, MAX_MODEL_PIXELS
 
 HELP = (
     "Detect contours in an image or a folder of images and write maps, overlays and a "
@@ -74,7 +74,7 @@ def _panel(tiles: list[np.ndarray], titles: list[str]) -> np.ndarray:
     """Tiles side by side, each with its title above it."""
     import cv2
 
-    from benchmarks.imageio import ascii_text
+    from benchmarks.files.imageio import ascii_text
 
     height = max(t.shape[0] for t in tiles)
     out = []
@@ -126,7 +126,7 @@ def _output_stems(paths: list[Path]) -> dict[Path, str]:
 def _outputs(path: Path, image: np.ndarray, detectors: dict, stem: str) -> tuple[dict, np.ndarray]:
     """The files of one image (name -> PNG bytes) and its panel, all computed before
     any is written: an image that fails leaves no file."""
-    from benchmarks.imageio import encode_png
+    from benchmarks.files.imageio import encode_png
 
     files = {}
     tiles, titles = [_overlay(image, np.zeros(image.shape[:2], bool))], [path.name]
@@ -146,7 +146,7 @@ def run(args) -> int:
     import baselines
     from bench_common.atomic import atomic_write_bytes
     from bench_common.naming import display_name
-    from benchmarks.imageio import encode_png, list_images, read_image
+    from benchmarks.files.imageio import encode_png, list_images, read_image
 
     methods = args.method or ["csm"]
     if len(set(methods)) != len(methods):

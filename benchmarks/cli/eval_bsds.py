@@ -4,11 +4,11 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from .. import provenance
-from ..limits import MAX_BSDS_MAX_DIST, MAX_THRESHOLDS
-from . import CliError
-from .common import add_executor_args, check_out_dir, locked_out
-from .detect import parse_params
+from benchmarks.cli import CliError
+from benchmarks.cli.common import add_executor_args, check_out_dir, locked_out
+from benchmarks.cli.detect import parse_params
+from benchmarks.files.limits import MAX_BSDS_MAX_DIST, MAX_THRESHOLDS
+from benchmarks.running import provenance
 
 HELP = "Evaluate a method (or a folder of PNG maps) on BSDS500: ODS, OIS, AP, R50."
 

@@ -11,7 +11,7 @@ Writes, atomically, into ``--out``:
   condition, the CSM setting that reproduces most of the paper's CSM values (ties: the
   smallest sum of absolute errors), ``conditions_csv`` (the CSV's row count and SHA-256,
   by which the report knows it is the table of this fit, whole) and ``provenance``
-  (commit, code version, packages, machine, date: :func:`benchmarks.provenance.collect`).
+  (commit, code version, packages, machine, date: :func:`benchmarks.running.provenance.collect`).
 
 ``--grid`` is a shipped grid's name (whatever the working directory holds), or a file:
 an argument with a path separator or ending in ``.toml``, or a name no grid is shipped
@@ -21,7 +21,7 @@ The summary prints both counts; the last line stays
 ``best: <conditions> reproduced=K/12 within 0.01``.
 
 The paper's values are read here (``reports.paper``) and handed to
-:func:`benchmarks.fit_paper.fit_paper`, which knows no report.
+:func:`benchmarks.studies.fit_paper.fit_paper`, which knows no report.
 """
 
 from __future__ import annotations
@@ -30,11 +30,9 @@ import time
 from pathlib import Path
 
 from bench_common.results.fit_paper import CONDITIONS_CSV, FIT_JSON
-
-from .common import check_out_dir, locked_out
+from benchmarks.cli.common import check_out_dir, locked_out
 
 HELP = "Search the conditions (ground truth, size, noise, thinning) that reproduce Table 1."
-
 
 
 def add_parser(subparsers) -> None:
@@ -72,11 +70,10 @@ def run(args) -> int:
     import hashlib
 
     from bench_common.atomic import atomic_write_csv, atomic_write_json
-
-    from .. import provenance
-    from ..executor import LocalExecutor
-    from ..fit_paper import fit_paper, load_grid
-    from . import CliError
+    from benchmarks.cli import CliError
+    from benchmarks.running import provenance
+    from benchmarks.running.executor import LocalExecutor
+    from benchmarks.studies.fit_paper import fit_paper, load_grid
 
     if not str(args.out).strip():
         raise CliError(f"Invalid --out. Should be a directory path. Got: {args.out!r}")

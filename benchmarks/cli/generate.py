@@ -6,7 +6,7 @@ Each scene is four files in ``--out``: ``<shape>_<seed>.png`` (image),
 
 With ``--sequence OBSTACLE --frames N`` it writes a walk towards an obstacle instead
 (:func:`synthetic.walk.make_sequence`): a lossless video and every frame's ground truth
-(:mod:`benchmarks.sequence_files`), which ``csm-bench stream VIDEO --truth DIR`` scores.
+(:mod:`benchmarks.files.sequence_files`), which ``csm-bench stream VIDEO --truth DIR`` scores.
 """
 
 from __future__ import annotations
@@ -20,9 +20,8 @@ from tqdm import tqdm
 
 from bench_common.atomic import atomic_write_bytes
 from bench_common.naming import unknown_name_error
-
-from . import CliError
-from .common import check_out_dir
+from benchmarks.cli import CliError
+from benchmarks.cli.common import check_out_dir
 
 DEFAULT_SHAPES = "rectangle,triangle,circle"
 DEFAULT_SIZE = "256x256"
@@ -196,11 +195,11 @@ def _number(text: str, option: str, low: float, high: float) -> float:
 
 
 def _run_sequence(args) -> int:
-    """``--sequence``: render the walk, degrade it and write it (benchmarks.sequence_files)."""
+    """``--sequence``: render the walk, degrade it and write it (benchmarks.files.sequence_files)."""
     from bench_common.naming import display_name
-    from benchmarks.cases import degradation_seed
-    from benchmarks.sequence_files import MANIFEST, VIDEO, write_sequence
-    from benchmarks.sequences import degrade_sequence
+    from benchmarks.files.sequence_files import MANIFEST, VIDEO, write_sequence
+    from benchmarks.running.cases import degradation_seed
+    from benchmarks.running.sequences import degrade_sequence
     from synthetic.obstacles import OBSTACLES
     from synthetic.walk import make_sequence
 
@@ -222,7 +221,7 @@ def _run_sequence(args) -> int:
         scene["distance"] = _number(args.distance, "--distance", low, high)
     size = _size(args.size or DEFAULT_SEQUENCE_SIZE)
     steps = _steps(args.degrade)
-    # The noise of the profiles' walks (benchmarks.sequence_runner): one degradation on a
+    # The noise of the profiles' walks (benchmarks.running.sequence_runner): one degradation on a
     # walk of seed S reproduces that walk's frames.
     noise_seed = degradation_seed(seed, "+".join(kind for kind, _ in steps), stream=2)
     # Fail on a walk into the obstacle (the walk made at the smallest size), a bad size or

@@ -5,7 +5,7 @@ from __future__ import annotations
 import argparse
 import sys
 
-from . import CliError
+from benchmarks.cli import CliError
 
 HELP = "Peak memory (RSS and PSS summed over the process tree) of a command."
 
@@ -27,8 +27,7 @@ def run(args) -> int:
     from pathlib import Path
 
     from bench_common.atomic import atomic_write_json
-
-    from ..checks.memory import measure
+    from benchmarks.checks.memory import measure
 
     command = args.command_line[1:] if args.command_line[:1] == ["--"] else args.command_line
     if not command:

@@ -11,7 +11,7 @@ Writes, atomically, into ``--out``:
 * ``scores.json`` and ``scores.png`` -- Figure 9: precision, recall, F1 and accuracy of
   the optimum against the reference (and against the truth when given);
 * with ``--compare``: ``optimizers.json`` (the format of
-  :mod:`benchmarks.optimizer_comparison`, which the report reads) and ``optimizers.png``,
+  :mod:`benchmarks.studies.optimizer_comparison`, which the report reads) and ``optimizers.png``,
   best fitness against evaluations for the GA, random search and differential evolution
   on the same budget.
 """
@@ -24,10 +24,9 @@ from pathlib import Path
 import numpy as np
 
 from bench_common.atomic import atomic_save_figure
-
-from ..executor import LocalExecutor
-from . import CliError
-from .common import check_out_dir
+from benchmarks.cli import CliError
+from benchmarks.cli.common import check_out_dir
+from benchmarks.running.executor import LocalExecutor
 
 HELP = "Tune CSM's block sizes and thresholds on an image with the paper's genetic algorithm."
 
@@ -94,7 +93,7 @@ def add_parser(subparsers) -> None:
 
 
 def _read_edge_map(path: Path, shape, what: str) -> np.ndarray:
-    from benchmarks.imageio import read_image
+    from benchmarks.files.imageio import read_image
     from csm import as_gray
 
     edges = as_gray(read_image(path)) > 127
@@ -198,9 +197,9 @@ def run(args) -> int:
     import csm
     from bench_common.atomic import atomic_write_json
     from bench_common.naming import display_name
-    from benchmarks.imageio import read_image
+    from benchmarks.files.imageio import read_image
     from benchmarks.metrics import boundary_scores, pixel_scores
-    from benchmarks.optimizer_comparison import comparison_summary, run_optimizers
+    from benchmarks.studies.optimizer_comparison import comparison_summary, run_optimizers
     from csm.fitness import canny_reference
     from csm.optimize import OPTIMIZERS
 

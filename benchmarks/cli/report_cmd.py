@@ -6,8 +6,7 @@ import contextlib
 from pathlib import Path
 
 from bench_common.lock import lock_directory
-
-from .common import check_out_dir
+from benchmarks.cli.common import check_out_dir
 
 HELP = "Build report.md, report.html and tables/*.csv from a results directory."
 

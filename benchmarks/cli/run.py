@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from .common import add_executor_args, run_profile_from_args
+from benchmarks.cli.common import add_executor_args, run_profile_from_args
 
 HELP = "Run a benchmark profile and write its results table, provenance and report."
 
@@ -28,8 +28,7 @@ def add_parser(subparsers) -> None:
 
 def run(args) -> int:
     from bench_common.naming import display_name
-
-    from ..profiles import load_profile
+    from benchmarks.running.profiles import load_profile
 
     result = run_profile_from_args(args, load_profile(args.profile), force=args.force)
     meta = result.metadata

@@ -2,17 +2,17 @@
 
 With ``--truth DIR`` (the folder of ``csm-bench generate --sequence``) every frame of
 every method is also scored against the frame's ground truth, by the code of the runner's
-walking sequences (:func:`benchmarks.sequences.score_maps`).
+walking sequences (:func:`benchmarks.running.sequences.score_maps`).
 """
 
 from __future__ import annotations
 
 from pathlib import Path
 
-from ..limits import MAX_FRAME_SIDE, MAX_MODEL_PIXELS
-from . import CliError
-from .common import add_method_args, check_out_dir
-from .detect import parse_params
+from benchmarks.cli import CliError
+from benchmarks.cli.common import add_method_args, check_out_dir
+from benchmarks.cli.detect import parse_params
+from benchmarks.files.limits import MAX_FRAME_SIDE, MAX_MODEL_PIXELS
 
 HELP = "Run methods on each frame of a video or camera; report fps and write an annotated video."
 DESCRIPTION = (
@@ -142,8 +142,8 @@ def _score_truth(maps: dict, truth, manifest: dict, max_frames) -> dict:
     """Both sequence tables of every method's maps (``csm-bench stream --truth``)."""
     import pandas as pd
 
-    from benchmarks.sequence_runner import labelled_tables
-    from benchmarks.sequences import score_maps
+    from benchmarks.running.sequence_runner import labelled_tables
+    from benchmarks.running.sequences import score_maps
 
     expected = len(truth) if max_frames is None else min(max_frames, len(truth))
     counts = {len(m) for m in maps.values()}
@@ -171,8 +171,8 @@ def run(args) -> int:
     import baselines
     from bench_common.atomic import atomic_write_csv, atomic_write_json
     from bench_common.naming import display_name
-    from benchmarks.sequence_files import check_video, read_sequence
-    from benchmarks.video import parse_size, stream
+    from benchmarks.files.sequence_files import check_video, read_sequence
+    from benchmarks.running.video import parse_size, stream
 
     methods = list(dict.fromkeys(args.method or ["csm"]))
     if args.max_frames is not None and args.max_frames < 1:

@@ -21,8 +21,12 @@ def run(args) -> int:
     from pathlib import Path
 
     from bench_common.results.timing import write_timing
-
-    from ..checks.timing import format_markdown, load_benchmarks, timing_source, timing_table
+    from benchmarks.checks.timing import (
+        format_markdown,
+        load_benchmarks,
+        timing_source,
+        timing_table,
+    )
 
     data = load_benchmarks(Path(args.json))
     rows = timing_table(data)

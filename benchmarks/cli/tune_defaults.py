@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from . import CliError
+from benchmarks.cli import CliError
 
 HELP = (
     "Choose CSM's defaults (baselines/presets/paper-ga.json) with the paper's GA and fitness "
@@ -33,8 +33,7 @@ def run(args) -> int:
     import time
 
     from bench_common.atomic import atomic_write_json
-
-    from ..studies import tune_defaults as td
+    from benchmarks.studies import tune_defaults as td
 
     if args.workers is not None and args.workers < 1:
         raise CliError(f"Invalid --workers. Should be >= 1. Got: {args.workers}")

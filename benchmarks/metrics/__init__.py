@@ -49,8 +49,8 @@ that finds nothing never scores well; by symmetry recall with an empty truth is 
 and swapping ``pred`` and ``gt`` always swaps precision and recall.
 """
 
-from .boundary import BSDS_FRACTION, boundary_scores, bsds_max_dist, match_edges
-from .distance import (
+from benchmarks.metrics.boundary import BSDS_FRACTION, boundary_scores, bsds_max_dist, match_edges
+from benchmarks.metrics.distance import (
     GEOMETRY_KINDS,
     contour_distances,
     distance_scores,
@@ -58,9 +58,9 @@ from .distance import (
     mean_distance,
     pratt_fom,
 )
-from .pixel import pixel_scores
-from .registry import FAMILIES, METRICS, Metric, get_metric, score_all
-from .similarity import (
+from benchmarks.metrics.pixel import pixel_scores
+from benchmarks.metrics.registry import FAMILIES, METRICS, Metric, get_metric, score_all
+from benchmarks.metrics.similarity import (
     angle_degrees,
     angle_from_cosine,
     chance_cosine,

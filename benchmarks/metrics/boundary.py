@@ -16,9 +16,8 @@ from scipy.sparse.csgraph import maximum_bipartite_matching
 from scipy.spatial import cKDTree
 
 from bench_common.checks import check_number
-
-from ._checks import check_pair
-from ._counts import f1_from, precision_recall
+from benchmarks.metrics._checks import check_pair
+from benchmarks.metrics._counts import f1_from, precision_recall
 
 __all__ = ["BSDS_FRACTION", "boundary_scores", "bsds_max_dist", "match_edges"]
 

@@ -16,8 +16,7 @@ from scipy.ndimage import distance_transform_edt
 
 from bench_common.checks import check_number
 from bench_common.naming import unknown_name_error
-
-from ._checks import check_edge_map, check_pair, check_same_shape
+from benchmarks.metrics._checks import check_edge_map, check_pair, check_same_shape
 
 __all__ = [
     "GEOMETRY_KINDS",

@@ -26,9 +26,8 @@ from scipy import ndimage
 
 from bench_common.checks import check_number
 from bench_common.results.rules import FOUND_FRACTION  # what "found" means, for the reader too
-
-from ._checks import check_edge_map, check_pair, check_same_shape
-from .boundary import match_edges
+from benchmarks.metrics._checks import check_edge_map, check_pair, check_same_shape
+from benchmarks.metrics.boundary import match_edges
 
 __all__ = [
     "FIRST_NOSING",

@@ -4,8 +4,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from ._checks import check_pair
-from ._counts import f1_from, iou_from, precision_recall
+from benchmarks.metrics._checks import check_pair
+from benchmarks.metrics._counts import f1_from, iou_from, precision_recall
 
 __all__ = ["pixel_scores"]
 

@@ -7,13 +7,17 @@ from dataclasses import dataclass
 from bench_common.naming import unknown_name_error
 from bench_common.results import UNIT_BOUNDS
 from bench_common.results.rules import FOUND_FRACTION
-
-from ._checks import check_edge_map, check_pair, check_same_shape
-from .boundary import boundary_scores, bsds_max_dist
-from .distance import distance_scores
-from .parts import obstacle_scores
-from .pixel import pixel_scores
-from .similarity import angle_from_cosine, chance_cosine, cosine_similarity, jaccard
+from benchmarks.metrics._checks import check_edge_map, check_pair, check_same_shape
+from benchmarks.metrics.boundary import boundary_scores, bsds_max_dist
+from benchmarks.metrics.distance import distance_scores
+from benchmarks.metrics.parts import obstacle_scores
+from benchmarks.metrics.pixel import pixel_scores
+from benchmarks.metrics.similarity import (
+    angle_from_cosine,
+    chance_cosine,
+    cosine_similarity,
+    jaccard,
+)
 
 __all__ = ["FAMILIES", "METRICS", "Metric", "get_metric", "score_all"]
 

@@ -11,10 +11,9 @@ import numbers
 
 import numpy as np
 
+from benchmarks.metrics._checks import check_pair, check_same_shape
+from benchmarks.metrics._counts import iou_from
 from csm.image import as_gray
-
-from ._checks import check_pair, check_same_shape
-from ._counts import iou_from
 
 __all__ = [
     "angle_degrees",

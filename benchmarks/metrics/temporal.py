@@ -17,8 +17,7 @@ import numpy as np
 from scipy.spatial import cKDTree
 
 from bench_common.checks import check_number
-
-from ._checks import check_pair
+from benchmarks.metrics._checks import check_pair
 
 __all__ = ["first_kept", "flicker", "seen_before"]
 

@@ -20,7 +20,7 @@ one twice). ``view`` says which rows and which metrics stand for the paper's qua
 ``both``
     default against tuned (claims about what tuning changes), 1-px tolerance;
 ``optimizers``
-    the optimiser comparison, ``optimizers.json`` (:mod:`benchmarks.optimizer_comparison`
+    the optimiser comparison, ``optimizers.json`` (:mod:`benchmarks.studies.optimizer_comparison`
     writes it): ``records``, one per generation (the initial population is generation
     0) of each run, ``{"optimizer", "fitness", "evaluations", "best"}``, and
     ``final[fitness][optimizer]`` with ``elapsed_s``, ``evaluations``, ``cosine`` (of the

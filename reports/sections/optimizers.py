@@ -84,7 +84,7 @@ def optimizers(ctx: Context) -> list:
                 "`[optimizers]` section, or `csm-bench optimize --compare`)"
             )
         ]
-    # Written by benchmarks.optimizer_comparison (the runner and `optimize --compare`).
+    # Written by benchmarks.studies.optimizer_comparison (the runner and `optimize --compare`).
     data = json.loads(path.read_text())
     data = data if isinstance(data, dict) else {}
     runs = pd.DataFrame(data.get("records", [])).rename(columns={"best": "best_fitness"})

@@ -11,7 +11,7 @@ compiled, single-threaded code, so the ratios compare compiled code with compile
 Each row also keeps the quartiles of its rounds, so the table shows how much noise
 there was. The speed targets (:data:`TARGETS`) are marked pass/fail, never asserted.
 
-Run ``python -m benchmarks.timing BENCHMARK_JSON [--out RESULTS_DIR]`` to print the
+Run ``csm-bench timing-table BENCHMARK_JSON [--out RESULTS_DIR]`` to print the
 table (Markdown) and write ``timing.json`` into the results directory
 (:mod:`bench_common.results.timing`, which also names the two references, :data:`REFERENCE`
 and :data:`SOBEL`), where the report picks it up. The file says where its times come from (:func:`timing_source`):
@@ -20,15 +20,13 @@ a report built from one run may show the timings of another.
 
 from __future__ import annotations
 
-import argparse
 import json
-import sys
 from functools import cache
 from pathlib import Path
 
 import numpy as np
 
-from bench_common.results.timing import REFERENCE, SOBEL, write_timing
+from bench_common.results.timing import REFERENCE, SOBEL
 
 __all__ = [
     "FRAMES",
@@ -65,7 +63,7 @@ TARGETS = [
     ("boundary_scores (tolerance)", "640x480", None, "time_s", 0.05, "< 50 ms"),
     ("quick profile end to end", "", None, "time_s", 180.0, "< 3 min"),
     # 10 x the standard Python port of the BSDS benchmark, 37 min for the 200 test images
-    # on the 2-core machine (11.1 s per image); the val row of benchmarks/bench_bsds.py.
+    # on the 2-core machine (11.1 s per image); the val row of benchmarks/checks/bench_bsds.py.
     ("BSDS eval per image, val Canny maps", "481x321", None, "time_s", 1.11, "<= 1.11 s/image"),
 ]
 
@@ -223,7 +221,7 @@ def timing_source(benchmarks) -> dict:
     dict
         ``datetime`` of the run, ``commit`` and ``dirty`` (uncommitted changes) of the
         code it timed, ``cpu``, ``cpus``, ``cpu_flags`` (the instruction sets, as
-        :func:`bench_common.cpu.cpu_flags`, which ``benchmarks/conftest.py`` adds to
+        :func:`bench_common.cpu.cpu_flags`, which ``benchmarks/checks/conftest.py`` adds to
         ``machine_info`` on the machine that runs the benchmarks), ``python`` and
         ``pytest_benchmark`` (its version); a key is None when the JSON lacks it (a bare
         list gives all None).
@@ -277,28 +275,3 @@ def format_markdown(rows: list[dict]) -> str:
             f"| {spread} | {rounds} | {canny} | {sobel} | {r['target'] or ''} |"
         )
     return "\n".join(lines)
-
-
-def main(argv: list[str] | None = None) -> int:
-    parser = argparse.ArgumentParser(
-        prog="python -m benchmarks.timing",
-        description="Turn pytest-benchmark JSON into the table of times and ratios to "
-        "cv2.Canny and cv2.Sobel.",
-    )
-    parser.add_argument("json", type=Path, help="the --benchmark-json file")
-    parser.add_argument("--out", type=Path, help="results directory to write timing.json into")
-    args = parser.parse_args(argv)
-    try:
-        data = load_benchmarks(args.json)
-        rows = timing_table(data)
-    except ValueError as exc:
-        print(f"benchmarks.timing: error: {exc}", file=sys.stderr)
-        return 2
-    print(format_markdown(rows))
-    if args.out is not None:
-        print(f"timing: {write_timing(rows, args.out, source=timing_source(data))}")
-    return 0
-
-
-if __name__ == "__main__":  # pragma: no cover
-    sys.exit(main())

@@ -20,10 +20,9 @@ from dataclasses import asdict, dataclass, field
 import numpy as np
 
 import synthetic
+from benchmarks.running.profiles import Profile
 from synthetic.obstacles import OBSTACLES
 from synthetic.street import MAX_SKEW
-
-from .profiles import Profile
 
 __all__ = [
     "SCENE_DEGRADATIONS",

@@ -23,14 +23,11 @@ F1 as information (``information_tol_f1``), never to choose.
 
 Usage::
 
-    python -m benchmarks.tune_defaults [--out baselines/presets/paper-ga.json] [--quick]
+    csm-bench tune-defaults [--out baselines/presets/paper-ga.json] [--quick]
 """
 
 from __future__ import annotations
 
-import argparse
-import sys
-import time
 from pathlib import Path
 from typing import NamedTuple
 
@@ -52,7 +49,7 @@ PAPER_FITNESS = (
 )
 #: The paper's pairing is kept unless two free configurations beat it by this much.
 FREE_MARGIN = 0.01
-DEFAULT_OUT = Path(__file__).resolve().parent.parent / "baselines" / "presets" / "paper-ga.json"
+DEFAULT_OUT = Path(__file__).resolve().parents[2] / "baselines" / "presets" / "paper-ga.json"
 
 
 class Variant(NamedTuple):
@@ -346,10 +343,10 @@ def tune(
         "configs": best["configs"],
         "threshold_mode": "raw",
         "seams": best["seams"],
-        "note": "chosen without ground truth by benchmarks/tune_defaults.py; "
+        "note": "chosen without ground truth by benchmarks/studies/tune_defaults.py; "
         "see baselines/presets/README.md",
         "procedure": {
-            "script": "benchmarks/tune_defaults.py",
+            "script": "benchmarks/studies/tune_defaults.py",
             "optimizer": "ga (csm.optimize)",
             "fitness": PAPER_FITNESS,
             "ground_truth": "not used for the choice",
@@ -372,54 +369,3 @@ def tune(
         },
         "candidates": candidates,
     }
-
-
-def _configs_text(configs) -> str:
-    return " + ".join(f"{c['m']}x{c['n']} @ {c['threshold']:.1f}" for c in configs)
-
-
-def main(argv=None) -> int:
-    parser = argparse.ArgumentParser(
-        prog="python -m benchmarks.tune_defaults", description=__doc__.split("\n\n")[0]
-    )
-    parser.add_argument("--out", type=Path, default=DEFAULT_OUT, help="preset JSON to write")
-    parser.add_argument(
-        "--quick",
-        action="store_true",
-        help="a small budget and one seed (a smoke run, not the preset)",
-    )
-    parser.add_argument("--workers", type=int, default=None, help="fitness worker processes")
-    args = parser.parse_args(argv)
-    from bench_common.atomic import atomic_write_json
-
-    started = time.perf_counter()
-    budget = {}
-    if args.quick:
-        budget = {
-            "population": 8,
-            "generations": 3,
-            "scenes": tuning_scenes(seeds=SEEDS[:1], noise=NOISE[:2]),
-        }
-    try:
-        doc = tune(workers=args.workers, **budget)
-    except ValueError as exc:
-        print(f"tune_defaults: error: {exc}", file=sys.stderr)
-        return 2
-    doc["procedure"]["elapsed_s"] = round(time.perf_counter() - started, 1)
-    atomic_write_json(args.out, doc)
-    print(f"{'variant':<13} {'paper fitness':>13} {'density':>8} {'tol F1*':>8}  configurations")
-    for c in doc["candidates"]:
-        print(
-            f"{c['variant']:<13} {c['fitness']:>13.4f} {c['density']:>8.3f} "
-            f"{c['information_tol_f1']:>8.3f}  {_configs_text(c['configs'])}"
-        )
-    print("* information only: against the true contours, not used for the choice")
-    print(
-        f"chosen {doc['procedure']['variant']}: {_configs_text(doc['configs'])}, "
-        f"seams={doc['seams']}, paper fitness {doc['fitness']:.4f} -> {args.out}"
-    )
-    return 0
-
-
-if __name__ == "__main__":
-    sys.exit(main())

@@ -1,12 +1,12 @@
 """Timing of the CSM optimiser: one GA generation and the full paper budget.
 
-Run with ``python -m pytest benchmarks/bench_optimize.py --benchmark-only``. The
+Run with ``python -m pytest benchmarks/checks/bench_optimize.py --benchmark-only``. The
 target: population 50 x 50 generations x 3 configurations on a 512 x 512 image in
 under 5 s of wall time on a 2-core machine, "paper" fitness. Each benchmark stores the
 evaluations per second in ``extra_info``. One generation is timed on both backends of
 the fitness's contour maps (the compiled kernel, ``auto``, and cached numpy tile
 distances), on the 512 x 512 image and on the 15 scenes the default ``paper-ga`` preset
-is chosen on (``benchmarks/tune_defaults.py``).
+is chosen on (``benchmarks/studies/tune_defaults.py``).
 """
 
 from __future__ import annotations
@@ -15,7 +15,7 @@ import numpy as np
 import pytest
 
 import synthetic
-from benchmarks.tune_defaults import tuning_scenes
+from benchmarks.studies.tune_defaults import tuning_scenes
 from csm import optimize
 from csm.fitness import ImageObjective, canny_reference
 from csm.genes import decode
@@ -71,7 +71,7 @@ def test_one_generation_paper(benchmark, image, backend):
 @pytest.mark.parametrize("backend", ["auto", "numpy"])
 def test_tuning_generation_paper(benchmark, backend):
     """50 fresh pairs (m x n + n x m, seams) scored on the 60 tuning scenes, as
-    ``benchmarks/tune_defaults.py`` does: the paper's fitness, cold block cache."""
+    ``benchmarks/studies/tune_defaults.py`` does: the paper's fitness, cold block cache."""
     scenes = tuning_scenes()
     references = [canny_reference(s["image"]) for s in scenes]
     genes = _genes(np.random.default_rng(0), 50, 1)

@@ -1,6 +1,6 @@
 """The one cache key of both runners: a hash of everything that determines a result.
 
-:mod:`benchmarks.runner` (a detector on a synthetic case) and
+:mod:`benchmarks.running.runner` (a detector on a synthetic case) and
 :mod:`benchmarks.bsds.runner` (a detector or a prediction file on a BSDS image) store
 each result under :func:`cache_key` of
 
@@ -29,8 +29,7 @@ import hashlib
 import json
 
 from bench_common.cpu import isa_class
-
-from . import provenance
+from benchmarks.running import provenance
 
 __all__ = ["RESULT_LIBRARIES", "cache_key", "check_worker", "code_hash", "cpu_class"]
 
@@ -48,7 +47,7 @@ RESULT_LIBRARIES = (
 def code_hash() -> str:
     """SHA-256 of the result-determining source and the result libraries' versions.
 
-    The source is :func:`benchmarks.provenance.code_version`; the versions are
+    The source is :func:`benchmarks.running.provenance.code_version`; the versions are
     Python's and those of :data:`RESULT_LIBRARIES`.
 
     Examples

@@ -4,7 +4,7 @@ with 1, 2, 4 configurations.
 Run by ``csm-bench bench`` (pytest-benchmark; not part of the test suite). Everything
 is single-threaded: OpenCV here, numba's kernel (no parallel loops), onnxruntime by
 HED's ``threads=1``, BLAS by the ``*_NUM_THREADS=1`` variables the bench sets. Every
-method sees the same three frames (:func:`benchmarks.timing.bench_frame`) at each size.
+method sees the same three frames (:func:`benchmarks.checks.timing.bench_frame`) at each size.
 """
 
 from __future__ import annotations
@@ -14,8 +14,8 @@ import pytest
 
 import baselines
 import csm
-from benchmarks.profiles import load_profile
-from benchmarks.timing import FRAMES, REFERENCE, SIZES, SOBEL, bench_frame
+from benchmarks.checks.timing import FRAMES, REFERENCE, SIZES, SOBEL, bench_frame
+from benchmarks.running.profiles import load_profile
 
 cv2.setNumThreads(1)
 

@@ -34,9 +34,8 @@ from pathlib import Path
 import numpy as np
 
 from bench_common.atomic import atomic_write_json
-
-from .cache_key import cache_key, code_hash
-from .profiles import OptimizerSpec
+from benchmarks.running.cache_key import cache_key, code_hash
+from benchmarks.running.profiles import OptimizerSpec
 
 __all__ = ["comparison_summary", "run_comparison", "run_optimizers"]
 

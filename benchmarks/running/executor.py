@@ -33,8 +33,8 @@ __all__ = [
 
 def _check_workers(workers) -> int:
     """``workers`` processes for this machine: all cores by default, and at most
-    :data:`~benchmarks.limits.MAX_WORKERS_PER_CORE` per core."""
-    from .limits import MAX_WORKERS_PER_CORE as per_core
+    :data:`~benchmarks.files.limits.MAX_WORKERS_PER_CORE` per core."""
+    from benchmarks.files.limits import MAX_WORKERS_PER_CORE as per_core
 
     cores = os.cpu_count() or 1
     if workers is None:

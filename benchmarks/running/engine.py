@@ -1,10 +1,10 @@
 """The task engine: one cache and one detector lifecycle for everything a run computes.
 
 Every result csm-bench computes is a :class:`CachedTask`: a detector on a synthetic case
-(:class:`benchmarks.runner.Task`), every method on a walking sequence
-(:class:`benchmarks.sequence_runner.SequenceTask`) or a method or a prediction file on a
+(:class:`benchmarks.running.runner.Task`), every method on a walking sequence
+(:class:`benchmarks.running.sequence_runner.SequenceTask`) or a method or a prediction file on a
 BSDS image (:class:`benchmarks.bsds.runner.BsdsTask`). A task knows its cache key
-(:func:`benchmarks.cache_key.cache_key` of the code, every parameter, the model's
+(:func:`benchmarks.running.cache_key.cache_key` of the code, every parameter, the model's
 fingerprint, the input and the CPU class) and computes its rows, JSON-serialisable
 dicts, in whatever process an executor runs it. :func:`run_cached` runs a list of tasks
 and keeps each one's rows in ``<cache_dir>/<key>.json``:
@@ -36,8 +36,7 @@ import numpy as np
 from tqdm.auto import tqdm
 
 from bench_common.atomic import atomic_write_json
-
-from .executor import Executor
+from benchmarks.running.executor import Executor
 
 __all__ = [
     "CachedRows",
@@ -55,7 +54,7 @@ class CachedTask(ABC):
 
     @abstractmethod
     def key(self) -> str:
-        """The cache key: :func:`benchmarks.cache_key.cache_key` of everything that
+        """The cache key: :func:`benchmarks.running.cache_key.cache_key` of everything that
         determines the rows."""
 
     @abstractmethod
@@ -138,7 +137,7 @@ def run_cached(
     Parameters
     ----------
     tasks : sequence of CachedTask
-    executor : benchmarks.executor.Executor
+    executor : benchmarks.running.executor.Executor
         Where the tasks to compute run.
     cache_dir : Path or None
         The entries' folder (created); None computes every task and stores nothing.

@@ -10,6 +10,6 @@ def pytest_benchmark_update_machine_info(config, machine_info):
 
     Taken on the machine that runs the benchmarks, as :func:`bench_common.cpu.cpu_flags`
     (py-cpuinfo's own list holds every flag, spelled differently on each OS), for
-    :func:`benchmarks.timing.timing_source`.
+    :func:`benchmarks.checks.timing.timing_source`.
     """
     machine_info["cpu_flags"] = cpu_flags()

@@ -25,9 +25,8 @@ from tqdm import tqdm
 
 from bench_common.atomic import atomic_path
 from bench_common.checks import check_int
-
-from .imageio import ascii_text, opencv_path
-from .limits import MAX_FRAME_SIDE, MAX_MODEL_PIXELS
+from benchmarks.files.imageio import ascii_text, opencv_path
+from benchmarks.files.limits import MAX_FRAME_SIDE, MAX_MODEL_PIXELS
 
 __all__ = ["INPUTS", "MethodStats", "annotate", "open_source", "parse_size", "stream"]
 
@@ -203,7 +202,7 @@ def stream(
     size : (int, int), optional
         Resize frames to (width, height) before detection. A learned model
         (``hed``, ``hed-int8``, ``onnx``) takes frames of at most
-        :data:`~benchmarks.limits.MAX_MODEL_PIXELS` pixels (2**21: 1920 x 1080 fits).
+        :data:`~benchmarks.files.limits.MAX_MODEL_PIXELS` pixels (2**21: 1920 x 1080 fits).
     input : {"rgb", "gray"}, optional
         The frame every detector is given. ``"rgb"`` (default): the (H, W, 3) uint8 RGB
         frame, which each detector turns into what it needs inside its timed call (``csm``,

@@ -20,7 +20,7 @@ frame and gives two tables:
 
 The truth of a frame is a :class:`FrameTruth`, built from the scenes
 (:func:`sequence_truth`) or read back from the files of ``csm-bench generate --sequence``
-(:func:`benchmarks.sequence_files.read_sequence`); :func:`score_maps` scores contour maps
+(:func:`benchmarks.files.sequence_files.read_sequence`); :func:`score_maps` scores contour maps
 against it, so a video's maps (``csm-bench stream --truth``) and a detector's maps of the
 scenes are scored by the same code.
 """
@@ -248,9 +248,9 @@ def score_maps(
     ValueError
         As many maps as frames are needed; bad maps, tolerance or fraction.
     """
-    from . import metrics
-    from .metrics.parts import false_contour_rate, part_scores
-    from .metrics.temporal import first_kept, flicker
+    from benchmarks import metrics
+    from benchmarks.metrics.parts import false_contour_rate, part_scores
+    from benchmarks.metrics.temporal import first_kept, flicker
 
     if not isinstance(truth, Sequence) or not truth:
         raise ValueError(f"Invalid truth. Should be a non-empty list of FrameTruth. Got: {truth!r}")

@@ -317,7 +317,7 @@ def _scene(shape: str, size: int, sigma: float, seed: int, contours) -> tuple:
 
 
 def _pr(pred, truth) -> list[float]:
-    from .metrics import pixel_scores
+    from benchmarks.metrics import pixel_scores
 
     scores = pixel_scores(pred, truth)
     return [scores["precision"], scores["recall"]]
@@ -569,7 +569,7 @@ def fit_paper(grid: Grid, target: dict, *, executor=None, progress: bool = False
         The values to reproduce: ``target[shape][method][metric]`` for every shape of
         :data:`SHAPES`, method ``"sobel"``, ``"canny"`` (and ``"csm"`` for the CSM fit,
         skipped without it) and metric of :data:`METRICS`.
-    executor : benchmarks.executor.Executor, optional
+    executor : benchmarks.running.executor.Executor, optional
         Where the scenes are scored (default: this process). Results do not depend on
         it: every task is a pure function of its inputs.
     progress : bool, optional
@@ -588,7 +588,7 @@ def fit_paper(grid: Grid, target: dict, *, executor=None, progress: bool = False
     """
     from tqdm.auto import tqdm
 
-    from .executor import LocalExecutor
+    from benchmarks.running.executor import LocalExecutor
 
     _check_target(target, METHODS)
     executor = LocalExecutor(workers=1) if executor is None else executor

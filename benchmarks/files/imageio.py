@@ -16,8 +16,7 @@ from pathlib import Path
 import numpy as np
 
 from bench_common.naming import display_name
-
-from .limits import MAX_IMAGE_PIXELS
+from benchmarks.files.limits import MAX_IMAGE_PIXELS
 
 __all__ = [
     "IMAGE_SUFFIXES",
@@ -109,7 +108,7 @@ def decode_image(path) -> np.ndarray:
     ------
     ValueError
         If the file is missing, empty, truncated, not an image, or has more than
-        :data:`~benchmarks.limits.MAX_IMAGE_PIXELS` pixels (checked from the header
+        :data:`~benchmarks.files.limits.MAX_IMAGE_PIXELS` pixels (checked from the header
         before decoding when Pillow knows the format).
     """
     import cv2

@@ -2,10 +2,10 @@
 
 One runner serves every grid. Each (case, method) task is a pure function of its
 description, so it can run in any process of any executor; it runs on the task engine
-(:mod:`benchmarks.engine`), which stores its result in a cache under a key derived from
+(:mod:`benchmarks.running.engine`), which stores its result in a cache under a key derived from
 everything that determines it (case, method and parameters, protocol, metric settings,
 code, model fingerprint and, for methods whose results depend on it, the CPU class:
-:mod:`benchmarks.cache_key`), and builds each detector once per process. A rerun skips
+:mod:`benchmarks.running.cache_key`), and builds each detector once per process. A rerun skips
 cached tasks, so an interrupted sweep resumes where it stopped and ends with the same
 table as an uninterrupted one.
 
@@ -48,13 +48,18 @@ from bench_common.results import (
     write_results,
 )
 from bench_common.results.rules import FOUND_FRACTION
-
-from . import provenance
-from .cache_key import cache_key, check_worker, code_hash, cpu_class
-from .cases import Case, build_cases, degradation_spec, render_case
-from .engine import CachedTask, detector_for, forget_detectors, run_cached, warm_up
-from .executor import Executor, LocalExecutor
-from .profiles import MethodSpec, Profile
+from benchmarks.running import provenance
+from benchmarks.running.cache_key import cache_key, check_worker, code_hash, cpu_class
+from benchmarks.running.cases import Case, build_cases, degradation_spec, render_case
+from benchmarks.running.engine import (
+    CachedTask,
+    detector_for,
+    forget_detectors,
+    run_cached,
+    warm_up,
+)
+from benchmarks.running.executor import Executor, LocalExecutor
+from benchmarks.running.profiles import MethodSpec, Profile
 
 __all__ = [
     "RunResult",
@@ -93,11 +98,11 @@ class Task(CachedTask):
     maps_dir: str | None = None
     fingerprint: str = ""
     grid: tuple = field(default_factory=tuple)  # a sweep's settings (dicts)
-    cpu: str = ""  # benchmarks.cache_key.cpu_class of the detector
+    cpu: str = ""  # benchmarks.running.cache_key.cpu_class of the detector
     setting: dict = field(default_factory=dict)  # a tuned score's setting, over params
 
     def key(self) -> str:
-        """The cache key: :func:`benchmarks.cache_key.cache_key` of this task."""
+        """The cache key: :func:`benchmarks.running.cache_key.cache_key` of this task."""
         return cache_key(
             code=self.code_version,
             params={
@@ -134,7 +139,7 @@ _SCENES_KEPT = 4
 
 
 def _rendered(case: Case) -> tuple:
-    """:func:`benchmarks.cases.render_case` of ``case``, from this process's last few."""
+    """:func:`benchmarks.running.cases.render_case` of ``case``, from this process's last few."""
     key = json.dumps(case.to_dict(), sort_keys=True, default=str)
     if key not in _SCENES:
         if len(_SCENES) >= _SCENES_KEPT:
@@ -174,7 +179,7 @@ def _map_paths(task: Task) -> dict[str, Path]:
 
 
 def _map_readable(path: Path) -> bool:
-    from .imageio import decode_image
+    from benchmarks.files.imageio import decode_image
 
     try:
         decode_image(path)
@@ -204,7 +209,7 @@ def execute_task(task: Task) -> list[dict]:
     """Run one task and return its rows (one for "score", one per grid value for "sweep")."""
     import cv2
 
-    from . import metrics
+    from benchmarks import metrics
 
     cv2.setNumThreads(1)  # timings are single-threaded, whatever the executor
     scene, image = _rendered(task.case)
@@ -275,7 +280,7 @@ class RunResult:
 
 def _condition(degradation: str, level: float) -> tuple[str, float]:
     """A case's condition: ``("none", 0.0)`` for every clean case (level 0 of any kind
-    is the clean image, see :func:`benchmarks.cases.render_case`), else its own."""
+    is the clean image, see :func:`benchmarks.running.cases.render_case`), else its own."""
     return ("none", 0.0) if degradation == "none" or level == 0 else (degradation, float(level))
 
 
@@ -443,9 +448,9 @@ def run_profile(
     ``metadata.json`` (provenance, profile, metric directions and units, tuned
     values, the scene generators' parameters, each degradation's unit and range),
     ``sequences.csv`` and ``sequence_parts.csv`` when it has walking sequences
-    (:mod:`benchmarks.sequence_runner`), example contour maps under ``maps/`` and,
+    (:mod:`benchmarks.running.sequence_runner`), example contour maps under ``maps/`` and,
     for a profile with an ``[optimizers]`` section, ``optimizers.json``
-    (:mod:`benchmarks.optimizer_comparison`, reused when unchanged), each atomically. The rows are
+    (:mod:`benchmarks.studies.optimizer_comparison`, reused when unchanged), each atomically. The rows are
     in grid order and identical whatever the executor and worker count, except the
     ``time_s`` column (wall time of ``detect``).
 
@@ -474,7 +479,7 @@ def run_profile(
 
 
 def _run_locked(profile: Profile, out: Path, *, executor, force, progress, save_maps) -> RunResult:
-    from . import metrics
+    from benchmarks import metrics
 
     cache_dir = out / "cache"
     cache_dir.mkdir(exist_ok=True)
@@ -554,7 +559,7 @@ def _run_locked(profile: Profile, out: Path, *, executor, force, progress, save_
         ).rows
         sequences = None
         if profile.sequences:
-            from .sequence_runner import run_sequences
+            from benchmarks.running.sequence_runner import run_sequences
 
             sequences = run_sequences(
                 profile,
@@ -569,7 +574,7 @@ def _run_locked(profile: Profile, out: Path, *, executor, force, progress, save_
         if own_executor:
             executor.close()
     if profile.optimizers is not None:  # before metadata.json, which marks a complete run
-        from .optimizer_comparison import run_comparison
+        from benchmarks.studies.optimizer_comparison import run_comparison
 
         run_comparison(
             profile.optimizers, size=profile.size, out=out, force=force, progress=progress
@@ -634,9 +639,8 @@ def _run_locked(profile: Profile, out: Path, *, executor, force, progress, save_
         "elapsed_s": round(time.perf_counter() - started, 3),
     }
     if sequences is not None:  # how the sequence tables were scored, for the report
-        from .sequence_runner import SCORING
+        from benchmarks.running.sequence_runner import SCORING
 
         metadata["sequence_scoring"] = SCORING
     metadata = write_results(out, table, tuning, metadata, sequences=sequences)
     return RunResult(table=table, tuning=tuning, metadata=metadata, out=out)
-

@@ -62,7 +62,7 @@ def cpu_name() -> str:
 
 
 def git_commit() -> dict:
-    root = Path(__file__).resolve().parents[1]
+    root = Path(__file__).resolve().parents[2]
     try:
         commit = subprocess.run(
             ["git", "rev-parse", "HEAD"], cwd=root, capture_output=True, text=True, timeout=10
@@ -88,7 +88,7 @@ def code_version() -> str:
     Part of every cache key, so that a change to a detector, a metric or the scene
     generator invalidates cached results even before it is committed.
     """
-    root = Path(__file__).resolve().parents[1]
+    root = Path(__file__).resolve().parents[2]
     digest = hashlib.sha256()
     for package in _RESULT_PACKAGES:
         for path in sorted((root / package).rglob("*")):

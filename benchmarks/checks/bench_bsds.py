@@ -13,7 +13,7 @@ from its .mat, soft map, counts at 99 thresholds), so the median is seconds per 
   collected; with it, a folder that holds no val split fails the run.
 
 The scores of the images timed ride along in ``extra_info``. The timing table holds the
-``val`` row to at most 1.11 s per image (:data:`benchmarks.timing.TARGETS`: 10 x the
+``val`` row to at most 1.11 s per image (:data:`benchmarks.checks.timing.TARGETS`: 10 x the
 standard Python port's 11.1 s).
 """
 
@@ -41,7 +41,7 @@ VAL_IMAGES = 10
 #: The environment variable that names a BSDS500 root whose val split is timed too.
 BSDS_ROOT_ENV = "CSM_BENCH_BSDS_ROOT"
 #: ``extra_info["method"]`` and ``["size"]`` of the rows: the timing table's targets
-#: (:data:`benchmarks.timing.TARGETS`) find the rows by them. Both sets have BSDS's image
+#: (:data:`benchmarks.checks.timing.TARGETS`) find the rows by them. Both sets have BSDS's image
 #: size, 481 x 321 (val also has portrait images, 321 x 481).
 SYNTHETIC_METHOD = "BSDS eval per image, synthetic Canny maps"
 VAL_METHOD = "BSDS eval per image, val Canny maps"

@@ -1,11 +1,11 @@
 """The walking sequences of a profile: every method on every sequence, cached and parallel.
 
-A profile's ``[[sequences]]`` (:class:`benchmarks.profiles.SequenceSpec`) expand into
+A profile's ``[[sequences]]`` (:class:`benchmarks.running.profiles.SequenceSpec`) expand into
 :class:`SequenceCase` s: each sequence x degradation level x seed, in that order. One task
 renders a case's frames (:func:`synthetic.walk.make_sequence`; rendering costs far more
 than detecting, so a case is rendered once for all the methods) and scores every method
-of the profile, with its profile parameters, by :func:`benchmarks.sequences.score_sequence`.
-Tasks run on the task engine (:func:`benchmarks.engine.run_cached`), through the runner's
+of the profile, with its profile parameters, by :func:`benchmarks.running.sequences.score_sequence`.
+Tasks run on the task engine (:func:`benchmarks.running.engine.run_cached`), through the runner's
 executor and cache, under a key derived from everything that determines them, so a rerun reuses them and the
 tables are the same whatever the number of workers.
 
@@ -14,7 +14,7 @@ their SHA-256 in ``metadata.json``), read back by
 :func:`bench_common.results.sequences.read_sequences`, which holds their columns:
 ``sequences.csv``, one row per method, case and frame, and ``sequence_parts.csv``, one row
 per method, case and part of the obstacle (``critical`` marks the obstacle's critical
-part, :data:`benchmarks.sequences.CRITICAL_PARTS`).
+part, :data:`benchmarks.running.sequences.CRITICAL_PARTS`).
 """
 
 from __future__ import annotations
@@ -34,11 +34,10 @@ from bench_common.results.sequences import (
     lead_typed,
     part_table,
 )
-
-from .cache_key import cache_key, check_worker, cpu_class
-from .cases import degradation_seed
-from .engine import CachedTask, detector_for, run_cached
-from .sequences import CRITICAL_PARTS, degrade_sequence, score_sequence
+from benchmarks.running.cache_key import cache_key, check_worker, cpu_class
+from benchmarks.running.cases import degradation_seed
+from benchmarks.running.engine import CachedTask, detector_for, run_cached
+from benchmarks.running.sequences import CRITICAL_PARTS, degrade_sequence, score_sequence
 
 __all__ = [
     "SCORING",
@@ -137,7 +136,7 @@ class SequenceTask(CachedTask):
     found_fraction: float = FOUND_FRACTION
 
     def key(self) -> str:
-        """The cache key: :func:`benchmarks.cache_key.cache_key` of this task."""
+        """The cache key: :func:`benchmarks.running.cache_key.cache_key` of this task."""
         return cache_key(
             code=self.code_version,
             params={
@@ -215,11 +214,11 @@ def run_sequences(profile, *, executor, cache_dir, force, progress, counts, code
 
     Parameters
     ----------
-    profile : benchmarks.profiles.Profile
+    profile : benchmarks.running.profiles.Profile
     executor, cache_dir, force, progress, counts
-        As for :func:`benchmarks.engine.run_cached`.
+        As for :func:`benchmarks.running.engine.run_cached`.
     code : str
-        :func:`benchmarks.cache_key.code_hash`.
+        :func:`benchmarks.running.cache_key.code_hash`.
 
     Returns
     -------
@@ -261,7 +260,7 @@ def run_sequences(profile, *, executor, cache_dir, force, progress, counts, code
 
 
 def labelled_tables(scores, lead: dict) -> dict[str, pd.DataFrame]:
-    """The two tables of one method's :class:`~benchmarks.sequences.SequenceScores`, as the
+    """The two tables of one method's :class:`~benchmarks.running.sequences.SequenceScores`, as the
     run writes them: ``lead`` (a value for each of
     :data:`~bench_common.results.sequences.LEAD_COLUMNS`) first."""
     return {

@@ -66,10 +66,9 @@ from bench_common.atomic import atomic_write_text
 from bench_common.cpu import cpu_flags
 from bench_common.naming import unknown_name_error
 from bench_common.results import CASE_COLUMNS
-
-from . import provenance
-from .metrics import METRICS, get_metric
-from .profiles import profile_names
+from benchmarks.metrics import METRICS, get_metric
+from benchmarks.running import provenance
+from benchmarks.running.profiles import profile_names
 
 __all__ = [
     "BASELINE_FORMAT",
@@ -362,7 +361,7 @@ def baseline_path(profile) -> Path:
     ValueError
         For a name that is neither a file nor a shipped profile.
     """
-    here = Path(__file__).resolve().parent
+    here = Path(__file__).resolve().parents[1]  # benchmarks/: profiles/ and baseline/
     path = Path(profile)
     if path.is_file() and path.resolve().parent != here / "profiles":
         return path.with_name(f"{path.stem}.baseline.json")
@@ -650,9 +649,9 @@ def measure_spread(profile, reference, out, *, workers=None, variants=None, prog
 
     Parameters
     ----------
-    profile : benchmarks.profiles.Profile
+    profile : benchmarks.running.profiles.Profile
         The profile of the reference run.
-    reference : benchmarks.runner.RunResult
+    reference : benchmarks.running.runner.RunResult
         The normal run of ``profile`` (its table and metadata).
     out : path-like
         Folder of the variant runs.
@@ -675,8 +674,8 @@ def measure_spread(profile, reference, out, *, workers=None, variants=None, prog
         When ``reference`` has no rows of such a method, or a variant changes which
         cases ran or makes a metric NaN on one side only.
     """
-    from .executor import LocalExecutor
-    from .runner import run_profile
+    from benchmarks.running.executor import LocalExecutor
+    from benchmarks.running.runner import run_profile
 
     variants = SPREAD_VARIANTS if variants is None else variants
     methods = tuple(m for m in profile.methods if not is_exact(m.name))

@@ -31,7 +31,7 @@ Format::
     sweep = { rotation = [0, 15] } # optional: one scene parameter swept
     degradations = { gaussian_noise = [0, 10, 20], blur = [1, 2] }  # synthetic.DEGRADATIONS;
                                    # or rolling_shutter = [0, 20] on obstacle scenes, which
-                                   # moves the geometry (benchmarks.cases.SCENE_DEGRADATIONS)
+                                   # moves the geometry (benchmarks.running.cases.SCENE_DEGRADATIONS)
     tune = true                    # optional: the tuned protocol tunes on this group
                                    # (a profile tunes methods and groups, or neither)
     contour = "inner4"             # optional: the ground-truth definition (synthetic.CONTOURS)
@@ -56,8 +56,8 @@ Format::
                                    # (size default the profile's; not camera nor seed)
 
 Every method of the profile runs, with its profile parameters, on every sequence x
-degradation level x seed (:mod:`benchmarks.sequence_runner`); the runner writes
-``sequences.csv`` and ``sequence_parts.csv`` (:mod:`benchmarks.sequences`).
+degradation level x seed (:mod:`benchmarks.running.sequence_runner`); the runner writes
+``sequences.csv`` and ``sequence_parts.csv`` (:mod:`benchmarks.running.sequences`).
 """
 
 from __future__ import annotations
@@ -365,12 +365,11 @@ def _check_levels(kind: str, levels, key: str, source: str) -> None:
 def _degradations(table: dict, where: str, source: str, *, shapes=None) -> tuple:
     """A scene group's or a sequence's ``degradations``: ``((kind, levels), ...)``.
 
-    A scene degradation (:data:`benchmarks.cases.SCENE_DEGRADATIONS`) is allowed in a
+    A scene degradation (:data:`benchmarks.running.cases.SCENE_DEGRADATIONS`) is allowed in a
     scene group only (``shapes``, the group's).
     """
     import synthetic
-
-    from .cases import SCENE_DEGRADATIONS  # cases imports this module
+    from benchmarks.running.cases import SCENE_DEGRADATIONS  # cases imports this module
 
     degradations = table.get("degradations", {"none": [0]})
     if not isinstance(degradations, dict) or not degradations:
@@ -399,7 +398,7 @@ def _degradations(table: dict, where: str, source: str, *, shapes=None) -> tuple
 def _check_scene_degradation(kind: str, levels, shapes, params, key: str, source: str) -> None:
     """A scene degradation's levels within its range, in a scene group (``shapes``, None
     elsewhere) of scenes that take it, and not fixed by the group's ``params`` as well."""
-    from .cases import SCENE_DEGRADATIONS
+    from benchmarks.running.cases import SCENE_DEGRADATIONS
 
     spec = SCENE_DEGRADATIONS[kind]
     if shapes is None:

@@ -16,7 +16,7 @@
   time, camera (height, pitch, hfov, x, y, roll), distance to the obstacle and files.
 
 :func:`read_sequence` gives back the truth of every frame
-(:class:`benchmarks.sequences.FrameTruth`) and the manifest.
+(:class:`benchmarks.running.sequences.FrameTruth`) and the manifest.
 """
 
 from __future__ import annotations
@@ -30,8 +30,7 @@ from pathlib import Path
 import numpy as np
 
 from bench_common.atomic import atomic_path, atomic_write_bytes, atomic_write_json
-
-from .sequences import FrameTruth, sequence_truth
+from benchmarks.running.sequences import FrameTruth, sequence_truth
 
 __all__ = [
     "CODEC",
@@ -85,9 +84,8 @@ def write_sequence(frames, out, *, fps=30.0, seed=0, progress=None) -> Path:
     """
     import cv2
 
+    from benchmarks.files.imageio import opencv_path
     from synthetic import scene_files
-
-    from .imageio import opencv_path
 
     truth = sequence_truth(frames, fps=fps)
     out = Path(out)
@@ -179,8 +177,7 @@ def check_video(video, folder, truth: list) -> None:
     import cv2
 
     import synthetic
-
-    from .imageio import opencv_path
+    from benchmarks.files.imageio import opencv_path
 
     video, folder = Path(video), Path(folder)
 

@@ -2,7 +2,7 @@
 
 Usage::
 
-    python -m benchmarks.memory [--interval 0.2] [--json OUT.json] -- csm-bench run ...
+    csm-bench memory [--interval 0.2] [--json OUT.json] -- csm-bench run ...
 
 The command runs as a child; its process tree (the child and all its descendants, found
 by parent pid in ``/proc``) is sampled every ``interval`` seconds. Three figures:
@@ -24,17 +24,15 @@ Linux only (``/proc``); psutil is not needed.
 
 from __future__ import annotations
 
-import argparse
 import os
 import resource
 import subprocess
-import sys
 import time
 from pathlib import Path
 
 from bench_common.checks import check_number
 
-__all__ = ["measure", "main"]
+__all__ = ["measure"]
 
 _PAGE = os.sysconf("SC_PAGE_SIZE")
 
@@ -127,36 +125,3 @@ def measure(command: list[str], *, interval: float = 0.2) -> dict:
         # ru_maxrss is in kilobytes on Linux.
         "max_child_rss_mb": round(resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss / 1024, 1),
     }
-
-
-def main(argv: list[str] | None = None) -> int:
-    parser = argparse.ArgumentParser(
-        prog="python -m benchmarks.memory",
-        description="Peak memory (RSS and PSS summed over the process tree) of a command.",
-    )
-    parser.add_argument("--interval", type=float, default=0.2, help="seconds between samples")
-    parser.add_argument("--json", type=Path, default=None, help="also write the figures here")
-    parser.add_argument("command", nargs=argparse.REMAINDER, help="-- COMMAND [ARGS...]")
-    args = parser.parse_args(argv)
-    command = args.command[1:] if args.command[:1] == ["--"] else args.command
-    try:
-        result = measure(command, interval=args.interval)
-    except (ValueError, OSError) as exc:
-        print(f"memory: error: {exc}", file=sys.stderr)
-        return 2
-    print(
-        f"peak RSS {result['peak_rss_mb']} MB, peak PSS {result['peak_pss_mb']} MB "
-        f"(tree of up to {result['peak_processes']} processes, {result['samples']} samples), "
-        f"largest single process {result['max_child_rss_mb']} MB, "
-        f"{result['elapsed_s']:.1f} s, exit {result['returncode']}",
-        file=sys.stderr,
-    )
-    if args.json is not None:
-        from bench_common.atomic import atomic_write_json
-
-        atomic_write_json(args.json, result)
-    return 0 if result["returncode"] == 0 else int(result["returncode"] or 1)
-
-
-if __name__ == "__main__":  # pragma: no cover
-    sys.exit(main())
