@@ -1,13 +1,11 @@
 """The runner: profile -> cases -> (scene, detector) -> maps -> scores -> table on disk.
 
-One runner serves every grid. Each (case, method) task is a pure function of its
-description, so it can run in any process of any executor; it runs on the task engine
-(:mod:`benchmarks.running.engine`), which stores its result in a cache under a key derived from
-everything that determines it (case, method and parameters, protocol, metric settings,
-code, model fingerprint and, for methods whose results depend on it, the CPU class:
-:mod:`benchmarks.running.cache_key`), and builds each detector once per process. A rerun skips
-cached tasks, so an interrupted sweep resumes where it stopped and ends with the same
-table as an uninterrupted one.
+One runner serves every grid. :func:`run_profile` locks the output directory, removes the
+temporaries a killed run left there, builds a profile's tasks (:class:`Task`, one
+detector on one case: :mod:`benchmarks.running.tasks`), runs them on the task engine
+(:mod:`benchmarks.running.engine`), which serves cached tasks from ``DIR/cache/`` (so an
+interrupted sweep resumes where it stopped and ends with the same table as an
+uninterrupted one), and writes the tables and ``metadata.json``.
 
 Two protocols share the machinery:
 
@@ -19,47 +17,33 @@ Two protocols share the machinery:
     first), each scored on the same tuning cases (the tuning seeds of the groups marked
     ``tune``); per scene group and per condition (clean, and each degradation level on
     its own) the setting with the highest mean tolerance F1 is chosen, ties to the first
-    (:func:`choose_settings`), and the evaluation seeds of that group and condition are
-    scored with it.
+    (:func:`choose_settings`: :mod:`benchmarks.running.tuning`), and the evaluation seeds
+    of that group and condition are scored with it.
 """
 
 from __future__ import annotations
 
-import dataclasses
 import hashlib
-import json
 import re
 import time
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from pathlib import Path
 
-import numpy as np
 import pandas as pd
 
 import baselines
 import synthetic
-from bench_common.atomic import atomic_path
 from bench_common.lock import lock_directory
-from bench_common.results import (
-    CASE_COLUMNS,
-    RESULTS_FORMAT,
-    TUNING_COLUMNS,
-    metric_record,
-    write_results,
-)
+from bench_common.results import CASE_COLUMNS, RESULTS_FORMAT, metric_record, write_results
 from bench_common.results.rules import FOUND_FRACTION
 from benchmarks.running import provenance
-from benchmarks.running.cache_key import cache_key, check_worker, code_hash, cpu_class
-from benchmarks.running.cases import Case, build_cases, degradation_spec, render_case
-from benchmarks.running.engine import (
-    CachedTask,
-    detector_for,
-    forget_detectors,
-    run_cached,
-    warm_up,
-)
+from benchmarks.running.cache_key import code_hash, cpu_class
+from benchmarks.running.cases import Case, build_cases, degradation_spec
+from benchmarks.running.engine import detector_for, forget_detectors, run_cached
 from benchmarks.running.executor import Executor, LocalExecutor
 from benchmarks.running.profiles import MethodSpec, Profile
+from benchmarks.running.tasks import Task, execute_task
+from benchmarks.running.tuning import TUNING_RULE, choose_settings, condition, tuning_cases
 
 __all__ = [
     "RunResult",
@@ -74,182 +58,6 @@ ORIENTATION_RULE = (
     "in the image: horizontal when the principal axis of the part's contour pixels is "
     "within 45 degrees of the rows, vertical otherwise"
 )
-
-#: How the tuned protocol chooses, in the words of metadata.json.
-TUNING_RULE = (
-    "per tuned method, scene group and condition (clean, or one degradation level): of "
-    "the method's tune_budget settings (its own first), the one with the highest mean "
-    "tolerance F1 over that group's tuning cases of that condition; ties to the first"
-)
-
-
-@dataclass(frozen=True)
-class Task(CachedTask):
-    """One detector on one case: scored (``kind="score"``) or swept (``"sweep"``)."""
-
-    kind: str
-    case: Case
-    method: str
-    label: str
-    params: dict  # the profile's parameters of the method
-    protocol: str
-    max_dist: float
-    code_version: str
-    maps_dir: str | None = None
-    fingerprint: str = ""
-    grid: tuple = field(default_factory=tuple)  # a sweep's settings (dicts)
-    cpu: str = ""  # benchmarks.running.cache_key.cpu_class of the detector
-    setting: dict = field(default_factory=dict)  # a tuned score's setting, over params
-
-    def key(self) -> str:
-        """The cache key: :func:`benchmarks.running.cache_key.cache_key` of this task."""
-        return cache_key(
-            code=self.code_version,
-            params={
-                "format": RESULTS_FORMAT,
-                "kind": self.kind,
-                "method": self.method,
-                "label": self.label,  # the rows carry it
-                "params": self.params,
-                "protocol": self.protocol,
-                "max_dist": self.max_dist,
-                "grid": list(self.grid),
-                "setting": self.setting,
-                "maps": self.maps_dir is not None,
-            },
-            model=self.fingerprint,
-            inputs=self.case.to_dict(),
-            cpu=self.cpu,
-        )
-
-    def compute(self) -> list[dict]:
-        """:func:`execute_task`."""
-        return execute_task(self)
-
-    def reusable(self) -> bool:
-        """Whether every map the task writes decodes (true for a task without maps): a
-        cached task whose map is damaged or missing is run again, which rewrites it."""
-        return self.maps_dir is None or all(map(_map_readable, _map_paths(self).values()))
-
-
-#: This process's last rendered cases, by case: a case's methods are neighbouring tasks,
-#: and an obstacle scene costs more to render than most detectors take on it.
-_SCENES: dict[str, tuple] = {}
-_SCENES_KEPT = 4
-
-
-def _rendered(case: Case) -> tuple:
-    """:func:`benchmarks.running.cases.render_case` of ``case``, from this process's last few."""
-    key = json.dumps(case.to_dict(), sort_keys=True, default=str)
-    if key not in _SCENES:
-        if len(_SCENES) >= _SCENES_KEPT:
-            del _SCENES[next(iter(_SCENES))]  # the oldest
-        scene, image = render_case(case)
-        image.setflags(write=False)  # shared by the case's methods, as scene.image is
-        _SCENES[key] = (scene, image)
-    return _SCENES[key]
-
-
-def _case_fields(task: Task) -> dict:
-    c = task.case
-    return {
-        "protocol": task.protocol,
-        "group": c.group,
-        "shape": c.shape,
-        "sweep": c.sweep,
-        "sweep_value": c.sweep_value,
-        "degradation": c.degradation,
-        "level": c.level,
-        "seed": c.seed,
-        "method": task.method,
-        "label": task.label,
-    }
-
-
-def _map_paths(task: Task) -> dict[str, Path]:
-    """The example maps of a task with maps: its case's image and truth (shared by the
-    case's methods) and its method's contours, by name."""
-    c = task.case
-    folder = (
-        Path(task.maps_dir)
-        / c.group
-        / (f"{c.shape}_{c.sweep}{c.sweep_value:g}_{c.degradation}{c.level:g}")
-    )
-    return {name: folder / f"{name}.png" for name in ("image", "truth", task.label)}
-
-
-def _map_readable(path: Path) -> bool:
-    from benchmarks.files.imageio import decode_image
-
-    try:
-        decode_image(path)
-    except ValueError:  # missing, truncated or not a PNG
-        return False
-    return True
-
-
-def _save_maps(task: Task, scene, image, edges) -> None:
-    import cv2
-
-    arrays = {
-        "image": image,
-        "truth": scene.contour.astype(np.uint8) * 255,
-        task.label: edges.astype(np.uint8) * 255,
-    }
-    for name, path in _map_paths(task).items():
-        if name != task.label and _map_readable(path):
-            continue  # written by another method of the case
-        ok, buf = cv2.imencode(".png", np.ascontiguousarray(arrays[name]))
-        if ok:
-            with atomic_path(path) as tmp:
-                tmp.write_bytes(buf.tobytes())
-
-
-def execute_task(task: Task) -> list[dict]:
-    """Run one task and return its rows (one for "score", one per grid value for "sweep")."""
-    import cv2
-
-    from benchmarks import metrics
-
-    cv2.setNumThreads(1)  # timings are single-threaded, whatever the executor
-    scene, image = _rendered(task.case)
-    detector = detector_for(
-        task.method, task.params, fingerprint=task.fingerprint, setting=task.setting
-    )
-    check_worker(detector, model=task.fingerprint, cpu=task.cpu)
-    base = _case_fields(task)
-    if task.kind == "sweep":
-        maps = detector.detect_sweep(image, task.grid)
-        rows = []
-        for index, (setting, edges) in enumerate(zip(task.grid, maps, strict=True)):
-            scores = metrics.boundary_scores(edges, scene.contour, max_dist=task.max_dist)
-            rows.append(
-                {
-                    **base,
-                    "setting": index,
-                    "params": json.dumps(setting, sort_keys=True),
-                    "tol_precision": scores["precision"],
-                    "tol_recall": scores["recall"],
-                    "tol_f1": scores["f1"],
-                }
-            )
-        return rows
-    warm_up(detector, image)  # the timed call is a steady-state one
-    start = time.perf_counter()
-    edges = detector.detect(image)
-    elapsed = time.perf_counter() - start
-    scores = metrics.score_all(
-        edges,
-        scene.contour,
-        image=image,
-        geometry=scene.geometry,
-        max_dist=task.max_dist,
-        parts=getattr(scene, "parts", None),  # an obstacle scene's critical parts
-        ground=getattr(scene, "ground", None),
-    )
-    if task.maps_dir is not None:
-        _save_maps(task, scene, image, edges)
-    return [{**base, **scores, "time_s": elapsed}]
 
 
 # A temporary file of ``atomic_path``: "." + final name + "." + mkstemp's 8 random
@@ -278,29 +86,6 @@ class RunResult:
     out: Path
 
 
-def _condition(degradation: str, level: float) -> tuple[str, float]:
-    """A case's condition: ``("none", 0.0)`` for every clean case (level 0 of any kind
-    is the clean image, see :func:`benchmarks.running.cases.render_case`), else its own."""
-    return ("none", 0.0) if degradation == "none" or level == 0 else (degradation, float(level))
-
-
-def _tuning_cases(profile: Profile) -> list[Case]:
-    """The tuning cases, each clean scene once: the level-0 cases of every degradation
-    are one case of condition "none" (the same image, tuned on once)."""
-    cases, seen = [], set()
-    for case in build_cases(profile, role="tune"):
-        degradation, level = _condition(case.degradation, case.level)
-        case = dataclasses.replace(case, degradation=degradation, level=level)
-        key = json.dumps(case.to_dict(), sort_keys=True, default=str)
-        if key not in seen:
-            seen.add(key)
-            cases.append(case)
-    return cases
-
-
-_CASE_KEYS = ["group", "shape", "sweep", "sweep_value", "degradation", "level", "seed"]
-
-
 def _method_record(spec: MethodSpec) -> dict:
     """A method's entry of ``metadata.json``: its parameters and how they were chosen
     (``overrides``: what the profile sets otherwise than the defaults)."""
@@ -313,94 +98,6 @@ def _method_record(spec: MethodSpec) -> dict:
         "overrides": detector.overrides(),
         "tuned_on_ground_truth": bool(detector.ground_truth_note()),
     }
-
-
-def choose_settings(tuning: pd.DataFrame, budget: int) -> dict[str, dict]:
-    """The tuned setting of every method per scene group and condition.
-
-    Parameters
-    ----------
-    tuning : pandas.DataFrame
-        ``tuning.csv``'s rows: the case columns, ``label`` and :data:`TUNING_COLUMNS`,
-        one row per (case, method, setting).
-    budget : int
-        The number of settings every method was given.
-
-    Returns
-    -------
-    dict
-        Per label: ``budget`` and ``chosen``, one record per (group, condition) in the
-        order of the rows: ``group``, ``degradation``, ``level`` (``"none"``, 0 for
-        clean), ``setting`` (index), ``params``, ``mean_tol_f1`` (its mean tolerance F1
-        over the cases), ``own_tol_f1`` (the same for setting 0, the method's own) and
-        ``cases``. The rule is :data:`TUNING_RULE`.
-
-    Raises
-    ------
-    ValueError
-        ``budget`` not an integer >= 1; a table without rows or without a column of
-        :data:`TUNING_COLUMNS`, ``label`` or the case columns; a case whose settings are
-        not exactly 0 (the method's own) to ``budget - 1``; or methods tuned on different
-        cases.
-    """
-    from bench_common.checks import check_int
-
-    budget = check_int(budget, name="budget")
-    if not isinstance(tuning, pd.DataFrame) or tuning.empty:
-        raise ValueError(f"Invalid tuning table. Should have rows. Got: {tuning!r}")
-    missing = [c for c in ["label", *_CASE_KEYS, *TUNING_COLUMNS] if c not in tuning.columns]
-    if missing:
-        raise ValueError(
-            f"Invalid tuning table. Should have the columns {', '.join(missing)}. "
-            f"Got the columns: {', '.join(map(str, tuning.columns))}"
-        )
-    tuning = tuning.copy()
-    conditions = [_condition(d, lv) for d, lv in zip(tuning["degradation"], tuning["level"])]
-    tuning["degradation"] = [d for d, _ in conditions]
-    tuning["level"] = [lv for _, lv in conditions]
-    chosen, cases = {}, {}
-    for label, frame in tuning.groupby("label", sort=False):
-        counts = frame.groupby(_CASE_KEYS, sort=False)["setting"].nunique()
-        if (counts != budget).any() or len(frame) != budget * len(counts):
-            raise ValueError(
-                f"Invalid tuning table. Every case of {label!r} should have {budget} "
-                f"distinct settings. Got: {sorted(set(counts))} (rows {len(frame)})"
-            )
-        settings = set(frame["setting"].tolist())
-        if settings != set(range(budget)):
-            raise ValueError(
-                f"Invalid tuning table. The settings of {label!r} should be 0 (its own) to "
-                f"{budget - 1}. Got: {sorted(settings, key=str)}"
-            )
-        cases[label] = set(counts.index)
-        records = []
-        for (group, degradation, level), rows in frame.groupby(
-            ["group", "degradation", "level"], sort=False
-        ):
-            means = rows.groupby("setting", sort=True)["tol_f1"].mean()
-            best = int(means.idxmax())  # the first maximum: ties go to the first setting
-            records.append(
-                {
-                    "group": group,
-                    "degradation": degradation,
-                    "level": float(level),
-                    "setting": best,
-                    "params": json.loads(rows.loc[rows["setting"] == best, "params"].iloc[0]),
-                    "mean_tol_f1": float(means.loc[best]),
-                    "own_tol_f1": float(means.iloc[0]),
-                    "cases": int(rows["seed"].size // budget),
-                }
-            )
-        chosen[label] = {"budget": budget, "chosen": records}
-    reference = next(iter(cases.values()), set())
-    for label, own in cases.items():
-        if own != reference:
-            raise ValueError(
-                f"Invalid tuning table: {label!r} was tuned on other cases than "
-                f"{next(iter(cases))!r} ({len(own ^ reference)} differ); every tuned method "
-                "must be tuned on the same cases"
-            )
-    return chosen
 
 
 def _tasks(profile: Profile, cases, methods, *, protocol, kind, code, maps_dir, setting_for=None):
@@ -491,7 +188,7 @@ def _run_locked(profile: Profile, out: Path, *, executor, force, progress, save_
     started = time.perf_counter()
     try:
         eval_cases = build_cases(profile, role="eval")
-        tune_cases = _tuning_cases(profile)
+        tune_cases = tuning_cases(profile)
         tuned_methods = [m for m in profile.methods if m.tune]
 
         tasks = _tasks(
@@ -533,7 +230,7 @@ def _run_locked(profile: Profile, out: Path, *, executor, force, progress, save_
         spaces = {task.label: task.grid for task in sweep_tasks}
 
         def tuned_setting(spec: MethodSpec, case: Case) -> dict:
-            key = (spec.label, case.group, *_condition(case.degradation, case.level))
+            key = (spec.label, case.group, *condition(case.degradation, case.level))
             return spaces[spec.label][index[key]]
 
         tuned_groups = {g.group for g in profile.scenes if g.tune}

@@ -417,7 +417,7 @@ class TestTiming:
         import time as time_module
 
         import baselines
-        from benchmarks.running import runner
+        from benchmarks.running import tasks
         from benchmarks.running.cases import Case
 
         class SlowStart(baselines.Detector):
@@ -433,12 +433,12 @@ class TestTiming:
                 return np.zeros(image.shape, np.float32)
 
         detector = SlowStart()
-        monkeypatch.setattr(runner, "detector_for", lambda method, params, **_: detector)
+        monkeypatch.setattr(tasks, "detector_for", lambda method, params, **_: detector)
         monkeypatch.setattr(engine, "_WARMED", set())
         case = Case(group="shapes", shape="rectangle", seed=0, size=(32, 32))
-        task = runner.Task("score", case, "slow", "slow", {}, "default", 1.0, "test")
-        first = runner.execute_task(task)[0]["time_s"]
-        second = runner.execute_task(task)[0]["time_s"]
+        task = tasks.Task("score", case, "slow", "slow", {}, "default", 1.0, "test")
+        first = tasks.execute_task(task)[0]["time_s"]
+        second = tasks.execute_task(task)[0]["time_s"]
         assert SlowStart.calls == 3  # one untimed warm-up, then one timed call per task
         assert first < 0.1 and second < 0.1
 

@@ -19,7 +19,7 @@ from bench_common.results.timing import write_timing
 from benchmarks.checks.regression import baseline_from_table, compare, load_baseline, save_baseline
 from benchmarks.metrics import METRICS
 from benchmarks.metrics.parts import obstacle_scores, part_orientation
-from benchmarks.running import engine, runner
+from benchmarks.running import engine, runner, tasks
 from benchmarks.running.cases import SCENE_DEGRADATIONS, Case, render_case
 from benchmarks.running.executor import LocalExecutor
 from benchmarks.running.profiles import load_profile
@@ -84,17 +84,18 @@ class Oracle(baselines.Detector):
 def oracle(monkeypatch):
     """The runner in this process, every method the oracle, every scene's truth recorded."""
     detector = Oracle()
-    real = runner.render_case
+    real = tasks.render_case
 
     def render(case):
         scene, image = real(case)
         Oracle.truths[image.tobytes()] = np.asarray(scene.contour)
         return scene, image
 
-    monkeypatch.setattr(runner, "render_case", render)
-    monkeypatch.setattr(runner, "detector_for", lambda method, params, **_: detector)
+    monkeypatch.setattr(tasks, "render_case", render)
+    for module in (runner, tasks):  # the parent's detectors and the worker's
+        monkeypatch.setattr(module, "detector_for", lambda method, params, **_: detector)
     monkeypatch.setattr(engine, "_WARMED", set())
-    monkeypatch.setattr(runner, "_SCENES", {})
+    monkeypatch.setattr(tasks, "_SCENES", {})
     return detector
 
 

@@ -11,8 +11,10 @@ import pandas as pd
 import pytest
 
 import synthetic
+from bench_common.results.fit_paper import CONDITION_KEYS
 from benchmarks.running.executor import LocalExecutor
 from benchmarks.studies import fit_paper as fp
+from benchmarks.studies.fit_paper import csm_search, scenes, scoring
 from tests.cli_helpers import files, one_line_error, run_cli
 
 TINY = """
@@ -56,7 +58,7 @@ def test_every_condition_in_grid_order(tiny):
     grid, fit = tiny
     rows = fit["rows"]
     assert len(rows) == 2 * 1 * 2 * 2 == len(grid.conditions())
-    assert [{k: r[k] for k in fp.CONDITION_KEYS} for r in rows] == grid.conditions()
+    assert [{k: r[k] for k in CONDITION_KEYS} for r in rows] == grid.conditions()
     assert fit["csm"] is None  # no CSM rows in the target: no CSM fit
 
 
@@ -65,7 +67,7 @@ def test_best_is_first_by_the_rule(tiny):
     rows = fit["rows"]
     ranked = sorted(rows, key=lambda r: (-r["reproduced"], r["abs_error_sum"], r["index"]))
     best = fit["best"]
-    assert best["conditions"] == {k: ranked[0][k] for k in fp.CONDITION_KEYS}
+    assert best["conditions"] == {k: ranked[0][k] for k in CONDITION_KEYS}
     assert best["reproduced"] == ranked[0]["reproduced"]
     assert best["cells_compared"] == 12 == len(best["cells"])
 
@@ -76,7 +78,7 @@ def test_a_condition_given_as_the_target_is_found_with_12_of_12(tiny):
     others = [r for r in fit["rows"] if r is not chosen]
     assert all(_values(r) != _values(chosen) for r in others)  # the answer is unique
     found = fp.fit_paper(grid, _values(chosen))
-    assert found["best"]["conditions"] == {k: chosen[k] for k in fp.CONDITION_KEYS}
+    assert found["best"]["conditions"] == {k: chosen[k] for k in CONDITION_KEYS}
     assert found["best"]["reproduced"] == 12 and found["best"]["abs_error_sum"] == 0
     assert all(c["within"] and c["ours"] == c["paper"] for c in found["best"]["cells"])
 
@@ -114,9 +116,9 @@ def test_strict_count_for_paper_values_below_the_tolerance(tiny):
     # 0.1 off 0.5 fails both; 0.009 off 0.5 passes both.
     ours["circle"]["sobel"]["recall"] = 0.6
     ours["triangle"]["sobel"]["recall"] = 0.509
-    cells = fp._cells(ours, paper, fp.METHODS, grid)
-    assert fp._summary(cells)["reproduced"] == 11
-    assert fp._summary(cells)["reproduced_strict"] == 10
+    cells = scoring.compare_cells(ours, paper, fp.METHODS, grid)
+    assert scoring.summarize(cells)["reproduced"] == 11
+    assert scoring.summarize(cells)["reproduced_strict"] == 10
     (odd,) = [c for c in cells if c["within"] and not c["within_relative"]]
     assert (odd["shape"], odd["method"], odd["metric"]) == ("rectangle", "canny", "precision")
 
@@ -137,9 +139,9 @@ def test_csm_fit_finds_a_setting_given_as_the_target(tiny):
     grid, fit = tiny
     condition = fit["best"]["conditions"]
     # The search's first setting is the seeded generator's first draw.
-    first = fp._random_setting(np.random.default_rng(grid.csm_seed), grid.csm_configs)
+    first = csm_search._random_setting(np.random.default_rng(grid.csm_seed), grid.csm_configs)
     where = (condition["size"], condition["noise_sigma"], condition["contour"], grid.seeds)
-    values = fp._score_csm((first, *where))
+    values = csm_search._score_csm((first, *where))
     target = _target(0.5)
     for shape in fp.SHAPES:
         target[shape]["csm"] = values[shape]["csm"]
@@ -166,7 +168,9 @@ def test_csm_search_spends_its_budget_and_refines_the_best():
             for c in settings
         ]
 
-    tried = fp._csm_search(dataclasses.replace(grid, csm_budget=60, csm_configs=1), score, False)
+    tried = csm_search._csm_search(
+        dataclasses.replace(grid, csm_budget=60, csm_configs=1), score, False
+    )
     assert len(tried) == 60 and seen == [30, 20, 10]
     errors = [t[2][0]["abs_error"] for t in tried]
     assert min(errors[30:]) < min(errors[:30])  # the perturbations improved on random
@@ -175,13 +179,13 @@ def test_csm_search_spends_its_budget_and_refines_the_best():
 @pytest.mark.parametrize("shape", fp.SHAPES)
 def test_one_render_gives_every_definition(shape):
     contours = list(synthetic.CONTOURS)
-    image, truths = fp._scene(shape, 48, 0.0, 7, contours)
+    image, truths = scenes.render_scene(shape, 48, 0.0, 7, contours)
     for contour in contours:
         scene = synthetic.make_scene(shape, size=(48, 48), seed=7, contour=contour)
         np.testing.assert_array_equal(truths[contour], scene.contour)
         np.testing.assert_array_equal(image, scene.image)
-    noisy, _ = fp._scene(shape, 48, 5.0, 7, contours)
-    again, _ = fp._scene(shape, 48, 5.0, 7, contours)
+    noisy, _ = scenes.render_scene(shape, 48, 5.0, 7, contours)
+    again, _ = scenes.render_scene(shape, 48, 5.0, 7, contours)
     assert (noisy != image).any() and (noisy == again).all()
 
 

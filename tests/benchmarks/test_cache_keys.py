@@ -24,7 +24,7 @@ from benchmarks.running.executor import LocalExecutor
 from benchmarks.running.profiles import load_profile
 from benchmarks.running.runner import run_profile
 
-ROOT = Path(__file__).resolve().parents[1]
+ROOT = Path(__file__).resolve().parents[2]
 
 _HEADER = """
 name = "keys"
