@@ -34,9 +34,9 @@ BUILTIN = types.MappingProxyType(
     {
         "canny": "baselines.canny:CannyDetector",
         "csm": "baselines.csm_detector:CombinedSubmatrix",
-        "hed": "baselines.hed:HedDetector",
-        "hed-int8": "baselines.hed:HedInt8Detector",
-        "onnx": "baselines.onnx_model:OnnxDetector",
+        "hed": "baselines.hed.detector:HedDetector",
+        "hed-int8": "baselines.hed.detector:HedInt8Detector",
+        "onnx": "baselines.onnx_model.detector:OnnxDetector",
         "sm": "baselines.csm_detector:Submatrix",
         "sobel": "baselines.sobel:SobelDetector",
     }

@@ -14,7 +14,7 @@ BLAS call is involved, so the kernels don't slow down when other processes compe
 the cores.
 
 The scores follow the definitions (and the empty-set conventions) of
-``benchmarks.metrics``, which this package may not import; ``tests/csm/test_optimize.py``
+``benchmarks.metrics``, which this package may not import; ``tests/test_csm/test_optimize.py``
 checks them against it.
 """
 

@@ -15,27 +15,19 @@ from .obstacles import OBSTACLES
 from .pinhole import Camera
 from .raster import CONTOURS
 from .scene import SCENES, _check_size
-from .shapes import (
-    DRAWN,
-    FEWEST_STEPS,
-    FIXED,
-    LEVELS,
-    MARGIN,
-    ROWS_PER_STEP,
-    SHAPES,
-    STEP_CHOICES,
-    _room,
-)
+from .shapes import SHAPES
+from .shapes.geometry import room
+from .shapes.specs import DRAWN, FEWEST_STEPS, FIXED, LEVELS, MARGIN, ROWS_PER_STEP, STEP_CHOICES
 
 __all__ = ["describe_scenes"]
 
 
 def _scales(size) -> dict:
-    """The pixel length of each :class:`synthetic.shapes.Draw` scale that the image fixes."""
+    """The pixel length of each :class:`synthetic.shapes.specs.Draw` scale that the image fixes."""
     h, w = size
     return {
-        "room": _room(size),
-        "half_room": _room(size) / 2,
+        "room": room(size),
+        "half_room": room(size) / 2,
         "width-3": w - 1 - 2 * MARGIN,
         "height-3": h - 1 - 2 * MARGIN,
         "degrees": 1.0,

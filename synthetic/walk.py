@@ -21,9 +21,10 @@ import numpy as np
 from bench_common.checks import is_finite_real
 from bench_common.naming import unknown_name_error
 
+from .obstacles import OBSTACLES
 from .pinhole import Camera
 from .scene import check_scene_params
-from .street import OBSTACLES, StreetScene, make_street
+from .street import StreetScene, make_street
 
 __all__ = [
     "Gait",
@@ -137,7 +138,7 @@ def make_sequence(shape, *, frames, fps=30.0, gait=None, start=None, **scene) ->
     Parameters
     ----------
     shape : str
-        A key of :data:`synthetic.street.OBSTACLES`.
+        A key of :data:`synthetic.obstacles.OBSTACLES`.
     frames, fps, gait, start
         As for :func:`walking_cameras`.
     **scene

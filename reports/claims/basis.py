@@ -100,7 +100,7 @@ CROSS_JACCARD = "cross_jaccard_"
 #: The recall at 1 px (pixel-exact alike) that the one-sided version of the ``inner4`` truth
 #: (``synthetic.one_sided_contour``: every boundary between two regions on one side only)
 #: scores against that truth, mean of seeds 0-2 at 256 x 256. Measured from the generator;
-#: tests/synthetic/test_one_sided.py recomputes it, so this text cannot go stale.
+#: tests/test_synthetic/test_one_sided.py recomputes it, so this text cannot go stale.
 ONE_SIDED_RECALL = {"staircase": 0.62, "door": 0.69}
 #: A thin (1-px) detector's ceiling there: its recall at most the cap, its F1 at most
 #: 2 cap / (1 + cap) (precision 1). The high-score claims on these scenes are relative to it.

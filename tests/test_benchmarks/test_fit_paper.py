@@ -9,13 +9,13 @@ import json
 import numpy as np
 import pandas as pd
 import pytest
+from cli_helpers import files, one_line_error, run_cli
 
 import synthetic
 from bench_common.results.fit_paper import CONDITION_KEYS
 from benchmarks.running.executor import LocalExecutor
 from benchmarks.studies import fit_paper as fp
 from benchmarks.studies.fit_paper import csm_search, scenes, scoring
-from tests.cli_helpers import files, one_line_error, run_cli
 
 TINY = """
 contours = ["inner4", "perim8"]

@@ -151,7 +151,7 @@ class TestDeclaredParameters:
         assert message in str(info.value)
 
     def test_hed_is_checked_without_building_its_model(self, monkeypatch):
-        from baselines import hed
+        from baselines.hed import detector as hed
 
         def no_model(**_):
             raise AssertionError("the model was built")
@@ -214,20 +214,23 @@ class TestRegistry:
         # The registry imports base (and params); the detector modules import base, never
         # the registry, which finds them through its table by name.
         def imports(path: Path) -> set[str]:
-            tree = ast.parse(path.read_text())
-            return {
-                node.module or ""
-                for node in ast.walk(tree)
-                if isinstance(node, ast.ImportFrom) and node.level == 1
-            }
+            # The modules of baselines/ that ``path`` imports from, relative to baselines.
+            package = path.parent.relative_to(BASELINES).parts
+            found = set()
+            for node in ast.walk(ast.parse(path.read_text())):
+                if isinstance(node, ast.ImportFrom) and node.level:
+                    base = package[: len(package) + 1 - node.level]
+                    names = [node.module] if node.module else [alias.name for alias in node.names]
+                    found.update(".".join((*base, name)) for name in names)
+            return found
 
         assert imports(BASELINES / "registry.py") == {"base"}
-        for path in BASELINES.glob("*.py"):
-            if path.name not in ("__init__.py", "registry.py"):
+        for path in BASELINES.rglob("*.py"):
+            if path.relative_to(BASELINES).as_posix() not in ("__init__.py", "registry.py"):
                 assert "registry" not in imports(path), path.name
         for target in registry.BUILTIN.values():
             module = target.split(":")[0].removeprefix("baselines.")
-            assert (BASELINES / f"{module}.py").is_file()
+            assert (BASELINES / f"{module.replace('.', '/')}.py").is_file()
 
     def test_the_table_names_each_class_by_its_own_name(self):
         for name in registry.BUILTIN:

@@ -20,7 +20,7 @@ from csm import (
     submatrix_strength,
 )
 
-# Shared with tests/csm/test_kernel.py, which runs them on both backends of combined_edges.
+# Shared with tests/test_csm/test_kernel.py, which runs them on both backends of combined_edges.
 UINT8_IMAGES = arrays(np.uint8, st.tuples(st.integers(1, 14), st.integers(1, 14)))
 BLOCK_LISTS = st.lists(st.tuples(st.integers(1, 16), st.integers(1, 16)), min_size=1, max_size=4)
 THRESHOLDS = st.one_of(st.floats(0, 600), st.integers(0, 600).map(float))

@@ -1,7 +1,7 @@
 """Tests of csm.differences that look inside :class:`csm.PairDifferences` (its memory).
 
-The maps themselves are tested in tests/csm/test_submatrix.py (the numpy reference) and
-tests/csm/test_kernel.py (the kernel against it).
+The maps themselves are tested in tests/test_csm/test_submatrix.py (the numpy reference) and
+tests/test_csm/test_kernel.py (the kernel against it).
 """
 
 from __future__ import annotations

@@ -1,9 +1,9 @@
-"""Run any ONNX edge model (HED, PiDiNet, TEED, DexiNed, your own) with onnxruntime.
+"""An ONNX edge model with its preprocessing, and the TOML file that describes one.
 
 An :class:`OnnxEdgeModel` turns an image into the model's input tensor, runs one
-shared onnxruntime session and returns the edge map at the image's size. The
-``onnx`` detector wraps it for the registry: ``baselines.get("onnx",
-model="path/to/model.toml")``.
+shared onnxruntime session (:mod:`baselines.onnx_model.session`) and returns the edge
+map at the image's size; :func:`read_description` reads the TOML file below into its
+constructor's arguments.
 
 Model description (TOML)
 ------------------------
@@ -30,7 +30,6 @@ output has shape (1, 1, H, W), (1, H, W) or (H, W) at the (padded) input size.
 
 from __future__ import annotations
 
-import copy
 import os
 import sys
 from pathlib import Path
@@ -40,27 +39,9 @@ import numpy as np
 from bench_common.checks import check_int, check_number
 from csm.image import as_rgb
 
-from .base import Detector
-from .model_cache import sha256_file
-from .params import Param
-from .thinning import thin_edges, thin_edges_sweep
+from .session import check_threads, get_session, session_optimization
 
-__all__ = [
-    "INSTALL_HINT",
-    "OPTIMIZATION_LEVELS",
-    "OPTIMIZATION_VARIABLE",
-    "MissingDependencyError",
-    "OnnxDetector",
-    "OnnxEdgeModel",
-    "get_session",
-    "open_session",
-    "read_description",
-    "require",
-    "session_optimization",
-]
-
-#: What to run when an optional dependency of ONNX models is missing.
-INSTALL_HINT = "pip install 'csm-bench[onnx]'"
+__all__ = ["OnnxEdgeModel", "read_description"]
 
 _CHANNEL_ORDERS = ("RGB", "BGR")
 _ACTIVATIONS = ("none", "sigmoid")
@@ -76,152 +57,6 @@ _TOML_KEYS = (
     "output",
     "activation",
 )
-
-#: More intra-op threads than this is a typo, not a machine: onnxruntime would try to
-#: start them all.
-MAX_THREADS = 256
-
-#: onnxruntime's graph optimisation levels by the names :func:`session_optimization` takes.
-#: Below "all" there is no NCHWc layout (whose block size MLAS picks by CPU), so float
-#: convolutions sum in another order: what benchmarks.checks.regression measures the spread with.
-OPTIMIZATION_LEVELS = {
-    "all": "ORT_ENABLE_ALL",
-    "extended": "ORT_ENABLE_EXTENDED",
-    "basic": "ORT_ENABLE_BASIC",
-    "disable_all": "ORT_DISABLE_ALL",
-}
-#: Environment variable that sets the level of every session built after it is set.
-OPTIMIZATION_VARIABLE = "CSM_BENCH_ORT_OPTIMIZATION"
-
-# One onnxruntime session per (model file, thread count, optimisation level) per
-# process: creating one costs far more than running a small image. The file's size and
-# mtime are part of the key so that a rebuilt model is not served from a stale session.
-_SESSIONS: dict[tuple[str, int, int, int, str], object] = {}
-
-
-class MissingDependencyError(ImportError, ValueError):
-    """An optional dependency is missing.
-
-    Both an ``ImportError`` (what it is) and a ``ValueError`` (so that runners and the
-    CLI, which report ``ValueError`` as a one-line user error, show the install hint).
-    """
-
-
-def require(module: str):
-    """Import an optional dependency (``onnxruntime``, ``onnx``, ``h5py``) or explain.
-
-    Raises
-    ------
-    MissingDependencyError
-        Naming the missing module and the install command.
-    """
-    import importlib
-
-    try:
-        return importlib.import_module(module)
-    except ImportError as exc:
-        raise MissingDependencyError(
-            f"ONNX edge models need the Python package {module!r}, which is not installed. "
-            f"Install it with: {INSTALL_HINT}"
-        ) from exc
-
-
-def session_optimization(optimization: str | None = None) -> str:
-    """onnxruntime's graph optimisation level: ``optimization``, else the environment's.
-
-    The environment variable :data:`OPTIMIZATION_VARIABLE` sets the level of every
-    session built after it is set (a run's worker processes inherit it); unset, "all".
-
-    Raises
-    ------
-    ValueError
-        When the level (given or from the environment) is not one of
-        :data:`OPTIMIZATION_LEVELS`.
-    """
-    where = "optimization"
-    if optimization is None:
-        optimization = os.environ.get(OPTIMIZATION_VARIABLE) or "all"
-        where = OPTIMIZATION_VARIABLE
-    if optimization not in OPTIMIZATION_LEVELS:
-        raise ValueError(
-            f"Invalid {where}. Should be one of {', '.join(OPTIMIZATION_LEVELS)}. "
-            f"Got: {optimization!r}"
-        )
-    return optimization
-
-
-def get_session(path, *, threads: int = 1, optimization: str | None = None):
-    """The process-wide onnxruntime ``InferenceSession`` for ``path``, ``threads`` and level.
-
-    Built by :func:`open_session` on first use, then shared.
-
-    Parameters
-    ----------
-    path : path-like
-        An ``.onnx`` file.
-    threads : int, optional
-        Intra-op threads. 1 (the default) gives run-to-run identical results and fair
-        single-core timings.
-    optimization : str, optional
-        Graph optimisation level, see :func:`session_optimization`.
-
-    Returns
-    -------
-    onnxruntime.InferenceSession
-
-    Raises
-    ------
-    ValueError
-        When the file is missing or onnxruntime cannot load it.
-    """
-    path, threads, optimization = _session_args(path, threads, optimization)
-    st = path.stat()
-    key = (str(path.resolve()), st.st_size, st.st_mtime_ns, threads, optimization)
-    session = _SESSIONS.get(key)
-    if session is None:
-        session = _SESSIONS[key] = open_session(path, threads=threads, optimization=optimization)
-    return session
-
-
-def _session_args(path, threads, optimization) -> tuple[Path, int, str]:
-    """The checked arguments of :func:`get_session` and :func:`open_session`."""
-    path = Path(path)
-    if not path.is_file():
-        raise ValueError(f"ONNX model file not found: {path}")
-    return path, _check_threads(threads), session_optimization(optimization)
-
-
-def open_session(path, *, threads: int = 1, optimization: str | None = None):
-    """A new onnxruntime ``InferenceSession`` for ``path``, not shared.
-
-    For a file that is about to be renamed or deleted (a model checked before it is
-    cached), whose session :func:`get_session` would keep for nothing. The options are
-    those of :func:`get_session`: CPU, sequential, ``threads`` intra-op threads.
-
-    Raises
-    ------
-    ValueError
-        When the file is missing or onnxruntime cannot load it, or an argument is invalid.
-    """
-    path, threads, optimization = _session_args(path, threads, optimization)
-    ort = require("onnxruntime")
-    options = ort.SessionOptions()
-    options.intra_op_num_threads = threads
-    options.inter_op_num_threads = 1
-    options.execution_mode = ort.ExecutionMode.ORT_SEQUENTIAL
-    level = OPTIMIZATION_LEVELS[optimization]
-    options.graph_optimization_level = getattr(ort.GraphOptimizationLevel, level)
-    options.log_severity_level = 3  # errors only: no warnings on stderr per session
-    try:
-        return ort.InferenceSession(
-            str(path), sess_options=options, providers=["CPUExecutionProvider"]
-        )
-    except Exception as exc:  # onnxruntime raises its own exception types
-        raise ValueError(
-            f"Cannot load ONNX model {path}: the file is corrupt or not an ONNX model "
-            f"({type(exc).__name__}: {str(exc).strip().splitlines()[0][:200]}). "
-            "Re-export or rebuild it."
-        ) from None
 
 
 class OnnxEdgeModel:
@@ -304,7 +139,7 @@ class OnnxEdgeModel:
         self.size_multiple = int(size_multiple)
         self.activation = activation
         self.pad_mode = pad_mode
-        self.threads = _check_threads(threads)
+        self.threads = check_threads(threads)
         self.optimization = session_optimization(optimization)
         self.session = get_session(self.path, threads=self.threads, optimization=self.optimization)
         self._input = self.session.get_inputs()[0].name
@@ -434,113 +269,6 @@ def read_description(path) -> dict:
     if not model_path.is_absolute():
         model_path = toml_path.parent / model_path
     return {"path": model_path, **data}
-
-
-class SoftMapDetector(Detector):
-    """Base of the detectors whose maps come from one soft edge map of a model.
-
-    ``strength`` is the model's map; ``detect`` keeps its thinned crests above
-    ``threshold`` (:func:`baselines.thinning.thin_edges`). Subclasses set
-    ``self.model`` (an :class:`OnnxEdgeModel`) and ``self._sha256`` (the model file's
-    digest, part of every cache key of the runner).
-    """
-
-    deterministic_across_cpus = False  # MLAS picks float and int8 kernels by CPU
-    model: OnnxEdgeModel
-    _sha256 = ""
-
-    def strength(self, image) -> np.ndarray:
-        return self.model(image)
-
-    def detect(self, image) -> np.ndarray:
-        return thin_edges(self.strength(image), threshold=self.params["threshold"])
-
-    @classmethod
-    def _tune_grid(cls, params):
-        """The detector's threshold, then thresholds evenly spaced in [0.05, 0.95]."""
-
-        def grid(count):
-            return [{"threshold": float(t)} for t in np.round(np.linspace(0.05, 0.95, count), 3)]
-
-        return {"threshold": params["threshold"]}, grid
-
-    def with_params(self, setting: dict) -> Detector:
-        """A twin sharing this detector's model session, when only the threshold changes."""
-        if set(self.check_setting(setting)) != {"threshold"}:
-            return super().with_params(setting)
-        threshold = check_number(setting["threshold"], name="threshold")
-        low, high = self.strength_range or (-np.inf, np.inf)
-        if not low <= threshold <= high:
-            raise ValueError(f"Invalid threshold. Should be in [{low}, {high}]. Got: {threshold!r}")
-        twin = copy.copy(self)
-        twin.params = {**self.params, "threshold": threshold}
-        return twin
-
-    def _sweep(self, image, settings) -> list[np.ndarray]:
-        # One forward pass and one non-maximum suppression for the whole sweep.
-        twins = [self.with_params(setting) for setting in settings]
-        if any(twin.model is not self.model for twin in twins):
-            return [twin.detect(image) for twin in twins]
-        return thin_edges_sweep(self.strength(image), [t.params["threshold"] for t in twins])
-
-    def fingerprint(self) -> str:
-        # Another optimisation level sums in another order: results must not share a key.
-        level = self.model.optimization
-        return self._sha256 if level == "all" else f"{self._sha256};ort-optimization={level}"
-
-
-class OnnxDetector(SoftMapDetector):
-    """Any ONNX edge model described by a TOML file, thinned.
-
-    Parameters
-    ----------
-    model : path-like
-        The TOML model description (see :mod:`baselines.onnx_model`).
-    threshold : float, optional
-        ``detect`` keeps thinned pixels whose strength is above this.
-    threads : int, optional
-        onnxruntime intra-op threads.
-    """
-
-    name = "onnx"
-    description = "Any ONNX edge model described by a TOML file, thinned"
-    defaults_chosen = "the model's TOML file (its threshold) as given; nothing tuned"
-    PARAMS = (
-        Param("model", "path", rule="the path of a TOML description"),
-        Param("threshold", "number"),
-        Param("threads", "integer", minimum=1, maximum=MAX_THREADS),
-    )
-
-    def __init__(self, *, model, threshold: float = 0.5, threads: int = 1):
-        super().__init__(
-            **self._values({"model": model, "threshold": threshold, "threads": threads})
-        )
-        self.model = OnnxEdgeModel.from_toml(self.params["model"], threads=self.params["threads"])
-        self._sha256 = sha256_file(self.model.path)
-        self._description_sha256 = sha256_file(self.params["model"])
-        if self.model.activation == "sigmoid":
-            self.strength_range = (0.0, 1.0)
-
-    @classmethod
-    def _resolve(cls, values):
-        read_description(values["model"])  # the description's keys (no model is loaded)
-        return values
-
-    def fingerprint(self) -> str:
-        # The description's preprocessing decides the maps as much as the weights do.
-        return f"{super().fingerprint()};description={self._description_sha256}"
-
-
-def _check_threads(threads) -> int:
-    if (
-        isinstance(threads, bool)
-        or not isinstance(threads, (int, np.integer))
-        or not 1 <= threads <= MAX_THREADS
-    ):
-        raise ValueError(
-            f"Invalid threads. Should be an integer in [1, {MAX_THREADS}]. Got: {threads!r}"
-        )
-    return int(threads)
 
 
 def _triple(value, name: str) -> np.ndarray:

@@ -134,7 +134,7 @@ class TestNames:
             "--thresholds", "4", "--workers", "1", "--no-progress", "--out", tmp_path / "out",
         )  # fmt: skip
         assert proc.returncode == 0, proc.stderr
-        # The fixture's known scores (bsds_fixture, tests/benchmarks/test_bsds.py::TestKnownScores).
+        # The fixture's known scores (bsds_fixture, tests/test_benchmarks/test_bsds.py::TestKnownScores).
         assert proc.stdout.decode().splitlines()[-1].startswith("ODS=0.909 OIS=1.000 ")
         assert "pred_caf\\xe9" in (tmp_path / "out" / "summary.csv").read_text()
 

@@ -427,7 +427,7 @@ class TestBuildReport:
             "numbers",
             "paper's Table 1",
         ]
-        assert len(rows) - 1 == len(CLAIMS)  # one row per claim (tests/reports/test_claims.py)
+        assert len(rows) - 1 == len(CLAIMS)  # one row per claim (tests/test_reports/test_claims.py)
 
     def test_csv_matches_display(self, built):
         _, out = built
