@@ -7,16 +7,9 @@ and :mod:`baselines.registry` the table of detectors by name; one module per det
 >>> detector = baselines.get("sobel")
 """
 
+from .base import Detector, spread_settings
 from .params import Param
-from .registry import (
-    Detector,
-    available,
-    describe,
-    detector_class,
-    get,
-    register,
-    spread_settings,
-)
+from .registry import available, describe, detector_class, get, register
 
 __all__ = [
     "Detector",

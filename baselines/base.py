@@ -20,7 +20,7 @@ from bench_common.checks import check_int
 
 from .params import REQUIRED, Param
 
-__all__ = ["MAX_TUNE_BUDGET", "Detector", "hammersley", "spread_settings"]
+__all__ = ["MAX_TUNE_BUDGET", "Detector", "canonical", "hammersley", "spread_settings"]
 
 #: The most parameter settings a tuning space gives (a profile's ``tune_budget`` too):
 #: each is scored on every tuning case.
@@ -247,11 +247,11 @@ class Detector(ABC):
     def overrides(self) -> dict:
         """The parameters this detector sets otherwise than :meth:`default_params`, as
         JSON gives them back (``{"thinning": False}``)."""
-        defaults = {k: _canonical(v) for k, v in self.default_params().items()}
+        defaults = {k: canonical(v) for k, v in self.default_params().items()}
         return {
-            key: _canonical(value)
+            key: canonical(value)
             for key, value in self.params.items()
-            if key in defaults and _canonical(value) != defaults[key]
+            if key in defaults and canonical(value) != defaults[key]
         }
 
     def ground_truth_note(self) -> str:
@@ -420,7 +420,7 @@ def hammersley(count: int, *, dims: int = 2) -> np.ndarray:
     return np.column_stack(columns)
 
 
-def _canonical(value):
+def canonical(value):
     """A parameter as JSON would give it back (tuples as lists, numpy scalars as Python)."""
     return json.loads(json.dumps(_jsonable(value)))
 

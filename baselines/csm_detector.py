@@ -18,9 +18,9 @@ import numpy as np
 import csm
 from bench_common.naming import unknown_name_error
 from csm.configs import check_block, check_threshold, float32_threshold
-from csm.optimize import DEFAULT_BOUNDS
+from csm.options import DEFAULT_BOUNDS
 
-from .base import Detector, _canonical, hammersley
+from .base import Detector, canonical, hammersley
 from .params import Param
 
 __all__ = [
@@ -227,6 +227,25 @@ class CombinedSubmatrix(Detector):
         }
 
     @classmethod
+    def check_params(cls, params) -> dict:
+        # A caller's parameters (a profile's table) give configs or a preset, not both
+        # (configs would win silently), and each configuration once. The constructor
+        # always passes a preset and checks neither.
+        if isinstance(params, dict) and params.get("configs") is not None:
+            if "preset" in params:
+                raise ValueError(
+                    f"Invalid parameters for method {cls.name!r}: give 'configs' or "
+                    f"'preset', not both. Got: preset={params['preset']!r}"
+                )
+        checked = super().check_params(params)
+        seen = [tuple(sorted(c.items())) for c in checked["configs"]]
+        if len(set(seen)) < len(seen):
+            raise ValueError(
+                f"Invalid configs. Should not repeat a configuration. Got: {checked['configs']!r}"
+            )
+        return checked
+
+    @classmethod
     def default_params(cls) -> dict:
         # configs, threshold_mode and seams default to the preset's.
         return cls.check_params({})
@@ -237,9 +256,9 @@ class CombinedSubmatrix(Detector):
             return super().overrides()
         own = self.check_params({"preset": self._preset})
         return {"preset": str(self._preset)} | {
-            key: _canonical(value)
+            key: canonical(value)
             for key, value in self.params.items()
-            if _canonical(value) != _canonical(own[key])
+            if canonical(value) != canonical(own[key])
         }
 
     def ground_truth_note(self) -> str:
@@ -262,7 +281,7 @@ class CombinedSubmatrix(Detector):
         threshold)``, the 3-D Hammersley set (:func:`baselines.base.hammersley`):
         each a symmetric pair ``m x n + n x m`` (one configuration when ``m == n``)
         sharing one threshold; ``m`` and ``n`` integers uniform over the GA's bounds
-        (:data:`csm.optimize.DEFAULT_BOUNDS`, 2 to 32 for either mode); the threshold
+        (:data:`csm.options.DEFAULT_BOUNDS`, 2 to 32 for either mode); the threshold
         geometric over :attr:`TUNE_CONTRAST` (10 to 160 gray levels per pixel), times
         ``sqrt(max(m, n))`` in raw mode. ``threshold_mode`` and ``seams`` stay this
         detector's. The same budget gives the same settings.
@@ -324,15 +343,11 @@ class CombinedSubmatrix(Detector):
 def _sm_default() -> dict:
     """SM's defaults: the best one-configuration variant of the search that chose
     :data:`DEFAULT_PRESET` (the same images, GA, fitness and budget, no ground truth)."""
-    text = (resources.files("baselines") / "presets" / f"{DEFAULT_PRESET}.json").read_text("utf-8")
-    singles = [c for c in json.loads(text)["candidates"] if len(c["configs"]) == 1]
-    best = max(singles, key=lambda c: c["fitness"])  # ties: the first recorded
-    config = best["configs"][0]
-    return {
-        "block": (config["m"], config["n"]),
-        "threshold": config["threshold"],
-        "seams": best["seams"],
-    }
+    candidates = json.loads(_preset_text(DEFAULT_PRESET))["candidates"]
+    singles = [c for c in candidates if len(c["configs"]) == 1]
+    best = csm.load_configs(max(singles, key=lambda c: c["fitness"]))  # ties: the first recorded
+    (config,) = best["configs"]
+    return {"block": (config.m, config.n), "threshold": config.threshold, "seams": best["seams"]}
 
 
 class Submatrix(Detector):

@@ -14,19 +14,15 @@ from collections.abc import Callable
 
 from bench_common.naming import unknown_name_error
 
-from .base import MAX_TUNE_BUDGET, Detector, hammersley, spread_settings
+from .base import Detector
 
 __all__ = [
     "BUILTIN",
-    "MAX_TUNE_BUDGET",
-    "Detector",
     "available",
     "describe",
     "detector_class",
     "get",
-    "hammersley",
     "register",
-    "spread_settings",
 ]
 
 #: Every detector shipped with csm-bench: name -> ``"module:Class"`` (read-only).

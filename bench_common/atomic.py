@@ -12,12 +12,14 @@ from __future__ import annotations
 import contextlib
 import json
 import os
+import shutil
 import signal
 import tempfile
 import threading
 from pathlib import Path
 
 __all__ = [
+    "atomic_directory",
     "atomic_path",
     "atomic_save_figure",
     "atomic_write_bytes",
@@ -118,6 +120,47 @@ class atomic_path:  # lower case like contextlib.suppress: it is used as ``with 
         if self._tmp is not None:
             with contextlib.suppress(FileNotFoundError):
                 os.unlink(self._tmp)
+
+
+@contextlib.contextmanager
+def atomic_directory(path):
+    """``with atomic_directory(path) as tmp``: fill the directory ``tmp`` (beside ``path``),
+    and it replaces ``path`` (the directory and all it held) when the block succeeds.
+
+    On an exception, Ctrl-C included, ``tmp`` is removed and ``path`` is left untouched.
+    The replacement is two renames held against Ctrl-C (the old directory aside, the new
+    one into place; the old one is put back if the second fails), then the old one is
+    removed. A symbolic link ``path`` is followed: its target is replaced.
+    """
+    path = Path(path)
+    if path.is_symlink():
+        path = path.resolve()
+    path.parent.mkdir(parents=True, exist_ok=True)
+    tmp = None
+    try:
+        with _HeldInterrupt():
+            tmp = Path(tempfile.mkdtemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp"))
+        yield tmp
+        with _HeldInterrupt():
+            # mkdtemp creates 0700; give the folder the mode a plain mkdir() would have.
+            os.chmod(tmp, 0o777 & ~_umask())
+            old = None
+            if path.is_dir():
+                old = Path(
+                    tempfile.mkdtemp(dir=path.parent, prefix=f".{path.name}.", suffix=".old")
+                )
+                os.replace(path, old)  # onto the empty folder just made
+            try:
+                os.replace(tmp, path)
+            except BaseException:
+                if old is not None:
+                    os.replace(old, path)
+                raise
+            if old is not None:
+                shutil.rmtree(old, ignore_errors=True)
+    finally:
+        if tmp is not None:  # gone already after a success
+            shutil.rmtree(tmp, ignore_errors=True)
 
 
 def _umask() -> int:

@@ -33,10 +33,10 @@ from .evaluator import Evaluator
 from .fitness import ImageObjective, canny_reference
 from .genes import search_space, to_configs
 from .optimizers import RUNS
-from .options import DEFAULT_BOUNDS, FITNESSES, LIMITS, OPTIMIZERS, check_images, check_options
+from .options import check_images, check_options
 from .result import OptimizeResult
 
-__all__ = ["DEFAULT_BOUNDS", "FITNESSES", "LIMITS", "OPTIMIZERS", "optimize"]
+__all__ = ["optimize"]
 
 
 def optimize(
@@ -82,10 +82,10 @@ def optimize(
         images.
     configs : int, optional
         Number of configurations optimised together (3-4 in the paper). This and the
-        other integer options have the upper bounds of :data:`LIMITS`.
+        other integer options have the upper bounds of :data:`~csm.options.LIMITS`.
     bounds : mapping, optional
         ``{"m": (min, max), "n": (min, max), "threshold": (min, max)}``, or ``"size"``
-        for both m and n; missing keys keep :data:`DEFAULT_BOUNDS` for the mode.
+        for both m and n; missing keys keep :data:`~csm.options.DEFAULT_BOUNDS` for the mode.
         Sizes are integers in [1, 2**31 - 1], thresholds numbers in [0, 3.4e38] (the
         largest float32: larger thresholds decide alike).
     population, generations : int, optional

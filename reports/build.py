@@ -11,7 +11,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from bench_common.atomic import atomic_write_text
+from bench_common.atomic import atomic_directory, atomic_write_text
 
 from . import figures as F
 from .common import display_name
@@ -34,7 +34,11 @@ from .sections import (
 )
 from .sections.context import Context
 
-__all__ = ["SECTIONS", "build_report"]
+__all__ = ["REPORT_ENTRIES", "SECTIONS", "build_report"]
+
+#: What a report directory holds: an existing ``out`` holding anything else is refused,
+#: since the report replaces the directory whole.
+REPORT_ENTRIES = ("report.md", "report.html", "figures", "tables")
 
 #: The sections in report order (the introduction has no heading of level 2).
 SECTIONS = (
@@ -77,35 +81,48 @@ def build_report(results_dir, *, out=None) -> dict:
     Raises
     ------
     ValueError
-        ``results_dir`` is not a results directory or lacks required columns.
+        ``results_dir`` is not a results directory or lacks required columns; ``out`` is a
+        file, or a directory holding files a report does not write.
 
     Notes
     -----
-    Runs no detector. Every file is written atomically; figures are deterministic.
+    Runs no detector; figures are deterministic. The report is built whole in a folder beside
+    ``out``, renamed onto it at the end: an error leaves ``out`` as it was.
     """
     results_dir = Path(results_dir)
     table, tuning, metadata = load_results(results_dir)
     out = results_dir / "report" if out is None else Path(out)
     if out.exists() and not out.is_dir():
         raise ValueError(f"Invalid out. Should be a directory. Got: {str(out)!r}")
-    labels = method_labels(table, metadata)
-    ctx = Context(
-        table=table,
-        tuning=tuning,
-        metadata=metadata,
-        results_dir=results_dir,
-        out=out,
-        paper=load_paper_table1(),
-        labels=labels,
-        colors=F.method_colors([display_name(metadata, lab) for lab in labels]),
+    foreign = (
+        sorted(p.name for p in out.iterdir() if p.name not in REPORT_ENTRIES)
+        if out.is_dir()
+        else []
     )
-    blocks = [block for section in SECTIONS for block in section(ctx)]
-    title = f"csm-bench report ({ctx.profile.get('name', 'unknown')} profile)"
-    md_path = atomic_write_text(out / "report.md", render_markdown(blocks))
-    html_path = atomic_write_text(out / "report.html", render_html(blocks, title=title))
+    if foreign:
+        raise ValueError(
+            f"Invalid out. Should be a new or empty directory or a report's (the report "
+            f"replaces it whole). Got {str(out)!r}, holding {', '.join(foreign[:5])}"
+        )
+    labels = method_labels(table, metadata)
+    with atomic_directory(out) as staging:
+        ctx = Context(
+            table=table,
+            tuning=tuning,
+            metadata=metadata,
+            results_dir=results_dir,
+            out=staging,
+            paper=load_paper_table1(),
+            labels=labels,
+            colors=F.method_colors([display_name(metadata, lab) for lab in labels]),
+        )
+        blocks = [block for section in SECTIONS for block in section(ctx)]
+        title = f"csm-bench report ({ctx.profile.get('name', 'unknown')} profile)"
+        atomic_write_text(staging / "report.md", render_markdown(blocks))
+        atomic_write_text(staging / "report.html", render_html(blocks, title=title))
     return {
-        "markdown": md_path,
-        "html": html_path,
-        "figures": list(ctx.figures),
-        "tables": list(ctx.tables),
+        "markdown": out / "report.md",
+        "html": out / "report.html",
+        "figures": [out / p.relative_to(staging) for p in ctx.figures],
+        "tables": [out / p.relative_to(staging) for p in ctx.tables],
     }

@@ -14,7 +14,7 @@ from pathlib import Path
 import cv2
 import numpy as np
 
-from .degrade import _check_steps, apply_degradations
+from .degrade import apply_degradations, check_steps
 from .scene import Scene
 from .street import StreetScene
 
@@ -37,7 +37,7 @@ def degrade_scene(scene: Scene, steps, *, seed=0) -> Scene:
         raise ValueError(
             f"Invalid scene. Should be clean (not yet degraded). Got: {scene.degradations!r}"
         )
-    steps = _check_steps(steps)  # a list: an iterator is read once, here
+    steps = check_steps(steps)  # a list: an iterator is read once, here
     image = apply_degradations(scene.image, steps, seed=seed)
     steps = tuple((kind, float(level)) for kind, level in steps)
     # replace() keeps the scene's class (a street scene keeps its parts and ground).

@@ -21,7 +21,14 @@ from bench_common.naming import unknown_name_error
 from . import sensor
 from .checks import check_seed
 
-__all__ = ["DEGRADATIONS", "Degradation", "apply_degradations", "check_level", "degrade"]
+__all__ = [
+    "DEGRADATIONS",
+    "Degradation",
+    "apply_degradations",
+    "check_level",
+    "check_steps",
+    "degrade",
+]
 
 
 @dataclass(frozen=True)
@@ -58,6 +65,11 @@ def _salt_pepper(image, density, rng):
 #: scene of the suite; it takes 0.04 s on 256 x 256 pixels and 211 s on 8192 x 8192 (one
 #: core); sigma 1e5 took 110 s on 256 x 256.
 MAX_BLUR = 100.0
+
+
+#: Largest Gaussian noise sigma in gray levels: the whole 8-bit range, beyond which the
+#: clipped image is salt and pepper at any sigma.
+MAX_NOISE = 255.0
 
 
 def _blur(image, sigma, rng):
@@ -100,7 +112,7 @@ DEGRADATIONS = types.MappingProxyType(
                 "gray levels (sigma)",
                 (0, 5, 10, 20, 30, 40, 50),
                 "Additive zero-mean Gaussian noise of standard deviation sigma.",
-                None,
+                MAX_NOISE,
                 False,
                 _gaussian_noise,
             ),
@@ -321,7 +333,7 @@ def apply_degradations(image, steps, *, seed=0) -> np.ndarray:
     ((16, 16), dtype('uint8'))
     """
     image = _check_image(image)
-    steps = _check_steps(steps)
+    steps = check_steps(steps)
     children = np.random.SeedSequence(check_seed(seed)).spawn(len(steps))
     out = image.copy()
     for (kind, level), child in zip(steps, children, strict=True):
@@ -329,7 +341,15 @@ def apply_degradations(image, steps, *, seed=0) -> np.ndarray:
     return out
 
 
-def _check_steps(steps) -> list:
+def check_steps(steps) -> list:
+    """``steps`` of :func:`apply_degradations` as a list of ``(kind, level)`` pairs, each
+    kind a name of :data:`DEGRADATIONS` and each level valid for it.
+
+    Raises
+    ------
+    ValueError
+        For a value that is not such a sequence, naming the step and the value.
+    """
     if isinstance(steps, str | bytes) or not hasattr(steps, "__iter__"):
         raise ValueError(f"Invalid steps. Should be a sequence of (kind, level). Got: {steps!r}")
     steps = list(steps)

@@ -14,7 +14,7 @@ from .materials import MATERIALS
 from .obstacles import OBSTACLES
 from .pinhole import Camera
 from .raster import CONTOURS
-from .scene import SCENES, _check_size
+from .scene import SCENES, check_size
 from .shapes import SHAPES
 from .shapes.geometry import room
 from .shapes.specs import DRAWN, FEWEST_STEPS, FIXED, LEVELS, MARGIN, ROWS_PER_STEP, STEP_CHOICES
@@ -109,7 +109,7 @@ def describe_scenes(shapes=None, *, size=(256, 256), contour="inner4") -> dict:
     >>> d["shapes"]["circle"]["gray_levels"]
     {'foreground': 200, 'background': 50}
     """
-    size = _check_size(size)
+    size = check_size(size)
     names = list(SHAPES) if shapes is None else list(shapes)
     for name in names:
         if not isinstance(name, str) or name not in SCENES:

@@ -7,6 +7,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+import bench_common.checks
 from bench_common.checks import is_integer
 from bench_common.naming import unknown_name_error
 
@@ -15,7 +16,15 @@ from .obstacles import OBSTACLES
 from .raster import CONTOURS, contour_map, one_sided_contour_map, render
 from .shapes import SHAPES, build_shape, check_shape_params
 
-__all__ = ["MIN_SIZE", "SCENES", "Scene", "check_scene_params", "make_scene", "one_sided_contour"]
+__all__ = [
+    "MIN_SIZE",
+    "SCENES",
+    "Scene",
+    "check_scene_params",
+    "check_size",
+    "make_scene",
+    "one_sided_contour",
+]
 
 #: Every scene generator by name, with its description: the flat shapes of
 #: :data:`synthetic.SHAPES` and the obstacles in perspective of
@@ -90,23 +99,21 @@ MAX_ANTIALIAS = 16
 MAX_PIXELS = 2**26
 
 
-def _check_size(size) -> tuple[int, int]:
-    ok = isinstance(size, tuple | list) and len(size) == 2
-    ok = ok and all(is_integer(n) and n >= MIN_SIZE for n in size)
-    if not ok:
-        raise ValueError(
-            f"Invalid size. Should be (height, width), integers >= {MIN_SIZE}. Got: {size!r}"
-        )
-    if int(size[0]) * int(size[1]) > MAX_PIXELS:
-        raise ValueError(
-            f"Invalid size. Should have at most {MAX_PIXELS} pixels (8192 x 8192). Got: {size!r}"
-        )
-    return int(size[0]), int(size[1])
+def check_size(size) -> tuple[int, int]:
+    """A scene's ``size`` as ``(height, width)``: two integers >= :data:`MIN_SIZE`, at
+    most :data:`MAX_PIXELS` pixels.
+
+    Raises
+    ------
+    ValueError
+        For any other value, naming it.
+    """
+    return bench_common.checks.check_size(size, minimum=MIN_SIZE, max_pixels=MAX_PIXELS)
 
 
 def _check_options(size, seed, antialias, contour) -> tuple:
     """A flat scene's ``size``, ``seed``, ``antialias`` and ``contour``, checked."""
-    size = _check_size(size)
+    size = check_size(size)
     seed = check_seed(seed)
     # More samples than MAX_ANTIALIAS per axis change a gray level by well under one
     # step, and the supersampled canvas grows with its square: a typo like 10**6 would
@@ -141,7 +148,7 @@ def check_scene_params(
     if isinstance(shape, str) and shape in OBSTACLES:
         from .street import check_street_params  # street builds on Scene: not above
 
-        _check_size(size)
+        check_size(size)
         check_seed(seed)
         if not isinstance(contour, str) or contour not in CONTOURS:
             raise unknown_name_error("contour", contour, CONTOURS)
@@ -271,6 +278,6 @@ def one_sided_contour(shape, *, size=(256, 256), seed=0, **params) -> np.ndarray
     if not isinstance(shape, str) or shape not in SHAPES:
         raise unknown_name_error("shape", shape, SHAPES)
     _, _, labels = build_shape(
-        shape, _check_size(size), np.random.default_rng(check_seed(seed)), params
+        shape, check_size(size), np.random.default_rng(check_seed(seed)), params
     )
     return one_sided_contour_map(labels)

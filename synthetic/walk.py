@@ -113,6 +113,14 @@ def walking_cameras(frames, *, fps=30.0, gait=None, start=None) -> list[Camera]:
         raise ValueError(f"Invalid gait. Should be a synthetic.walk.Gait. Got: {gait!r}")
     if not isinstance(start, Camera):
         raise ValueError(f"Invalid start. Should be a synthetic.pinhole.Camera. Got: {start!r}")
+    end = start.y + gait.speed * (int(frames) - 1) / fps
+    try:  # the last position first: it grows with frames, past the camera's range
+        replace(start, y=end)
+    except ValueError:
+        raise ValueError(
+            f"Invalid frames. {frames} frames at {fps} fps end the walk at y = {end:g} m, "
+            f"outside the camera's range (synthetic.pinhole.Camera's y). Got: {frames!r}"
+        ) from None
     cameras = []
     for k in range(int(frames)):
         t = k / fps

@@ -7,7 +7,9 @@ first, so an import depends on the packages above its target too. A package's
 dependencies are what its modules reach through any chain of imports, not only what they
 import themselves. Checked: what each package may depend on (``ALLOWED``; the command line
 is a node of its own, the one that imports the reports), no cycle between top-level
-packages, and no use of csm's private modules or names outside csm. tests/ is not scanned.
+packages, and no use of a private module outside its package, nor of a private name
+outside the module that defines it (a private name of another module of the same package
+included). tests/ is not scanned.
 """
 
 from __future__ import annotations
@@ -206,30 +208,48 @@ def _private(name: str) -> bool:
     return name.startswith("_") and not (name.startswith("__") and name.endswith("__"))
 
 
-def private_uses(modules: dict[str, Path], package: str = "csm") -> list[str]:
-    """Imports of, and attribute accesses to, the private modules and names of ``package``
-    by the modules outside it, as ``module:line: what``."""
+def _private_use(module: str, dotted: str, modules) -> str | None:
+    """Why ``module`` may not use ``dotted`` (a name of the suite), or None when it may.
+
+    A private module (``a.b._m``) is for its package's modules (``a.b`` and below); a
+    private name (``a.b._name``, or an attribute of a private name) is for the module that
+    defines it only."""
+    parts = dotted.split(".")
+    first = next((i for i, part in enumerate(parts) if _private(part)), None)
+    if first is None:
+        return None
+    owner = ".".join(parts[:first])
+    if ".".join(parts[: first + 1]) in modules:  # a private module: its package's
+        inside = module == owner or module.startswith(owner + ".")
+    else:  # a private name of the module ``owner``
+        inside = module == owner
+    return None if inside else dotted
+
+
+def private_uses(modules: dict[str, Path]) -> list[str]:
+    """Imports of, and attribute accesses to, the private modules and names of the suite
+    by the modules they are not for (:func:`_private_use`), as ``module:line: what``."""
     found = set()
+    suite_packages = {node_of(m, {}) for m in modules}
     for module, path in modules.items():
-        if node_of(module, {}) == package:
-            continue
         tree = ast.parse(path.read_text(), filename=str(path))
-        bound = {}  # local name -> the dotted name of the package's object it is
+        bound = {}  # local name -> the dotted name of the suite's object it is
         for node in ast.walk(tree):
             if isinstance(node, ast.Import):
                 for alias in node.names:
-                    if node_of(alias.name, {}) != package:
+                    if node_of(alias.name, {}) not in suite_packages:
                         continue
-                    if any(_private(part) for part in alias.name.split(".")):
+                    if _private_use(module, alias.name, modules):
                         found.add(f"{module}:{node.lineno}: import {alias.name}")
-                    bound[alias.asname or package] = alias.name if alias.asname else package
+                    top = alias.name.split(".")[0]
+                    bound[alias.asname or top] = alias.name if alias.asname else top
             elif isinstance(node, ast.ImportFrom):
                 base = _absolute(module, path, node)
-                if node_of(base, {}) != package:
+                if node_of(base, {}) not in suite_packages:
                     continue
                 for alias in node.names:
                     name = f"{base}.{alias.name}"
-                    if any(_private(part) for part in name.split(".")):
+                    if _private_use(module, name, modules):
                         found.add(f"{module}:{node.lineno}: from {base} import {alias.name}")
                     bound[alias.asname or alias.name] = name
         for node in ast.walk(tree):  # package.module._name, however it was imported
@@ -241,7 +261,8 @@ def private_uses(modules: dict[str, Path], package: str = "csm") -> list[str]:
                 value = value.value
             if isinstance(value, ast.Name) and value.id in bound:
                 dotted = ".".join([bound[value.id], *reversed(attrs)])
-                found.add(f"{module}:{node.lineno}: {dotted}")
+                if _private_use(module, dotted, modules):
+                    found.add(f"{module}:{node.lineno}: {dotted}")
     return sorted(found)
 
 
@@ -294,10 +315,10 @@ def test_no_cycle_between_top_level_packages():
     )
 
 
-def test_nothing_outside_csm_uses_its_private_parts():
+def test_no_module_uses_private_parts_of_another():
     modules, _ = suite()
     uses = private_uses(modules)
-    assert not uses, "private csm modules or names used outside csm:\n" + "\n".join(
+    assert not uses, "private modules or names used where they are not for:\n" + "\n".join(
         f"  {use}" for use in uses
     )
 
@@ -307,6 +328,10 @@ FAKE_TREE = {
     "core/__init__.py": "__version__ = '1'\n",
     "core/_hidden.py": "",
     "core/api.py": "def f():\n    return 1\n\n\ndef _secret():\n    return 2\n",
+    # Its package's private module: allowed; its sibling's private name: not.
+    "core/more.py": (
+        "from . import _hidden\nfrom .api import _secret\nfrom . import api\n\napi._secret()\n"
+    ),
     "low/__init__.py": "",
     "low/util.py": "from . import helpers\n",
     # A lazy import: low -> high, which low may not, and which closes a cycle.
@@ -376,7 +401,9 @@ def test_checker_sees_lazy_relative_dynamic_and_transitive_imports(tmp_path):
         "mid -> low (mid.work:1 imports low.util); "
         "low -> high (low.helpers:2 imports high.view)",
     ]
-    assert private_uses(modules, "core") == [
+    assert private_uses(modules) == [
+        "core.more:2: from core.api import _secret",
+        "core.more:5: core.api._secret",
         "other:1: import core._hidden",
         "other:3: from core.api import _secret",
         "other:7: core.api._secret",
@@ -386,9 +413,10 @@ def test_checker_sees_lazy_relative_dynamic_and_transitive_imports(tmp_path):
 
 def test_checker_passes_a_one_way_tree(tmp_path):
     tree = {**FAKE_TREE, "low/helpers.py": "", "mid/cli/__init__.py": "from ..work import run\n"}
+    tree["core/more.py"] = "from . import _hidden\n\nprint(_hidden.__name__)\n"
     tree["other/__init__.py"] = "import core.api as api\n\nprint(api.f, api.__name__)\n"
     modules, graph = _fake_graph(tmp_path, tree)
     for node, allowed in FAKE_ALLOWED.items():
         assert violations(graph, node, allowed, FAKE_SPLIT) == {}, node
     assert package_cycles(graph) == []
-    assert private_uses(modules, "core") == []
+    assert private_uses(modules) == []

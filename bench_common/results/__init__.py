@@ -11,7 +11,9 @@ the files alone. One job per module:
   metric's direction, unit and bounds (:func:`metric_bounds`);
 - :mod:`~bench_common.results.sequences`: the walking sequences' two tables;
 - :mod:`~bench_common.results.timing`: ``timing.json``;
-- :mod:`~bench_common.results.maps`: the saved maps, read back for figures;
+- :mod:`~bench_common.results.optimizers`: ``optimizers.json`` (the optimiser comparison);
+- :mod:`~bench_common.results.maps`: the saved maps, their folders (:func:`map_folder`),
+  read back for figures;
 - :mod:`~bench_common.results.fit_paper`: ``fit_paper.json`` and its conditions table;
 - :mod:`~bench_common.results.bsds`: the files of an ``eval-bsds`` run folder (its
   summary, the dataset-level curve, the per-image table);

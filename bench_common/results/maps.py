@@ -1,5 +1,6 @@
 """The saved maps of a results directory (``maps/<case>/image.png``, ``truth.png`` and one
-``<label>.png`` per method), read back for the report's figures."""
+``<label>.png`` per method): where the runner writes them (:data:`MAPS_DIR`,
+:func:`map_folder`), read back for the report's figures (:func:`read_map`)."""
 
 from __future__ import annotations
 
@@ -7,7 +8,18 @@ from pathlib import Path
 
 import numpy as np
 
-__all__ = ["read_map"]
+__all__ = ["MAPS_DIR", "map_folder", "read_map"]
+
+#: The maps' directory in a results directory.
+MAPS_DIR = "maps"
+
+
+def map_folder(
+    maps_dir, *, group: str, shape: str, sweep: str, sweep_value, degradation: str, level
+) -> Path:
+    """The folder of a case's maps under ``maps_dir`` (a results directory's
+    :data:`MAPS_DIR`): ``<group>/<shape>_<sweep><sweep_value:g>_<degradation><level:g>``."""
+    return Path(maps_dir) / group / f"{shape}_{sweep}{sweep_value:g}_{degradation}{level:g}"
 
 
 def read_map(path) -> np.ndarray | None:

@@ -90,10 +90,16 @@ _METADATA_TYPES = {
             "shapes": {"*": {"description": str, "gray_levels": {"*": float}, "drawn": dict}},
         }
     },
-    "metrics": {"*": {"unit": str}},
+    "metrics": {"*": {"unit": str, "higher_is_better": bool}},
     "parts": {"found_fraction": float},
 }
-_TYPE_NAMES = {int: "an integer", float: "a number", str: "a string", list: "an array"}
+_TYPE_NAMES = {
+    int: "an integer",
+    float: "a number",
+    str: "a string",
+    list: "an array",
+    bool: "true or false",
+}
 
 
 def _invalid(path: Path, where: str, expected: str, value) -> ValueError:
@@ -114,7 +120,7 @@ def _check_types(value, spec, key: str, path: Path) -> None:
     else:
         expected = _TYPE_NAMES[spec]
         kinds = (int, float) if spec is float else spec
-        ok = isinstance(value, kinds) and not isinstance(value, bool)
+        ok = isinstance(value, kinds) and (spec is bool or not isinstance(value, bool))
     if not ok:
         raise _invalid(path, f"key {key!r}" if key else "the top level", expected, value)
     if isinstance(spec, dict):

@@ -11,6 +11,7 @@ are the ones the run wrote, whole.
 
 from __future__ import annotations
 
+import csv
 import hashlib
 import io
 import warnings
@@ -20,7 +21,7 @@ import pandas as pd
 
 from bench_common.atomic import atomic_path, atomic_write_csv, atomic_write_json
 
-from .metadata import METADATA_FILE, read_metadata
+from .metadata import METADATA_FILE, metric_bounds, read_metadata
 
 __all__ = [
     "CASE_COLUMNS",
@@ -138,6 +139,76 @@ def _metadata_of(out: Path) -> dict:
     return read_metadata(meta_path)
 
 
+#: The case columns holding numbers (the others hold names).
+_NUMERIC_CASE_COLUMNS = ("sweep_value", "level", "seed")
+
+
+def _check_rows(path: Path, data: bytes, table: pd.DataFrame) -> None:
+    """A ValueError naming ``path``, the row and the column unless every row of ``table``
+    (parsed from ``data``) has a cell per column, every case column a value, and every
+    other column (the metrics and ``time_s``) numbers or empty cells."""
+    columns = list(table.columns)
+
+    def bad(i: int, column: str, problem: str) -> ValueError:
+        return ValueError(
+            f"Invalid {path.name} {str(path)!r}: row {i} (line {i + 2}), column {column!r}: "
+            f"{problem}; rerun `csm-bench run` into this directory to rewrite it from its cache"
+        )
+
+    reader = csv.reader(io.StringIO(data.decode("utf-8")))
+    next(reader, None)  # the header
+    for i, fields in enumerate(reader):
+        if len(fields) < len(columns):
+            raise bad(i, columns[len(fields)], f"missing (the row has {len(fields)} cells)")
+    for column in columns:
+        values = table[column]
+        if column in CASE_COLUMNS:
+            empty = values.isna()
+            if empty.any():
+                raise bad(int(empty.to_numpy().argmax()), column, "empty")
+        if column not in CASE_COLUMNS or column in _NUMERIC_CASE_COLUMNS:
+            if pd.api.types.is_numeric_dtype(values) and not pd.api.types.is_bool_dtype(values):
+                continue
+            wrong = pd.to_numeric(values, errors="coerce").isna() & values.notna()
+            i = int(wrong.to_numpy().argmax())
+            raise bad(i, column, f"not a number: {values.iloc[i]!r}")
+
+
+def _check_metrics(path: Path, table: pd.DataFrame, metadata: dict) -> None:
+    """A ValueError unless each metric column of ``table`` (``results.csv`` at ``path``) has
+    a record in ``metadata["metrics"]`` and its values are within the bounds it reads by
+    (:func:`~bench_common.results.metadata.metric_bounds`).
+
+    Records are required when the metadata records some metric or the format of the rows
+    (:data:`RESULTS_FORMAT`, which every run records); a directory with neither (written
+    before either was recorded, or a hand-made one) is not checked for them."""
+    metrics = metadata.get("metrics")
+    names = [c for c in table.columns if c not in CASE_COLUMNS and c != "time_s"]
+    if metrics or metadata.get("format") == RESULTS_FORMAT:
+        unknown = [name for name in names if name not in (metrics or {})]
+        if unknown:
+            raise ValueError(
+                f"Invalid {METADATA_FILE} {str(path.parent / METADATA_FILE)!r}: no record in "
+                f"'metrics' of the metric {unknown[0]!r} (a column of {path.name}; all "
+                f"unrecorded: {', '.join(unknown)}); rerun `csm-bench run` into this "
+                "directory to rewrite it"
+            )
+    for name, (low, high) in metric_bounds(metadata).items():
+        if name not in table.columns:
+            continue
+        values = table[name]
+        outside = (values < low) | (values > high)
+        if outside.any():
+            i = int(outside.to_numpy().argmax())
+            value = values.iloc[i]
+            bound = f"low bound {low:g}" if value < low else f"high bound {high:g}"
+            raise ValueError(
+                f"Invalid {path.name} {str(path)!r}: row {i} (line {i + 2}), metric {name!r}: "
+                f"{float(value)!r} is outside its {bound} (metrics.{name}.bounds [{low:g}, {high:g}] "
+                f"in {METADATA_FILE}, or its unit's)"
+            )
+
+
 def read_results(out) -> tuple[pd.DataFrame, pd.DataFrame, dict]:
     """Load ``results.csv``, ``tuning.csv`` and ``metadata.json`` from a results directory.
 
@@ -151,7 +222,12 @@ def read_results(out) -> tuple[pd.DataFrame, pd.DataFrame, dict]:
         No ``metadata.json``; ``metadata.json`` not JSON, or a key of the wrong type
         (the message names the file and the key); ``results.csv`` or ``tuning.csv``
         missing or unreadable (the message names the file and how to rewrite it), not a
-        CSV table, or not the table the run wrote (truncated, edited or from another run).
+        CSV table, or not the table the run wrote (truncated, edited or from another run);
+        a row of ``results.csv`` with a missing or empty case cell, or a metric that is not
+        a number (the message names the file, the row and the column, checked whether or
+        not a SHA-256 is recorded); a metric column without a record in ``metadata.json``
+        (when it records some metric or ``format``), or a value outside the metric's
+        bounds (the message names the metric, the bound and the value).
     """
     out = Path(out)
     metadata = _metadata_of(out)
@@ -174,6 +250,8 @@ def read_results(out) -> tuple[pd.DataFrame, pd.DataFrame, dict]:
         )
     else:
         _check_digest(results_path, data, recorded)
+    _check_rows(results_path, data, table)
+    _check_metrics(results_path, table, metadata)
     tuning_path = out / TUNING_FILE
     tuning_data = _table_bytes(tuning_path)
     if "tuning_sha256" in metadata:  # recorded since the tuning table is checked too

@@ -47,7 +47,9 @@ def read_timing(path) -> tuple[list[dict], dict | None]:
     Raises
     ------
     ValueError
-        If the file cannot be read or holds neither form.
+        If the file cannot be read or holds neither form, or a row is not an object with
+        ``method`` (a string) and ``time_s`` (a finite number), or its ``size`` or ``frame``
+        is not a string: the message names the file, the row and the field.
     """
     path = Path(path)
     try:
@@ -55,10 +57,52 @@ def read_timing(path) -> tuple[list[dict], dict | None]:
     except (OSError, ValueError) as exc:
         raise ValueError(f"Invalid timing file {str(path)!r}: {exc}") from None
     if isinstance(data, list):
-        return data, None
-    if isinstance(data, dict) and isinstance(data.get("rows"), list):
-        return data["rows"], data.get("source")
-    raise ValueError(
-        f"Invalid timing file {str(path)!r}. Should hold {{'source': ..., 'rows': [...]}}. "
-        f"Got: {type(data).__name__}"
-    )
+        rows, source = data, None
+    elif isinstance(data, dict) and isinstance(data.get("rows"), list):
+        rows, source = data["rows"], data.get("source")
+    else:
+        raise ValueError(
+            f"Invalid timing file {str(path)!r}. Should hold {{'source': ..., 'rows': [...]}}. "
+            f"Got: {type(data).__name__}"
+        )
+    if source is not None and not isinstance(source, dict):
+        raise ValueError(
+            f"Invalid timing file {str(path)!r}: 'source' should be an object or null. "
+            f"Got: {source!r}"
+        )
+    for i, row in enumerate(rows):
+        _check_row(path, i, row)
+    return rows, source
+
+
+#: The fields of a row of ``timing.json`` (:func:`benchmarks.checks.timing.timing_table`)
+#: with their types: ``method`` and ``time_s`` in every row, ``size`` and ``frame`` where
+#: recorded (not in the oldest files); the others (quartiles, rounds, ratios) are not read.
+_ROW_FIELDS = {"method": str, "time_s": float, "size": str, "frame": str}
+_REQUIRED_FIELDS = ("method", "time_s")
+
+
+def _check_row(path: Path, index: int, row) -> None:
+    """A ValueError naming ``path``, the row and the field unless ``row`` is a timing row:
+    an object with :data:`_REQUIRED_FIELDS`, each field of :data:`_ROW_FIELDS` of its type
+    (``time_s`` a finite number)."""
+    where = f"Invalid timing file {str(path)!r}: row {index}"
+    if not isinstance(row, dict):
+        raise ValueError(f"{where} should be an object. Got: {row!r}")
+    for field, kind in _ROW_FIELDS.items():
+        if field not in row:
+            if field in _REQUIRED_FIELDS:
+                raise ValueError(f"{where} lacks the field {field!r}. Got: {row!r}")
+            continue
+        value = row[field]
+        if kind is float:
+            ok = (
+                isinstance(value, (int, float))
+                and not isinstance(value, bool)
+                and math.isfinite(value)
+            )
+            expected = "a finite number"
+        else:
+            ok, expected = isinstance(value, kind), "a string"
+        if not ok:
+            raise ValueError(f"{where}: field {field!r} should be {expected}. Got: {value!r}")

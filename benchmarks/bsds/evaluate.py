@@ -57,7 +57,7 @@ def normalise_strength(strength, *, strength_range=None) -> np.ndarray:
     Parameters
     ----------
     strength : ndarray, shape (H, W)
-        The detector's :meth:`~baselines.registry.Detector.strength`.
+        The detector's :meth:`~baselines.base.Detector.strength`.
     strength_range : tuple of float, optional
         The detector's fixed ``(low, high)`` range; the map becomes
         ``(s - low) / (high - low)`` clipped to [0, 1]. If None, the map is divided by

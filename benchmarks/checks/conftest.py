@@ -1,4 +1,4 @@
-"""pytest hooks of the timing benchmarks (``benchmarks/bench_*.py``)."""
+"""pytest hooks of the timing benchmarks (``benchmarks/checks/bench_*.py``)."""
 
 from __future__ import annotations
 

@@ -14,18 +14,22 @@ by parent pid in ``/proc``) is sampled every ``interval`` seconds. Three figures
 ``peak_pss_mb``
     the same with proportional set sizes (``/proc/PID/smaps_rollup``), which split
     shared pages among their users: the closest figure to "memory the sweep takes".
-``max_child_rss_mb``
-    ``getrusage(RUSAGE_CHILDREN).ru_maxrss``: the largest peak of any one process
-    that was waited for; the kernel's own figure, but never a sum.
+``max_process_hwm_mb``
+    the largest ``VmHWM`` (``/proc/PID/status``: the kernel's high-water mark of one
+    process's resident set, reset when it execs the command) of any one process of the
+    tree, as read at a sample. Not ``getrusage(RUSAGE_CHILDREN).ru_maxrss``: that one
+    includes the image of this Python process, copied into the child before the exec.
 
-Sampling can miss a peak shorter than ``interval``; the kernel figure cannot.
+Sampling can miss a peak shorter than ``interval`` and every process that lives less
+than one. A command that ends before the first sample gives ``samples: 0`` and None
+(JSON null) for the three figures: nothing was measured.
+
 Linux only (``/proc``); psutil is not needed.
 """
 
 from __future__ import annotations
 
 import os
-import resource
 import subprocess
 import time
 from pathlib import Path
@@ -64,12 +68,18 @@ def _tree(root: int) -> list[int]:
     return pids
 
 
-def _rss_pss(pid: int) -> tuple[int, int]:
-    """Resident and proportional set size of ``pid`` in bytes (0, 0 if it is gone)."""
+def _sizes(pid: int) -> tuple[int, int, int]:
+    """Resident set size, proportional set size and VmHWM of ``pid`` in bytes (zeros if
+    it is gone)."""
     try:
         rss = int(Path(f"/proc/{pid}/statm").read_text().split()[1]) * _PAGE
-    except (OSError, IndexError, ValueError):
-        return 0, 0
+        hwm = next(
+            int(line.split()[1]) * 1024
+            for line in Path(f"/proc/{pid}/status").read_text().splitlines()
+            if line.startswith("VmHWM:")
+        )
+    except (OSError, IndexError, ValueError, StopIteration):  # gone, or a zombie
+        return 0, 0, 0
     pss = rss
     try:
         for line in Path(f"/proc/{pid}/smaps_rollup").read_text().splitlines():
@@ -78,7 +88,7 @@ def _rss_pss(pid: int) -> tuple[int, int]:
                 break
     except (OSError, ValueError):
         pass
-    return rss, pss
+    return rss, pss, hwm
 
 
 def measure(command: list[str], *, interval: float = 0.2) -> dict:
@@ -94,34 +104,38 @@ def measure(command: list[str], *, interval: float = 0.2) -> dict:
     Returns
     -------
     dict
-        ``peak_rss_mb``, ``peak_pss_mb``, ``max_child_rss_mb``, ``peak_processes``,
-        ``samples``, ``elapsed_s``, ``returncode``, ``command``.
+        ``peak_rss_mb``, ``peak_pss_mb``, ``max_process_hwm_mb`` (None when
+        ``samples`` is 0), ``peak_processes``, ``samples``, ``elapsed_s``,
+        ``returncode``, ``command``.
     """
     if not command:
         raise ValueError("Invalid command. Should be a non-empty list. Got: []")
     check_number(interval, name="interval", positive=True)
     start = time.perf_counter()
     proc = subprocess.Popen(command)
-    peak_rss = peak_pss = peak_procs = samples = 0
+    peak_rss = peak_pss = peak_hwm = peak_procs = samples = 0
     try:
         while proc.poll() is None:
-            sizes = [_rss_pss(pid) for pid in _tree(proc.pid)]
-            peak_rss = max(peak_rss, sum(r for r, _ in sizes))
-            peak_pss = max(peak_pss, sum(p for _, p in sizes))
+            sizes = [_sizes(pid) for pid in _tree(proc.pid)]
+            peak_rss = max(peak_rss, sum(r for r, _, _ in sizes))
+            peak_pss = max(peak_pss, sum(p for _, p, _ in sizes))
+            peak_hwm = max(peak_hwm, *(h for _, _, h in sizes))
             peak_procs = max(peak_procs, len(sizes))
             samples += 1
             time.sleep(interval)
     except KeyboardInterrupt:
         proc.wait()  # the child got the Ctrl-C too; let it report and stop
-    mb = 1024 * 1024
+
+    def mb(size: int) -> float | None:
+        return round(size / 2**20, 1) if samples else None
+
     return {
         "command": list(command),
         "returncode": proc.returncode,
         "elapsed_s": round(time.perf_counter() - start, 3),
         "samples": samples,
         "peak_processes": peak_procs,
-        "peak_rss_mb": round(peak_rss / mb, 1),
-        "peak_pss_mb": round(peak_pss / mb, 1),
-        # ru_maxrss is in kilobytes on Linux.
-        "max_child_rss_mb": round(resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss / 1024, 1),
+        "peak_rss_mb": mb(peak_rss),
+        "peak_pss_mb": mb(peak_pss),
+        "max_process_hwm_mb": mb(peak_hwm),
     }

@@ -21,6 +21,7 @@ a report built from one run may show the timings of another.
 from __future__ import annotations
 
 import json
+import math
 from functools import cache
 from pathlib import Path
 
@@ -128,25 +129,74 @@ def load_benchmarks(benchmarks):
     return benchmarks
 
 
-def _benchmark_list(benchmarks) -> list[dict]:
+def _benchmark_list(benchmarks, name: str | None) -> list[dict]:
+    """The ``benchmarks`` list, each entry checked; ``name`` (the file) for the messages."""
+    if isinstance(benchmarks, (str, Path)) and name is None:
+        name = str(benchmarks)
+    where = "" if name is None else f" in {name!r}"
     benchmarks = load_benchmarks(benchmarks)
+    got = type(benchmarks).__name__
     if isinstance(benchmarks, dict):
-        benchmarks = benchmarks.get("benchmarks")
+        got = f"a dict with keys {sorted(benchmarks)}"
+        if "benchmarks" in benchmarks:
+            benchmarks = benchmarks["benchmarks"]
+            got = f"'benchmarks': {type(benchmarks).__name__}"
     if not isinstance(benchmarks, list):
         raise ValueError(
-            "Invalid benchmarks. Should be pytest-benchmark JSON (a dict with 'benchmarks'). "
-            f"Got: {type(benchmarks).__name__}"
+            f"Invalid benchmarks{where}. Should be pytest-benchmark JSON (a dict with "
+            f"'benchmarks'). Got: {got}"
         )
+    if not benchmarks:
+        raise ValueError(f"Invalid benchmarks{where}. Should hold at least one benchmark. Got: []")
+    for index, bench in enumerate(benchmarks):
+        _check_benchmark(bench, index, where)
     return benchmarks
 
 
-def timing_table(benchmarks) -> list[dict]:
+def _check_benchmark(bench, index: int, where: str) -> None:
+    """A ValueError naming the entry (its name and index), ``where`` (the file), the
+    field and its value unless ``bench`` is a pytest-benchmark entry: a name, and stats
+    with a finite median >= 0 (quartiles likewise, when given) and an integer number of
+    rounds >= 1 (when given)."""
+    entry = f"benchmark #{index}"
+
+    def invalid(field, should, value):
+        return ValueError(f"Invalid {field} of {entry}{where}. Should be {should}. Got: {value!r}")
+
+    if not isinstance(bench, dict):
+        raise invalid("entry", "a dict with 'name' and 'stats'", bench)
+    if not isinstance(bench.get("name"), str) or not bench["name"]:
+        raise invalid("'name'", "a non-empty string", bench.get("name"))
+    entry = f"benchmark #{index} {bench['name']!r}"
+    stats = bench.get("stats")
+    if not isinstance(stats, dict):
+        raise invalid("'stats'", "a dict with 'median'", stats)
+    for key in ("median", "q1", "q3"):
+        value = stats.get(key)
+        if key != "median" and value is None:
+            continue
+        number = isinstance(value, (int, float)) and not isinstance(value, bool)
+        if not number or not math.isfinite(value) or value < 0:
+            raise invalid(f"stats.{key}", "a finite number of seconds >= 0", value)
+    rounds = stats.get("rounds")
+    if rounds is not None and (
+        not isinstance(rounds, int) or isinstance(rounds, bool) or rounds < 1
+    ):
+        raise invalid("stats.rounds", "an integer >= 1", rounds)
+    if not isinstance(bench.get("extra_info") or {}, dict):
+        raise invalid("'extra_info'", "a dict", bench["extra_info"])
+
+
+def timing_table(benchmarks, *, name: str | None = None) -> list[dict]:
     """The rows of the timing table, in benchmark order.
 
     Parameters
     ----------
     benchmarks : str, Path, dict or list
         A ``--benchmark-json`` file, its parsed content, or its ``"benchmarks"`` list.
+    name : str, optional
+        The file the content was read from, for the error messages (default: the
+        file's path when ``benchmarks`` is one).
 
     Returns
     -------
@@ -162,9 +212,17 @@ def timing_table(benchmarks) -> list[dict]:
         ``target`` (the row's targets, each with PASS, FAIL or n/a, or None) and
         ``meets_target`` (all targets met; None without targets or values). Quartiles
         and rounds are None when the JSON lacks them.
+
+    Raises
+    ------
+    ValueError
+        Naming the file, the entry (index and name), the field and its value: if the
+        list is empty, or an entry is not a dict with a ``name`` and ``stats`` holding a
+        finite ``median`` >= 0 (``q1``, ``q3`` likewise and ``rounds`` an integer >= 1,
+        when given).
     """
     rows = []
-    for bench in _benchmark_list(benchmarks):
+    for bench in _benchmark_list(benchmarks, name):
         info = bench.get("extra_info") or {}
         stats = bench["stats"]
         rows.append(

@@ -154,18 +154,20 @@ def _interrupt_handling(*, final: bool):
 
 
 def main(argv: list[str] | None = None, *, _final: bool = False) -> int:
-    parser = build_parser()
-    args = parser.parse_args(argv)
+    # The handling starts before the parser: building it imports every subcommand's
+    # module, long enough for a Ctrl-C at start-up to land there.
     with _interrupt_handling(final=_final):
         try:
-            return int(args.func(args) or 0)
+            args = build_parser().parse_args(argv)
+            try:
+                return int(args.func(args) or 0)
+            except (CliError, ValueError, OSError) as exc:
+                print(f"csm-bench {args.command}: error: {exc}", file=sys.stderr)
+                return 2
         except KeyboardInterrupt:
             _interrupt["seen"] = True  # also when raised by code, not by the signal
             print("csm-bench: interrupted.", file=sys.stderr)
             return interrupted_status()
-        except (CliError, ValueError, OSError) as exc:
-            print(f"csm-bench {args.command}: error: {exc}", file=sys.stderr)
-            return 2
 
 
 def console() -> None:

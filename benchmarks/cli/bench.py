@@ -12,7 +12,7 @@
    ``--out/spread/``: with ``--update-baseline`` their spread sets their tolerances,
    without it the check also fails when a tolerance does not cover its spread.
 2. With ``--timing`` (the default), run the pytest-benchmark files
-   ``benchmarks/bench_*.py`` single-threaded, save their JSON as
+   ``benchmarks/checks/bench_*.py`` single-threaded, save their JSON as
    ``benchmark.json``, print the table of ratios to ``cv2.Canny`` and write
    ``timing.json``; then build the report, which includes it.
 """

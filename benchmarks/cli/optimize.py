@@ -197,11 +197,12 @@ def run(args) -> int:
     import csm
     from bench_common.atomic import atomic_write_json
     from bench_common.naming import display_name
+    from bench_common.results.optimizers import write_optimizers
     from benchmarks.files.imageio import read_image
     from benchmarks.metrics import boundary_scores, pixel_scores
     from benchmarks.studies.optimizer_comparison import comparison_summary, run_optimizers
     from csm.fitness import canny_reference
-    from csm.optimize import OPTIMIZERS
+    from csm.options import OPTIMIZERS
 
     check_out_dir(args.out)
     fitness = args.fitness or ("truth" if args.truth is not None else "paper")
@@ -280,7 +281,7 @@ def run(args) -> int:
             "size": list(gray.shape),
             "image": display_name(args.image),
         }
-        atomic_write_json(out / "optimizers.json", comparison)
+        write_optimizers(comparison, out)
         _plot_optimizers(comparison["records"], out / "optimizers.png")
     configs = ", ".join(f"{c.m}x{c.n}@{c.threshold:.1f}" for c in result.configs)
     print(

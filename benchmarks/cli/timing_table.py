@@ -27,10 +27,12 @@ def run(args) -> int:
         timing_source,
         timing_table,
     )
+    from benchmarks.cli.common import check_out_dir
 
+    out = None if args.out is None else check_out_dir(args.out)
     data = load_benchmarks(Path(args.json))
-    rows = timing_table(data)
+    rows = timing_table(data, name=args.json)
     print(format_markdown(rows))
-    if args.out is not None:
-        print(f"timing: {write_timing(rows, Path(args.out), source=timing_source(data))}")
+    if out is not None:
+        print(f"timing: {write_timing(rows, out, source=timing_source(data))}")
     return 0

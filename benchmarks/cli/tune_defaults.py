@@ -2,9 +2,8 @@
 
 from __future__ import annotations
 
-from pathlib import Path
-
 from benchmarks.cli import CliError
+from benchmarks.cli.common import check_out_dir
 
 HELP = (
     "Choose CSM's defaults (baselines/presets/paper-ga.json) with the paper's GA and fitness "
@@ -20,7 +19,11 @@ def add_parser(subparsers) -> None:
         metavar="FILE",
         help="preset JSON to write (default: baselines/presets/paper-ga.json of this tree)",
     )
-    p.add_argument("--quick", action="store_true", help="a small budget and one seed (a smoke run)")
+    p.add_argument(
+        "--quick",
+        action="store_true",
+        help="a small budget and one seed (a smoke run; needs --out)",
+    )
     p.add_argument("--workers", type=int, default=None, help="fitness worker processes")
     p.set_defaults(func=run)
 
@@ -37,7 +40,9 @@ def run(args) -> int:
 
     if args.workers is not None and args.workers < 1:
         raise CliError(f"Invalid --workers. Should be >= 1. Got: {args.workers}")
-    out = td.DEFAULT_OUT if args.out is None else Path(args.out)
+    if args.quick and args.out is None:
+        raise CliError(f"--quick needs --out: a smoke run must not replace {str(td.DEFAULT_OUT)!r}")
+    out = td.DEFAULT_OUT if args.out is None else check_out_dir(args.out, file=True)
     started = time.perf_counter()
     budget = {}
     if args.quick:

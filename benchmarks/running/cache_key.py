@@ -10,7 +10,7 @@ each result under :func:`cache_key` of
 ``params``
     every parameter of the method and of the protocol;
 ``model``
-    the detector's :meth:`~baselines.registry.Detector.fingerprint` (its model file's
+    the detector's :meth:`~baselines.base.Detector.fingerprint` (its model file's
     digest, "" for methods without one);
 ``inputs``
     what the method runs on: a synthetic case's description (its scene is a function

@@ -28,6 +28,7 @@ __all__ = [
     "SCENE_DEGRADATIONS",
     "Case",
     "SceneDegradation",
+    "SceneError",
     "build_cases",
     "degradation_seed",
     "degradation_spec",
@@ -167,6 +168,15 @@ def build_cases(profile: Profile, *, role: str = "eval") -> list[Case]:
     return cases
 
 
+class SceneError(ValueError):
+    """A case's scene that cannot be made for its seed's draws (a profile's load checks
+    what the seed does not decide): ``SceneError(group, message)``, the message naming the
+    shape, the seed and the scene's error; the runner adds the profile and its group."""
+
+    def __str__(self) -> str:
+        return self.args[1]
+
+
 def render_case(case: Case):
     """The scene of ``case`` and its degraded image: ``(scene, image)``.
 
@@ -176,7 +186,10 @@ def render_case(case: Case):
     params = dict(case.scene_params)
     if case.degradation in SCENE_DEGRADATIONS:
         params[case.degradation] = case.level
-    scene = synthetic.make_scene(case.shape, size=case.size, seed=case.seed, **params)
+    try:
+        scene = synthetic.make_scene(case.shape, size=case.size, seed=case.seed, **params)
+    except ValueError as exc:
+        raise SceneError(case.group, f"shape {case.shape!r}, seed {case.seed}: {exc}") from None
     if case.degradation in ("none", *SCENE_DEGRADATIONS) or case.level == 0:
         return scene, scene.image
     image = synthetic.degrade(

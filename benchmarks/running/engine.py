@@ -1,7 +1,7 @@
 """The task engine: one cache and one detector lifecycle for everything a run computes.
 
 Every result csm-bench computes is a :class:`CachedTask`: a detector on a synthetic case
-(:class:`benchmarks.running.runner.Task`), every method on a walking sequence
+(:class:`benchmarks.running.tasks.Task`), every method on a walking sequence
 (:class:`benchmarks.running.sequence_runner.SequenceTask`) or a method or a prediction file on a
 BSDS image (:class:`benchmarks.bsds.runner.BsdsTask`). A task knows its cache key
 (:func:`benchmarks.running.cache_key.cache_key` of the code, every parameter, the model's

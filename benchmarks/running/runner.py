@@ -31,25 +31,23 @@ from pathlib import Path
 
 import pandas as pd
 
-import baselines
 import synthetic
 from bench_common.lock import lock_directory
 from bench_common.results import CASE_COLUMNS, RESULTS_FORMAT, metric_record, write_results
+from bench_common.results.maps import MAPS_DIR
 from bench_common.results.rules import FOUND_FRACTION
 from benchmarks.running import provenance
 from benchmarks.running.cache_key import code_hash, cpu_class
-from benchmarks.running.cases import Case, build_cases, degradation_spec
+from benchmarks.running.cases import Case, SceneError, build_cases, degradation_spec
 from benchmarks.running.engine import detector_for, forget_detectors, run_cached
 from benchmarks.running.executor import Executor, LocalExecutor
 from benchmarks.running.profiles import MethodSpec, Profile
-from benchmarks.running.tasks import Task, execute_task
+from benchmarks.running.tasks import Task
 from benchmarks.running.tuning import TUNING_RULE, choose_settings, condition, tuning_cases
 
 __all__ = [
     "RunResult",
-    "Task",
     "choose_settings",
-    "execute_task",
     "run_profile",
 ]
 
@@ -93,7 +91,7 @@ def _method_record(spec: MethodSpec) -> dict:
     return {
         "method": spec.name,
         "params": detector.params,
-        "description": baselines.describe()[spec.name],
+        "description": detector.description,
         "defaults_chosen": detector.defaults_text(),
         "overrides": detector.overrides(),
         "tuned_on_ground_truth": bool(detector.ground_truth_note()),
@@ -181,7 +179,7 @@ def _run_locked(profile: Profile, out: Path, *, executor, force, progress, save_
     cache_dir = out / "cache"
     cache_dir.mkdir(exist_ok=True)
     counts = {"total": 0, "cached": 0, "computed": 0}
-    maps_dir = str(out / "maps") if save_maps else None
+    maps_dir = str(out / MAPS_DIR) if save_maps else None
     own_executor = executor is None
     executor = executor or LocalExecutor()
     code = code_hash()
@@ -218,7 +216,7 @@ def _run_locked(profile: Profile, out: Path, *, executor, force, progress, save_
             progress=progress,
             counts=counts,
         ).rows
-        n_default = sum(1 for _ in tasks)
+        n_default = len(tasks)
         default_rows = rows[:n_default]
         tuning = pd.DataFrame(rows[n_default:])
         chosen = choose_settings(tuning, profile.tune_budget) if len(tuning) else {}
@@ -267,6 +265,14 @@ def _run_locked(profile: Profile, out: Path, *, executor, force, progress, save_
                 counts=counts,
                 code=code,
             )
+    except SceneError as exc:  # the seed's draws: the load checked the rest
+        if not any(cache_dir.iterdir()):  # nothing ran: leave --out as it was
+            cache_dir.rmdir()
+        group = exc.args[0]
+        index = [g.group for g in profile.scenes].index(group)
+        raise ValueError(
+            f"Invalid profile {profile.source}: scenes[{index}] (group {group!r}): {exc}"
+        ) from None
     finally:
         if own_executor:
             executor.close()

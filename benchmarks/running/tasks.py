@@ -22,6 +22,7 @@ import numpy as np
 
 from bench_common.atomic import atomic_path
 from bench_common.results import RESULTS_FORMAT
+from bench_common.results.maps import map_folder
 from benchmarks.running.cache_key import cache_key, check_worker
 from benchmarks.running.cases import Case, render_case
 from benchmarks.running.engine import CachedTask, detector_for, warm_up
@@ -116,10 +117,14 @@ def _map_paths(task: Task) -> dict[str, Path]:
     """The example maps of a task with maps: its case's image and truth (shared by the
     case's methods) and its method's contours, by name."""
     c = task.case
-    folder = (
-        Path(task.maps_dir)
-        / c.group
-        / (f"{c.shape}_{c.sweep}{c.sweep_value:g}_{c.degradation}{c.level:g}")
+    folder = map_folder(
+        task.maps_dir,
+        group=c.group,
+        shape=c.shape,
+        sweep=c.sweep,
+        sweep_value=c.sweep_value,
+        degradation=c.degradation,
+        level=c.level,
     )
     return {name: folder / f"{name}.png" for name in ("image", "truth", task.label)}
 

@@ -2,7 +2,7 @@
 
 Frames are read with ``cv2.VideoCapture``, optionally resized, converted once to RGB
 (``input="rgb"``) or to uint8 gray (``input="gray"``) and that same frame is given to
-each detector's :meth:`~baselines.registry.Detector.detect`. Only that call is timed
+each detector's :meth:`~baselines.base.Detector.detect`. Only that call is timed
 (``time.perf_counter``), with OpenCV limited to one thread so that the numbers are
 one-core numbers. Each detector first runs once on the first frame, timed apart
 (``first_ms``): one-off start-up (numba loading the compiled CSM kernel, a model's first
@@ -194,7 +194,7 @@ def stream(
     source : str, Path or int
         Video file, or camera index.
     detectors : dict
-        Name -> :class:`~baselines.registry.Detector`.
+        Name -> :class:`~baselines.base.Detector`.
     out : str or Path, optional
         Annotated video to write (``.mp4``, ``.avi`` or ``.mkv``), atomically.
     max_frames : int, optional

@@ -28,18 +28,15 @@ writes ``optimizers.json`` (the report's optimiser section reads it):
 
 from __future__ import annotations
 
-import json
 from pathlib import Path
 
 import numpy as np
 
-from bench_common.atomic import atomic_write_json
+from bench_common.results.optimizers import OPTIMIZERS_FILE, read_optimizers, write_optimizers
 from benchmarks.running.cache_key import cache_key, code_hash
 from benchmarks.running.profiles import OptimizerSpec
 
 __all__ = ["comparison_summary", "run_comparison", "run_optimizers"]
-
-FILE_NAME = "optimizers.json"
 
 
 def run_optimizers(image, optimizers, settings: dict, *, progress: bool = True) -> list:
@@ -184,7 +181,7 @@ def run_comparison(spec: OptimizerSpec, *, size, out, force: bool = False, progr
         ``{"path": Path, "computed": bool}``: ``computed`` is false when the file held
         the results of the same settings and code (and ``force`` was not given).
     """
-    path = Path(out) / FILE_NAME
+    path = Path(out) / OPTIMIZERS_FILE
     settings = _settings(spec, size)
     key = cache_key(code=code_hash(), params=settings, model="", inputs={}, cpu="")
     if not force and _cached_key(path) == key:
@@ -215,15 +212,13 @@ def run_comparison(spec: OptimizerSpec, *, size, out, force: bool = False, progr
         **comparison_summary(results, images, truths=truths),
         "settings": {**settings, "key": key},
     }
-    atomic_write_json(path, data)
+    write_optimizers(data, out)
     return {"path": path, "computed": True}
 
 
 def _cached_key(path: Path) -> str | None:
     """The key recorded in an ``optimizers.json``, None if there is none to read."""
     try:
-        data = json.loads(path.read_text(encoding="utf-8"))
-    except (OSError, ValueError):
+        return read_optimizers(path).get("settings", {}).get("key")
+    except (OSError, ValueError):  # none, or not one to trust: computed again
         return None
-    settings = data.get("settings") if isinstance(data, dict) else None
-    return settings.get("key") if isinstance(settings, dict) else None

@@ -3,12 +3,11 @@ and on the cross-method Jaccard of the saved maps."""
 
 from __future__ import annotations
 
-import json
-
 import numpy as np
 import pandas as pd
 
-from bench_common.results.maps import read_map
+from bench_common.results.maps import MAPS_DIR, map_folder, read_map
+from bench_common.results.optimizers import OPTIMIZERS_FILE, read_optimizers
 
 from ..claims import CROSS_JACCARD, evaluate_claims, tally
 from ..claims import VIEWS as CLAIM_VIEWS
@@ -24,7 +23,7 @@ def _with_cross_jaccard(ctx: Context) -> pd.DataFrame:
     (the default protocol's first evaluation seed): each row's Jaccard with that label's
     map of the same case, read back from ``maps/``. Other rows get NaN."""
     table = ctx.table.copy()
-    if not (ctx.results_dir / "maps").is_dir():
+    if not (ctx.results_dir / MAPS_DIR).is_dir():
         return table
     keys = ["group", "shape", "sweep", "sweep_value", "degradation", "level"]
     first_seed = table["seed"].min()
@@ -33,11 +32,14 @@ def _with_cross_jaccard(ctx: Context) -> pd.DataFrame:
     position = {index: i for i, index in enumerate(table.index)}
     for case, rows in saved.groupby(keys, sort=False):
         group, shape, sweep, sweep_value, degradation, level = case
-        folder = (
-            ctx.results_dir
-            / "maps"
-            / group
-            / f"{shape}_{sweep}{sweep_value:g}_{degradation}{level:g}"
+        folder = map_folder(
+            ctx.results_dir / MAPS_DIR,
+            group=group,
+            shape=shape,
+            sweep=sweep,
+            sweep_value=sweep_value,
+            degradation=degradation,
+            level=level,
         )
         maps = {}
         for label in ctx.labels:
@@ -56,8 +58,8 @@ def _with_cross_jaccard(ctx: Context) -> pd.DataFrame:
 
 
 def claims_checklist(ctx: Context) -> list:
-    path = ctx.results_dir / "optimizers.json"
-    optimizers = json.loads(path.read_text()) if path.is_file() else None
+    path = ctx.results_dir / OPTIMIZERS_FILE
+    optimizers = read_optimizers(path) if path.is_file() else None
     frame = evaluate_claims(
         _with_cross_jaccard(ctx), paper=paper_as_results(ctx.paper), optimizers=optimizers
     )

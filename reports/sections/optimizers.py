@@ -2,10 +2,10 @@
 
 from __future__ import annotations
 
-import json
-
 import numpy as np
 import pandas as pd
+
+from bench_common.results.optimizers import OPTIMIZERS_FILE, read_optimizers
 
 from .. import figures as F
 from ..document import Heading, Paragraph, fmt_number
@@ -76,7 +76,7 @@ def _optimizer_table(final: dict, runs: pd.DataFrame) -> pd.DataFrame:
 
 def optimizers(ctx: Context) -> list:
     blocks = [Heading("Optimizers of the CSM parameters")]
-    path = ctx.results_dir / "optimizers.json"
+    path = ctx.results_dir / OPTIMIZERS_FILE
     if not path.is_file():
         return blocks + [
             missing(
@@ -85,8 +85,7 @@ def optimizers(ctx: Context) -> list:
             )
         ]
     # Written by benchmarks.studies.optimizer_comparison (the runner and `optimize --compare`).
-    data = json.loads(path.read_text())
-    data = data if isinstance(data, dict) else {}
+    data = read_optimizers(path)
     runs = pd.DataFrame(data.get("records", [])).rename(columns={"best": "best_fitness"})
     need = {"optimizer", "fitness", "evaluations", "best_fitness"}
     if not need <= set(runs.columns):

@@ -7,7 +7,7 @@ from __future__ import annotations
 import numpy as np
 import pandas as pd
 
-from bench_common.results.maps import read_map
+from bench_common.results.maps import MAPS_DIR, map_folder, read_map
 
 from .. import figures as F
 from .. import tables as T
@@ -109,12 +109,14 @@ def _map_rows(ctx: Context, rows: pd.DataFrame, *, vary: str):
     for case in rows.drop_duplicates(
         ["shape", "sweep", "sweep_value", "degradation", "level"]
     ).itertuples(index=False):
-        folder = (
-            ctx.results_dir
-            / "maps"
-            / case.group
-            / f"{case.shape}_{case.sweep}{case.sweep_value:g}_{case.degradation}"
-            f"{case.level:g}"
+        folder = map_folder(
+            ctx.results_dir / MAPS_DIR,
+            group=case.group,
+            shape=case.shape,
+            sweep=case.sweep,
+            sweep_value=case.sweep_value,
+            degradation=case.degradation,
+            level=case.level,
         )
         if not folder.is_dir():
             continue
@@ -133,7 +135,7 @@ def _map_rows(ctx: Context, rows: pd.DataFrame, *, vary: str):
 
 def maps(ctx: Context) -> list:
     blocks = [Heading("Contour maps (Figure 12)")]
-    if not (ctx.results_dir / "maps").is_dir():
+    if not (ctx.results_dir / MAPS_DIR).is_dir():
         return blocks + [missing("example contour maps (`maps/`; the run used --no-maps)")]
     blocks.append(
         Paragraph(

@@ -8,7 +8,7 @@ import pandas as pd
 from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
 
-from bench_common.results.maps import read_map
+from bench_common.results.maps import MAPS_DIR, map_folder, read_map
 from bench_common.results.sequences import UNFLOODED
 
 from .. import figures as F
@@ -62,7 +62,15 @@ def recall_figure(summary: pd.DataFrame, metadata: dict, colors: dict) -> Figure
 
 
 def _map_folder(ctx, group: str, shape: str, degradation: str, level: float):
-    return ctx.results_dir / "maps" / group / f"{shape}_none0_{degradation}{level:g}"
+    return map_folder(
+        ctx.results_dir / MAPS_DIR,
+        group=group,
+        shape=shape,
+        sweep="none",
+        sweep_value=0,
+        degradation=degradation,
+        level=level,
+    )
 
 
 def _cells(ctx, folder) -> list:
@@ -79,7 +87,7 @@ def example_figures(ctx) -> list:
     """A mosaic of each obstacle (clean) and one of each degradation at its strongest
     level (on the first obstacle), from the maps the run saved (those of the first seed,
     in folders named by the case's own degradation: a clean case may be level 0 of any)."""
-    if not (ctx.results_dir / "maps").is_dir():
+    if not (ctx.results_dir / MAPS_DIR).is_dir():
         return [Paragraph("Not in this results directory: example maps (the run used --no-maps).")]
     table = ctx.table
     rows = table[(table["protocol"] == "default") & table["part_recall"].notna()]

@@ -133,6 +133,8 @@ def build_shape(shape: str, size, rng, given: dict) -> tuple[Built, dict, np.nda
     _check_names(shape, given)
     params = Params(shape, given)
     built = SHAPES[shape].build(rng, size, params)
+    # The message check_shape_params gives, from the given values the build checked.
+    _check_not_covering(shape, {k: v for k, v in params.used.items() if k in given}, size)
     labels = label_map(built.regions, size)
     if labels.min() == labels.max():  # one label everywhere: no step anywhere
         what = (
@@ -161,7 +163,9 @@ def check_shape_params(shape: str, given: dict, size) -> None:
     [0, 255]), and the gray levels of adjacent regions, which must differ
     (:data:`synthetic.shapes.bounds.ADJACENT`). What depends on drawn values is checked by
     :func:`build_shape` only: a staircase's steps per pixel of its height, a door's frame
-    against its size, and a shape that shows no edge.
+    against its size, and a shape that shows no edge; but a one-region shape whose given
+    size covers the whole image wherever its centre and whatever its rotation
+    (:data:`_INRADIUS`) fails here.
 
     Raises
     ------
@@ -169,7 +173,36 @@ def check_shape_params(shape: str, given: dict, size) -> None:
         The messages of :func:`build_shape`.
     """
     _check_names(shape, given)
-    for name, value in given.items():
-        param_bound(shape, name, size).check(shape, name, value)
+    checked = {
+        name: param_bound(shape, name, size).check(shape, name, value)
+        for name, value in given.items()
+    }
     levels = {**LEVELS[shape], **{k: v for k, v in given.items() if k in LEVELS[shape]}}
     distinct(shape, levels, frame=given.get("frame_width", 1) != 0)
+    _check_not_covering(shape, checked, size)
+
+
+def _check_not_covering(shape: str, given: dict, size) -> None:
+    """Raise if the given size of a one-region shape covers the whole image wherever its
+    centre and whatever its rotation: for every seed (:data:`_INRADIUS`)."""
+    inradius, needs = _INRADIUS.get(shape, (None, ()))
+    if needs and all(name in given for name in needs):
+        # The centre lies in the image, so no pixel centre is farther from it than the
+        # diagonal: a shape containing that disk covers every pixel.
+        h, w = size
+        if inradius(given) >= np.hypot(h - 1, w - 1):
+            got = ", ".join(f"{name}={given[name]!r}" for name in needs)
+            raise ValueError(
+                f"Invalid geometry for shape {shape!r}: it covers the whole {h}x{w} image, "
+                f"so the scene would show no edge (wherever its centre). Got: {got}"
+            )
+
+
+#: The radius of the disk each one-region shape contains about its centre, from its given
+#: parameters (the names it needs): half the shorter side of a rectangle, half the
+#: circumradius of an equilateral triangle, a circle's radius.
+_INRADIUS = {
+    "rectangle": (lambda p: min(p["width"], p["height"]) / 2, ("width", "height")),
+    "triangle": (lambda p: p["radius"] / 2, ("radius",)),
+    "circle": (lambda p: p["radius"], ("radius",)),
+}

@@ -21,7 +21,7 @@ from ..checks import check_seed
 from ..materials import MATERIALS
 from ..obstacles import OBSTACLES, Cylinder
 from ..raster import CONTOURS
-from ..scene import Scene, _check_size
+from ..scene import Scene, check_size
 from .checks import CAMERA_FIELDS, OPTIONS, check_obstacle_params
 from .contour import part_pixels, street_contour
 from .lighting import ANTIALIAS, render_image
@@ -143,7 +143,7 @@ def make_street(
     spec = OBSTACLES[shape]
     used = check_obstacle_params(shape, spec, params)
     camera = OPTIONS["camera"](camera)
-    size = _check_size(size)
+    size = check_size(size)
     texture = OPTIONS["texture"](texture)
     elevation, azimuth = OPTIONS["sun"](sun)
     shadows = OPTIONS["shadows"](shadows)

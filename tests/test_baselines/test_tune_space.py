@@ -10,8 +10,8 @@ import pytest
 import baselines
 import synthetic
 from baselines import Detector
-from baselines.registry import MAX_TUNE_BUDGET, hammersley, spread_settings
-from csm.optimize import DEFAULT_BOUNDS
+from baselines.base import MAX_TUNE_BUDGET, hammersley, spread_settings
+from csm.options import DEFAULT_BOUNDS
 
 PAIR = [[2, 3, 120.0], [3, 2, 120.0]]
 

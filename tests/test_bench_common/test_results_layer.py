@@ -19,6 +19,7 @@ import pytest
 import reports
 from bench_common.results import (
     CASE_COLUMNS,
+    RESULTS_FORMAT,
     UNIT_BOUNDS,
     metric_bounds,
     metric_record,
@@ -27,7 +28,8 @@ from bench_common.results import (
     read_side_table,
     write_results,
 )
-from bench_common.results.maps import read_map
+from bench_common.results.maps import MAPS_DIR, map_folder, read_map
+from bench_common.results.optimizers import OPTIMIZERS_FILE, read_optimizers, write_optimizers
 from bench_common.results.sequences import (
     FRAME_COLUMNS,
     LEAD_COLUMNS,
@@ -72,6 +74,7 @@ def _table() -> pd.DataFrame:
                     "protocol": "default",
                     "group": "shapes",
                     "shape": "circle",
+                    "sweep_value": 0.0,
                     "level": 0.0,
                     "seed": seed,
                     "method": label,
@@ -103,7 +106,9 @@ class TestRoundTrip:
     def test_tables_and_metadata_come_back(self, tmp_path):
         table = _table()
         tuning = pd.DataFrame({"label": ["csm"], "setting": [0], "tol_f1": [0.5]})
-        written = write_results(tmp_path, table, tuning, _metadata(["f1", "angle_deg"]))
+        written = write_results(
+            tmp_path, table, tuning, _metadata(["f1", "angle_deg", "mean_dist"])
+        )
         got, got_tuning, metadata = read_results(tmp_path)
         pd.testing.assert_frame_equal(got, table, check_dtype=False)
         pd.testing.assert_frame_equal(got_tuning, tuning)
@@ -185,7 +190,9 @@ class TestBadFiles:
     """Each bad file is a ValueError naming the file and what is wrong with it."""
 
     def _written(self, tmp_path, **changes) -> dict:
-        write_results(tmp_path, _table(), pd.DataFrame(), _metadata(["f1"]))
+        write_results(
+            tmp_path, _table(), pd.DataFrame(), _metadata(["f1", "angle_deg", "mean_dist"])
+        )
         path = tmp_path / "metadata.json"
         metadata = json.loads(path.read_text())
         for name, value in changes.items():
@@ -208,6 +215,83 @@ class TestBadFiles:
             ValueError, match=r"key 'metrics\.f1\.unit' should be a string\. Got: 3"
         ):
             read_metadata(tmp_path / "metadata.json")
+
+    def test_higher_is_better_must_be_a_bool(self, tmp_path):
+        self._written(tmp_path, higher_is_better="yes")
+        with pytest.raises(
+            ValueError,
+            match=r"metadata\.json.*key 'metrics\.f1\.higher_is_better' should be true or "
+            r"false\. Got: 'yes'",
+        ):
+            read_results(tmp_path)
+
+    @pytest.mark.parametrize("drop", ["f1", "metrics"])
+    def test_a_metric_without_a_record(self, tmp_path, drop):
+        metadata = self._written(tmp_path)
+        if drop == "metrics":
+            del metadata["metrics"]
+            metadata["format"] = RESULTS_FORMAT  # a known format: its metrics are recorded
+        else:
+            del metadata["metrics"]["f1"]
+        (tmp_path / "metadata.json").write_text(json.dumps(metadata))
+        with pytest.raises(ValueError, match="no record in 'metrics' of the metric") as info:
+            read_results(tmp_path)
+        assert str(tmp_path / "metadata.json") in str(info.value)
+        assert "'f1'" in str(info.value)
+
+    def test_values_outside_the_recorded_bounds(self, tmp_path):
+        self._written(tmp_path, bounds=[0.4, 0.5])  # the table's f1 are 0.25 and 0.5
+        with pytest.raises(ValueError) as info:
+            read_results(tmp_path)
+        message = str(info.value)
+        assert str(tmp_path / "results.csv") in message and "metric 'f1'" in message
+        assert "0.25 is outside its low bound 0.4" in message
+
+    def test_old_records_without_bounds_fall_back_to_the_unit(self, tmp_path):
+        metadata = self._written(tmp_path)
+        for record in metadata["metrics"].values():
+            del record["bounds"]
+        (tmp_path / "metadata.json").write_text(json.dumps(metadata))
+        _, _, got = read_results(tmp_path)
+        assert metric_bounds(got) == {"f1": (0.0, 1.0), "angle_deg": (0.0, 90.0)}
+        (tmp_path / "results.csv").write_text(
+            (tmp_path / "results.csv").read_text().replace("40.0", "91.0")
+        )
+        del metadata["results_sha256"]
+        (tmp_path / "metadata.json").write_text(json.dumps(metadata))
+        with (
+            pytest.warns(UserWarning),
+            pytest.raises(
+                ValueError, match=r"metric 'angle_deg': 91\.0 is outside its high bound 90"
+            ),
+        ):
+            read_results(tmp_path)
+
+    @pytest.mark.parametrize(
+        "edit, where",
+        [
+            (lambda cells: cells[:2], "row 1 (line 3), column 'shape': missing"),
+            (
+                lambda cells: [*cells[:-2], "abc", cells[-1]],
+                "row 1 (line 3), column 'mean_dist': not a number: 'abc'",
+            ),
+            (
+                lambda cells: ["", *cells[1:]],
+                "row 1 (line 3), column 'protocol': empty",
+            ),
+        ],
+    )
+    def test_malformed_rows_without_a_recorded_hash(self, tmp_path, edit, where):
+        metadata = self._written(tmp_path)
+        del metadata["results_sha256"]  # a hand-edited file of an older run
+        (tmp_path / "metadata.json").write_text(json.dumps(metadata))
+        path = tmp_path / "results.csv"
+        lines = path.read_text().splitlines()
+        lines[2] = ",".join(edit(lines[2].split(",")))
+        path.write_text("\n".join(lines) + "\n")
+        with pytest.warns(UserWarning), pytest.raises(ValueError) as info:
+            read_results(tmp_path)
+        assert str(path) in str(info.value) and where in str(info.value)
 
     def test_not_a_results_directory(self, tmp_path):
         with pytest.raises(ValueError, match="Not a results directory .*no metadata.json"):
@@ -237,8 +321,78 @@ class TestBadFiles:
         with pytest.raises(ValueError, match="Invalid timing file .*Got: dict"):
             read_timing(tmp_path / "timing.json")
 
+    @pytest.mark.parametrize(
+        "content, message",
+        [
+            ("[1, 2, 3]", "row 0 should be an object. Got: 1"),
+            ('[{"method": "x"}]', "row 0 lacks the field 'time_s'"),
+            ('{"rows": [{"method": "x", "time_s": null}]}', "field 'time_s' should be a finite"),
+            ('[{"method": "x", "time_s": 1, "size": 640}]', "field 'size' should be a string"),
+            ('{"rows": [], "source": 3}', "'source' should be an object or null"),
+        ],
+    )
+    def test_timing_bad_rows(self, tmp_path, content, message):
+        (tmp_path / "timing.json").write_text(content)
+        with pytest.raises(ValueError, match="Invalid timing file .*timing.json") as info:
+            read_timing(tmp_path / "timing.json")
+        assert message in str(info.value)
+
+
+class TestOptimizers:
+    RECORD = {"optimizer": "ga", "fitness": "paper", "evaluations": 50, "best": 0.3}
+
+    def test_round_trip(self, tmp_path):
+        data = {"records": [self.RECORD], "final": {"paper": {"ga": {"best": 0.3}}}, "settings": {}}
+        path = write_optimizers(data, tmp_path)
+        assert path == tmp_path / OPTIMIZERS_FILE == tmp_path / "optimizers.json"
+        assert read_optimizers(path) == data
+
+    @pytest.mark.parametrize(
+        "content, message",
+        [
+            ("{bad", "not valid JSON"),
+            ("[1]", "the top level should be an object. Got: [1]"),
+            ('{"records": 5}', "key 'records' should be an array. Got: 5"),
+            ('{"records": [3]}', "key 'records[0]' should be an object. Got: 3"),
+            (
+                '{"records": [{"optimizer": "ga", "fitness": "paper", "evaluations": "5"}]}',
+                "key 'records[0].evaluations' should be an integer. Got: '5'",
+            ),
+            ('{"final": {"paper": {"ga": 1}}}', "key 'final.paper.ga' should be an object"),
+            ('{"settings": []}', "key 'settings' should be an object. Got: []"),
+            (
+                '{"final": {"paper": {"ga": {"scores": 5}}}}',
+                "key 'final.paper.ga.scores' should be an object of objects",
+            ),
+            (
+                '{"final": {"paper": {"ga": {"elapsed_s": "1 s"}}}}',
+                "key 'final.paper.ga.elapsed_s' should be a number or null. Got: '1 s'",
+            ),
+        ],
+    )
+    def test_bad_files_name_the_file_key_and_value(self, tmp_path, content, message):
+        path = tmp_path / OPTIMIZERS_FILE
+        path.write_text(content)
+        with pytest.raises(ValueError) as info:
+            read_optimizers(path)
+        assert f"Invalid optimizers.json {str(path)!r}" in str(info.value)
+        assert message in str(info.value)
+
 
 class TestMaps:
+    def test_map_folder_layout(self, tmp_path):
+        assert MAPS_DIR == "maps"
+        folder = map_folder(
+            tmp_path / MAPS_DIR,
+            group="shapes",
+            shape="circle",
+            sweep="none",
+            sweep_value=0.0,
+            degradation="gaussian_noise",
+            level=0.05,
+        )
+        assert folder == tmp_path / "maps" / "shapes" / "circle_none0_gaussian_noise0.05"
+
     def test_missing_map_is_none(self, tmp_path):
         assert read_map(tmp_path / "csm.png") is None
 

@@ -106,7 +106,7 @@ class TestKey:
         from dataclasses import fields, replace
 
         from benchmarks.running.cases import Case
-        from benchmarks.running.runner import Task
+        from benchmarks.running.tasks import Task
 
         case = Case(group="shapes", shape="rectangle", seed=0, size=(64, 64))
         task = Task("score", case, "sobel", "sobel", {"threshold": 1.0}, "default", 1.0, "code")
@@ -195,7 +195,7 @@ class TestBothRunners:
         # A worker that outlives a run (a dask worker) holds the detector it built; a
         # task keyed on the new model file must not run the old one.
         import baselines
-        from benchmarks.running import engine, runner
+        from benchmarks.running import engine, tasks
         from benchmarks.running.cases import Case
 
         monkeypatch.setattr(engine, "_DETECTORS", {})
@@ -205,13 +205,13 @@ class TestBothRunners:
 
         def task():
             detector = baselines.get("onnx", **params)
-            return runner.Task("score", case, "onnx", "onnx", params, "default", 1.0, "code",
+            return tasks.Task("score", case, "onnx", "onnx", params, "default", 1.0, "code",
                                fingerprint=detector.fingerprint(),
                                cpu=cache_key.cpu_class(detector))  # fmt: skip
 
-        assert runner.execute_task(task())[0]["tol_f1"] > 0
+        assert tasks.execute_task(task())[0]["tol_f1"] > 0
         bsds.write_model(weights=(0.0, 0.0, 0.0))
-        assert runner.execute_task(task())[0]["tol_f1"] == 0.0
+        assert tasks.execute_task(task())[0]["tol_f1"] == 0.0
 
     def test_changed_model_description(self, bsds, tmp_path):
         before = run_main(bsds, tmp_path / "run")

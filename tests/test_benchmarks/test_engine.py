@@ -24,6 +24,7 @@ from benchmarks.running import runner as synthetic_runner
 from benchmarks.running.cases import Case
 from benchmarks.running.executor import LocalExecutor
 from benchmarks.running.profiles import load_profile
+from benchmarks.running.tasks import Task
 
 
 class Counting(baselines.Detector):
@@ -167,10 +168,10 @@ class TestBothRunners:
         assert Counting.built == [{"threshold": 0.1}]
 
 
-def _task(seed: int, *, fingerprint: str = "v1") -> synthetic_runner.Task:
+def _task(seed: int, *, fingerprint: str = "v1") -> Task:
     case = Case(group="shapes", shape="rectangle", seed=seed, size=(32, 32))
     params = {"threshold": 0.1}
-    return synthetic_runner.Task(
+    return Task(
         "score", case, "counting", "counting", params, "default", 1.0, "code",
         fingerprint=fingerprint,
     )  # fmt: skip

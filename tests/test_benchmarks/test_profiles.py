@@ -244,7 +244,7 @@ class TestCheckedWithoutBuilding:
             ),
             (
                 {"frames": "300"},
-                "sequences[0]: Invalid frames for shape 'pole': 300 frames at 30.0 fps end ",
+                "sequences[0].frames: Invalid frames for shape 'pole': 300 frames at 30.0 fps end ",
             ),
             (
                 {"walk": "sun = [1, 0]"},

@@ -888,6 +888,48 @@ class TestTimingTable:
         assert err.startswith("csm-bench timing-table: error: Invalid benchmark JSON"), err
         assert "none.json" in err and "Traceback" not in err
 
+    @pytest.mark.parametrize(
+        ("content", "message"),
+        [
+            ('{"benchmarks": [1, 2]}', "Invalid entry of benchmark #0 in '{f}'. Should be a dict"),
+            ('{"benchmarks": [{"name": "x"}]}', "Invalid 'stats' of benchmark #0 'x' in '{f}'"),
+            ('[{"stats": {"median": 1}}]', "Invalid 'name' of benchmark #0 in '{f}'"),
+            ("[]", "Invalid benchmarks in '{f}'. Should hold at least one benchmark"),
+            ('{"benchmarks": []}', "Should hold at least one benchmark. Got: []"),
+            ("{}", "(a dict with 'benchmarks'). Got: a dict with keys []"),
+            ('{"benchmarks": null}', "Got: 'benchmarks': NoneType"),
+            ('[{"name": "x", "stats": {"median": NaN}}]', "stats.median of benchmark #0 'x'"),
+            ('[{"name": "x", "stats": {"median": -5}}]', "seconds >= 0. Got: -5"),
+            ('[{"name": "x", "stats": {"median": "abc"}}]', "stats.median of benchmark #0 'x'"),
+            ('[{"name": "x", "stats": {"median": 1, "q3": -1}}]', "stats.q3"),
+            ('[{"name": "x", "stats": {"median": 1, "rounds": 2.7}}]', "integer >= 1. Got: 2.7"),
+            ('[{"name": "x", "stats": {"median": 1, "rounds": 0}}]', "stats.rounds"),
+            ('[{"name": "x", "stats": {"median": 1}, "extra_info": 3}]', "'extra_info'"),
+        ],
+    )
+    def test_invalid_entries_are_one_line_naming_file_entry_and_field(
+        self, content, message, tmp_path, capsys
+    ):
+        path = tmp_path / "bench.json"
+        path.write_text(content)
+        assert main(["timing-table", str(path), "--out", str(tmp_path / "r")]) == 2
+        captured = capsys.readouterr()
+        assert captured.out == "" and not (tmp_path / "r").exists()
+        err = captured.err
+        assert err.startswith("csm-bench timing-table: error: Invalid"), err
+        assert message.format(f=path) in err and err.count("\n") == 1, err
+
+    def test_out_is_checked_before_the_table_is_printed(self, data, tmp_path, capsys):
+        (tmp_path / "bench.json").write_text(json.dumps(data))
+        (tmp_path / "file").write_text("")
+        assert (
+            main(["timing-table", str(tmp_path / "bench.json"), "--out", str(tmp_path / "file")])
+            == 2
+        )
+        captured = capsys.readouterr()
+        assert captured.out == "", captured.out
+        assert "Invalid --out. Should be a directory. Got a file" in captured.err
+
 
 class TestBenchFrame:
     @pytest.mark.parametrize("frame", list(timing.FRAMES))

@@ -204,7 +204,7 @@ def uninterrupted(profile_path, tmp_path_factory) -> pd.DataFrame:
     assert unit and result.metadata["degradations"] == {
         "gaussian_noise": {
             "unit": unit,
-            "range": [0, None],
+            "range": [0, synthetic.DEGRADATIONS["gaussian_noise"].maximum],
             "description": synthetic.DEGRADATIONS["gaussian_noise"].description,
             "moves_geometry": False,
         }

@@ -1,4 +1,4 @@
-"""Tests of the claims checklist (reports/claims.py) on hand-built results tables."""
+"""Tests of the claims checklist (reports/claims/) on hand-built results tables."""
 
 from __future__ import annotations
 

@@ -12,8 +12,9 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from bench_common.results import read_results, write_results
+from bench_common.results import metric_record, read_results, write_results
 from benchmarks.cli import main
+from benchmarks.metrics import METRICS as REGISTRY
 from reports import build_report
 from reports.claims import CLAIMS
 from reports.document import fmt_number, markdown_table
@@ -214,7 +215,17 @@ def _metadata(table: pd.DataFrame) -> dict:
             "rule": "crafted",
         },
         "degradations": {"gaussian_noise": {"unit": "sigma (gray levels)"}},
-        "metrics": {},
+        # Each metric column's record, as the runner writes it.
+        "metrics": {
+            name: metric_record(
+                higher_is_better=REGISTRY[name].higher_is_better,
+                unit=REGISTRY[name].unit,
+                description=REGISTRY[name].description,
+                bounds=REGISTRY[name].bounds,
+            )
+            for name in table.columns
+            if name in REGISTRY
+        },
         "time_s": {"higher_is_better": False, "unit": "s", "description": "time"},
         "rows": len(table),
         "elapsed_s": 1.0,
@@ -866,3 +877,71 @@ class TestTunedBelowDefaults:
         from reports.sections.table1 import _tuned_below_defaults
 
         assert _tuned_below_defaults(self._ctx(0.835)) == ""  # within 0.01
+
+
+class TestReportBuiltWhole:
+    """An error mid-build leaves the report directory as it was: no half-written report."""
+
+    def _broken(self, results_dir, tmp_path, content='{"records": 5}'):
+        import shutil
+
+        copy = tmp_path / "results"
+        shutil.copytree(results_dir, copy)
+        (copy / "optimizers.json").write_text(content)  # read by the claims checklist
+        return copy
+
+    def test_an_error_leaves_the_previous_report(self, results_dir, tmp_path):
+        out = tmp_path / "report"
+        build_report(results_dir, out=out)
+        before = {p.relative_to(out): p.read_bytes() for p in out.rglob("*") if p.is_file()}
+        broken = self._broken(results_dir, tmp_path)
+        siblings = sorted(tmp_path.iterdir())
+        with pytest.raises(ValueError, match=r"Invalid optimizers\.json .*key 'records'"):
+            build_report(broken, out=out)
+        after = {p.relative_to(out): p.read_bytes() for p in out.rglob("*") if p.is_file()}
+        assert after == before and "report.md" in {p.name for p in after}
+        assert sorted(tmp_path.iterdir()) == siblings  # no staging folder left behind
+
+    def test_an_error_writes_no_report(self, results_dir, tmp_path, capsys):
+        broken = self._broken(results_dir, tmp_path, content="{bad")
+        assert main(["report", str(broken)]) == 2
+        err = capsys.readouterr().err
+        assert "Invalid optimizers.json" in err and "not valid JSON" in err
+        assert "Traceback" not in err
+        assert not (broken / "report").exists()
+        assert [p.name for p in broken.iterdir() if p.name.startswith(".report")] == []
+
+    def test_a_rebuild_replaces_the_report_whole(self, results_dir, tmp_path):
+        out = tmp_path / "report"
+        build_report(results_dir, out=out)
+        (out / "figures" / "stale.png").write_bytes(b"from another build")
+        paths = build_report(results_dir, out=out)
+        assert not (out / "figures" / "stale.png").exists()
+        assert all(p.is_file() and p.is_relative_to(out) for p in paths["figures"])
+        assert all(p.is_file() and p.is_relative_to(out) for p in paths["tables"])
+
+    def test_an_out_holding_other_files_is_refused(self, results_dir, tmp_path):
+        (tmp_path / "notes.txt").write_text("mine")
+        with pytest.raises(ValueError, match=r"Invalid out\..* holding notes\.txt"):
+            build_report(results_dir, out=tmp_path)
+        assert (tmp_path / "notes.txt").read_text() == "mine"
+
+    @pytest.mark.parametrize(
+        "name, content, message",
+        [
+            ("optimizers.json", '{"records": 5}', "key 'records' should be an array. Got: 5"),
+            ("optimizers.json", "{bad", "not valid JSON"),
+            ("timing.json", "[1, 2, 3]", "row 0 should be an object. Got: 1"),
+            ("timing.json", '[{"method": "x"}]', "row 0 lacks the field 'time_s'"),
+        ],
+    )
+    def test_a_bad_side_file_is_named(self, results_dir, tmp_path, capsys, name, content, message):
+        import shutil
+
+        copy = tmp_path / "results"
+        shutil.copytree(results_dir, copy)
+        (copy / name).write_text(content)
+        assert main(["report", str(copy), "--out", str(tmp_path / "r")]) == 2
+        err = capsys.readouterr().err
+        assert str(copy / name) in err and message in err and "Traceback" not in err
+        assert not (tmp_path / "r").exists()

@@ -81,3 +81,18 @@ def test_degradation_levels():
 def test_sequences(kwargs):
     checked = _outcome(check_sequence_params, "pole", size=(8, 8), antialias=1, **kwargs)
     assert checked == _outcome(make_sequence, "pole", size=(8, 8), antialias=1, **kwargs)
+
+
+@pytest.mark.parametrize(
+    ("shape", "params"),
+    [("rectangle", {"width": 1000, "height": 1000}), ("circle", {"radius": 44})],
+)
+def test_a_shape_over_the_whole_image_for_every_seed_is_refused_unbuilt(shape, params):
+    # The centre lies in the 32x32 image: no pixel centre is farther than 43.8 px from it.
+    with pytest.raises(ValueError, match="covers the whole 32x32 image") as checked:
+        synthetic.check_scene_params(shape, size=(32, 32), **params)
+    for seed in range(3):
+        with pytest.raises(ValueError) as made:
+            synthetic.make_scene(shape, size=(32, 32), seed=seed, **params)
+        assert str(made.value) == str(checked.value)
+    synthetic.check_scene_params("circle", size=(32, 32), radius=43)  # may leave an edge

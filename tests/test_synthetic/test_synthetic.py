@@ -697,7 +697,7 @@ class TestDegradations:
                 "gaussian_noise",
                 -1,
                 r"Invalid level for gaussian_noise\. Should be a finite "
-                r"number >= 0 \(gray levels \(sigma\)\)\. Got: -1",
+                r"number >= 0 and <= 255\.0 \(gray levels \(sigma\)\)\. Got: -1",
             ),
             ("blur", float("inf"), r"Invalid level for blur.*Got: inf"),
             ("salt_pepper", 1.5, r"Invalid level for salt_pepper.*<= 1.0.*Got: 1.5"),

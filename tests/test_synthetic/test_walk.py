@@ -204,3 +204,13 @@ class TestFirstKept:
     )
     def test_values(self, found, expected):
         assert first_kept(found) == expected
+
+
+def test_frames_past_the_camera_range_fail_before_building_the_walk():
+    # 10**8 frames used to build 10**8 cameras, then name the camera's y, not frames.
+    with pytest.raises(ValueError) as info:
+        walking_cameras(10**8)
+    message = str(info.value)
+    assert message.startswith("Invalid frames. 100000000 frames at 30.0 fps end the walk")
+    assert message.endswith("Got: 100000000")
+    assert walking_cameras(20000)[-1].y == pytest.approx(1.4 * 19999 / 30)

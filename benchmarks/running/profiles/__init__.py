@@ -4,7 +4,9 @@ A profile names the methods, the scenes, the degradations and the seeds. The shi
 profiles are ``quick`` (CI, a few minutes), ``full`` (the numbers worth quoting) and
 ``wearable`` (the street obstacles under body-camera conditions, and walks);
 ``csm-bench run --profile PATH.toml`` takes any file of the same form. Every key is
-checked: an unknown or mistyped key is an error naming the key and the file.
+checked: an unknown or mistyped key is an error naming the key and the file, and so is
+a NaN or an infinity anywhere (the profile is recorded in metadata.json), a list that
+repeats a value, or a value given twice (in ``params`` and ``sweep``).
 
 Format::
 
@@ -20,12 +22,13 @@ Format::
 
     [[methods]]                    # one table per method
     name = "canny"                 # registry name
-    label = "canny"                # optional, default the name; unique
+    label = "canny"                # optional, default the name; unique, a file name
+                                   # ([A-Za-z0-9][A-Za-z0-9._+-]*: it names plots and maps)
     params = { thresholds = "matlab" }
     tune = true                    # optional: also run the tuned protocol
 
     [[scenes]]                     # one table per scene group
-    group = "shapes"
+    group = "shapes"               # unique, a file name as a label is
     shapes = ["rectangle", "triangle", "circle"]
     params = {}                    # fixed scene parameters
     sweep = { rotation = [0, 15] } # optional: one scene parameter swept
@@ -44,7 +47,7 @@ Format::
     configs = 3                    # CSM configurations optimised together
     seed = 0
     shapes = ["rectangle", "triangle", "circle"]  # the scenes, at the profile's size
-    scene_seeds = [100]            # default the tuning seeds
+    scene_seeds = [100]            # default the tuning seeds; never evaluation seeds
 
     [[sequences]]                  # optional, one table per walking sequence
     obstacle = "stairs_up"         # a street obstacle (synthetic.obstacles.OBSTACLES)

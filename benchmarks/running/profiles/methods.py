@@ -6,7 +6,7 @@ detector. No detector is built."""
 from __future__ import annotations
 
 from bench_common.naming import unknown_name_error
-from benchmarks.running.profiles.fields import check_keys, fail
+from benchmarks.running.profiles.fields import check_keys, fail, file_name
 from benchmarks.running.profiles.types import MethodSpec
 
 __all__ = ["method_specs"]
@@ -30,11 +30,9 @@ def method_specs(tables, tune_budget: int, source: str) -> tuple[MethodSpec, ...
         mname = table.get("name")
         if mname not in registered:
             raise fail(source, f"{where}: {unknown_name_error('method', mname, registered)}")
-        label = table.get("label", mname)
-        if not isinstance(label, str) or not label or label in labels:
-            raise fail(
-                source, f"{where}: 'label' should be a unique non-empty string. Got: {label!r}"
-            )
+        label = file_name(table.get("label", mname), f"{where}.label", source)
+        if label in labels:
+            raise fail(source, f"{where}: 'label' should be unique. Got: {label!r}")
         labels.add(label)
         params = table.get("params", {})
         if not isinstance(params, dict):

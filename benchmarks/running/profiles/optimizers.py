@@ -37,10 +37,11 @@ def _names(table: dict, key: str, what: str, default, allowed, source: str) -> t
     return tuple(value)
 
 
-def optimizer_spec(table, tuning_seeds, source: str) -> OptimizerSpec:
-    """The ``[optimizers]`` section, every key checked (the limits are csm.optimize's)."""
+def optimizer_spec(table, tuning_seeds, seeds, source: str) -> OptimizerSpec:
+    """The ``[optimizers]`` section, every key checked (the limits are csm.optimize's); its
+    scene seeds (default ``tuning_seeds``) must not be evaluation ``seeds``."""
     import synthetic
-    from csm.optimize import FITNESSES, LIMITS, OPTIMIZERS
+    from csm.options import FITNESSES, LIMITS, OPTIMIZERS
 
     if not isinstance(table, dict):
         raise fail(source, f"'optimizers' should be a table ([optimizers]). Got: {table!r}")
@@ -63,6 +64,15 @@ def optimizer_spec(table, tuning_seeds, source: str) -> OptimizerSpec:
             rule = f">= {low}" if high is None else f"in [{low}, {high}]"
             raise fail(source, f"'optimizers.{key}' should be an integer {rule}. Got: {value!r}")
         numbers[key] = value
+    scene_seeds = int_list(
+        table.get("scene_seeds", list(tuning_seeds)), "optimizers.scene_seeds", source
+    )
+    if set(scene_seeds) & set(seeds):
+        raise fail(
+            source,
+            f"'optimizers.scene_seeds' must not overlap 'seeds' (optimising on evaluation "
+            f"data). Got: {sorted(set(scene_seeds) & set(seeds))}",
+        )
     return OptimizerSpec(
         optimizers=_names(table, "optimizers", "optimizer", OPTIMIZERS, OPTIMIZERS, source),
         fitnesses=_names(table, "fitnesses", "fitness", FITNESSES, FITNESSES, source),
@@ -74,8 +84,6 @@ def optimizer_spec(table, tuning_seeds, source: str) -> OptimizerSpec:
             tuple(synthetic.SHAPES),
             source,
         ),
-        scene_seeds=int_list(
-            table.get("scene_seeds", list(tuning_seeds)), "optimizers.scene_seeds", source
-        ),
+        scene_seeds=scene_seeds,
         **numbers,
     )

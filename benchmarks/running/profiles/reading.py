@@ -18,7 +18,7 @@ else:  # pragma: no cover
 
 from bench_common.checks import check_number
 from bench_common.naming import unknown_name_error
-from benchmarks.running.profiles.fields import check_keys, fail, int_list
+from benchmarks.running.profiles.fields import check_finite, check_keys, fail, int_list
 from benchmarks.running.profiles.methods import method_specs
 from benchmarks.running.profiles.optimizers import optimizer_spec
 from benchmarks.running.profiles.scenes import scene_groups
@@ -57,7 +57,7 @@ def load_profile(profile) -> Profile:
         For an unknown name, an unreadable or malformed file, or any invalid or
         unknown key, naming the key and the file.
     """
-    from baselines.registry import MAX_TUNE_BUDGET
+    from baselines.base import MAX_TUNE_BUDGET
 
     profile = str(profile)
     if profile.endswith(".toml") or "/" in profile or Path(profile).is_file():
@@ -104,6 +104,9 @@ def load_profile(profile) -> Profile:
             f"'tuning_seeds' must not overlap 'seeds' (tuning on evaluation data). "
             f"Got: {sorted(set(seeds) & set(tuning_seeds))}",
         )
+    description = data.get("description", "")
+    if not isinstance(description, str):
+        raise fail(source, f"'description' should be a string. Got: {description!r}")
     max_dist = data.get("max_dist", 1.0)
     try:  # TOML has nan and inf
         max_dist = check_number(max_dist, name="max_dist", positive=True)
@@ -125,12 +128,16 @@ def load_profile(profile) -> Profile:
     groups = scene_groups(data["scenes"], (size[0], size[1]), source)
     _check_tune_flags(methods, groups, source)
     optimizers = (
-        optimizer_spec(data["optimizers"], tuning_seeds, source) if "optimizers" in data else None
+        optimizer_spec(data["optimizers"], tuning_seeds, seeds, source)
+        if "optimizers" in data
+        else None
     )
     sequences = sequence_specs(data.get("sequences", []), size, seeds, source)
+    # Last, after the tables' own messages: TOML has nan and inf, metadata.json has not.
+    check_finite(data, "", source)
     return Profile(
         name=name,
-        description=str(data.get("description", "")),
+        description=description,
         size=(size[0], size[1]),
         seeds=seeds,
         tuning_seeds=tuning_seeds,

@@ -13,7 +13,7 @@ from __future__ import annotations
 import math
 
 from bench_common.naming import unknown_name_error
-from benchmarks.running.profiles.fields import check_keys, fail
+from benchmarks.running.profiles.fields import check_keys, fail, file_name
 from benchmarks.running.profiles.types import SceneGroup
 
 __all__ = ["degradations", "scene_groups"]
@@ -33,9 +33,9 @@ def scene_groups(tables, size: tuple[int, int], source: str) -> tuple[SceneGroup
         if not isinstance(table, dict):
             raise fail(source, f"{where} should be a table. Got: {table!r}")
         check_keys(table, _SCENE_KEYS, where, source)
-        group = table.get("group", f"group{i}")
-        if not isinstance(group, str) or group in group_names:
-            raise fail(source, f"{where}: 'group' should be a unique string. Got: {group!r}")
+        group = file_name(table.get("group", f"group{i}"), f"{where}.group", source)
+        if group in group_names:
+            raise fail(source, f"{where}: 'group' should be unique. Got: {group!r}")
         group_names.add(group)
         shapes = table.get("shapes")
         if not isinstance(shapes, list) or not shapes:
@@ -45,6 +45,8 @@ def scene_groups(tables, size: tuple[int, int], source: str) -> tuple[SceneGroup
                 raise fail(
                     source, f"{where}: {unknown_name_error('shape', shape, synthetic.SCENES)}"
                 )
+        if len(set(shapes)) < len(shapes):
+            raise fail(source, f"{where}: 'shapes' has repeated shapes. Got: {shapes!r}")
         params = table.get("params", {})
         if not isinstance(params, dict):
             raise fail(source, f"{where}: 'params' should be a table. Got: {params!r}")
@@ -58,6 +60,14 @@ def scene_groups(tables, size: tuple[int, int], source: str) -> tuple[SceneGroup
             if not isinstance(values, list) or not values:
                 raise fail(
                     source, f"{where}: sweep {pname!r} should be a non-empty list. Got: {values!r}"
+                )
+            if any(v in values[:k] for k, v in enumerate(values)):  # 0 and 0.0 alike
+                raise fail(source, f"{where}: sweep {pname!r} has repeated values. Got: {values!r}")
+            if pname in params:
+                raise fail(
+                    source,
+                    f"{where}: {pname!r} is in both 'params' and 'sweep'; give it once. "
+                    f"Got: params.{pname} = {params[pname]!r}",
                 )
             sweep = (pname, tuple(values))
         degs = degradations(table, where, source, shapes=shapes)

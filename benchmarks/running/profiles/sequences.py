@@ -68,7 +68,8 @@ def _sequence_spec(table, index: int, size, seeds, source: str) -> SequenceSpec:
     try:
         check_sequence_params(obstacle, frames=frames, fps=float(fps), **{**params, "size": size})
     except ValueError as exc:
-        raise fail(source, f"{where}: {exc}") from None
+        key = f"{where}.frames" if str(exc).startswith("Invalid frames") else where
+        raise fail(source, f"{key}: {exc}") from None
     return SequenceSpec(
         obstacle=obstacle,
         frames=frames,

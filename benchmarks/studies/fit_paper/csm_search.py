@@ -8,7 +8,7 @@ import functools
 
 import numpy as np
 
-from csm.optimize import DEFAULT_BOUNDS
+from csm.options import DEFAULT_BOUNDS
 
 from .grid import Grid
 from .scenes import pixel_pr, render_scene
