@@ -1,6 +1,6 @@
 """Timing benchmarks: the shared frames, and pytest-benchmark JSON -> the table of ratios.
 
-The ``benchmarks/bench_*.py`` files (pytest-benchmark, run by ``csm-bench bench``)
+The ``benchmarks/checks/bench_*.py`` files (pytest-benchmark, run by ``csm-bench bench``)
 tag every benchmark with ``extra_info["method"]``, ``extra_info["size"]`` and
 ``extra_info["frame"]`` (one of :data:`FRAMES`: Canny's cost depends on what the frame
 holds, so every method is timed on all three). :func:`timing_table` takes each

@@ -38,7 +38,7 @@ def _names(table: dict, key: str, what: str, default, allowed, source: str) -> t
 
 
 def optimizer_spec(table, tuning_seeds, seeds, source: str) -> OptimizerSpec:
-    """The ``[optimizers]`` section, every key checked (the limits are csm.optimize's); its
+    """The ``[optimizers]`` section, every key checked (the limits are csm.options'); its
     scene seeds (default ``tuning_seeds``) must not be evaluation ``seeds``."""
     import synthetic
     from csm.options import FITNESSES, LIMITS, OPTIMIZERS
