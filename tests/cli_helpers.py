@@ -71,3 +71,24 @@ def write_video(path: Path, frames: int = 6, size=(96, 64)) -> Path:
     writer.release()
     os.replace(ascii_name, path)
     return path
+
+
+def console_status_when_interrupted() -> int:
+    """Run ``benchmarks.cli.console()`` (the program, patched by the caller to be
+    interrupted); assert that it leaves Ctrl-C ignored; return its exit status. The
+    test process's handlers are put back."""
+    import signal
+
+    import pytest
+
+    import benchmarks.cli as cli
+
+    previous = signal.getsignal(signal.SIGINT), signal.getsignal(signal.SIGTERM)
+    try:
+        with pytest.raises(SystemExit) as info:
+            cli.console()
+        assert signal.getsignal(signal.SIGINT) is signal.SIG_IGN
+    finally:
+        signal.signal(signal.SIGINT, previous[0])
+        signal.signal(signal.SIGTERM, previous[1])
+    return info.value.code

@@ -153,10 +153,15 @@ def _interrupt_handling(*, final: bool):
             signal.signal(signal.SIGINT, previous_sigint)
 
 
-def main(argv: list[str] | None = None, *, _final: bool = False) -> int:
+def main(argv: list[str] | None = None) -> int:
+    """Run the command of ``argv`` (default: ``sys.argv[1:]``) and return its exit status."""
+    return _run(argv, final=False)
+
+
+def _run(argv, *, final: bool) -> int:
     # The handling starts before the parser: building it imports every subcommand's
     # module, long enough for a Ctrl-C at start-up to land there.
-    with _interrupt_handling(final=_final):
+    with _interrupt_handling(final=final):
         try:
             args = build_parser().parse_args(argv)
             try:
@@ -177,7 +182,7 @@ def console() -> None:
     has stopped its workers and said so.
     """
     try:
-        status = main(_final=True)
+        status = _run(None, final=True)
     except SystemExit as exc:  # a command's own exit (an interrupted run's status)
         status = exc.code
     sys.exit(status)

@@ -8,6 +8,7 @@ import sys
 import time
 
 import pytest
+from cli_helpers import console_status_when_interrupted
 
 from benchmarks.cli import main
 
@@ -137,13 +138,5 @@ class TestStartUpInterrupt:
 
         monkeypatch.setattr(cli, "build_parser", build_parser)
         monkeypatch.setattr(sys, "argv", ["csm-bench", "methods"])
-        previous = signal.getsignal(signal.SIGINT), signal.getsignal(signal.SIGTERM)
-        try:
-            with pytest.raises(SystemExit) as info:
-                cli.console()
-            assert info.value.code == 130
-            assert signal.getsignal(signal.SIGINT) is signal.SIG_IGN
-        finally:
-            signal.signal(signal.SIGINT, previous[0])
-            signal.signal(signal.SIGTERM, previous[1])
+        assert console_status_when_interrupted() == 130
         assert capsys.readouterr().err == "csm-bench: interrupted.\n"

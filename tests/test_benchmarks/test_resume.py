@@ -22,6 +22,7 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 import pytest
+from cli_helpers import console_status_when_interrupted
 
 import synthetic
 from bench_common.lock import LOCK_NAME
@@ -527,13 +528,5 @@ class TestInterruptRule:
         parser.set_defaults(func=interrupted, command="x")
         monkeypatch.setattr(cli, "build_parser", lambda: parser)
         monkeypatch.setattr(sys, "argv", ["csm-bench"])
-        previous = signal.getsignal(signal.SIGINT), signal.getsignal(signal.SIGTERM)
-        try:
-            with pytest.raises(SystemExit) as info:
-                cli.console()
-            assert info.value.code == 130
-            assert signal.getsignal(signal.SIGINT) is signal.SIG_IGN
-        finally:
-            signal.signal(signal.SIGINT, previous[0])
-            signal.signal(signal.SIGTERM, previous[1])
+        assert console_status_when_interrupted() == 130
         assert capsys.readouterr().err == "csm-bench: interrupted.\n"
