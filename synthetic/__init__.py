@@ -12,7 +12,16 @@ caller (the ``csm-bench generate`` command) to write.
 """
 
 from .dataset import FORMAT_VERSION, degrade_scene, read_scene, scene_files
-from .degrade import DEGRADATIONS, Degradation, apply_degradations, check_level, degrade
+from .degrade import (
+    DEGRADATIONS,
+    Degradation,
+    DegradationOption,
+    apply_degradations,
+    check_level,
+    check_options,
+    check_steps,
+    degrade,
+)
 from .describe import describe_scenes
 from .raster import CONTOURS
 from .scene import MIN_SIZE, SCENES, Scene, check_scene_params, make_scene, one_sided_contour
@@ -26,11 +35,14 @@ __all__ = [
     "SCENES",
     "SHAPES",
     "Degradation",
+    "DegradationOption",
     "Scene",
     "ShapeSpec",
     "apply_degradations",
     "check_level",
+    "check_options",
     "check_scene_params",
+    "check_steps",
     "degrade",
     "degrade_scene",
     "describe_scenes",

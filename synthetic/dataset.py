@@ -29,8 +29,9 @@ _STREET_SUFFIXES = {"ground": "_ground.png"}
 def degrade_scene(scene: Scene, steps, *, seed=0) -> Scene:
     """The scene with its image degraded by :func:`synthetic.apply_degradations`.
 
-    Ground truth, geometry and params are unchanged; the steps and seed are recorded
-    in ``degradations`` and ``degradation_seed``. A scene is degraded once, from clean.
+    Ground truth, geometry and params are unchanged; the steps (a triple with its options,
+    defaults filled in) and seed are recorded in ``degradations`` and ``degradation_seed``.
+    A scene is degraded once, from clean.
     """
     _check_scene(scene)
     if scene.degradations:
@@ -39,7 +40,7 @@ def degrade_scene(scene: Scene, steps, *, seed=0) -> Scene:
         )
     steps = check_steps(steps)  # a list: an iterator is read once, here
     image = apply_degradations(scene.image, steps, seed=seed)
-    steps = tuple((kind, float(level)) for kind, level in steps)
+    steps = tuple((kind, float(level), *options) for kind, level, *options in steps)
     # replace() keeps the scene's class (a street scene keeps its parts and ground).
     return dataclasses.replace(scene, image=image, degradations=steps, degradation_seed=int(seed))
 
@@ -73,7 +74,8 @@ def scene_files(scene: Scene, stem: str) -> dict[str, bytes]:
     Notes
     -----
     The sidecar holds ``format``, ``version``, ``shape``, ``size`` ([H, W]), ``seed``,
-    ``params``, ``degradations`` (list of ``{"kind", "level"}``), ``degradation_seed``,
+    ``params``, ``degradations`` (list of ``{"kind", "level"}``, with ``"options"`` for a
+    step given as a ``(kind, level, options)`` triple), ``degradation_seed``,
     ``geometry`` and ``files`` (the role of each file name). A street scene
     (:class:`synthetic.street.StreetScene`) also writes ``<stem>_ground.png``, and its
     sidecar lists each critical part's pixels, nearest part first, as ``parts``:
@@ -98,7 +100,7 @@ def scene_files(scene: Scene, stem: str) -> dict[str, bytes]:
         "size": list(scene.size),
         "seed": scene.params.get("seed"),
         "params": scene.params,
-        "degradations": [{"kind": k, "level": v} for k, v in scene.degradations],
+        "degradations": [_step_record(*step) for step in scene.degradations],
         "degradation_seed": scene.degradation_seed,
         "geometry": scene.geometry,
         "files": names,
@@ -115,6 +117,18 @@ def scene_files(scene: Scene, stem: str) -> dict[str, bytes]:
         files[names["ground"]] = _png(scene.ground.astype(np.uint8) * 255)
     text = json.dumps(sidecar, indent=2, sort_keys=True, allow_nan=False) + "\n"
     return {**files, f"{stem}.json": text.encode("utf-8")}
+
+
+def _step_record(kind, level, *options) -> dict:
+    # A step given with options keeps them (defaults filled in); a pair stays without.
+    return {"kind": kind, "level": level, **({"options": options[0]} if options else {})}
+
+
+def _step(record: dict) -> tuple:
+    options = record.get("options")
+    if options is None:
+        return record["kind"], float(record["level"])
+    return record["kind"], float(record["level"]), {k: float(v) for k, v in dict(options).items()}
 
 
 def _sidecar_path(path_or_stem) -> Path:
@@ -204,7 +218,7 @@ def read_scene(path_or_stem) -> Scene:
             "shape": meta["shape"],
             "geometry": _geometry(meta["geometry"]),
             "params": meta["params"],
-            "degradations": tuple((d["kind"], float(d["level"])) for d in meta["degradations"]),
+            "degradations": tuple(_step(d) for d in meta["degradations"]),
             "degradation_seed": meta["degradation_seed"],
         }
     except (KeyError, TypeError, ValueError) as exc:

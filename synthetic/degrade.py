@@ -2,15 +2,17 @@
 
 Each degradation maps a clean uint8 gray image and a level to a degraded uint8 image
 (rounded to the nearest gray level and clipped to [0, 255]); level 0 returns an
-unchanged copy. :func:`apply_degradations` composes several, each drawing from its own
-child of ``np.random.SeedSequence(seed)``, so adding a step leaves earlier ones alone.
+unchanged copy. A kind may also take named options (:attr:`Degradation.options`, e.g.
+the ``angle`` of ``motion_blur``), checked by :func:`check_options`.
+:func:`apply_degradations` composes several, each drawing from its own child of
+``np.random.SeedSequence(seed)``, so adding a step leaves earlier ones alone.
 """
 
 from __future__ import annotations
 
 import types
-from collections.abc import Callable
-from dataclasses import dataclass
+from collections.abc import Callable, Mapping
+from dataclasses import dataclass, field
 
 import cv2
 import numpy as np
@@ -24,11 +26,37 @@ from .checks import check_seed
 __all__ = [
     "DEGRADATIONS",
     "Degradation",
+    "DegradationOption",
     "apply_degradations",
     "check_level",
+    "check_options",
     "check_steps",
     "degrade",
 ]
+
+
+@dataclass(frozen=True)
+class DegradationOption:
+    """Spec of one named option of a degradation kind (:attr:`Degradation.options`).
+
+    Attributes
+    ----------
+    name : str
+        The keyword of :func:`degrade`, e.g. ``"angle"``.
+    unit : str
+    default : float
+        The value when the option is not given.
+    minimum, maximum : float
+        A valid value is a finite number in ``[minimum, maximum)``.
+    description : str
+    """
+
+    name: str
+    unit: str
+    default: float
+    minimum: float
+    maximum: float  # excluded: the angle 180 is the angle 0
+    description: str
 
 
 @dataclass(frozen=True)
@@ -41,7 +69,12 @@ class Degradation:
     description: str
     maximum: float | None  # largest valid level, None for no bound
     integer: bool  # whether levels must be integers
-    apply: Callable  # (float image, level, rng) -> float image
+    apply: Callable  # (float image, level, rng, **options) -> float image
+    # Option name -> DegradationOption, read-only; most kinds take none.
+    options: Mapping = field(default_factory=dict)
+
+    def __post_init__(self):
+        object.__setattr__(self, "options", types.MappingProxyType(dict(self.options)))
 
 
 def _to_uint8(values: np.ndarray) -> np.ndarray:
@@ -175,6 +208,27 @@ DEGRADATIONS = types.MappingProxyType(
                 sensor.motion_blur_horizontal,
             ),
             Degradation(
+                "motion_blur",
+                "pixels (streak length)",
+                (0, 3, 5, 9, 15, 25),
+                "Motion blur along any direction (option angle): the exact line integral of "
+                "a centred streak of this length over each pixel, in linear light.",
+                sensor.MAX_MOTION,
+                False,
+                sensor.motion_blur,
+                {
+                    "angle": DegradationOption(
+                        "angle",
+                        "degrees",
+                        0.0,
+                        0.0,
+                        180.0,
+                        "Direction of the streak, counter-clockwise as seen in the image: "
+                        "0 horizontal, 90 vertical, 45 from bottom-left to top-right.",
+                    )
+                },
+            ),
+            Degradation(
                 "defocus",
                 "pixels (disk radius)",
                 (0, 1, 2, 3, 5, 8),
@@ -259,6 +313,66 @@ def _check_level(spec: Degradation, level) -> float:
     return float(level)
 
 
+def check_options(kind, options) -> dict:
+    """``options`` of the degradation ``kind`` checked against its specs
+    (:attr:`Degradation.options`), as floats with the defaults filled in; no image is
+    degraded.
+
+    Parameters
+    ----------
+    kind : str
+        A key of :data:`DEGRADATIONS`.
+    options : mapping of str to float
+        Option name -> value; may be empty.
+
+    Returns
+    -------
+    dict of str to float
+        Every option of ``kind``, in the order of its specs.
+
+    Raises
+    ------
+    ValueError
+        For an unknown kind or option name (an option given to a kind that takes none),
+        or a value that is not a finite number in the option's range, naming the option,
+        the kind and the value.
+
+    Examples
+    --------
+    >>> check_options("motion_blur", {"angle": 30})
+    {'angle': 30.0}
+    >>> check_options("motion_blur", {})
+    {'angle': 0.0}
+    >>> check_options("blur", {})
+    {}
+    """
+    if not isinstance(kind, str) or kind not in DEGRADATIONS:
+        raise unknown_name_error("degradation", kind, DEGRADATIONS)
+    spec = DEGRADATIONS[kind]
+    if not isinstance(options, Mapping):
+        raise ValueError(
+            f"Invalid options of degradation {kind!r}. Should be a mapping of option name "
+            f"to value. Got: {options!r}"
+        )
+    for name, value in options.items():
+        if not spec.options:
+            raise ValueError(
+                f"Invalid option {name!r} of degradation {kind!r}. It takes no options. "
+                f"Got: {name}={value!r}"
+            )
+        if not isinstance(name, str) or name not in spec.options:
+            raise unknown_name_error(
+                "option", name, spec.options, context=f" of degradation {kind!r}"
+            )
+        option = spec.options[name]
+        if not (is_finite_real(value) and option.minimum <= value < option.maximum):
+            raise ValueError(
+                f"Invalid option {name!r} of degradation {kind!r}. Should be a finite number "
+                f"in [{option.minimum:g}, {option.maximum:g}) ({option.unit}). Got: {value!r}"
+            )
+    return {name: float(options.get(name, o.default)) for name, o in spec.options.items()}
+
+
 def _check_seed(seed):
     # degrade() also takes a SeedSequence: apply_degradations passes child streams.
     if isinstance(seed, np.random.SeedSequence):
@@ -266,7 +380,7 @@ def _check_seed(seed):
     return check_seed(seed)
 
 
-def degrade(image, kind, level, *, seed=0) -> np.ndarray:
+def degrade(image, kind, level, *, seed=0, **options) -> np.ndarray:
     """Apply one degradation.
 
     Parameters
@@ -279,13 +393,17 @@ def degrade(image, kind, level, *, seed=0) -> np.ndarray:
         :data:`MAX_BLUR`), ``illumination`` (ramp amplitude, gray levels), ``jpeg``
         (100 - quality, integer in [0, 99]), or a body-camera kind of
         :mod:`synthetic.sensor`: ``motion_blur_vertical`` and ``motion_blur_horizontal``
-        (streak length in pixels), ``defocus`` (disk radius in pixels), ``low_light``
-        (EV below a full exposure), ``over_exposure`` (EV above) or ``vignetting``
-        (fraction of light lost at the corners, below 1).
+        (streak length in pixels), ``motion_blur`` (streak length in pixels, option
+        ``angle`` in degrees), ``defocus`` (disk radius in pixels), ``low_light`` (EV
+        below a full exposure), ``over_exposure`` (EV above) or ``vignetting`` (fraction
+        of light lost at the corners, below 1).
     level : float
         Strength in the kind's unit; 0 is the clean image.
     seed : int or numpy.random.SeedSequence, optional
         Seed of the generator of the random kinds.
+    **options : float
+        The kind's named options (:attr:`Degradation.options`, checked by
+        :func:`check_options`); those not given take their defaults.
 
     Returns
     -------
@@ -298,15 +416,21 @@ def degrade(image, kind, level, *, seed=0) -> np.ndarray:
     >>> noisy = degrade(flat, "gaussian_noise", 10, seed=1)
     >>> bool(8 < noisy.astype(float).std() < 12)
     True
+    >>> dot = np.zeros((9, 9), dtype=np.uint8)
+    >>> dot[4, 4] = 255
+    >>> streak = degrade(dot, "motion_blur", 5, angle=90)  # a vertical streak
+    >>> [int(c) for c in np.flatnonzero(streak[:, 4])], int(np.count_nonzero(streak[4]))
+    ([2, 3, 4, 5, 6], 1)
     """
     image = _check_image(image)
     level = check_level(kind, level)
+    options = check_options(kind, options)
     spec = DEGRADATIONS[kind]
     seed = _check_seed(seed)
     if level == 0 or image.size == 0:  # nothing to degrade
         return image.copy()
     rng = np.random.default_rng(seed)
-    return _to_uint8(spec.apply(image.astype(np.float64), level, rng))
+    return _to_uint8(spec.apply(image.astype(np.float64), level, rng, **options))
 
 
 def apply_degradations(image, steps, *, seed=0) -> np.ndarray:
@@ -316,8 +440,9 @@ def apply_degradations(image, steps, *, seed=0) -> np.ndarray:
     ----------
     image : ndarray of uint8, shape (H, W)
         Gray image.
-    steps : sequence of (str, float)
-        ``(kind, level)`` pairs, applied first to last.
+    steps : sequence of (str, float) or (str, float, mapping)
+        ``(kind, level)`` pairs or ``(kind, level, options)`` triples (options as for
+        :func:`degrade`), applied first to last.
     seed : int, optional
         Step ``i`` uses child ``i`` of ``np.random.SeedSequence(seed)``.
 
@@ -331,33 +456,48 @@ def apply_degradations(image, steps, *, seed=0) -> np.ndarray:
     >>> out = apply_degradations(flat, [("blur", 1.0), ("gaussian_noise", 5)], seed=3)
     >>> out.shape, out.dtype
     ((16, 16), dtype('uint8'))
+    >>> out = apply_degradations(flat, [("motion_blur", 9, {"angle": 30}), ("jpeg", 50)])
     """
     image = _check_image(image)
     steps = check_steps(steps)
     children = np.random.SeedSequence(check_seed(seed)).spawn(len(steps))
     out = image.copy()
-    for (kind, level), child in zip(steps, children, strict=True):
-        out = degrade(out, kind, level, seed=child)
+    for (kind, level, *options), child in zip(steps, children, strict=True):
+        out = degrade(out, kind, level, seed=child, **(options[0] if options else {}))
     return out
 
 
 def check_steps(steps) -> list:
-    """``steps`` of :func:`apply_degradations` as a list of ``(kind, level)`` pairs, each
-    kind a name of :data:`DEGRADATIONS` and each level valid for it.
+    """``steps`` of :func:`apply_degradations` as a list of ``(kind, level)`` pairs and
+    ``(kind, level, options)`` triples, each kind a name of :data:`DEGRADATIONS`, each
+    level valid for it and each triple's options those of :func:`check_options` (floats,
+    defaults filled in); a pair stays a pair.
 
     Raises
     ------
     ValueError
         For a value that is not such a sequence, naming the step and the value.
+
+    Examples
+    --------
+    >>> check_steps([("blur", 1), ("motion_blur", 5, {"angle": 45})])
+    [('blur', 1), ('motion_blur', 5, {'angle': 45.0})]
     """
     if isinstance(steps, str | bytes) or not hasattr(steps, "__iter__"):
-        raise ValueError(f"Invalid steps. Should be a sequence of (kind, level). Got: {steps!r}")
-    steps = list(steps)
+        raise ValueError(
+            "Invalid steps. Should be a sequence of (kind, level) pairs or (kind, level, "
+            f"options) triples. Got: {steps!r}"
+        )
+    checked = []
     for step in steps:
-        if not isinstance(step, tuple | list) or len(step) != 2:
-            raise ValueError(f"Invalid step. Should be a (kind, level) pair. Got: {step!r}")
-        kind, level = step
+        if not isinstance(step, tuple | list) or len(step) not in (2, 3):
+            raise ValueError(
+                "Invalid step. Should be a (kind, level) pair or a (kind, level, options) "
+                f"triple. Got: {step!r}"
+            )
+        kind, level, *options = step
         if not isinstance(kind, str) or kind not in DEGRADATIONS:
             raise unknown_name_error("degradation", kind, DEGRADATIONS)
         _check_level(DEGRADATIONS[kind], level)
-    return steps
+        checked.append((kind, level, check_options(kind, *options)) if options else (kind, level))
+    return checked

@@ -20,7 +20,7 @@ from dataclasses import dataclass
 import numpy as np
 from scipy import ndimage
 
-__all__ = ["MATERIALS", "Material", "Texture"]
+__all__ = ["MATERIALS", "NOSING_REFLECTANCE", "Material", "Texture", "with_strip"]
 
 _PERIOD = 128  # lattice cells per side; two octaves of unrelated cell sizes hide the period
 
@@ -101,6 +101,28 @@ def _brick(rng, strength):
         return np.where(mortar, base * (1 + 0.6 * strength), brick)
 
     return Texture(texture)
+
+
+#: Reflectance of a stair's contrasting nosing strip (an aluminium or painted anti-slip
+#: insert): 30 points of light-reflectance value above concrete's 0.35, the difference that
+#: BS 8300-2:2018 (5.8.2) asks of a nosing against its tread and riser.
+NOSING_REFLECTANCE = 0.65
+
+
+def with_strip(texture: Texture, band: tuple[float, float]) -> Texture:
+    """``texture`` with a uniform nosing strip (:data:`NOSING_REFLECTANCE`) where the
+    surface coordinate ``t`` lies in ``band = (t0, t1)`` metres; no random draw, so the
+    other surfaces' textures stay as they were.
+
+    Examples
+    --------
+    >>> plain = Texture(lambda s, t: np.full(np.shape(s), 0.35))
+    >>> striped = with_strip(plain, (0.0, 0.05))
+    >>> striped(np.zeros(3), np.array([0.01, 0.05, 0.2])).tolist()
+    [0.65, 0.65, 0.35]
+    """
+    t0, t1 = band
+    return Texture(lambda s, t: np.where((t >= t0) & (t <= t1), NOSING_REFLECTANCE, texture(s, t)))
 
 
 def _smooth(name, amplitude, cell):

@@ -37,6 +37,9 @@ class Face:
     vertices: np.ndarray
     normal: np.ndarray
     obstacle: bool = True
+    #: A contrasting nosing strip: the band ``(t0, t1)`` of the face's ``t`` coordinate, in
+    #: metres (:func:`synthetic.materials.with_strip`); None for none.
+    strip: tuple[float, float] | None = None
 
     @functools.cached_property
     def s_axis(self) -> np.ndarray:
@@ -66,7 +69,7 @@ class Layout:
     parts: dict  # part name -> list of (N, 3) polylines
 
 
-def _box_face(surface, material, corner, u, v, normal, *, obstacle=True) -> Face:
+def _box_face(surface, material, corner, u, v, normal, *, obstacle=True, strip=None) -> Face:
     """The rectangle ``corner, corner + u, corner + u + v, corner + v``."""
     c, u, v = (np.asarray(a, float) for a in (corner, u, v))
     return Face(
@@ -75,11 +78,14 @@ def _box_face(surface, material, corner, u, v, normal, *, obstacle=True) -> Face
         np.stack([c, c + u, c + u + v, c + v]),
         np.asarray(normal, float),
         obstacle,
+        strip,
     )
 
 
-def _ground(y0, y1, z, material, surface="ground", x0=-_WIDE, x1=_WIDE, *, obstacle=False):
-    """A horizontal rectangle (normal +Z) at height ``z``."""
+def _ground(
+    y0, y1, z, material, surface="ground", x0=-_WIDE, x1=_WIDE, *, obstacle=False, strip=None
+):
+    """A horizontal rectangle (normal +Z) at height ``z``; its ``t`` runs from ``y0``."""
     return _box_face(
         surface,
         material,
@@ -88,7 +94,13 @@ def _ground(y0, y1, z, material, surface="ground", x0=-_WIDE, x1=_WIDE, *, obsta
         (0, y1 - y0, 0),
         (0, 0, 1),
         obstacle=obstacle,
+        strip=strip,
     )
+
+
+def _band(start, width):
+    """The strip ``[start, start + width]`` of a face's ``t``, None without a strip."""
+    return (start, start + width) if width > 0 else None
 
 
 def _wall(y, z0, z1, material, surface="facade", x0=-_WIDE, x1=_WIDE, *, obstacle=False) -> Face:
@@ -110,11 +122,22 @@ def _line(*points) -> np.ndarray:
 
 def _stairs_up(p) -> Layout:
     d, k, rise, going, width = p["distance"], p["steps"], p["rise"], p["going"], p["width"]
+    strip = p["nosing_strip"]  # on each tread's front and each riser's top
     top = d + k * going
     half = width / 2
     items = [_wall(top + 2.0, 0.0, 20.0, "brick"), _ground(0.0, top + 2.0, 0.0, "concrete")]
     items.append(
-        _ground(top - going, top + 2.0, k * rise, "concrete", "landing", -half, half, obstacle=True)
+        _ground(
+            top - going,
+            top + 2.0,
+            k * rise,
+            "concrete",
+            "landing",
+            -half,
+            half,
+            obstacle=True,
+            strip=_band(0.0, strip),
+        )
     )
     parts = {}
     for i in reversed(range(k)):  # far (top) to near
@@ -122,12 +145,26 @@ def _stairs_up(p) -> Layout:
         if i < k - 1:
             items.append(
                 _ground(
-                    y, y + going, z + rise, "concrete", f"tread_{i + 1}", -half, half, obstacle=True
+                    y,
+                    y + going,
+                    z + rise,
+                    "concrete",
+                    f"tread_{i + 1}",
+                    -half,
+                    half,
+                    obstacle=True,
+                    strip=_band(0.0, strip),
                 )
             )
         items.append(
             _box_face(
-                f"riser_{i + 1}", "concrete", (-half, y, z), (width, 0, 0), (0, 0, rise), (0, -1, 0)
+                f"riser_{i + 1}",
+                "concrete",
+                (-half, y, z),
+                (width, 0, 0),
+                (0, 0, rise),
+                (0, -1, 0),
+                strip=_band(rise - min(strip, rise), min(strip, rise)),
             )
         )
         parts[f"nosing_{i + 1}"] = [_line((-half, y, z + rise), (half, y, z + rise))]
@@ -152,6 +189,7 @@ def _stairs_up(p) -> Layout:
 
 def _stairs_down(p) -> Layout:
     d, k, rise, going = p["distance"], p["steps"], p["rise"], p["going"]
+    strip = p["nosing_strip"]  # on each walking surface, before the edge where it drops
     bottom = -k * rise
     far = d + k * going + 6.0
     items = [
@@ -162,7 +200,15 @@ def _stairs_down(p) -> Layout:
     for i in reversed(range(k - 1)):  # the deepest tread first
         y = d + i * going
         items.append(
-            _ground(y, y + going, -(i + 1) * rise, "concrete", f"tread_{i + 1}", obstacle=True)
+            _ground(
+                y,
+                y + going,
+                -(i + 1) * rise,
+                "concrete",
+                f"tread_{i + 1}",
+                obstacle=True,
+                strip=_band(going - min(strip, going), min(strip, going)),
+            )
         )
     # Risers face away from the camera: never seen, but they cast the shadows of the steps.
     for i in range(k):
@@ -177,7 +223,18 @@ def _stairs_down(p) -> Layout:
                 (0, 1, 0),
             )
         )
-    items.append(_ground(0.0, d, 0.0, "concrete", "landing", -_WIDE, _WIDE))
+    items.append(
+        _ground(
+            0.0,
+            d,
+            0.0,
+            "concrete",
+            "landing",
+            -_WIDE,
+            _WIDE,
+            strip=_band(d - min(strip, d), min(strip, d)),
+        )
+    )
     for i in range(k):
         # The edge where the walking surface drops, first the landing's own.
         parts[f"nosing_{i + 1}"] = [
@@ -321,6 +378,16 @@ _STEPS = {
     "steps": (5, 2, 20, "number of steps"),
     "rise": (0.17, 0.08, 0.25, "height of a step, metres"),
     "going": (0.30, 0.2, 0.5, "depth of a tread, metres"),
+    # Plain concrete by default: a flight seen from above shows tread after tread of one
+    # material, so its nosings have almost no contrast. Public stairs carry contrasting
+    # nosings (BS 8300-2:2018, 5.8.2: 50-65 mm on the tread and on the riser).
+    "nosing_strip": (
+        0.0,
+        0.0,
+        0.1,
+        "depth of a contrasting strip along each nosing (reflectance 0.65 against the "
+        "concrete's 0.35), on the tread and the riser, metres; 0 for none",
+    ),
 }
 _LATERAL = (0.0, -5.0, 5.0, "offset to the right of the camera's line of sight, metres")
 

@@ -4,7 +4,8 @@ These are models of the optics and the sensor, so they work in linear light: the
 frame is decoded with a display gamma of :data:`GAMMA`, degraded, and encoded again (the
 caller rounds and clips to 8 bits). Each function has the signature of
 :attr:`synthetic.Degradation.apply`: ``(image as float64 gray levels, level, rng) ->
-float64 gray levels``. None of them moves the geometry, so the ground truth of a scene
+float64 gray levels``, plus the kind's options as keywords (the ``angle`` of
+:func:`motion_blur`). None of them moves the geometry, so the ground truth of a scene
 stays exact.
 
 References
@@ -28,6 +29,7 @@ __all__ = [
     "READ_NOISE",
     "defocus",
     "low_light",
+    "motion_blur",
     "motion_blur_horizontal",
     "motion_blur_vertical",
     "over_exposure",
@@ -85,6 +87,39 @@ def motion_blur_vertical(image, length, rng):
 def motion_blur_horizontal(image, length, rng):
     """Horizontal motion blur of ``length`` pixels: the lateral sway of a walk."""
     return _filtered(image, _streak(length)[None, :])
+
+
+def _segment(length: float, angle: float) -> np.ndarray:
+    """A centred segment of ``length`` pixels at ``angle`` degrees, as a normalised 2-D kernel.
+
+    Each cell weighs the length of the segment inside it (slab clipping of the segment's
+    parameter against the cell's rows and columns), so the kernel is exact at every angle;
+    at 0 and 90 degrees it is :func:`_streak` laid along a row or a column. The angle is
+    counter-clockwise as seen in the image (rows grow downwards).
+    """
+    theta = np.deg2rad(angle)
+    direction = (-np.sin(theta), np.cos(theta))  # (row, column) of a unit step along the streak
+    # Odd sides as in _streak, so the segment stays centred; an axis the segment does not
+    # move along (a zero component) has one cell, which holds the whole segment.
+    halves = [int(np.ceil((length * abs(d) - 1) / 2)) for d in direction]
+    start = np.full([2 * h + 1 for h in halves], -length / 2)
+    stop = np.full_like(start, length / 2)
+    for axis, (half, d) in enumerate(zip(halves, direction, strict=True)):
+        if not d:
+            continue
+        centres = np.expand_dims(np.arange(-half, half + 1), 1 - axis)
+        # The segment's parameter t is inside the cell's slab [c - 1/2, c + 1/2] on this axis.
+        low, high = (centres - 0.5) / d, (centres + 0.5) / d
+        start = np.maximum(start, np.minimum(low, high))
+        stop = np.minimum(stop, np.maximum(low, high))
+    weights = np.clip(stop - start, 0, None)
+    return weights / weights.sum()
+
+
+def motion_blur(image, length, rng, *, angle):
+    """Motion blur of ``length`` pixels along ``angle`` degrees (0 horizontal, 90 vertical,
+    counter-clockwise as seen): the sway and bob of a walk together."""
+    return _filtered(image, _segment(length, angle))
 
 
 def _disk(radius: float, supersample: int = 16) -> np.ndarray:

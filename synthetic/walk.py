@@ -14,6 +14,7 @@ a vertical excursion of the trunk of about 4 cm peak to peak and a lateral one o
 from __future__ import annotations
 
 import math
+from collections.abc import Iterator
 from dataclasses import dataclass, replace
 
 import numpy as np
@@ -30,6 +31,7 @@ __all__ = [
     "Gait",
     "check_sequence_params",
     "distance_ahead",
+    "iter_sequence",
     "make_sequence",
     "motion",
     "walking_cameras",
@@ -167,8 +169,29 @@ def make_sequence(shape, *, frames, fps=30.0, gait=None, start=None, **scene) ->
         For bad arguments, or a walk that would reach the obstacle (the camera's last
         position must stay at least 0.5 m before its front).
     """
+    return list(iter_sequence(shape, frames=frames, fps=fps, gait=gait, start=start, **scene))
+
+
+def iter_sequence(shape, *, frames, fps=30.0, gait=None, start=None, **scene) -> Iterator:
+    """The frames of :func:`make_sequence`, rendered one at a time as they are asked for.
+
+    The arguments are checked at once (the same errors as :func:`make_sequence`); a frame is
+    rendered only when the iterator reaches it, so a consumer that keeps no frame holds one
+    in memory whatever ``frames`` is.
+
+    Returns
+    -------
+    iterator of StreetScene
+        The frames of ``make_sequence(shape, frames=frames, ...)``, in order.
+
+    Examples
+    --------
+    >>> frames = iter_sequence("pole", frames=3, size=(24, 32), antialias=1)
+    >>> [round(f.params["camera"]["y"], 3) for f in frames]
+    [0.0, 0.047, 0.093]
+    """
     cameras = _walk(shape, frames, fps, gait, start, scene)
-    return [make_street(shape, camera=camera, **scene) for camera in cameras]
+    return (make_street(shape, camera=camera, **scene) for camera in cameras)
 
 
 def check_sequence_params(shape, *, frames, fps=30.0, gait=None, start=None, **scene) -> None:

@@ -1,5 +1,5 @@
 """Timing: every registered detector, raw ``cv2.Canny``, ``cv2.Sobel`` dx+dy and CSM
-with 1, 2, 4 configurations.
+with 1, 2, 4 configurations, and 2 and 4 configurations side by side with Sobel dx+dy.
 
 Run by ``csm-bench bench`` (pytest-benchmark; not part of the test suite). Everything
 is single-threaded: OpenCV here, numba's kernel (no parallel loops), onnxruntime by
@@ -9,12 +9,25 @@ method sees the same three frames (:func:`benchmarks.checks.timing.bench_frame`)
 
 from __future__ import annotations
 
+import itertools
+import time
+from functools import partial
+
 import cv2
+import numpy as np
 import pytest
 
 import baselines
 import csm
-from benchmarks.checks.timing import FRAMES, REFERENCE, SIZES, SOBEL, bench_frame
+from benchmarks.checks.timing import (
+    FRAMES,
+    PAIRED,
+    REFERENCE,
+    SIZES,
+    SOBEL,
+    bench_frame,
+    paired_extra_config,
+)
 from benchmarks.running.profiles import load_profile
 
 cv2.setNumThreads(1)
@@ -73,3 +86,37 @@ def test_csm_configs(benchmark, count, frame):
     csm.combined_edges(frame, configs)  # warm up: the kernel's cache
     edges = benchmark(csm.combined_edges, frame, configs)
     benchmark.extra_info["edge_pixels"] = int(edges.sum())
+
+
+def test_csm_extra_configs(benchmark, frame):
+    """Each round calls 2 configurations, 4 and Sobel dx+dy once each, timed one by
+    one, the order cycling through all six: the three see the machine in one state, so
+    the round's (4 - 2) / 2 over half of Sobel dx+dy is what each configuration beyond
+    two costs in Sobel passes, without the noise of three separate medians."""
+    calls = [
+        partial(csm.combined_edges, frame, CSM_CONFIGS[2]),
+        partial(csm.combined_edges, frame, CSM_CONFIGS[4]),
+        partial(_sobel_dx_dy, frame),
+    ]
+    for call in calls:
+        call()  # warm up: the kernel's cache
+    orders = list(itertools.permutations(range(len(calls))))
+    rounds = []
+
+    def one_round():
+        seconds = [0.0] * len(calls)
+        for k in orders[len(rounds) % len(orders)]:
+            start = time.perf_counter()
+            calls[k]()
+            seconds[k] = time.perf_counter() - start
+        rounds.append(seconds)
+
+    benchmark.extra_info.update(method=PAIRED, configs=CSM_CONFIGS[4])
+    benchmark(one_round)
+    two, four, sobel = np.array(rounds).T
+    benchmark.extra_info["extra_config_to_sobel_pass"] = paired_extra_config(two, four, sobel)
+    benchmark.extra_info["median_s"] = {
+        "2 configs": float(np.median(two)),
+        "4 configs": float(np.median(four)),
+        SOBEL: float(np.median(sobel)),
+    }

@@ -10,6 +10,9 @@ machine are noise, ratios within one run are not (much). Both references are Ope
 compiled, single-threaded code, so the ratios compare compiled code with compiled code.
 Each row also keeps the quartiles of its rounds, so the table shows how much noise
 there was. The speed targets (:data:`TARGETS`) are marked pass/fail, never asserted.
+What each configuration beyond two costs is not read from two rows' medians (each the
+noise of its own rounds): the :data:`PAIRED` rows time 2 and 4 configurations and Sobel
+dx+dy side by side, round by round (:func:`paired_extra_config`).
 
 Run ``csm-bench timing-table BENCHMARK_JSON [--out RESULTS_DIR]`` to print the
 table (Markdown) and write ``timing.json`` into the results directory
@@ -31,11 +34,13 @@ from bench_common.results.timing import REFERENCE, SOBEL
 
 __all__ = [
     "FRAMES",
+    "PAIRED",
     "SIZES",
     "TARGETS",
     "bench_frame",
     "format_markdown",
     "load_benchmarks",
+    "paired_extra_config",
     "timing_source",
     "timing_table",
 ]
@@ -51,15 +56,20 @@ FRAMES = {
 }
 
 _CSM_2 = "csm.combined_edges, 2 configs"
-_CSM_4 = "csm.combined_edges, 4 configs"
+
+#: The method of the rows that time 2 and 4 configurations and Sobel dx+dy side by side
+#: (``benchmarks/checks/bench_detectors.py``): their ``extra_info`` holds
+#: :func:`paired_extra_config`'s summary of the rounds.
+PAIRED = "csm.combined_edges, 2 -> 4 configs, paired with Sobel"
 
 #: Speed targets: (method, size, frame or None for every frame, quantity, bound, text);
 #: a target holds if quantity <= bound. ``extra_config_to_sobel_pass`` is what each of
-#: the two configurations that 4 adds to 2 costs, over one Sobel pass (half of dx+dy).
+#: the two configurations that 4 adds to 2 costs, over one Sobel pass (half of dx+dy),
+#: the median over the rounds of a :data:`PAIRED` row.
 TARGETS = [
     (_CSM_2, "640x480", None, "ratio_to_sobel", 2.0, "<= 2 x Sobel"),
     (_CSM_2, "640x480", "clean", "ratio_to_canny", 0.3, "<= 0.3 x Canny"),
-    (_CSM_4, "640x480", None, "extra_config_to_sobel_pass", 0.5, "+<= 0.5 Sobel pass/config"),
+    (PAIRED, "640x480", None, "extra_config_to_sobel_pass", 0.5, "+<= 0.5 Sobel pass/config"),
     ("csm", "640x480", "clean", "ratio_to_canny", 0.35, "<= 0.35 x Canny"),
     ("boundary_scores (tolerance)", "640x480", None, "time_s", 0.05, "< 50 ms"),
     ("quick profile end to end", "", None, "time_s", 180.0, "< 3 min"),
@@ -109,6 +119,48 @@ def bench_frame(size: str, frame: str = "clean") -> np.ndarray:
             image = synthetic.degrade(image, "gaussian_noise", 10, seed=0)
     image.setflags(write=False)
     return image
+
+
+def paired_extra_config(two, four, sobel) -> dict:
+    """What each configuration that 4 adds to 2 costs, in Sobel passes, round by round.
+
+    Parameters
+    ----------
+    two, four, sobel : array_like of float
+        Seconds, one entry per round: ``csm.combined_edges`` with 2 configurations, with
+        4, and ``cv2.Sobel`` dx plus dy, the three called side by side in each round.
+
+    Returns
+    -------
+    dict
+        ``median``, ``q1`` and ``q3`` (quartiles) over the rounds of each round's
+        ``(four - two) / 2 / (sobel / 2)``, and ``rounds``: what a :data:`PAIRED` row keeps
+        in ``extra_info["extra_config_to_sobel_pass"]``.
+
+    Raises
+    ------
+    ValueError
+        If the three are not 1-D of one length >= 1 and finite, or a Sobel time is not > 0.
+    """
+    arrays = {}
+    for label, values in (("two", two), ("four", four), ("sobel", sobel)):
+        array = np.asarray(values, dtype=float)
+        if array.ndim != 1 or not array.size or not np.isfinite(array).all():
+            raise ValueError(
+                f"Invalid {label}. Should be a 1-D array of finite seconds, one per round. "
+                f"Got: {values!r}"
+            )
+        arrays[label] = array
+    lengths = {label: array.size for label, array in arrays.items()}
+    if len(set(lengths.values())) > 1:
+        raise ValueError(
+            f"Invalid rounds. Should be one length for two, four, sobel. Got: {lengths}"
+        )
+    if (arrays["sobel"] <= 0).any():
+        raise ValueError(f"Invalid sobel. Should be > 0 s in every round. Got: {sobel!r}")
+    per_config = (arrays["four"] - arrays["two"]) / 2 / (arrays["sobel"] / 2)
+    q1, median, q3 = np.percentile(per_config, [25, 50, 75])
+    return {"median": float(median), "q1": float(q1), "q3": float(q3), "rounds": per_config.size}
 
 
 def load_benchmarks(benchmarks):
@@ -183,8 +235,23 @@ def _check_benchmark(bench, index: int, where: str) -> None:
         not isinstance(rounds, int) or isinstance(rounds, bool) or rounds < 1
     ):
         raise invalid("stats.rounds", "an integer >= 1", rounds)
-    if not isinstance(bench.get("extra_info") or {}, dict):
+    info = bench.get("extra_info") or {}
+    if not isinstance(info, dict):
         raise invalid("'extra_info'", "a dict", bench["extra_info"])
+    if "extra_config_to_sobel_pass" in info:
+        paired = info["extra_config_to_sobel_pass"]
+        field = "extra_info.extra_config_to_sobel_pass"
+        should = "a dict of finite median, q1, q3 and rounds >= 1 (paired_extra_config)"
+        if not isinstance(paired, dict):
+            raise invalid(field, should, paired)
+        for key in ("median", "q1", "q3"):
+            value = paired.get(key)
+            number = isinstance(value, (int, float)) and not isinstance(value, bool)
+            if not number or not math.isfinite(value):
+                raise invalid(f"{field}.{key}", "a finite number", value)
+        rounds = paired.get("rounds")
+        if not isinstance(rounds, int) or isinstance(rounds, bool) or rounds < 1:
+            raise invalid(f"{field}.rounds", "an integer >= 1", rounds)
 
 
 def timing_table(benchmarks, *, name: str | None = None) -> list[dict]:
@@ -207,11 +274,14 @@ def timing_table(benchmarks, *, name: str | None = None) -> list[dict]:
         rounds: the spread a shared machine puts on the median), ``rounds``,
         ``ratio_to_canny`` and ``ratio_to_sobel`` (``time_s`` over the median of
         :data:`REFERENCE`, of :data:`SOBEL`, on the same size and frame; None without
-        one), ``extra_config_to_sobel_pass`` (4-config rows: the time each of the
-        configurations 4 adds to 2 costs, over half of Sobel dx+dy; else None),
-        ``target`` (the row's targets, each with PASS, FAIL or n/a, or None) and
-        ``meets_target`` (all targets met; None without targets or values). Quartiles
-        and rounds are None when the JSON lacks them.
+        one; None in :data:`PAIRED` rows, whose rounds time three calls),
+        ``extra_config_to_sobel_pass``, ``extra_config_q1`` and ``extra_config_q3``
+        (:data:`PAIRED` rows: the median and quartiles over the rounds of what each
+        configuration that 4 adds to 2 costs, over half of Sobel dx+dy of the same
+        round, :func:`paired_extra_config`; else None), ``target`` (the row's targets,
+        each with PASS, FAIL or n/a, or None) and ``meets_target`` (all targets met;
+        None without targets or values). Quartiles and rounds are None when the JSON
+        lacks them.
 
     Raises
     ------
@@ -219,12 +289,14 @@ def timing_table(benchmarks, *, name: str | None = None) -> list[dict]:
         Naming the file, the entry (index and name), the field and its value: if the
         list is empty, or an entry is not a dict with a ``name`` and ``stats`` holding a
         finite ``median`` >= 0 (``q1``, ``q3`` likewise and ``rounds`` an integer >= 1,
-        when given).
+        when given), or its ``extra_info["extra_config_to_sobel_pass"]``, when given, is
+        not a dict of a finite ``median``, ``q1`` and ``q3`` and ``rounds`` >= 1.
     """
-    rows = []
+    rows, paired = [], []
     for bench in _benchmark_list(benchmarks, name):
         info = bench.get("extra_info") or {}
         stats = bench["stats"]
+        paired.append(info.get("extra_config_to_sobel_pass") or {})
         rows.append(
             {
                 "method": str(info.get("method", bench.get("name", "?").removeprefix("test_"))),
@@ -237,17 +309,16 @@ def timing_table(benchmarks, *, name: str | None = None) -> list[dict]:
             }
         )
     times = {(r["method"], r["size"], r["frame"]): r["time_s"] for r in rows}
-    for row in rows:
+    for row, extra in zip(rows, paired, strict=True):
         key = (row["size"], row["frame"])
         canny, sobel = times.get((REFERENCE, *key)), times.get((SOBEL, *key))
+        if row["method"] == PAIRED:  # a round is three calls: no method's time
+            canny = sobel = None
         row["ratio_to_canny"] = row["time_s"] / canny if canny else None
         row["ratio_to_sobel"] = row["time_s"] / sobel if sobel else None
-        two = times.get((_CSM_2, *key))
-        row["extra_config_to_sobel_pass"] = (
-            (row["time_s"] - two) / 2 / (sobel / 2)
-            if row["method"] == _CSM_4 and two and sobel
-            else None
-        )
+        row["extra_config_to_sobel_pass"] = _optional(extra.get("median"), float)
+        row["extra_config_q1"] = _optional(extra.get("q1"), float)
+        row["extra_config_q3"] = _optional(extra.get("q3"), float)
         _mark_targets(row)
     return rows
 
@@ -315,7 +386,8 @@ def _seconds(value: float) -> str:
 
 def format_markdown(rows: list[dict]) -> str:
     """The timing table as Markdown: method, size, frame, median, IQR, rounds, ratios to
-    Canny and to Sobel dx+dy, targets."""
+    Canny and to Sobel dx+dy, targets. The Sobel column of a :data:`PAIRED` row holds
+    its ``extra_config_to_sobel_pass`` and the quartiles of its rounds."""
     lines = [
         f"| method | size | frame | median | IQR | rounds | x {REFERENCE} | x {SOBEL} | target |",
         "|---|---|---|---:|---:|---:|---:|---:|---|",
@@ -325,6 +397,11 @@ def format_markdown(rows: list[dict]) -> str:
             "" if r.get(key) is None else f"{r[key]:.2f}"
             for key in ("ratio_to_canny", "ratio_to_sobel")
         )
+        if r.get("extra_config_to_sobel_pass") is not None:
+            sobel = (
+                f"{r['extra_config_to_sobel_pass']:+.2f} pass/config (IQR "
+                f"{r['extra_config_q1']:.2f} - {r['extra_config_q3']:.2f})"
+            )
         q1, q3 = r.get("q1_s"), r.get("q3_s")
         spread = "" if q1 is None or q3 is None else f"{_seconds(q1)} - {_seconds(q3)}"
         rounds = "" if r.get("rounds") is None else str(r["rounds"])

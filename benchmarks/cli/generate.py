@@ -109,11 +109,12 @@ def add_parser(subparsers) -> argparse.ArgumentParser:
         "--degrade",
         action="append",
         default=[],
-        metavar="KIND=LEVEL",
+        metavar="KIND=LEVEL[,OPTION=VALUE...]",
         help="degradation applied after rendering, repeatable, applied in order "
         "(kinds: gaussian_noise, salt_pepper, blur, illumination, jpeg, and the body-camera "
-        "motion_blur_vertical, motion_blur_horizontal, defocus, low_light, over_exposure, "
-        "vignetting)",
+        "motion_blur_vertical, motion_blur_horizontal, motion_blur (option angle in degrees, "
+        "[0, 180), counter-clockwise, 0 horizontal: motion_blur=5,angle=30; not with "
+        "--sequence), defocus, low_light, over_exposure, vignetting)",
     )
     parser.set_defaults(func=run)
     return parser
@@ -142,17 +143,36 @@ def _size(text: str) -> tuple[int, int]:
     return numbers[0], numbers[1]
 
 
-def _steps(items: list[str]) -> list[tuple[str, float]]:
+def _steps(items: list[str]) -> list[tuple]:
+    """Each ``--degrade KIND=LEVEL[,OPTION=VALUE...]`` as a checked step of
+    :func:`synthetic.apply_degradations`: a ``(kind, level)`` pair, or a ``(kind, level,
+    options)`` triple when options are given."""
+    import synthetic
+
     steps = []
     for item in items:
-        kind, sep, level = item.partition("=")
+        pairs = []
+        for part in item.split(","):
+            name, sep, text = part.partition("=")
+            try:
+                value = float(text)
+            except ValueError:
+                value = None
+            pairs.append((name.strip(), value if sep else None))
+        names = [name for name, _ in pairs]
+        if any(not name or value is None for name, value in pairs):
+            raise CliError(
+                "Invalid --degrade. Should be KIND=LEVEL[,OPTION=VALUE...], e.g. blur=1.5 or "
+                f"motion_blur=5,angle=30. Got: {item!r}"
+            )
+        if len(set(names[1:])) != len(names) - 1:
+            raise CliError(f"Invalid --degrade. Should not repeat an option. Got: {item!r}")
+        (kind, level), *options = pairs
+        step = (kind, level, dict(options)) if options else (kind, level)
         try:
-            value = float(level)
-        except ValueError:
-            value = None
-        if not sep or not kind or value is None:
-            raise CliError(f"Invalid --degrade. Should be KIND=LEVEL, e.g. blur=1.5. Got: {item!r}")
-        steps.append((kind.strip(), value))
+            steps += synthetic.check_steps([step])
+        except ValueError as exc:
+            raise CliError(f"Invalid --degrade {item!r}: {exc}") from None
     return steps
 
 
@@ -195,13 +215,14 @@ def _number(text: str, option: str, low: float, high: float) -> float:
 
 
 def _run_sequence(args) -> int:
-    """``--sequence``: render the walk, degrade it and write it (benchmarks.files.sequence_files)."""
+    """``--sequence``: render the walk, degrade it and write it, frame by frame
+    (benchmarks.files.sequence_files)."""
     from bench_common.naming import display_name
     from benchmarks.files.sequence_files import MANIFEST, VIDEO, write_sequence
     from benchmarks.running.cases import degradation_seed
-    from benchmarks.running.sequences import degrade_sequence
+    from benchmarks.running.sequences import degrade_frames, degrade_sequence
     from synthetic.obstacles import OBSTACLES
-    from synthetic.walk import make_sequence
+    from synthetic.walk import iter_sequence, make_sequence
 
     for option, value in (("--shapes", args.shapes), ("--count", args.count)):
         if value is not None:
@@ -221,6 +242,11 @@ def _run_sequence(args) -> int:
         scene["distance"] = _number(args.distance, "--distance", low, high)
     size = _size(args.size or DEFAULT_SEQUENCE_SIZE)
     steps = _steps(args.degrade)
+    for item, step in zip(args.degrade, steps, strict=True):
+        if len(step) == 3:  # benchmarks.running.sequences degrades with (kind, level) pairs
+            raise CliError(
+                f"Invalid --degrade. A --sequence takes no degradation options. Got: {item!r}"
+            )
     # The noise of the profiles' walks (benchmarks.running.sequence_runner): one degradation on a
     # walk of seed S reproduces that walk's frames.
     noise_seed = degradation_seed(seed, "+".join(kind for kind, _ in steps), stream=2)
@@ -241,8 +267,9 @@ def _run_sequence(args) -> int:
         option="--frames",
     )
     print(f"Rendering {frames} frames of {args.sequence} at {size[0]}x{size[1]}", file=sys.stderr)
-    walk = make_sequence(args.sequence, frames=frames, fps=fps, size=size, seed=seed, **scene)
-    walk = degrade_sequence(walk, steps, seed=noise_seed)
+    # Rendered, degraded and written frame by frame: a few frames in memory, whatever --frames.
+    walk = iter_sequence(args.sequence, frames=frames, fps=fps, size=size, seed=seed, **scene)
+    walk = degrade_frames(walk, steps, seed=noise_seed)
     with tqdm(total=frames, desc="write", unit="frame", file=sys.stderr) as bar:
         write_sequence(walk, out, fps=fps, seed=seed, progress=bar.update)
     print(

@@ -16,26 +16,28 @@
   time, camera (height, pitch, hfov, x, y, roll), distance to the obstacle and files.
 
 :func:`read_sequence` gives back the truth of every frame
-(:class:`benchmarks.running.sequences.FrameTruth`) and the manifest.
+(:class:`benchmarks.running.sequences.FrameTruth`, read frame by frame,
+:class:`SequenceTruth`) and the manifest.
 """
 
 from __future__ import annotations
 
-import io
 import json
 import math
 import zipfile
+from collections.abc import Sequence
 from pathlib import Path
 
 import numpy as np
 
 from bench_common.atomic import atomic_path, atomic_write_bytes, atomic_write_json
-from benchmarks.running.sequences import FrameTruth, sequence_truth
+from benchmarks.running.sequences import FrameTruth, iter_truth
 
 __all__ = [
     "CODEC",
     "FORMAT",
     "MANIFEST",
+    "SequenceTruth",
     "VIDEO",
     "check_video",
     "read_sequence",
@@ -59,10 +61,20 @@ def write_sequence(frames, out, *, fps=30.0, seed=0, progress=None) -> Path:
     """Write a walking sequence and its truth into the folder ``out`` (every file atomically,
     the manifest last: its presence marks a complete folder).
 
+    The frames are written as they come: a frame's image goes into the video, its files
+    are written and its motion field goes into ``motion.npz`` before the next frame is
+    taken, and only the frame before it is kept (for the motion). Frames from an iterator
+    (:func:`synthetic.walk.iter_sequence`, :func:`benchmarks.running.sequences.degrade_frames`)
+    are therefore held a few at a time, whatever their number. The video and the motion
+    file are renamed into place once every frame is written, the manifest after them; a
+    failure or a Ctrl-C before then leaves no video, no motion file and no manifest (the
+    frames' files already written stay, and :func:`read_sequence` refuses the folder).
+
     Parameters
     ----------
-    frames : sequence of synthetic.street.StreetScene
-        :func:`synthetic.walk.make_sequence`'s frames, clean or degraded.
+    frames : iterable of synthetic.street.StreetScene
+        :func:`synthetic.walk.make_sequence`'s frames, clean or degraded (a list or an
+        iterator).
     out : str or Path
         The folder (created if needed).
     fps : float, optional
@@ -80,61 +92,63 @@ def write_sequence(frames, out, *, fps=30.0, seed=0, progress=None) -> Path:
     Raises
     ------
     ValueError
-        Frames that are not a walking sequence, or a video OpenCV cannot write.
+        Frames that are not a walking sequence (no frame, or a frame at fault: raised when
+        it is reached), or a video OpenCV cannot write.
     """
-    import cv2
-
-    from benchmarks.files.imageio import opencv_path
     from synthetic import scene_files
 
-    truth = sequence_truth(frames, fps=fps)
     out = Path(out)
-    out.mkdir(parents=True, exist_ok=True)
-    # An older sequence's manifest goes first: a write cut short then leaves a folder
-    # that read_sequence refuses, not one that mixes two walks under the old manifest.
-    (out / MANIFEST).unlink(missing_ok=True)
-    height, width = frames[0].image.shape[:2]
     records = []
-    with atomic_path(out / VIDEO) as tmp:
-        with opencv_path(tmp) as name:
-            writer = cv2.VideoWriter(name, cv2.VideoWriter_fourcc(*CODEC), fps, (width, height))
-        if not writer.isOpened():
-            raise ValueError(f"Could not write the video {str(out / VIDEO)!r} ({CODEC})")
-        try:
-            for k, (frame, frame_truth) in enumerate(zip(frames, truth, strict=True)):
-                image = frame.image
-                code = cv2.COLOR_GRAY2BGR if image.ndim == 2 else cv2.COLOR_RGB2BGR
-                writer.write(cv2.cvtColor(image, code))
-                stem = _stem(k)
-                for file, data in scene_files(frame, stem).items():
-                    atomic_write_bytes(out / file, data)
-                records.append(
-                    {
-                        "frame": k,
-                        "time_s": frame_truth.time_s,
-                        "distance_m": frame_truth.distance_m,
-                        "camera": dict(frame.params["camera"]),
-                        "stem": stem,
-                    }
-                )
-                if progress is not None:
-                    progress()
-        finally:
-            writer.release()
-    buffer = io.BytesIO()
-    np.savez_compressed(buffer, **{str(k): t.motion for k, t in enumerate(truth) if k})
-    atomic_write_bytes(out / MOTION, buffer.getvalue())
-    first = frames[0]
-    params = {k: v for k, v in first.params.items() if k != "camera"}
+    with (
+        atomic_path(out / VIDEO) as video_tmp,
+        atomic_path(out / MOTION) as motion_tmp,
+        zipfile.ZipFile(
+            motion_tmp, mode="w", compression=zipfile.ZIP_DEFLATED, allowZip64=True
+        ) as motions,
+        _VideoWriter(video_tmp, out / VIDEO, fps=fps) as video,
+    ):
+        for k, (frame, frame_truth) in enumerate(iter_truth(frames, fps=fps)):
+            video.write(frame.image)
+            if k == 0:
+                first = {
+                    "obstacle": frame.shape,
+                    "size": list(frame.image.shape[:2]),
+                    "params": {key: v for key, v in frame.params.items() if key != "camera"},
+                    "degradations": [{"kind": kind, "level": v} for kind, v in frame.degradations],
+                }
+                # An older sequence's manifest goes before the first frame's files: a
+                # write cut short then leaves a folder that read_sequence refuses, not
+                # one that mixes two walks under the old manifest.
+                (out / MANIFEST).unlink(missing_ok=True)
+            stem = _stem(k)
+            for file, data in scene_files(frame, stem).items():
+                atomic_write_bytes(out / file, data)
+            if frame_truth.motion is not None:
+                _write_member(motions, str(k), frame_truth.motion)
+            records.append(
+                {
+                    "frame": k,
+                    "time_s": frame_truth.time_s,
+                    "distance_m": frame_truth.distance_m,
+                    "camera": dict(frame.params["camera"]),
+                    "stem": stem,
+                }
+            )
+            if progress is not None:
+                progress()
+        if not records:  # before the video and the motion file are renamed into place
+            raise ValueError(
+                f"Invalid frames. Should be a non-empty list of scenes. Got: {frames!r}"
+            )
     manifest = {
         "format": FORMAT,
         "version": FORMAT_VERSION,
-        "obstacle": first.shape,
-        "size": [height, width],
+        "obstacle": first["obstacle"],
+        "size": first["size"],
         "fps": float(fps),
         "seed": int(seed),
-        "params": params,
-        "degradations": [{"kind": k, "level": v} for k, v in first.degradations],
+        "params": first["params"],
+        "degradations": first["degradations"],
         "video": VIDEO,
         "codec": CODEC,
         "lossless": True,
@@ -142,6 +156,49 @@ def write_sequence(frames, out, *, fps=30.0, seed=0, progress=None) -> Path:
         "frames": records,
     }
     return atomic_write_json(out / MANIFEST, manifest)
+
+
+def _write_member(archive: zipfile.ZipFile, name: str, array: np.ndarray) -> None:
+    """``array`` as the member ``name`` of an open ``.npz`` archive, written as
+    :func:`numpy.savez_compressed` writes it (``<name>.npy``, zip64, the archive's
+    compression), so that :func:`numpy.load` reads it back."""
+    with archive.open(f"{name}.npy", mode="w", force_zip64=True) as member:
+        np.lib.format.write_array(member, np.asanyarray(array), allow_pickle=False)
+
+
+class _VideoWriter:
+    """``with _VideoWriter(tmp, path, fps=fps) as video``: ``video.write(image)`` appends a
+    frame (gray or RGB) to the lossless video at ``tmp``, opened at the first frame's size;
+    the writer is released when the block ends. ``path`` (the video's final name) names
+    it in errors."""
+
+    def __init__(self, tmp, path, *, fps):
+        self.tmp, self.path, self.fps = Path(tmp), Path(path), fps
+        self._writer = None
+
+    def __enter__(self):
+        return self
+
+    def write(self, image: np.ndarray) -> None:
+        import cv2
+
+        from benchmarks.files.imageio import opencv_path
+
+        if self._writer is None:
+            height, width = image.shape[:2]
+            with opencv_path(self.tmp) as name:
+                self._writer = cv2.VideoWriter(
+                    name, cv2.VideoWriter_fourcc(*CODEC), self.fps, (width, height)
+                )
+            if not self._writer.isOpened():
+                raise ValueError(f"Could not write the video {str(self.path)!r} ({CODEC})")
+        code = cv2.COLOR_GRAY2BGR if image.ndim == 2 else cv2.COLOR_RGB2BGR
+        self._writer.write(cv2.cvtColor(image, code))
+
+    def __exit__(self, *exc):
+        if self._writer is not None:
+            self._writer.release()
+        return False
 
 
 def _fail(path: Path, message: str) -> ValueError:
@@ -209,8 +266,61 @@ def check_video(video, folder, truth: list) -> None:
         raise fail("its first frame is not the truth's first image (another sequence's?)")
 
 
-def read_sequence(folder) -> tuple[list[FrameTruth], dict]:
+class SequenceTruth(Sequence):
+    """The truth of the frames of a sequence folder, read one frame at a time.
+
+    ``truth[k]`` reads frame ``k``'s files and its motion field
+    (:class:`~benchmarks.running.sequences.FrameTruth`) each time it is asked for, and
+    keeps nothing: scoring a long walk frame by frame
+    (:func:`benchmarks.running.sequences.score_maps`) holds one frame's truth, not the
+    walk's. A slice is the truth of those frames, read the same way.
+    :func:`read_sequence` makes one, having read every frame once.
+    """
+
+    def __init__(self, folder: Path, manifest: dict, frames: range):
+        self._folder, self._manifest, self._frames = folder, manifest, frames
+
+    def __len__(self) -> int:
+        return len(self._frames)
+
+    def __getitem__(self, index):
+        if isinstance(index, slice):
+            return SequenceTruth(self._folder, self._manifest, self._frames[index])
+        k = self._frames[index]  # an IndexError ends an iteration
+        try:
+            return _read_frame(self._folder, self._manifest, k)
+        except (OSError, KeyError, TypeError, ValueError, EOFError, zipfile.BadZipFile) as exc:
+            raise _fail(self._folder, f"a file is missing or malformed ({exc})") from None
+
+
+def _read_frame(folder: Path, manifest: dict, k: int) -> FrameTruth:
+    import synthetic
+
+    record = manifest["frames"][k]
+    scene = synthetic.read_scene(folder / record["stem"])
+    motion = None
+    if k:
+        with np.load(folder / manifest["motion"], allow_pickle=False) as data:
+            motion = data[str(k)]
+        if motion.shape != (*scene.contour.shape, 2):
+            raise ValueError(f"motion {k} has shape {motion.shape}")
+    return FrameTruth(
+        obstacle=manifest["obstacle"],
+        contour=scene.contour,
+        ground=scene.ground,
+        parts=scene.parts,
+        time_s=float(record["time_s"]),
+        distance_m=float(record["distance_m"]),
+        motion=motion,
+    )
+
+
+def read_sequence(folder) -> tuple[SequenceTruth, dict]:
     """The truth of every frame of a folder :func:`write_sequence` wrote, and its manifest.
+
+    Every frame's files and motion field are read once here, so that a folder at fault
+    is refused at once; the truth returned reads them again frame by frame as it is used
+    (:class:`SequenceTruth`), so that a long walk is never held whole.
 
     Parameters
     ----------
@@ -218,7 +328,8 @@ def read_sequence(folder) -> tuple[list[FrameTruth], dict]:
 
     Returns
     -------
-    truth : list of FrameTruth
+    truth : SequenceTruth
+        A sequence of :class:`~benchmarks.running.sequences.FrameTruth`, one per frame.
     manifest : dict
         ``sequence.json`` (the video is ``folder / manifest["video"]``).
 
@@ -228,8 +339,6 @@ def read_sequence(folder) -> tuple[list[FrameTruth], dict]:
         No manifest, or a manifest, scene file or motion field that is missing or is not
         what the manifest describes (the message names the folder and the file).
     """
-    import synthetic
-
     folder = Path(folder)
     path = folder / MANIFEST
     if not path.is_file():
@@ -252,27 +361,11 @@ def read_sequence(folder) -> tuple[list[FrameTruth], dict]:
         records = manifest["frames"]
         for k, record in enumerate(records):
             _check_record(k, record)
-        with np.load(folder / manifest["motion"], allow_pickle=False) as data:
-            motions = {name: data[name] for name in data.files}
-        truth = []
-        for k, record in enumerate(records):
-            scene = synthetic.read_scene(folder / record["stem"])
-            motion = motions[str(k)] if k else None
-            if motion is not None and motion.shape != (*scene.contour.shape, 2):
-                raise ValueError(f"motion {k} has shape {motion.shape}")
-            truth.append(
-                FrameTruth(
-                    obstacle=manifest["obstacle"],
-                    contour=scene.contour,
-                    ground=scene.ground,
-                    parts=scene.parts,
-                    time_s=float(record["time_s"]),
-                    distance_m=float(record["distance_m"]),
-                    motion=motion,
-                )
-            )
-    except (OSError, KeyError, TypeError, ValueError, EOFError, zipfile.BadZipFile) as exc:
+        truth = SequenceTruth(folder, manifest, range(len(records)))
+    except (KeyError, TypeError, ValueError) as exc:
         raise _fail(folder, f"a file is missing or malformed ({exc})") from None
     if not truth:
         raise _fail(folder, "the manifest lists no frames")
+    for _ in truth:  # every file read once, none kept
+        pass
     return truth, manifest

@@ -2,13 +2,16 @@
 
 A case is everything that determines one scene: its group, shape, scene parameters
 (with the group's ground-truth ``contour`` when it is not the default, so that the
-default leaves the cache keys of earlier runs as they were), degradation and seed.
+default leaves the cache keys of earlier runs as they were), degradation and seed, and
+the image degradations its group's chains apply before and after it (left out of
+:meth:`Case.to_dict` when there are none, for the same reason).
 ``build_cases`` expands a profile's grid in a fixed order, so a run's table has the
 same rows in the same order whoever computes them.
 
 A degradation of a profile is either an image degradation (:data:`synthetic.DEGRADATIONS`,
 the ground truth unchanged) or a scene degradation (:data:`SCENE_DEGRADATIONS`): a scene
-parameter that moves the geometry, so the ground truth moves with it, exactly.
+parameter that moves the geometry, so the ground truth moves with it, exactly. A scene
+degradation in a group's chain is a scene parameter of every case of the group.
 """
 
 from __future__ import annotations
@@ -80,20 +83,44 @@ SCENE_DEGRADATIONS = types.MappingProxyType(
 def degradation_spec(kind: str) -> dict:
     """What metadata.json records of a degradation of a profile: ``unit``, ``range``
     (``[0, maximum]``, maximum None for no bound), ``description`` and
-    ``moves_geometry`` (a scene degradation: the ground truth moves with it)."""
+    ``moves_geometry`` (a scene degradation: the ground truth moves with it), and for a
+    kind with options, ``options``: per option its ``unit``, ``default``, ``range``
+    (``[minimum, maximum)``) and ``description``."""
     scene = SCENE_DEGRADATIONS.get(kind)
     spec = scene or synthetic.DEGRADATIONS[kind]
-    return {
+    record = {
         "unit": spec.unit,
         "range": [0, spec.maximum],
         "description": spec.description,
         "moves_geometry": scene is not None,
     }
+    options = {} if scene else spec.options
+    if options:
+        record["options"] = {
+            name: {
+                "unit": o.unit,
+                "default": o.default,
+                "range": [o.minimum, o.maximum],
+                "description": o.description,
+            }
+            for name, o in options.items()
+        }
+    return record
+
+
+#: The fields of a :class:`Case` that :meth:`Case.to_dict` leaves out when empty.
+_CHAIN_FIELDS = ("before", "after", "degradation_options")
 
 
 @dataclass(frozen=True)
 class Case:
-    """One scene of the grid."""
+    """One scene of the grid.
+
+    Its image is the scene's, through the image degradations ``before`` (``(kind, level,
+    options)`` each, ``options`` sorted ``(name, value)`` pairs), its own ``degradation`` at
+    ``level`` (with ``degradation_options``, the same pairs) and ``after``, in that order.
+    A scene degradation of its group's chains is in ``scene_params`` instead.
+    """
 
     group: str
     shape: str
@@ -105,15 +132,41 @@ class Case:
     scene_params: dict = field(default_factory=dict)
     size: tuple[int, int] = (256, 256)
     role: str = "eval"  # "eval" (reported) or "tune" (tuning seeds, never reported)
+    before: tuple = ()
+    after: tuple = ()
+    degradation_options: tuple = ()
 
     def to_dict(self) -> dict:
+        """The case as plain data (the cache keys' inputs): the chain fields only when
+        given, so that a case without them keeps the key it had before they existed."""
         d = asdict(self)
         d["size"] = list(self.size)
+        for name in _CHAIN_FIELDS:
+            if not d[name]:
+                del d[name]
         return d
 
     def degradation_seed(self) -> int:
         """Seed of the degradation's noise: independent of the scene's, stable across runs."""
         return degradation_seed(self.seed, self.degradation, stream=1)
+
+    def steps(self) -> list[tuple[str, float, dict, int]]:
+        """The image degradations of the case in order, ``(kind, level, options, seed)``
+        each: ``before``, its own (unless clean or a scene degradation), ``after``. A chain
+        step's seed is :func:`degradation_seed` of ``"before<i>:<kind>"`` (or ``after``),
+        ``i`` its place among the chain's image steps: every step draws its own noise,
+        stable across runs and whoever renders the case."""
+        own = []
+        if self.degradation not in ("none", *SCENE_DEGRADATIONS) and self.level != 0:
+            options = dict(self.degradation_options)
+            own = [(self.degradation, self.level, options, self.degradation_seed())]
+        return [*self._chain("before"), *own, *self._chain("after")]
+
+    def _chain(self, name: str) -> list[tuple[str, float, dict, int]]:
+        return [
+            (kind, level, dict(options), degradation_seed(self.seed, f"{name}{i}:{kind}", stream=1))
+            for i, (kind, level, options) in enumerate(getattr(self, name))
+        ]
 
 
 def degradation_seed(seed: int, degradation: str, *, stream: int) -> int:
@@ -141,6 +194,16 @@ def build_cases(profile: Profile, *, role: str = "eval") -> list[Case]:
         if role == "tune" and not group.tune:
             continue
         sweep_name, sweep_values = group.sweep if group.sweep else ("none", (0.0,))
+        # A chain's scene degradations are scene parameters; its image steps the case's.
+        scene_steps = {
+            kind: level
+            for kind, level, _ in group.before + group.after
+            if kind in SCENE_DEGRADATIONS
+        }
+        before, after = (
+            tuple(step for step in chain if step[0] not in SCENE_DEGRADATIONS)
+            for chain in (group.before, group.after)
+        )
         for shape in group.shapes:
             for value in sweep_values:
                 params = dict(group.params)
@@ -148,8 +211,11 @@ def build_cases(profile: Profile, *, role: str = "eval") -> list[Case]:
                     params["contour"] = group.contour
                 if sweep_name != "none":
                     params[sweep_name] = value
+                params.update(scene_steps)
                 for kind, levels in group.degradations:
                     for level in levels:
+                        # Options only where the degradation applies: level 0 is clean.
+                        options = group.degradation_options.get(kind, ()) if level else ()
                         for seed in seeds:
                             cases.append(
                                 Case(
@@ -163,6 +229,9 @@ def build_cases(profile: Profile, *, role: str = "eval") -> list[Case]:
                                     scene_params=params,
                                     size=profile.size,
                                     role=role,
+                                    before=before,
+                                    after=after,
+                                    degradation_options=options,
                                 )
                             )
     return cases
@@ -181,7 +250,8 @@ def render_case(case: Case):
     """The scene of ``case`` and its degraded image: ``(scene, image)``.
 
     A scene degradation (:data:`SCENE_DEGRADATIONS`) is the scene parameter of its name
-    at the case's level: the scene's image and its ground truth both carry it.
+    at the case's level: the scene's image and its ground truth both carry it. The image
+    then goes through :meth:`Case.steps` in order, each with its own seed.
     """
     params = dict(case.scene_params)
     if case.degradation in SCENE_DEGRADATIONS:
@@ -190,9 +260,7 @@ def render_case(case: Case):
         scene = synthetic.make_scene(case.shape, size=case.size, seed=case.seed, **params)
     except ValueError as exc:
         raise SceneError(case.group, f"shape {case.shape!r}, seed {case.seed}: {exc}") from None
-    if case.degradation in ("none", *SCENE_DEGRADATIONS) or case.level == 0:
-        return scene, scene.image
-    image = synthetic.degrade(
-        scene.image, case.degradation, case.level, seed=case.degradation_seed()
-    )
+    image = scene.image
+    for kind, level, options, seed in case.steps():
+        image = synthetic.degrade(image, kind, level, seed=seed, **options)
     return scene, image

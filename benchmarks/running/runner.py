@@ -309,7 +309,7 @@ def _run_locked(profile: Profile, out: Path, *, executor, force, progress, save_
         "degradations": {
             kind: degradation_spec(kind)
             for group in profile.scenes
-            for kind, _ in group.degradations
+            for kind, *_ in (*group.degradations, *group.before, *group.after)
             if kind != "none"
         },
         # The generators' own parameters, so that a report describes the scenes from them.

@@ -27,7 +27,7 @@ scenes are scored by the same code.
 
 from __future__ import annotations
 
-from collections.abc import Iterable, Mapping, Sequence
+from collections.abc import Iterable, Iterator, Mapping, Sequence
 from dataclasses import dataclass
 
 import numpy as np
@@ -42,7 +42,9 @@ __all__ = [
     "SequenceScores",
     "CRITICAL_PARTS",
     "critical_part",
+    "degrade_frames",
     "degrade_sequence",
+    "iter_truth",
     "score_maps",
     "score_sequence",
     "sequence_truth",
@@ -131,16 +133,25 @@ def degrade_sequence(frames: Sequence, steps, *, seed=0) -> list:
     >>> [f.degradations for f in noisy], bool((noisy[0].image != frames[0].image).any())
     ([(('gaussian_noise', 10.0),), (('gaussian_noise', 10.0),)], True)
     """
+    return list(degrade_frames(frames, steps, seed=seed))
+
+
+def degrade_frames(frames: Iterable, steps, *, seed=0) -> Iterator:
+    """The frames of :func:`degrade_sequence`, degraded one at a time as they are asked for.
+
+    Frame ``k`` gets the noise it gets in :func:`degrade_sequence` (its seed depends only on
+    ``seed`` and ``k``), so a walk degraded while it is rendered (``frames`` an iterator,
+    :func:`synthetic.walk.iter_sequence`) is the same walk, held one frame at a time.
+    """
     import synthetic
 
     steps = [(kind, level) for kind, level in steps if kind != "none" and level != 0]
-    if not steps:
-        return list(frames)
-    out = []
     for k, frame in enumerate(frames):
+        if not steps:
+            yield frame
+            continue
         frame_seed = int(np.random.SeedSequence([int(seed), k]).generate_state(1)[0])
-        out.append(synthetic.degrade_scene(frame, steps, seed=frame_seed))
-    return out
+        yield synthetic.degrade_scene(frame, steps, seed=frame_seed)
 
 
 def sequence_truth(frames: Sequence, *, fps: float = 30.0) -> list[FrameTruth]:
@@ -164,37 +175,72 @@ def sequence_truth(frames: Sequence, *, fps: float = 30.0) -> list[FrameTruth]:
         No frames, a frame that is not a street scene with world points, frames of
         different sizes or obstacles, or a bad ``fps``.
     """
-    from synthetic.pinhole import Camera
-    from synthetic.street import StreetScene
-    from synthetic.walk import distance_ahead, motion
-
     if not isinstance(frames, Sequence) or isinstance(frames, str) or not frames:
         raise ValueError(f"Invalid frames. Should be a non-empty list of scenes. Got: {frames!r}")
-    fps = _check_fps(fps)
+    return [truth for _, truth in iter_truth(frames, fps=fps)]
+
+
+def iter_truth(frames: Iterable, *, fps: float = 30.0) -> Iterator[tuple]:
+    """Each frame of a walking sequence with its truth, one frame at a time.
+
+    Only the previous frame is kept (its world points give the motion into the next), so
+    a walk rendered as it is read (:func:`synthetic.walk.iter_sequence`) is held a frame or
+    two at a time. The truths are those of :func:`sequence_truth`.
+
+    Parameters
+    ----------
+    frames : iterable of synthetic.street.StreetScene
+        As for :func:`sequence_truth`.
+    fps : float, optional
+        Frames per second (checked at once).
+
+    Returns
+    -------
+    iterator of (StreetScene, FrameTruth)
+        Each frame and its truth, in order.
+
+    Raises
+    ------
+    ValueError
+        As :func:`sequence_truth`, when the iterator reaches the frame at fault (an empty
+        ``frames`` gives an empty iterator).
+    """
+    return _truths(frames, _check_fps(fps))
+
+
+def _truths(frames: Iterable, fps: float) -> Iterator[tuple]:
+    from synthetic.pinhole import Camera
+    from synthetic.walk import distance_ahead, motion
+
+    previous = first = None
     for k, frame in enumerate(frames):
-        if not isinstance(frame, StreetScene) or frame.points is None:
-            raise ValueError(
-                f"Invalid frames[{k}]. Should be a synthetic.street.StreetScene with world "
-                f"points (synthetic.walk.make_sequence). Got: {type(frame).__name__}"
-            )
-    out = []
-    for k, frame in enumerate(frames):
+        _check_scene(k, frame)
         flow = None
-        if k:
-            flow = motion(frames[k - 1], Camera(**frame.params["camera"]))
-        out.append(
-            FrameTruth(
-                obstacle=frame.shape,
-                contour=frame.contour,
-                ground=frame.ground,
-                parts=frame.parts,
-                time_s=k / fps,
-                distance_m=distance_ahead(frame),
-                motion=flow,
-            )
+        if previous is not None:
+            flow = motion(previous, Camera(**frame.params["camera"]))
+        truth = FrameTruth(
+            obstacle=frame.shape,
+            contour=frame.contour,
+            ground=frame.ground,
+            parts=frame.parts,
+            time_s=k / fps,
+            distance_m=distance_ahead(frame),
+            motion=flow,
         )
-    _check_truth(out)
-    return out
+        first = truth if first is None else first
+        _check_frame_truth(k, truth, first)
+        yield frame, truth
+        previous = frame
+
+
+def _check_scene(k: int, frame) -> None:
+    from synthetic.street import StreetScene
+
+    if not isinstance(frame, StreetScene) or frame.points is None:
+        raise ValueError(
+            f"Invalid frames[{k}]. Should be a synthetic.street.StreetScene with world "
+            f"points (synthetic.walk.make_sequence). Got: {type(frame).__name__}"
+        )
 
 
 def _check_fps(fps) -> float:
@@ -204,22 +250,22 @@ def _check_fps(fps) -> float:
     return fps
 
 
-def _check_truth(truth) -> None:
-    first = truth[0]
-    for k, frame in enumerate(truth):
-        if frame.contour.shape != first.contour.shape or frame.obstacle != first.obstacle:
-            raise ValueError(
-                f"Invalid frames[{k}]. Should show {first.obstacle!r} at "
-                f"{first.contour.shape}, as frame 0. Got: {frame.obstacle!r} at "
-                f"{frame.contour.shape}"
-            )
-        if list(frame.parts) != list(first.parts):
-            raise ValueError(
-                f"Invalid frames[{k}]. Should have the parts of frame 0 {list(first.parts)}. "
-                f"Got: {list(frame.parts)}"
-            )
-        if (frame.motion is None) != (k == 0):
-            raise ValueError(f"Invalid frames[{k}]. Should have a motion field from frame 1 on.")
+def _check_frame_truth(k: int, frame: FrameTruth, first: FrameTruth) -> None:
+    """Frame ``k``'s truth against frame 0's: the same obstacle, size and parts, and a
+    motion field from frame 1 on."""
+    if frame.contour.shape != first.contour.shape or frame.obstacle != first.obstacle:
+        raise ValueError(
+            f"Invalid frames[{k}]. Should show {first.obstacle!r} at "
+            f"{first.contour.shape}, as frame 0. Got: {frame.obstacle!r} at "
+            f"{frame.contour.shape}"
+        )
+    if list(frame.parts) != list(first.parts):
+        raise ValueError(
+            f"Invalid frames[{k}]. Should have the parts of frame 0 {list(first.parts)}. "
+            f"Got: {list(frame.parts)}"
+        )
+    if (frame.motion is None) != (k == 0):
+        raise ValueError(f"Invalid frames[{k}]. Should have a motion field from frame 1 on.")
 
 
 def score_maps(
@@ -233,7 +279,11 @@ def score_maps(
         The detected contours, frame by frame (read lazily: a generator of detections
         keeps only two maps in memory).
     truth : sequence of FrameTruth
-        :func:`sequence_truth`, or read from files.
+        :func:`sequence_truth`, or read from files
+        (:func:`benchmarks.files.sequence_files.read_sequence`). Frame ``k`` is taken once,
+        when map ``k`` is scored (and frame 0 once more first), so a truth that reads its
+        frames as they are asked for is held a frame at a time; each is checked against
+        frame 0 then.
     max_dist : float, optional
         Matching tolerance in pixels, for every score.
     found_fraction : float, optional
@@ -254,8 +304,8 @@ def score_maps(
 
     if not isinstance(truth, Sequence) or not truth:
         raise ValueError(f"Invalid truth. Should be a non-empty list of FrameTruth. Got: {truth!r}")
-    _check_truth(truth)
-    rows, found = [], {name: [] for name in truth[0].parts}
+    first = truth[0]
+    rows, found = [], {name: [] for name in first.parts}
     usable = []  # per frame: its map does not flood the ground
     previous = None
     count = 0
@@ -263,6 +313,7 @@ def score_maps(
         if k >= len(truth):
             raise ValueError(f"Invalid maps. Should be {len(truth)}, one per frame. Got: more")
         frame = truth[k]
+        _check_frame_truth(k, frame, first)
         edges = np.asarray(edges)
         boundary = metrics.boundary_scores(edges, frame.contour, max_dist=max_dist)
         parts = part_scores(
@@ -291,7 +342,7 @@ def score_maps(
         count += 1
     if count != len(truth):
         raise ValueError(f"Invalid maps. Should be {len(truth)}, one per frame. Got: {count}")
-    distances = [frame.distance_m for frame in truth]
+    distances = [row["distance_m"] for row in rows]
 
     def when(flags, suffix: str) -> dict:
         first = next((k for k, hit in enumerate(flags) if hit), None)
@@ -306,7 +357,7 @@ def score_maps(
     part_rows = [
         {
             "part": name,
-            "critical": critical_part(truth[0].obstacle, name),
+            "critical": critical_part(first.obstacle, name),
             **when(flags, ""),
             **when([hit and ok for hit, ok in zip(flags, usable, strict=True)], UNFLOODED),
         }

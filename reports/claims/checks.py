@@ -247,11 +247,12 @@ def wearable_hv(table: pd.DataFrame, *, view: str) -> Check:
     means = {}
     for name, column in ORIENTED_RECALL.items():
         # Per condition over the obstacles and seeds, then over the conditions.
-        per_condition = by_method(rows, column, index=["degradation", "level"])
+        # A condition is its group's (a group's chains make its clean scene another).
+        per_condition = by_method(rows, column, index=["group", "degradation", "level"])
         means[name] = None if per_condition is None else per_condition.mean()
     if any(m is None or "csm" not in m.index or m.dropna().size < 2 for m in means.values()):
         return no_data("CSM and another method on street obstacles")
-    conditions = len(rows.drop_duplicates(["degradation", "level"]))
+    conditions = len(rows.drop_duplicates(["group", "degradation", "level"]))
     obstacles = table["part_recall"].notna() if "part_recall" in table.columns else False
     tuned = bool((obstacles & (table["protocol"] == "tuned")).any())
     at = "" if view == "tuned" or tuned else " at default parameters, the only protocol run here"

@@ -11,7 +11,7 @@ from bench_common.naming import display_name
 
 from ..document import Bullets, Heading, Paragraph
 from ..paper import CITATION
-from .context import INTERVAL_NOTE, Context, condition_text, isa_text
+from .context import INTERVAL_NOTE, Context, chain_text, condition_text, isa_text
 
 __all__ = ["differences", "intro", "provenance"]
 
@@ -146,9 +146,10 @@ def differences(ctx: Context) -> list:
     for group in prof.get("scenes", []):
         degs = "; ".join(f"{k} {v}" for k, v in group.get("degradations", {}).items())
         sweep = group.get("sweep")
+        chain = chain_text(group, meta)
         levels.append(
             f"`{group.get('group')}` ({', '.join(group.get('shapes', []))}): "
-            f"{degs}" + (f"; sweep {sweep}" if sweep else "")
+            f"{degs}" + (f"; sweep {sweep}" if sweep else "") + (f"; {chain}" if chain else "")
         )
     params = [
         f"`{lab}` ({m.get('method')}): {json.dumps(m.get('params', {}), sort_keys=True)}"

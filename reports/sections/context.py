@@ -23,6 +23,7 @@ from ..document import Figure, Paragraph, Table, fmt_number
 __all__ = [
     "INTERVAL_NOTE",
     "Context",
+    "chain_text",
     "ci",
     "condition_text",
     "degradation_unit",
@@ -149,3 +150,47 @@ def condition_text(degradation: str, level: float) -> str:
 def degradation_unit(metadata: dict, degradation: str) -> str:
     """The unit the run recorded for ``degradation`` ("" if it recorded none)."""
     return metadata.get("degradations", {}).get(degradation, {}).get("unit", "")
+
+
+def _option_text(metadata: dict, kind: str, options: dict) -> str:
+    """`` at angle 30 deg``: a degradation's options with the units the run recorded."""
+    specs = metadata.get("degradations", {}).get(kind, {}).get("options", {})
+    texts = []
+    for name, value in options.items():
+        unit = specs.get(name, {}).get("unit", "")
+        unit = {"degrees": "deg"}.get(unit, unit)
+        texts.append(f"{name} {value:g}" + (f" {unit}" if unit else ""))
+    return f" at {', '.join(texts)}" if texts else ""
+
+
+def _step_text(metadata: dict, step: dict) -> str:
+    kind, level = step.get("kind", "?"), step.get("level", float("nan"))
+    unit = degradation_unit(metadata, kind)
+    options = {k: v for k, v in step.items() if k not in ("kind", "level")}
+    return (
+        f"{kind} {level:g}" + (f" ({unit})" if unit else "") + _option_text(metadata, kind, options)
+    )
+
+
+def chain_text(group: dict, metadata: dict) -> str:
+    """What a profile's scene group (its record in metadata.json) adds to its own
+    degradations: "every case also goes through: before its own degradation, ...; after
+    it, ..." (units and options as the run recorded them) and the options of the
+    degradations it sweeps; "" for a group with neither."""
+    parts = []
+    before, after = (
+        ", then ".join(_step_text(metadata, step) for step in group.get(name) or [])
+        for name in ("before", "after")
+    )
+    chains = [f"before its own degradation, {before}"] if before else []
+    if after:
+        chains.append(f"after {'it' if before else 'its own degradation'}, {after}")
+    if chains:
+        parts.append("every case also goes through: " + "; ".join(chains))
+    options = group.get("degradation_options") or {}
+    if options:
+        parts.append(
+            "options of the swept degradations: "
+            + ", ".join(f"{k}{_option_text(metadata, k, v)}" for k, v in options.items())
+        )
+    return "; ".join(parts)

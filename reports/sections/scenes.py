@@ -6,7 +6,7 @@ import numpy as np
 
 from ..claims import ONE_SIDED_F1, ONE_SIDED_RECALL
 from ..document import Bullets, Heading, Paragraph
-from .context import Context, missing
+from .context import Context, chain_text, missing
 
 __all__ = ["scenes"]
 
@@ -142,10 +142,12 @@ def scenes(ctx: Context) -> list:
         entry, group = described[name], groups.get(name, {})
         contour = entry.get("contour", {})
         size = "x".join(str(v) for v in entry.get("size", []))
+        chain = chain_text(group, ctx.metadata)
         blocks.append(
             Paragraph(
                 f"Group `{name}`, {size} images. Ground truth `{contour.get('name', '?')}`: "
                 f"{contour.get('definition', 'not recorded')}."
+                + (f" Besides its degradations, {chain}." if chain else "")
             )
         )
         street = _street_text(entry)

@@ -50,8 +50,13 @@ def timing(ctx: Context) -> list:
                 "The ratios compare compiled code with compiled code: CSM's numba kernel "
                 "(uint8 frames) against OpenCV's SIMD C++. `extra_config_to_sobel_pass` is "
                 "what each configuration that 4 adds to 2 costs, in passes of one Sobel "
-                "derivative; `target` marks this suite's own speed targets (not the paper's) "
-                "PASS or FAIL, and `meets_target` whether the row meets all of them. "
+                "derivative, measured side by side: each round of the paired rows times 2 "
+                "configurations, 4 and Sobel dx+dy once each, and the value is the median over "
+                "the rounds of (4 - 2) / 2 over half of Sobel dx+dy in the same round, with "
+                "its quartiles (`extra_config_q1`, `extra_config_q3`; a paired row's time is "
+                "that of a round of the three calls, so it has no ratios); `target` marks "
+                "this suite's own speed targets (not the paper's) PASS or FAIL, and "
+                "`meets_target` whether the row meets all of them. "
                 f"{_timing_source_text(source, prov)}"
             ),
             ctx.add_table(

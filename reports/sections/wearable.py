@@ -24,7 +24,7 @@ from bench_common.results.timing import REFERENCE, SOBEL, TIMING_FILE, read_timi
 
 from ..common import display_name
 from ..document import Bullets, Heading, Paragraph
-from .context import condition_text, degradation_unit
+from .context import chain_text, condition_text, degradation_unit
 from .wearable_figures import example_figures, recall_figure
 from .wearable_tables import (
     PART_SCORES,
@@ -93,10 +93,26 @@ def _wide(frame: pd.DataFrame, index: list[str], value: str) -> pd.DataFrame:
     return frame.set_index([*index, label])[value].unstack(label).reindex(order)
 
 
+#: A condition of the section: a group's degradation at a level.
+CONDITION = ["group", "degradation", "level"]
+
+
+def _condition(ctx, group: str, degradation: str, level: float) -> str:
+    """A condition for the text: :func:`condition_text`, after its group's name when the
+    section has several groups, "its chain" in a group with chains (clean is the chain
+    alone there)."""
+    text = condition_text(degradation, level)
+    record = next((g for g in ctx.profile.get("scenes", []) if g.get("group") == group), {})
+    if record.get("before") or record.get("after"):
+        text = "its chain only" if text == "clean" else f"its chain with {text}"
+    groups = set(ctx.table.loc[ctx.table["part_recall"].notna(), "group"])
+    return f"`{group}`: {text}" if len(groups) > 1 else text
+
+
 def _best(summary: pd.DataFrame, labels: list[str]) -> dict:
-    """Per (degradation, level): the labels with the highest part recall under the flood
-    rule (ties within np.isclose), or [] when no method finds a part."""
-    wide = _wide(summary, ["degradation", "level"], "part_recall" + UNFLOODED)
+    """Per condition (:data:`CONDITION`): the labels with the highest part recall under
+    the flood rule (ties within np.isclose), or [] when no method finds a part."""
+    wide = _wide(summary, CONDITION, "part_recall" + UNFLOODED)
     out = {}
     for key in wide.index:
         values = wide.loc[key, [lab for lab in labels if lab in wide.columns]].astype(float)
@@ -114,15 +130,14 @@ def _flood_cell(value: float, raw: float, share: float) -> str:
 
 
 def _recall_table(ctx, summary: pd.DataFrame):
-    index = ["degradation", "level"]
-    wide = _wide(summary, index, "part_recall" + UNFLOODED)
-    raw = _wide(summary, index, "part_recall")
-    share = _wide(summary, index, "flooded")
+    wide = _wide(summary, CONDITION, "part_recall" + UNFLOODED)
+    raw = _wide(summary, CONDITION, "part_recall")
+    share = _wide(summary, CONDITION, "flooded")
     labels = [lab for lab in ctx.labels if lab in wide.columns]
     best = _best(summary, labels)
     display = pd.DataFrame(
         {
-            "condition": [condition_text(d, lv) for d, lv in wide.index],
+            "condition": [_condition(ctx, *key) for key in wide.index],
             **{
                 lab: [
                     _flood_cell(wide.loc[key, lab], raw.loc[key, lab], share.loc[key, lab])
@@ -149,7 +164,7 @@ def _overall_table(ctx, rows: pd.DataFrame):
     scores under the flood rule per map, the raw part recall beside them."""
     scores = [c + UNFLOODED for c in PART_SCORES if c in rows.columns]
     columns = [*scores, "part_recall", "ground_false_rate", "flooded"]
-    per_condition = rows.groupby(["degradation", "level", "label"], sort=False)[columns].mean()
+    per_condition = rows.groupby([*CONDITION, "label"], sort=False)[columns].mean()
     overall = per_condition.groupby("label", sort=False).mean()
     overall = overall.reindex([lab for lab in ctx.labels if lab in overall.index])
     names = {
@@ -363,6 +378,11 @@ def wearable(ctx) -> list:
     blocks = [Heading(TITLE), _protocol(ctx, rows)]
     if units:
         blocks.append(Paragraph(f"Degradation levels are in these units: {units}."))
+    groups = set(rows["group"])
+    for group in ctx.profile.get("scenes", []):
+        chain = chain_text(group, ctx.metadata) if group.get("group") in groups else ""
+        if chain:
+            blocks.append(Paragraph(f"Group `{group['group']}`: {chain}."))
     blocks.append(_recall_table(ctx, summary))
     blocks.append(
         ctx.add_figure(
@@ -377,14 +397,14 @@ def wearable(ctx) -> list:
     labels = [lab for lab in ctx.labels if lab in set(summary["label"])]
     lines = []
     for key, best in _best(summary, labels).items():
-        frame = summary[(summary["degradation"] == key[0]) & (summary["level"] == key[1])]
-        frame = frame.set_index("label")
+        mine = np.logical_and.reduce([summary[c] == v for c, v in zip(CONDITION, key)])
+        frame = summary[mine].set_index("label")
         some = [
             f"{lab} ({frame.loc[lab, 'flooded']:.0%})"
             for lab in labels
             if frame.loc[lab, "flooded"] > 0
         ]
-        text = f"{condition_text(*key)}: "
+        text = f"{_condition(ctx, *key)}: "
         if not best:
             text += "no method finds a part"
         else:

@@ -20,12 +20,14 @@ __all__ = ["example_figures", "recall_figure"]
 
 
 def recall_figure(summary: pd.DataFrame, metadata: dict, colors: dict) -> Figure:
-    """Part recall against the level of each degradation, one panel per degradation, one
-    line per method (``label``: its display name, the key of ``colors``); level 0 is the
-    clean scene. The part recall is the flood rule's (per map); a cross marks a condition
-    where some of a method's maps flood the ground."""
-    clean = summary[summary["degradation"] == "none"]
-    kinds = [d for d in dict.fromkeys(summary["degradation"]) if d != "none"]
+    """Part recall against the level of each degradation, one panel per degradation of
+    each group (:func:`~reports.sections.wearable_tables.part_recall_summary`), one line
+    per method (``label``: its display name, the key of ``colors``); level 0 is the
+    group's clean scene. The part recall is the flood rule's (per map); a cross marks a
+    condition where some of a method's maps flood the ground."""
+    several = summary["group"].nunique() > 1
+    kinds = list(dict.fromkeys(zip(summary["group"], summary["degradation"])))
+    kinds = [(g, d) for g, d in kinds if d != "none"]
     ncols = min(3, max(1, len(kinds)))
     nrows = -(-len(kinds) // ncols) if kinds else 1
     width, height = 3.4, 2.6
@@ -40,8 +42,9 @@ def recall_figure(summary: pd.DataFrame, metadata: dict, colors: dict) -> Figure
     )  # fmt: skip
     for ax in axes.flat[len(kinds) :]:
         ax.set_visible(False)
-    for ax, kind in zip(axes.flat, kinds, strict=False):
-        rows = pd.concat([clean, summary[summary["degradation"] == kind]])
+    for ax, (group, kind) in zip(axes.flat, kinds, strict=False):
+        mine = summary[summary["group"] == group]
+        rows = pd.concat([mine[mine["degradation"] == d] for d in ("none", kind)])
         for label, frame in rows.groupby("label", sort=False):
             frame = frame.sort_values("level")
             ax.plot(
@@ -52,7 +55,7 @@ def recall_figure(summary: pd.DataFrame, metadata: dict, colors: dict) -> Figure
             ax.plot(some["level"], some["part_recall" + UNFLOODED], "x", ms=8, color="k")
         ax.set_ylim(-0.02, 1.02)
         ax.grid(alpha=0.3)
-        ax.set_title(kind.replace("_", " "), fontsize=9)
+        ax.set_title(kind.replace("_", " ") + (f" ({group})" if several else ""), fontsize=9)
         unit = degradation_unit(metadata, kind)
         ax.set_xlabel(unit.split(" (")[0] if unit else "level", fontsize=7)
         ax.set_ylabel("part recall", fontsize=8)

@@ -94,12 +94,14 @@ def part_recall_summary(table: pd.DataFrame) -> pd.DataFrame:
     Returns
     -------
     pandas.DataFrame
-        One row per (degradation, level, label) in the table's order, clean first:
-        ``degradation, level, label``, the mean of each of :data:`COLUMNS` (raw) and of
-        their ``_unflooded`` columns (the flood rule per map, :func:`wearable_rows`; NaN
-        where no case has it, e.g. the first nosing without stairs), ``flooded`` (the
-        share of the maps that flood), ``cases`` (obstacle scenes x seeds) and
-        ``shapes``. Empty without obstacle scenes.
+        One row per (group, degradation, level, label), groups in the table's order, and
+        in each its conditions in the table's order, clean first: ``group, degradation,
+        level, label`` (a condition is its group's: a group's chains, or its scene
+        parameters, make its clean scene another one), the mean of each of
+        :data:`COLUMNS` (raw) and of their ``_unflooded`` columns (the flood rule per
+        map, :func:`wearable_rows`; NaN where no case has it, e.g. the first nosing
+        without stairs), ``flooded`` (the share of the maps that flood), ``cases``
+        (obstacle scenes x seeds) and ``shapes``. Empty without obstacle scenes.
     """
     rows = wearable_rows(table)
     if rows.empty:
@@ -107,13 +109,14 @@ def part_recall_summary(table: pd.DataFrame) -> pd.DataFrame:
     columns = [c for c in COLUMNS if c in rows.columns]
     columns += [c + UNFLOODED for c in PART_SCORES if c in rows.columns] + ["flooded"]
     order = {"none": -1, **{d: i for i, d in enumerate(dict.fromkeys(rows["degradation"]))}}
-    grouped = rows.groupby(["degradation", "level", "label"], sort=False)
+    groups = {g: i for i, g in enumerate(dict.fromkeys(rows["group"]))}
+    grouped = rows.groupby(["group", "degradation", "level", "label"], sort=False)
     out = grouped[columns].mean()
     out["cases"] = grouped.size()
     out["shapes"] = grouped["shape"].nunique()
     out = out.reset_index()
-    rank = out["degradation"].map(order) * 1e6 + out["level"]
-    return out.iloc[np.argsort(rank.to_numpy(), kind="stable")].reset_index(drop=True)
+    keys = (out["level"], out["degradation"].map(order), out["group"].map(groups))
+    return out.iloc[np.lexsort([k.to_numpy() for k in keys])].reset_index(drop=True)
 
 
 def first_step_distances(parts: pd.DataFrame | None, frames: pd.DataFrame | None = None):

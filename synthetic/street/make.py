@@ -18,8 +18,8 @@ from bench_common.naming import unknown_name_error
 
 from .. import raycast
 from ..checks import check_seed
-from ..materials import MATERIALS
-from ..obstacles import OBSTACLES, Cylinder
+from ..materials import MATERIALS, with_strip
+from ..obstacles import OBSTACLES, Cylinder, Face
 from ..raster import CONTOURS
 from ..scene import Scene, check_size
 from .checks import CAMERA_FIELDS, OPTIONS, check_obstacle_params
@@ -157,6 +157,10 @@ def make_street(
     items = layout.items
     rng = np.random.default_rng(seed)
     textures = [MATERIALS[item.material].build(rng, texture) for item in items]
+    textures = [
+        with_strip(tex, item.strip) if isinstance(item, Face) and item.strip else tex
+        for tex, item in zip(textures, items, strict=True)
+    ]
     view = raycast.View(camera, size, sweep=skew / camera.focal(size[1]))
     centre_cast = raycast.cast(items, view, (0.0, 0.0))
     centre_labels = centre_cast[0]

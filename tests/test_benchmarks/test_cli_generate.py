@@ -99,6 +99,113 @@ class TestGenerate:
         meta = json.loads((tmp_path / "circle_0000.json").read_text())
         assert meta["degradation_seed"] == 0
 
+    def test_degradation_with_an_angle(self, main, tmp_path):
+        argv = ["generate", "--out", str(tmp_path), "--shapes", "triangle", "--size", "32x40",
+                "--seed", "2", "--degrade", "motion_blur=5,angle=30",
+                "--degrade", "gaussian_noise=3", "--degrade", "motion_blur= 4 , angle = 0"]  # fmt: skip
+        assert main(argv) == 0
+        recorded = (
+            ("motion_blur", 5.0, {"angle": 30.0}),
+            ("gaussian_noise", 3.0),
+            ("motion_blur", 4.0, {"angle": 0.0}),
+        )
+        back = synthetic.read_scene(tmp_path / "triangle_0002")
+        assert back.degradations == recorded
+        meta = json.loads((tmp_path / "triangle_0002.json").read_text())
+        assert meta["degradations"] == [
+            {"kind": "motion_blur", "level": 5.0, "options": {"angle": 30.0}},
+            {"kind": "gaussian_noise", "level": 3.0},
+            {"kind": "motion_blur", "level": 4.0, "options": {"angle": 0.0}},
+        ]
+        clean = synthetic.make_scene("triangle", size=(32, 40), seed=2)
+        expected = synthetic.apply_degradations(clean.image, recorded, seed=2)
+        np.testing.assert_array_equal(back.image, expected)
+        # The angle is applied: another angle gives another image.
+        other = synthetic.apply_degradations(
+            clean.image, [("motion_blur", 5, {"angle": 120}), *recorded[1:]], seed=2
+        )
+        assert not np.array_equal(back.image, other)
+
+    def test_help_lists_every_kind(self, main, capsys):
+        with pytest.raises(SystemExit):
+            main(["generate", "--help"])
+        text = " ".join(capsys.readouterr().out.split())
+        assert "KIND=LEVEL[,OPTION=VALUE...]" in text
+        for kind in synthetic.DEGRADATIONS:
+            assert kind in text, kind
+        assert "motion_blur=5,angle=30" in text
+
+    @pytest.mark.parametrize(
+        ("item", "message"),
+        [
+            (
+                item,
+                f"Invalid --degrade. Should be KIND=LEVEL[,OPTION=VALUE...], e.g. blur=1.5 "
+                f"or motion_blur=5,angle=30. Got: {item!r}",
+            )
+            for item in (
+                "motion_blur=5,angle",
+                "motion_blur=5,angle=x",
+                "motion_blur=5,=3",
+                "motion_blur=5,",
+                "=5",
+                "motion_blur=",
+                "motion_blur=5;angle=3",
+            )
+        ]
+        + [
+            (
+                "motion_blur=5,angle=30,angle=40",
+                "Invalid --degrade. Should not repeat an option. "
+                "Got: 'motion_blur=5,angle=30,angle=40'",
+            ),
+            (
+                "motion_blur=5,anlge=30",
+                "Invalid --degrade 'motion_blur=5,anlge=30': Unknown option 'anlge' of "
+                "degradation 'motion_blur'. Did you mean 'angle'? Available: angle",
+            ),
+            (
+                "motion_blur=5,angle=180",
+                "Invalid --degrade 'motion_blur=5,angle=180': Invalid option 'angle' of "
+                "degradation 'motion_blur'. Should be a finite number in [0, 180) (degrees). "
+                "Got: 180.0",
+            ),
+            (
+                "motion_blur=5,angle=nan",
+                "Invalid --degrade 'motion_blur=5,angle=nan': Invalid option 'angle' of "
+                "degradation 'motion_blur'. Should be a finite number in [0, 180) (degrees). "
+                "Got: nan",
+            ),
+            (
+                "blur=1,angle=3",
+                "Invalid --degrade 'blur=1,angle=3': Invalid option 'angle' of degradation "
+                "'blur'. It takes no options. Got: angle=3.0",
+            ),
+            (
+                "motion_blur=500,angle=3",
+                "Invalid --degrade 'motion_blur=500,angle=3': Invalid level for motion_blur. "
+                "Should be a finite number >= 0 and <= 101.0 (pixels (streak length)). Got: 500.0",
+            ),
+        ],
+    )
+    def test_bad_degrade_options(self, main, tmp_path, capsys, item, message):
+        out = tmp_path / "never"
+        argv = ["generate", "--out", str(out), "--size", "16", "--degrade", "blur=1"]
+        assert main([*argv, "--degrade", item]) == 2
+        assert _error_line(capsys) == f"csm-bench generate: error: {message}"
+        assert not out.exists()  # nothing written
+
+    def test_a_sequence_takes_no_degradation_options(self, main, tmp_path, capsys):
+        out = tmp_path / "never"
+        argv = ["generate", "--out", str(out), "--sequence", "curb", "--frames", "2",
+                "--degrade", "motion_blur=5,angle=30"]  # fmt: skip
+        assert main(argv) == 2
+        assert _error_line(capsys) == (
+            "csm-bench generate: error: Invalid --degrade. A --sequence takes no degradation "
+            "options. Got: 'motion_blur=5,angle=30'"
+        )
+        assert not out.exists()
+
     @pytest.mark.parametrize(
         ("args", "message"),
         [

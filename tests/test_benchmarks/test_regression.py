@@ -802,13 +802,22 @@ class TestTimingTable:
                     frame="clean",
                 ),
                 _bench("test_ga", 1.5),
+                _bench(
+                    "p",
+                    0.0024,
+                    method=timing.PAIRED,
+                    size="640x480",
+                    frame="clean",
+                    extra_config_to_sobel_pass={"median": 0.45, "q1": 0.4, "q3": 0.55, "rounds": 9},
+                ),
             ]
         }
 
     def test_ratios_and_targets(self, data):
         rows = timing.timing_table(data)
-        assert [r["method"] for r in rows][-1] == "ga"
+        assert [r["method"] for r in rows][-2] == "ga"
         assert rows[0]["ratio_to_canny"] == 1.0 and rows[0]["ratio_to_sobel"] == 5.0
+        assert [r["method"] for r in rows][-1] == timing.PAIRED
         assert rows[2]["ratio_to_canny"] == pytest.approx(0.4)
         assert rows[2]["ratio_to_sobel"] == pytest.approx(2.0)
         # Both targets of 2 configurations, each marked; the row meets them only if both hold.
@@ -820,11 +829,22 @@ class TestTimingTable:
         assert rows[3]["target"] is None
         # A target without a frame holds on every frame (d is timed on none).
         assert (rows[4]["target"], rows[4]["meets_target"]) == ("< 50 ms: FAIL", False)
-        # 2 -> 4 configurations add 0.4 ms, 0.2 ms each: one Sobel pass (half of 0.4 ms)
-        assert rows[5]["extra_config_to_sobel_pass"] == pytest.approx(1.0)
-        assert rows[5]["target"] == "+<= 0.5 Sobel pass/config: FAIL"
+        # The cost of configurations beyond two comes from the paired row alone, not
+        # from the 4- and 2-configuration rows (here 0.4 ms apart: one Sobel pass each).
+        assert rows[5]["ratio_to_sobel"] == pytest.approx(3.0)
+        assert (rows[5]["extra_config_to_sobel_pass"], rows[5]["target"]) == (None, None)
         assert rows[2]["extra_config_to_sobel_pass"] is None
+        paired = rows[7]
+        assert (paired["extra_config_to_sobel_pass"], paired["extra_config_q1"]) == (0.45, 0.4)
+        assert paired["extra_config_q3"] == 0.55
+        assert (paired["target"], paired["meets_target"]) == (
+            "+<= 0.5 Sobel pass/config: PASS",
+            True,
+        )
+        # A round times three calls: no ratio of the round to Canny or to Sobel.
+        assert (paired["ratio_to_canny"], paired["ratio_to_sobel"]) == (None, None)
         assert rows[6]["size"] == "" and rows[6]["ratio_to_canny"] is None
+        assert rows[6]["extra_config_q1"] is None
 
     def test_spread_is_kept_when_recorded(self, data):
         rows = timing.timing_table(data)
@@ -843,6 +863,10 @@ class TestTimingTable:
         )
         assert "60.00 ms" in lines[6] and "FAIL" in lines[6]
         assert lines[8] == "| ga |  |  | 1.50 s |  |  |  |  |  |"
+        assert lines[9] == (
+            f"| {timing.PAIRED} | 640x480 | clean | 2.40 ms |  |  |  | +0.45 pass/config "
+            "(IQR 0.40 - 0.55) | +<= 0.5 Sobel pass/config: PASS |"
+        )
 
     def test_file_and_timing_json(self, data, tmp_path, capsys):
         flags = {"machine": "x86_64", "flags": ["avx2", "avx512_vnni"], "class": "x86-avx512vnni"}
@@ -861,7 +885,7 @@ class TestTimingTable:
         assert main(["timing-table", str(tmp_path / "bench.json"), "--out", str(tmp_path)]) == 0
         assert "| cv2.Canny | 640x480 | clean |" in capsys.readouterr().out
         rows, source = read_timing(tmp_path / "timing.json")
-        assert len(rows) == 7
+        assert len(rows) == 8
         assert {"method", "size", "frame", "time_s", "ratio_to_canny", "ratio_to_sobel"} <= set(
             rows[0]
         )
@@ -905,6 +929,22 @@ class TestTimingTable:
             ('[{"name": "x", "stats": {"median": 1, "rounds": 2.7}}]', "integer >= 1. Got: 2.7"),
             ('[{"name": "x", "stats": {"median": 1, "rounds": 0}}]', "stats.rounds"),
             ('[{"name": "x", "stats": {"median": 1}, "extra_info": 3}]', "'extra_info'"),
+            (
+                '[{"name": "x", "stats": {"median": 1}, '
+                '"extra_info": {"extra_config_to_sobel_pass": 0.3}}]',
+                "Invalid extra_info.extra_config_to_sobel_pass of benchmark #0 'x'",
+            ),
+            (
+                '[{"name": "x", "stats": {"median": 1}, "extra_info": '
+                '{"extra_config_to_sobel_pass": '
+                '{"median": 0.3, "q1": NaN, "q3": 1, "rounds": 2}}}]',
+                "extra_config_to_sobel_pass.q1 of benchmark #0 'x'",
+            ),
+            (
+                '[{"name": "x", "stats": {"median": 1}, "extra_info": '
+                '{"extra_config_to_sobel_pass": {"median": 0.3, "q1": 0, "q3": 1, "rounds": 0}}}]',
+                "extra_config_to_sobel_pass.rounds of benchmark #0 'x' in",
+            ),
         ],
     )
     def test_invalid_entries_are_one_line_naming_file_entry_and_field(
@@ -929,6 +969,39 @@ class TestTimingTable:
         captured = capsys.readouterr()
         assert captured.out == "", captured.out
         assert "Invalid --out. Should be a directory. Got a file" in captured.err
+
+
+class TestPairedExtraConfig:
+    def test_median_and_quartiles_of_the_rounds_paired(self):
+        # Round by round: (four - two) / 2 over half of sobel, i.e. (four - two) / sobel.
+        two = [1.0, 2.0, 1.0, 1.0, 1.0]
+        four = [1.5, 2.8, 1.2, 1.1, 2.0]
+        sobel = [1.0, 2.0, 1.0, 1.0, 2.0]
+        # Per round 0.5, 0.4, 0.2, 0.1, 0.5: unpaired medians would give (1.5 - 1) / 1.
+        assert timing.paired_extra_config(two, four, sobel) == pytest.approx(
+            {"median": 0.4, "q1": 0.2, "q3": 0.5, "rounds": 5}
+        )
+        got = timing.paired_extra_config(np.array([1.0]), np.array([0.5]), np.array([2.0]))
+        assert got == {"median": -0.25, "q1": -0.25, "q3": -0.25, "rounds": 1}
+
+    @pytest.mark.parametrize(
+        ("two", "four", "sobel", "message"),
+        [
+            ([], [], [], r"Invalid two\. Should be a 1-D array .* Got: \[\]"),
+            ([1.0], [[1.0]], [1.0], r"Invalid four\. .* Got: \[\[1\.0\]\]"),
+            ([1.0], [1.0], [math.inf], r"Invalid sobel\. Should be a 1-D array of finite"),
+            ([1.0, 2.0], [1.0], [1.0], r"Invalid rounds\. .* Got: \{'two': 2, 'four': 1"),
+            (
+                [1.0],
+                [1.0],
+                [0.0],
+                r"Invalid sobel\. Should be > 0 s in every round\. Got: \[0\.0\]",
+            ),
+        ],
+    )
+    def test_invalid(self, two, four, sobel, message):
+        with pytest.raises(ValueError, match=message):
+            timing.paired_extra_config(two, four, sobel)
 
 
 class TestBenchFrame:

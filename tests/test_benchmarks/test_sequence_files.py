@@ -109,3 +109,157 @@ class TestStreamChecksTheVideo:
         )  # fmt: skip
         assert code == 0, err
         assert "sobel" in out
+
+
+WALK = {"frames": 4, "size": (48, 64), "seed": 1, "antialias": 1}
+
+
+def _in_memory_walk():
+    """The walk of ``csm-bench generate --sequence curb`` with WALK and --degrade
+    low_light=4, made in memory: every frame at once, as the program did before it
+    streamed."""
+    from benchmarks.running.cases import degradation_seed
+    from benchmarks.running.sequences import degrade_sequence
+    from synthetic.walk import make_sequence
+
+    walk = make_sequence("curb", **WALK)
+    return degrade_sequence(
+        walk, [("low_light", 4.0)], seed=degradation_seed(1, "low_light", stream=2)
+    )
+
+
+def _generate(out, capsys):
+    argv = ["generate", "--sequence", "curb", "--frames", "4", "--size", "48x64", "--seed", "1",
+            "--antialias", "1", "--degrade", "low_light=4", "--out", out]  # fmt: skip
+    return run_cli(argv, capsys)
+
+
+class TestStreamedWrite:
+    def test_generate_writes_the_files_of_the_walk_made_in_memory(self, tmp_path, capsys):
+        import io
+
+        import cv2
+        import numpy as np
+
+        from benchmarks.running.sequences import sequence_truth
+        from synthetic import scene_files
+
+        code, _, err = _generate(tmp_path / "walk", capsys)
+        assert code == 0, err
+        folder = tmp_path / "walk"
+        walk = _in_memory_walk()
+        truth = sequence_truth(walk)
+        for k, frame in enumerate(walk):  # every frame's files, byte for byte
+            for name, data in scene_files(frame, f"frame_{k:04d}").items():
+                assert (folder / name).read_bytes() == data, name
+        expected = io.BytesIO()  # the motion file np.savez_compressed wrote, byte for byte
+        np.savez_compressed(expected, **{str(k): t.motion for k, t in enumerate(truth) if k})
+        assert (folder / MOTION).read_bytes() == expected.getvalue()
+        capture = cv2.VideoCapture(str(folder / VIDEO))
+        for frame in walk:
+            ok, bgr = capture.read()
+            assert ok and np.array_equal(cv2.cvtColor(bgr, cv2.COLOR_BGR2GRAY), frame.image)
+        assert not capture.read()[0]
+        capture.release()
+        manifest = json.loads((folder / MANIFEST).read_text())
+        assert manifest["degradations"] == [{"kind": "low_light", "level": 4.0}]
+        assert manifest["size"] == [48, 64] and manifest["seed"] == 1
+        assert manifest["frames"] == [
+            {"frame": k, "time_s": t.time_s, "distance_m": t.distance_m,
+             "camera": f.params["camera"], "stem": f"frame_{k:04d}"}
+            for k, (f, t) in enumerate(zip(walk, truth, strict=True))
+        ]  # fmt: skip
+        back, _ = read_sequence(folder)
+        assert back[0].motion is None
+        for read, made in zip(back[1:], truth[1:], strict=True):
+            assert np.array_equal(read.motion, made.motion, equal_nan=True)
+
+    def test_a_frame_is_dropped_once_written(self, tmp_path):
+        # write_sequence keeps the frame it writes and the one before (for the motion),
+        # not the walk: frames from an iterator are freed as it goes on.
+        import weakref
+
+        from benchmarks.files.sequence_files import write_sequence
+        from synthetic.walk import iter_sequence
+
+        alive, seen = [], []
+
+        def frames():
+            for frame in iter_sequence("pole", frames=6, size=(24, 32), antialias=1):
+                seen.append(sum(ref() is not None for ref in alive))
+                alive.append(weakref.ref(frame))
+                yield frame
+                del frame
+
+        write_sequence(frames(), tmp_path / "walk", fps=30)
+        assert len(seen) == 6 and max(seen) <= 2, seen
+        assert len(read_sequence(tmp_path / "walk")[0]) == 6
+
+    @pytest.mark.parametrize("failure", [KeyboardInterrupt, OSError])
+    @pytest.mark.parametrize("at", [0, 2])
+    def test_a_failure_on_frame_k_leaves_a_whole_or_refused_folder(
+        self, walks, tmp_path, capsys, monkeypatch, failure, at
+    ):
+        # A Ctrl-C or a full disk while frame k is made: no video, no motion file, no
+        # temporary file; an older walk in the folder is left whole when nothing was
+        # written yet (k = 0), else its manifest is gone and the folder is refused until
+        # a write ends.
+        import benchmarks.running.sequences as sequences
+
+        stream = sequences.degrade_frames
+
+        def failing(frames, steps, *, seed):
+            for k, frame in enumerate(stream(frames, steps, seed=seed)):
+                if k == at:
+                    raise failure(28, "No space left on device") if failure is OSError else failure
+                yield frame
+
+        monkeypatch.setattr(sequences, "degrade_frames", failing)
+        fresh, old = tmp_path / "walk", _copy(walks, tmp_path)
+        before = {p.name: p.read_bytes() for p in old.iterdir()}
+        for folder in (fresh, old):
+            code, _, err = _generate(folder, capsys)
+            assert code != 0 and "Traceback" not in err
+            last = err.strip().splitlines()[-1]
+            assert ("No space left on device" if failure is OSError else "interrupted") in last
+            names = {p.name for p in folder.iterdir()} if folder.exists() else set()
+            assert not [n for n in names if n.startswith(".")]
+            if folder == old and at == 0:
+                assert {p.name: p.read_bytes() for p in old.iterdir()} == before
+                assert len(read_sequence(old)[0]) == 3
+                continue
+            assert MANIFEST not in names
+            if folder == fresh:
+                assert names == {f"frame_{k:04d}{s}" for k in range(at)
+                                 for s in (".png", "_contour.png", "_mask.png", "_ground.png",
+                                           ".json")}  # fmt: skip
+            with pytest.raises(ValueError, match="no sequence.json"):
+                read_sequence(folder)
+        monkeypatch.undo()
+        code, _, err = _generate(fresh, capsys)  # the next write makes it whole
+        assert code == 0, err
+        assert len(read_sequence(fresh)[0]) == 4
+
+
+class TestTruthReadFrameByFrame:
+    def test_frames_are_read_when_asked_for(self, walks, tmp_path):
+        import numpy as np
+
+        from benchmarks.running.sequences import score_maps
+
+        folder = _copy(walks, tmp_path)
+        truth, _ = read_sequence(folder)
+        assert len(truth) == 3 and truth[1] is not truth[1]  # read again, not kept
+        np.testing.assert_array_equal(truth[1].motion, truth[1:][0].motion)
+        assert [t.time_s for t in truth[1:]] == [truth[1].time_s, truth[2].time_s]
+        maps = [t.contour for t in truth]
+        # A frame spoilt after the folder was read is refused when it is scored.
+        (folder / "frame_0002_contour.png").write_bytes(b"not a png")
+        with pytest.raises(ValueError, match="Invalid sequence folder.*missing or malformed"):
+            score_maps(maps, truth)
+
+    def test_a_bad_frame_is_refused_at_once(self, walks, tmp_path):
+        folder = _copy(walks, tmp_path)
+        (folder / "frame_0002_mask.png").unlink()
+        with pytest.raises(ValueError, match="Invalid sequence folder.*missing or malformed"):
+            read_sequence(folder)

@@ -60,6 +60,129 @@ class TestMotionBlur:
         assert abs(_linear(out).mean() - _linear(image).mean()) < 2e-3
 
 
+# Lengths from a fraction of a pixel to MAX_MOTION, whole, half and odd fractions.
+LENGTHS = sorted({*np.linspace(0.05, sensor.MAX_MOTION, 37).tolist(), 0.5, 0.999, 1, 1.001,
+                  2, 2.5, 3, 4, 7.25, 9, 25.25, 100})  # fmt: skip
+
+
+def _line(angle: float, size=65, low=40, high=220) -> np.ndarray:
+    """A thin bright line through the centre along ``angle`` (the streak's convention), a
+    tent of half-width one pixel across it."""
+    return (
+        (low + (high - low) * np.clip(1 - np.abs(_across(angle, size)), 0, 1))
+        .round()
+        .astype(np.uint8)
+    )
+
+
+def _across(angle: float, size=65) -> np.ndarray:
+    """Signed distance of each pixel centre from the line through the centre at ``angle``."""
+    y, x = np.mgrid[0:size, 0:size] - size // 2
+    theta = np.deg2rad(angle)
+    return y * np.cos(theta) + x * np.sin(theta)
+
+
+def _width(image, angle, low=40) -> float:
+    """Standard deviation across the line at ``angle`` of the light above the background
+    ``low``, in the central disk (away from the borders)."""
+    size = image.shape[0]
+    y, x = np.mgrid[0:size, 0:size] - size // 2
+    central = np.hypot(y, x) <= 15
+    light = (_linear(image) - _linear(np.full_like(image, low)))[central]
+    d = _across(angle, size)[central]
+    return float(np.sqrt((light * d**2).sum() / light.sum()))
+
+
+class TestMotionBlurAngle:
+    """``motion_blur``: a streak along any angle (sensor._segment)."""
+
+    def test_smoke(self):
+        image = make_scene("circle", size=(40, 48), seed=3).image
+        out = degrade(image, "motion_blur", 9, angle=30)
+        assert out.shape == image.shape and out.dtype == np.uint8
+        assert (out != image).any()
+
+    @pytest.mark.parametrize("length", LENGTHS)
+    def test_kernel_is_the_streak_at_0_and_90(self, length):
+        streak = sensor._streak(length)
+        for angle, expected in ((0, streak[None, :]), (90, streak[:, None])):
+            kernel = sensor._segment(length, angle)
+            assert kernel.shape == expected.shape
+            np.testing.assert_allclose(kernel, expected, rtol=0, atol=1e-12)
+
+    @pytest.mark.parametrize(("angle", "kind"), [(0, "horizontal"), (90, "vertical")])
+    def test_degrade_at_0_and_90_is_the_axis_kind(self, angle, kind):
+        image = make_scene("triangle", size=(48, 40), seed=2).image
+        for length in (0.5, 3, 7.5, 25):
+            np.testing.assert_array_equal(
+                degrade(image, "motion_blur", length, angle=angle),
+                degrade(image, f"motion_blur_{kind}", length),
+            )
+        # The default angle is 0.
+        np.testing.assert_array_equal(
+            degrade(image, "motion_blur", 7.5), degrade(image, "motion_blur_horizontal", 7.5)
+        )
+
+    @pytest.mark.parametrize("angle", [0, 10, 30, 45, 60, 89.9, 90, 120, 135, 179.99])
+    @pytest.mark.parametrize("length", [0.3, 1, 2.5, 9, 25.25, sensor.MAX_MOTION])
+    def test_kernel_sums_to_one_and_is_point_symmetric(self, angle, length):
+        kernel = sensor._segment(length, angle)
+        assert kernel.ndim == 2 and all(n % 2 == 1 for n in kernel.shape)
+        assert kernel.sum() == pytest.approx(1, abs=1e-12) and kernel.min() >= 0
+        np.testing.assert_allclose(kernel, kernel[::-1, ::-1], rtol=0, atol=1e-15)
+
+    @pytest.mark.parametrize("angle", [0, 30, 45, 120])
+    def test_below_one_pixel_is_a_point(self, angle):
+        np.testing.assert_array_equal(sensor._segment(0.7, angle), [[1.0]])
+
+    def test_known_values_at_45(self):
+        # A 5-pixel segment at 45 degrees crosses the three middle cells of the
+        # anti-diagonal along their whole diagonal (sqrt 2 each) and the two corner cells
+        # for the rest, (5 - 3 sqrt 2) / 2 each; 45 runs from bottom-left to top-right.
+        kernel = sensor._segment(5, 45)
+        expected = np.zeros((5, 5))
+        expected[[1, 2, 3], [3, 2, 1]] = np.sqrt(2) / 5
+        expected[[0, 4], [4, 0]] = (5 - 3 * np.sqrt(2)) / 2 / 5
+        np.testing.assert_allclose(kernel, expected, rtol=0, atol=1e-12)
+        np.testing.assert_allclose(sensor._segment(5, 135), expected[:, ::-1], atol=1e-12)
+
+    @pytest.mark.parametrize("length", [9, 15, 25, 40])
+    def test_45_spreads_over_length_over_sqrt2_rows_and_columns(self, length):
+        dot = np.zeros((71, 71), np.uint8)
+        dot[35, 35] = 255
+        out = degrade(dot, "motion_blur", length, angle=45)
+        lit = np.argwhere(out > 0)
+        span = length / np.sqrt(2)
+        for axis in (0, 1):
+            extent = lit[:, axis].max() - lit[:, axis].min() + 1
+            assert span <= extent <= span + 2, (axis, extent, span)
+        # Along the anti-diagonal only: up-right of the dot and down-left.
+        assert ((lit[:, 0] - 35) == -(lit[:, 1] - 35)).all()
+
+    @pytest.mark.parametrize("angle", [0, 30, 45, 72.5, 100, 160])
+    @pytest.mark.parametrize("length", [9, 15])
+    def test_parallel_line_barely_changes_perpendicular_spreads(self, angle, length):
+        parallel, perpendicular = _line(angle), _line(angle + 90)
+        before = _width(parallel, angle)
+        assert before < 0.4  # a thin line
+        # Along the streak the line's profile across it stays thin ...
+        assert _width(degrade(parallel, "motion_blur", length, angle=angle), angle) < 0.5
+        # ... across it the profile becomes the box of the streak (std length / sqrt 12).
+        spread = _width(degrade(perpendicular, "motion_blur", length, angle=angle), angle + 90)
+        assert spread == pytest.approx(np.hypot(length / np.sqrt(12), before), rel=0.05)
+
+    def test_mean_light_kept_in_linear_units(self):
+        image = make_scene("circle", size=(64, 64), seed=1).image
+        out = degrade(image, "motion_blur", 15, angle=30)
+        assert abs(_linear(out).mean() - _linear(image).mean()) < 2e-3
+
+    @pytest.mark.parametrize("angle", [0, 33, 90, 150])
+    @pytest.mark.parametrize("value", [0, 77, 255])
+    def test_flat_image_unchanged(self, angle, value):
+        flat = np.full((20, 30), value, np.uint8)
+        np.testing.assert_array_equal(degrade(flat, "motion_blur", 9, angle=angle), flat)
+
+
 class TestDefocus:
     @pytest.mark.parametrize("radius", [0.3, 1, 2.5, 8])
     def test_disk_weights(self, radius):
@@ -177,6 +300,7 @@ class TestLevels:
         [
             "motion_blur_vertical",
             "motion_blur_horizontal",
+            "motion_blur",
             "defocus",
             "low_light",
             "over_exposure",

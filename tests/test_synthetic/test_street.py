@@ -4,6 +4,7 @@ import math
 
 import numpy as np
 import pytest
+from scipy import ndimage
 from scipy.spatial import ConvexHull, cKDTree
 
 from synthetic import materials, raycast, street
@@ -253,11 +254,54 @@ class TestStreetErrors:
             ({"shadows": 1}, r"Invalid shadows\..*Got: 1"),
             ({"contour": "inner"}, r"Unknown contour 'inner'"),
             ({"seed": -1}, r"Invalid seed"),
+            ({"nosing_strip": 0.2}, r"Invalid nosing_strip for shape 'stairs_up'.*Got: 0\.2"),
         ],
     )
     def test_bad_values(self, kwargs, pattern):
         with pytest.raises(ValueError, match=pattern):
             make_street("stairs_up", **{"size": SMALL, **kwargs})
+
+
+class TestNosingStrip:
+    """A contrasting strip along each nosing: texture only, the truth and parts unchanged."""
+
+    @staticmethod
+    def _contrast(scene, part):
+        """Median over the part's pixels of the gray-level range of their 3x3 block."""
+        image = scene.image.astype(float)
+        spread = ndimage.maximum_filter(image, 3) - ndimage.minimum_filter(image, 3)
+        return np.median(spread[scene.parts[part]])
+
+    @pytest.mark.parametrize("shape", ["stairs_up", "stairs_down"])
+    def test_truth_parts_and_other_surfaces_unchanged(self, shape):
+        plain = _scene(shape, size=(240, 320), texture=0)
+        striped = _scene(shape, size=(240, 320), texture=0, nosing_strip=0.055)
+        np.testing.assert_array_equal(plain.contour, striped.contour)
+        for name in plain.parts:
+            np.testing.assert_array_equal(plain.parts[name], striped.parts[name])
+        changed = plain.image != striped.image
+        assert changed.any()
+        # Only pixels near a nosing change: none further than the strip's image from one.
+        near = np.zeros_like(changed)
+        for mask in plain.parts.values():
+            rows, cols = np.nonzero(mask)
+            for dr in range(-6, 7):
+                near[np.clip(rows + dr, 0, near.shape[0] - 1), cols] = True
+        assert not (changed & ~near).any()
+
+    def test_stairs_down_nosings_gain_contrast(self):
+        plain = _scene("stairs_down", size=(240, 320))
+        striped = _scene("stairs_down", size=(240, 320), nosing_strip=0.055)
+        for name in plain.parts:
+            assert self._contrast(plain, name) < 10
+            assert self._contrast(striped, name) > 25
+
+    def test_strip_reflectance(self):
+        base = materials.Texture(lambda s, t: np.full(np.shape(s), 0.35))
+        striped = materials.with_strip(base, (0.1, 0.2))
+        values = striped(np.zeros(4), np.array([0.05, 0.1, 0.2, 0.25]))
+        np.testing.assert_array_equal(values, [0.35, 0.65, 0.65, 0.35])
+        assert materials.NOSING_REFLECTANCE - materials.MATERIALS["concrete"].reflectance >= 0.3
 
 
 class TestMakeSceneAndFiles:

@@ -602,6 +602,7 @@ class TestDegradations:
             "jpeg",
             "motion_blur_vertical",
             "motion_blur_horizontal",
+            "motion_blur",
             "defocus",
             "low_light",
             "over_exposure",
@@ -610,8 +611,23 @@ class TestDegradations:
         for name, spec in DEGRADATIONS.items():
             assert spec.name == name and spec.unit and spec.description
             assert spec.levels[0] == 0 and list(spec.levels) == sorted(set(spec.levels))
+            for key, option in spec.options.items():
+                assert option.name == key and option.unit and option.description
+                assert option.minimum <= option.default < option.maximum
         with pytest.raises(TypeError):
             DEGRADATIONS["x"] = None
+        assert set(DEGRADATIONS["motion_blur"].options) == {"angle"}
+        assert all(not DEGRADATIONS[k].options for k in DEGRADATIONS if k != "motion_blur")
+        with pytest.raises(TypeError):
+            DEGRADATIONS["motion_blur"].options["x"] = None  # read-only
+        with pytest.raises(dataclasses.FrozenInstanceError):
+            DEGRADATIONS["motion_blur"].options["angle"].default = 5
+
+    def test_existing_positional_construction_has_no_options(self):
+        spec = synthetic.Degradation("k", "u", (0, 1), "d", 1.0, False, lambda im, lv, rng: im)
+        assert dict(spec.options) == {}
+        with pytest.raises(TypeError):
+            spec.options["angle"] = None
 
     @pytest.mark.parametrize("kind", sorted(DEGRADATIONS))
     def test_level_zero_is_an_unchanged_copy(self, kind):
@@ -723,7 +739,7 @@ class TestDegradations:
             r"defocus, gaussian_noise, illumination, jpeg, low_light, ",
         ):
             degrade(_flat(), "noise", 1)
-        with pytest.raises(ValueError, match=r"Did you mean 'blur'\?"):
+        with pytest.raises(ValueError, match=r"Did you mean 'blur', 'motion_blur'\?"):
             degrade(_flat(), "blurr", 1)
 
     @pytest.mark.parametrize(
@@ -777,7 +793,7 @@ class TestComposition:
         ("steps", "match"),
         [
             ("blur", r"Invalid steps"),
-            ([("blur",)], r"Invalid step\. Should be a \(kind, level\) pair\. Got: \('blur',\)"),
+            ([("blur",)], r"Invalid step\. Should be a \(kind, level\) pair or .*Got: \('blur',\)"),
             ([("blur", 1), ("fog", 1)], r"Unknown degradation 'fog'"),
             ([("blur", -2)], r"Invalid level for blur.*Got: -2"),
         ],
@@ -785,6 +801,113 @@ class TestComposition:
     def test_bad_steps(self, steps, match):
         with pytest.raises(ValueError, match=match):
             apply_degradations(_flat(), steps)
+
+
+class TestOptions:
+    """Named options of a degradation (``Degradation.options``, ``check_options``)."""
+
+    def test_defaults_filled_in_as_floats(self):
+        assert synthetic.check_options("motion_blur", {}) == {"angle": 0.0}
+        checked = synthetic.check_options("motion_blur", {"angle": 30})
+        assert checked == {"angle": 30.0} and type(checked["angle"]) is float
+        assert synthetic.check_options("blur", {}) == {}
+        spec = DEGRADATIONS["motion_blur"].options["angle"]
+        assert (spec.unit, spec.default, spec.minimum, spec.maximum) == ("degrees", 0, 0, 180)
+
+    def test_degrade_takes_the_options(self):
+        image = make_scene("triangle", size=(32, 32), seed=1).image
+        a = degrade(image, "motion_blur", 9, angle=30)
+        assert a.shape == image.shape and a.dtype == np.uint8
+        assert not np.array_equal(a, degrade(image, "motion_blur", 9, angle=60))
+        np.testing.assert_array_equal(a, degrade(image, "motion_blur", 9, angle=np.float32(30)))
+
+    def test_level_zero_with_an_option_is_an_unchanged_copy(self):
+        image = make_scene("circle", size=(16, 16)).image
+        out = degrade(image, "motion_blur", 0, angle=45)
+        np.testing.assert_array_equal(out, image)
+        assert out is not image
+
+    @pytest.mark.parametrize(
+        ("kind", "options", "message"),
+        [
+            (
+                "motion_blur",
+                {"anlge": 30},
+                "Unknown option 'anlge' of degradation 'motion_blur'. Did you mean 'angle'? "
+                "Available: angle",
+            ),
+            (
+                "motion_blur",
+                {"length": 3},
+                "Unknown option 'length' of degradation 'motion_blur'. Available: angle",
+            ),
+            (
+                "blur",
+                {"angle": 30},
+                "Invalid option 'angle' of degradation 'blur'. It takes no options. Got: angle=30",
+            ),
+        ]
+        + [
+            (
+                "motion_blur",
+                {"angle": value},
+                "Invalid option 'angle' of degradation 'motion_blur'. Should be a finite "
+                f"number in [0, 180) (degrees). Got: {value!r}",
+            )
+            for value in (180, -1, 360.5, float("nan"), float("inf"), True, "30", None)
+        ],
+    )
+    def test_bad_options(self, kind, options, message):
+        with pytest.raises(ValueError) as err:
+            synthetic.check_options(kind, options)
+        assert str(err.value) == message
+        # degrade checks them the same way, at level 0 too, before any work.
+        for level in (0, 3):
+            with pytest.raises(ValueError) as err:
+                degrade(_flat(size=(8, 8)), kind, level, **options)
+            assert str(err.value) == message
+
+    def test_not_a_mapping_or_not_a_kind(self):
+        with pytest.raises(ValueError, match=r"Invalid options of degradation 'motion_blur'\. "
+                           r"Should be a mapping .*Got: \[\('angle', 3\)\]"):  # fmt: skip
+            synthetic.check_options("motion_blur", [("angle", 3)])
+        with pytest.raises(ValueError, match=r"Unknown degradation 'fog'"):
+            synthetic.check_options("fog", {})
+
+    def test_steps_with_options(self):
+        image = make_scene("circle", size=(32, 32), seed=2).image
+        steps = [("gaussian_noise", 10), ("motion_blur", 7, {"angle": 30}), ("salt_pepper", 0.05)]
+        children = np.random.SeedSequence(4).spawn(3)
+        by_hand = degrade(image, "gaussian_noise", 10, seed=children[0])
+        by_hand = degrade(by_hand, "motion_blur", 7, seed=children[1], angle=30)
+        by_hand = degrade(by_hand, "salt_pepper", 0.05, seed=children[2])
+        np.testing.assert_array_equal(apply_degradations(image, steps, seed=4), by_hand)
+        # An option-less triple is the pair; a triple of motion_blur without angle is angle 0.
+        np.testing.assert_array_equal(
+            apply_degradations(image, [("blur", 1, {}), ("motion_blur", 5, {})], seed=1),
+            apply_degradations(image, [("blur", 1), ("motion_blur", 5)], seed=1),
+        )
+
+    def test_check_steps_keeps_pairs_and_checks_triples(self):
+        from synthetic.degrade import check_steps
+
+        steps = check_steps(iter([["blur", 1], ("motion_blur", 5, {}), ("jpeg", 50, {})]))
+        assert steps == [("blur", 1), ("motion_blur", 5, {"angle": 0.0}), ("jpeg", 50, {})]
+
+    @pytest.mark.parametrize(
+        ("step", "match"),
+        [
+            (("motion_blur", 5, {"anlge": 1}), r"Unknown option 'anlge' of degradation"),
+            (("motion_blur", 5, {"angle": 200}), r"Invalid option 'angle'.*Got: 200"),
+            (("motion_blur", 5, 30), r"Invalid options of degradation 'motion_blur'.*Got: 30"),
+            (("blur", 1, {"angle": 3}), r"It takes no options"),
+            (("motion_blur", 5, {}, {}), r"Invalid step\. Should be a \(kind, level\) pair or"),
+            (("motion_blur", 500, {"angle": 3}), r"Invalid level for motion_blur.*Got: 500"),
+        ],
+    )
+    def test_bad_steps_with_options(self, step, match):
+        with pytest.raises(ValueError, match=match):
+            apply_degradations(_flat(size=(8, 8)), [("blur", 1), step])
 
 
 # --- files -----------------------------------------------------------------------------
@@ -859,6 +982,43 @@ class TestDataset:
         with pytest.raises(ValueError, match="Should be clean"):
             degrade_scene(s, steps)
 
+    def test_round_trip_with_options(self, tmp_path):
+        clean = make_scene("triangle", size=(32, 32), seed=3)
+        steps = [("motion_blur", 7, {"angle": 30}), ("gaussian_noise", 5), ("motion_blur", 3, {})]
+        s = degrade_scene(clean, steps, seed=8)
+        recorded = (
+            ("motion_blur", 7.0, {"angle": 30.0}),
+            ("gaussian_noise", 5.0),
+            ("motion_blur", 3.0, {"angle": 0.0}),
+        )
+        assert s.degradations == recorded
+        files = scene_files(s, "streak")
+        meta = json.loads(files["streak.json"])
+        assert meta["degradations"] == [
+            {"kind": "motion_blur", "level": 7.0, "options": {"angle": 30.0}},
+            {"kind": "gaussian_noise", "level": 5.0},
+            {"kind": "motion_blur", "level": 3.0, "options": {"angle": 0.0}},
+        ]
+        _write(files, tmp_path)
+        back = read_scene(tmp_path / "streak")
+        assert back.degradations == recorded
+        rebuilt = make_scene(back.shape, size=back.size, **back.params)
+        np.testing.assert_array_equal(
+            apply_degradations(rebuilt.image, back.degradations, seed=back.degradation_seed),
+            back.image,
+        )
+
+    @pytest.mark.parametrize("options", [[1, 2], "ab", {"angle": None}])
+    def test_malformed_options_in_the_sidecar(self, tmp_path, options):
+        s = degrade_scene(make_scene("circle", size=(16, 16)), [("motion_blur", 3, {})])
+        files = scene_files(s, "m")
+        meta = json.loads(files["m.json"])
+        meta["degradations"][0]["options"] = options
+        files["m.json"] = json.dumps(meta).encode()
+        _write(files, tmp_path)
+        with pytest.raises(ValueError, match=r"Invalid scene sidecar .*malformed"):
+            read_scene(tmp_path / "m")
+
     @pytest.mark.parametrize("value", [None, np.zeros((8, 8), np.uint8), {"image": 1}])
     def test_not_a_scene(self, value):
         for call in (lambda: scene_files(value, "x"), lambda: degrade_scene(value, [])):
@@ -872,7 +1032,7 @@ class TestDataset:
         ("steps", "match"),
         [
             ([("blur", "x")], r"Invalid level for blur.*Got: 'x'"),
-            ([("blur",)], r"Invalid step\. Should be a \(kind, level\) pair\. Got: \('blur',\)"),
+            ([("blur",)], r"Invalid step\. Should be a \(kind, level\) pair or .*Got: \('blur',\)"),
             (5, r"Invalid steps\. .*Got: 5"),
             ([(1, 2)], r"Unknown degradation 1"),
         ],

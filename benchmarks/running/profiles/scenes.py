@@ -5,7 +5,11 @@ against synthetic's declared scene parameters at the profile's size, its ``conto
 against :data:`synthetic.CONTOURS`; a degradation is one of :data:`synthetic.DEGRADATIONS`
 with its levels in range, or a scene degradation
 (:data:`benchmarks.running.cases.SCENE_DEGRADATIONS`, which moves the geometry) on a group
-whose scenes take it. No scene is rendered.
+whose scenes take it. A group's ``before`` and ``after`` chains are arrays of steps
+``{ kind = ..., level = ..., <option> = ... }`` that every case of the group goes through
+before and after its own degradation, and ``degradation_options`` gives the options of the
+degradations it sweeps (``{ kind = { option = value } }``, :func:`synthetic.check_options`).
+No scene is rendered.
 """
 
 from __future__ import annotations
@@ -18,7 +22,18 @@ from benchmarks.running.profiles.types import SceneGroup
 
 __all__ = ["degradations", "scene_groups"]
 
-_SCENE_KEYS = {"group", "shapes", "params", "sweep", "degradations", "tune", "contour"}
+_SCENE_KEYS = {
+    "group",
+    "shapes",
+    "params",
+    "sweep",
+    "degradations",
+    "tune",
+    "contour",
+    "before",
+    "after",
+    "degradation_options",
+}
 
 
 def scene_groups(tables, size: tuple[int, int], source: str) -> tuple[SceneGroup, ...]:
@@ -71,13 +86,150 @@ def scene_groups(tables, size: tuple[int, int], source: str) -> tuple[SceneGroup
                 )
             sweep = (pname, tuple(values))
         degs = degradations(table, where, source, shapes=shapes)
+        before, after = _chains(table, degs, shapes, params, sweep, where, source)
+        options = _degradation_options(table, degs, where, source)
         tune = table.get("tune", False)
         if not isinstance(tune, bool):
             raise fail(source, f"{where}: 'tune' should be true or false. Got: {tune!r}")
         contour = _contour(table, params, sweep, where, source)
         _check_scene_params(shapes, params, sweep, size, where, source)
-        groups.append(SceneGroup(group, tuple(shapes), params, sweep, tuple(degs), tune, contour))
+        groups.append(
+            SceneGroup(
+                group,
+                tuple(shapes),
+                params,
+                sweep,
+                tuple(degs),
+                tune,
+                contour,
+                before=before,
+                after=after,
+                degradation_options=options,
+            )
+        )
     return tuple(groups)
+
+
+def _chains(table: dict, degs, shapes, params, sweep, where: str, source: str) -> tuple:
+    """A group's ``before`` and ``after`` chains: ``((kind, level, options), ...)`` each,
+    every step checked (:func:`_step`). A scene degradation in a chain is a scene parameter
+    of every case's scene: on scenes that take it, in the chains once, and neither swept by
+    the group nor in its ``params`` or ``sweep``."""
+    from benchmarks.running.cases import SCENE_DEGRADATIONS
+
+    swept = {kind for kind, _ in degs} | ({sweep[0]} if sweep is not None else set())
+    seen, chains = set(), []
+    for name in ("before", "after"):
+        steps = table.get(name, [])
+        if not isinstance(steps, list):
+            raise fail(
+                source,
+                f"'{where}.{name}' should be an array of steps "
+                f'({{ kind = "low_light", level = 4 }}, ...). Got: {steps!r}',
+            )
+        chain = []
+        for j, step in enumerate(steps):
+            key = f"{where}.{name}[{j}]"
+            kind, level, options = _step(step, key, source)
+            if kind in SCENE_DEGRADATIONS:
+                if kind in swept:
+                    raise fail(
+                        source,
+                        f"'{key}.kind': {kind!r} is also swept by the group ('degradations' "
+                        "or 'sweep'); a scene degradation is one parameter of the scene, "
+                        "give it once",
+                    )
+                if kind in seen:
+                    raise fail(
+                        source,
+                        f"'{key}.kind': {kind!r} is in the group's chains twice; give it once",
+                    )
+                seen.add(kind)
+                _check_scene_degradation(kind, (level,), shapes, params, f"{key}.level", source)
+            chain.append((kind, level, options))
+        chains.append(tuple(chain))
+    return tuple(chains)
+
+
+def _step(step, key: str, source: str) -> tuple:
+    """One step of a chain at ``key``, ``{ kind, level, <the kind's options> }``: ``(kind,
+    level, options)``, the options the step gives as sorted ``(name, value)`` pairs."""
+    import synthetic
+    from benchmarks.running.cases import SCENE_DEGRADATIONS
+
+    if not isinstance(step, dict):
+        raise fail(
+            source,
+            f'{key!r} should be a table {{ kind = "low_light", level = 4 }}. Got: {step!r}',
+        )
+    kinds = [*synthetic.DEGRADATIONS, *SCENE_DEGRADATIONS]
+    if "kind" not in step:
+        raise fail(source, f"{key!r} should name its degradation as 'kind'. Got: {step!r}")
+    kind = step["kind"]
+    if not isinstance(kind, str) or kind not in kinds:
+        raise fail(source, f"'{key}.kind': {unknown_name_error('degradation', kind, kinds)}")
+    if "level" not in step:
+        raise fail(source, f"{key!r} should give the level of {kind} as 'level'. Got: {step!r}")
+    level = step["level"]
+    if isinstance(level, bool) or not isinstance(level, (int, float)) or not 0 <= level < math.inf:
+        raise fail(source, f"'{key}.level' should be a finite number >= 0. Got: {level!r}")
+    if level == 0:
+        raise fail(
+            source,
+            f"'{key}.level': level 0 of {kind} does nothing (the image as it is); give a "
+            f"level > 0 or remove the step. Got: {level!r}",
+        )
+    level = float(level)
+    if kind in SCENE_DEGRADATIONS:  # its level is checked with the group's scenes
+        check_keys(step, {"kind", "level"}, key, source)  # a scene degradation has no options
+        return kind, level, ()
+    _check_levels(kind, (level,), f"{key}.level", source)
+    given = {k: v for k, v in step.items() if k not in ("kind", "level")}
+    return kind, level, _options(kind, given, key, source)
+
+
+def _options(kind: str, given: dict, key: str, source: str) -> tuple:
+    """The options ``given`` for degradation ``kind`` at ``key``, each checked by
+    :func:`synthetic.check_options` (the error names ``key.<option>``): the given ones,
+    their checked values, no defaults filled in (a kind gaining an option leaves the cases
+    that do not give it as they were), as sorted ``(name, value)`` pairs."""
+    import synthetic
+
+    options = []
+    for name, value in given.items():
+        try:
+            checked = synthetic.check_options(kind, {name: value})
+        except ValueError as exc:
+            raise fail(source, f"'{key}.{name}': {exc}") from None
+        options.append((name, checked[name]))
+    return tuple(sorted(options))
+
+
+def _degradation_options(table: dict, degs, where: str, source: str) -> dict:
+    """``degradation_options``: ``{kind: ((name, value), ...)}`` for kinds the group sweeps."""
+    import synthetic
+
+    given = table.get("degradation_options", {})
+    key = f"{where}.degradation_options"
+    if not isinstance(given, dict):
+        raise fail(
+            source,
+            f"{key!r} should be a table {{ kind = {{ option = value }} }}. Got: {given!r}",
+        )
+    swept = [kind for kind, _ in degs if kind in synthetic.DEGRADATIONS]
+    options = {}
+    for kind, values in given.items():
+        if kind not in swept:
+            error = unknown_name_error(
+                "degradation", kind, swept, context=" among the image degradations it sweeps"
+            )
+            raise fail(source, f"'{key}.{kind}': {error}")
+        if not isinstance(values, dict):
+            raise fail(
+                source, f"'{key}.{kind}' should be a table {{ option = value }}. Got: {values!r}"
+            )
+        options[kind] = _options(kind, values, f"{key}.{kind}", source)
+    return options
 
 
 # Scene parameters are checked against synthetic's declared ranges, once here, without

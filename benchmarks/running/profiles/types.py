@@ -7,7 +7,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 
-__all__ = ["MethodSpec", "OptimizerSpec", "Profile", "SceneGroup", "SequenceSpec"]
+__all__ = ["MethodSpec", "OptimizerSpec", "Profile", "SceneGroup", "SequenceSpec", "Step"]
 
 
 @dataclass(frozen=True)
@@ -20,9 +20,19 @@ class MethodSpec:
     tune: bool = False
 
 
+#: A step of a group's chain: ``(kind, level, options)``, ``options`` the degradation's
+#: options the profile gives, as sorted ``(name, value)`` pairs.
+Step = tuple[str, float, tuple[tuple[str, object], ...]]
+
+
 @dataclass(frozen=True)
 class SceneGroup:
-    """A group of scenes: shapes x sweep values x degradations."""
+    """A group of scenes: shapes x sweep values x degradations.
+
+    Every case goes through the ``before`` steps, then its own degradation at its level
+    (with ``degradation_options[kind]``, sorted ``(name, value)`` pairs), then the
+    ``after`` steps.
+    """
 
     group: str
     shapes: tuple[str, ...]
@@ -31,6 +41,29 @@ class SceneGroup:
     degradations: tuple[tuple[str, tuple[float, ...]], ...] = (("none", (0.0,)),)
     tune: bool = False
     contour: str = "inner4"
+    before: tuple[Step, ...] = ()
+    after: tuple[Step, ...] = ()
+    degradation_options: dict = field(default_factory=dict)
+
+    def to_dict(self) -> dict:
+        """The group as metadata.json records it; the chains and options only when given
+        (the record of a group without them is as it was before they existed)."""
+        d = {
+            "group": self.group,
+            "shapes": list(self.shapes),
+            "params": self.params,
+            "sweep": None if self.sweep is None else {self.sweep[0]: list(self.sweep[1])},
+            "degradations": {k: list(v) for k, v in self.degradations},
+            "tune": self.tune,
+            "contour": self.contour,
+        }
+        for name in ("before", "after"):
+            steps = getattr(self, name)
+            if steps:
+                d[name] = [{"kind": k, "level": lv, **dict(o)} for k, lv, o in steps]
+        if self.degradation_options:
+            d["degradation_options"] = {k: dict(o) for k, o in self.degradation_options.items()}
+        return d
 
 
 @dataclass(frozen=True)
@@ -116,18 +149,7 @@ class Profile:
                 {"name": m.name, "label": m.label, "params": m.params, "tune": m.tune}
                 for m in self.methods
             ],
-            "scenes": [
-                {
-                    "group": g.group,
-                    "shapes": list(g.shapes),
-                    "params": g.params,
-                    "sweep": None if g.sweep is None else {g.sweep[0]: list(g.sweep[1])},
-                    "degradations": {k: list(v) for k, v in g.degradations},
-                    "tune": g.tune,
-                    "contour": g.contour,
-                }
-                for g in self.scenes
-            ],
+            "scenes": [g.to_dict() for g in self.scenes],
             "source": self.source,
             "optimizers": None if self.optimizers is None else self.optimizers.to_dict(),
             "sequences": [q.to_dict() for q in self.sequences],
