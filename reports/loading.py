@@ -8,6 +8,8 @@ import pandas as pd
 
 from bench_common.results import CASE_COLUMNS, read_results
 
+from .tables import CHAINED, chained_groups
+
 __all__ = ["REQUIRED_COLUMNS", "load_results", "method_labels"]
 
 
@@ -38,6 +40,7 @@ def load_results(results_dir) -> tuple[pd.DataFrame, pd.DataFrame, dict]:
         raise ValueError(f"results.csv in {str(path)!r} lacks columns: {', '.join(missing)}")
     if table.empty:
         raise ValueError(f"Empty results table: {str(path / 'results.csv')!r}")
+    table.attrs[CHAINED] = chained_groups(metadata)  # their level 0 is not clean (is_clean)
     return table, tuning, metadata
 
 

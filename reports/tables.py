@@ -21,9 +21,13 @@ from scipy import special
 from .paper import PAPER_METHOD, PAPER_SHAPES
 
 __all__ = [
+    "CHAINED",
     "SCENE_KEYS",
+    "chained_groups",
     "clean_rows",
     "first_seed",
+    "full_groups",
+    "is_clean",
     "navigation_summary",
     "robustness_summary",
     "rotation_summary",
@@ -46,8 +50,27 @@ def first_seed(table: pd.DataFrame):
     return None if table.empty else table["seed"].iloc[0]
 
 
+#: ``table.attrs`` key of the scene groups with a ``before``/``after`` chain
+#: (:func:`chained_groups`, set by :func:`reports.loading.load_results`): their level-0
+#: rows are the chain's image, never the clean scene.
+CHAINED = "chained_groups"
+
+
+def chained_groups(metadata: dict) -> list[str]:
+    """The scene groups of the run's profile (``metadata.json``) with a before/after chain."""
+    scenes = metadata.get("profile", {}).get("scenes", [])
+    return [g.get("group") for g in scenes if g.get("before") or g.get("after")]
+
+
+def is_clean(rows: pd.DataFrame) -> pd.Series:
+    """The one rule of a clean row: level 0 (every degradation's level 0 is the clean
+    image) of a group without a chain (the groups of ``rows.attrs[CHAINED]``)."""
+    chained = list(rows.attrs.get(CHAINED, ()))
+    return (rows["level"] == 0) & ~rows["group"].isin(chained)
+
+
 def clean_rows(table, *, protocol, groups=None, shapes=None, only_first_seed=False):
-    """Level-0 rows of ``protocol``, one per (scene, seed, method label).
+    """Clean rows (:func:`is_clean`) of ``protocol``, one per (scene, seed, method label).
 
     Parameters
     ----------
@@ -65,7 +88,7 @@ def clean_rows(table, *, protocol, groups=None, shapes=None, only_first_seed=Fal
     pandas.DataFrame
         The rows, with ``degradation`` set to ``"none"`` (they are all the clean image).
     """
-    rows = table[(table["protocol"] == protocol) & (table["level"] == 0)]
+    rows = table[(table["protocol"] == protocol) & is_clean(table)]
     if groups is not None:
         rows = rows[rows["group"].isin(list(groups))]
     if shapes is not None:
@@ -74,6 +97,24 @@ def clean_rows(table, *, protocol, groups=None, shapes=None, only_first_seed=Fal
         rows = rows[rows["seed"] == first_seed(table[table["protocol"] == "default"])]
     rows = rows.assign(degradation="none")
     return rows.drop_duplicates(subset=[*SCENE_KEYS, "label"], keep="first")
+
+
+def full_groups(rows: pd.DataFrame) -> list[str]:
+    """The groups of ``rows`` that hold every obstacle: those whose shapes include all the
+    shapes of the group with the most, in their order in ``rows``.
+
+    Examples
+    --------
+    >>> rows = pd.DataFrame({"group": ["street", "street", "stairs"],
+    ...                      "shape": ["stairs", "pole", "stairs"]})
+    >>> full_groups(rows)
+    ['street']
+    """
+    shapes = rows.groupby("group", sort=False)["shape"].agg(frozenset)
+    if shapes.empty:
+        return []
+    largest = max(shapes, key=len)
+    return [group for group, held in shapes.items() if largest <= held]
 
 
 def summarize(rows: pd.DataFrame, by: list[str], metrics: list[str], *, bounds) -> pd.DataFrame:
@@ -235,7 +276,7 @@ def rotation_summary(table: pd.DataFrame, *, bounds, group: str = "orientation")
     rows = rows[rows["sweep"] != "none"].copy()
     if rows.empty:
         return pd.DataFrame()
-    rows.loc[rows["level"] == 0, "degradation"] = "none"
+    rows.loc[is_clean(rows), "degradation"] = "none"
     rows = rows.drop_duplicates(subset=[*SCENE_KEYS, "label"], keep="first")
     return summarize(
         rows,
@@ -250,7 +291,7 @@ def navigation_summary(table: pd.DataFrame, *, bounds, group: str = "navigation"
     rows = table[(table["group"] == group) & (table["protocol"] == "default")].copy()
     if rows.empty:
         return pd.DataFrame()
-    rows.loc[rows["level"] == 0, "degradation"] = "none"
+    rows.loc[is_clean(rows), "degradation"] = "none"
     rows = rows.drop_duplicates(subset=[*SCENE_KEYS, "label"], keep="first")
     return summarize(
         rows,

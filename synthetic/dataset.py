@@ -29,18 +29,18 @@ _STREET_SUFFIXES = {"ground": "_ground.png"}
 def degrade_scene(scene: Scene, steps, *, seed=0) -> Scene:
     """The scene with its image degraded by :func:`synthetic.apply_degradations`.
 
-    Ground truth, geometry and params are unchanged; the steps (a triple with its options,
-    defaults filled in) and seed are recorded in ``degradations`` and ``degradation_seed``.
-    A scene is degraded once, from clean.
+    Ground truth, geometry and params are unchanged; the steps (as
+    :func:`synthetic.check_steps` returns them: a triple with its options, defaults filled
+    in, for a kind that takes options, else a pair; float levels) and seed are recorded in
+    ``degradations`` and ``degradation_seed``. A scene is degraded once, from clean.
     """
     _check_scene(scene)
     if scene.degradations:
         raise ValueError(
             f"Invalid scene. Should be clean (not yet degraded). Got: {scene.degradations!r}"
         )
-    steps = check_steps(steps)  # a list: an iterator is read once, here
+    steps = tuple(check_steps(steps))  # an iterator is read once, here
     image = apply_degradations(scene.image, steps, seed=seed)
-    steps = tuple((kind, float(level), *options) for kind, level, *options in steps)
     # replace() keeps the scene's class (a street scene keeps its parts and ground).
     return dataclasses.replace(scene, image=image, degradations=steps, degradation_seed=int(seed))
 
@@ -75,7 +75,7 @@ def scene_files(scene: Scene, stem: str) -> dict[str, bytes]:
     -----
     The sidecar holds ``format``, ``version``, ``shape``, ``size`` ([H, W]), ``seed``,
     ``params``, ``degradations`` (list of ``{"kind", "level"}``, with ``"options"`` for a
-    step given as a ``(kind, level, options)`` triple), ``degradation_seed``,
+    kind that takes options), ``degradation_seed``,
     ``geometry`` and ``files`` (the role of each file name). A street scene
     (:class:`synthetic.street.StreetScene`) also writes ``<stem>_ground.png``, and its
     sidecar lists each critical part's pixels, nearest part first, as ``parts``:
@@ -120,15 +120,29 @@ def scene_files(scene: Scene, stem: str) -> dict[str, bytes]:
 
 
 def _step_record(kind, level, *options) -> dict:
-    # A step given with options keeps them (defaults filled in); a pair stays without.
+    # A kind with options records them (defaults filled in); a pair stays without.
     return {"kind": kind, "level": level, **({"options": options[0]} if options else {})}
 
 
-def _step(record: dict) -> tuple:
-    options = record.get("options")
-    if options is None:
-        return record["kind"], float(record["level"])
-    return record["kind"], float(record["level"]), {k: float(v) for k, v in dict(options).items()}
+def _recorded(records) -> list:
+    # The recorded steps as given steps: (kind, level) or (kind, level, options).
+    return [
+        (r["kind"], r["level"], *(() if r.get("options") is None else (r["options"],)))
+        for r in records
+    ]
+
+
+def _steps(steps: list, sidecar_path: Path) -> tuple:
+    # The recorded steps checked as check_steps checks given ones (a bool, an unknown kind
+    # or option, a value out of range is refused), as degrade_scene records them.
+    try:
+        checked = check_steps(steps)
+    except ValueError as exc:
+        raise ValueError(
+            f"Invalid scene sidecar {str(sidecar_path)!r}: malformed 'degradations' "
+            f"{steps!r}. {exc}"
+        ) from None
+    return tuple(checked)
 
 
 def _sidecar_path(path_or_stem) -> Path:
@@ -218,7 +232,7 @@ def read_scene(path_or_stem) -> Scene:
             "shape": meta["shape"],
             "geometry": _geometry(meta["geometry"]),
             "params": meta["params"],
-            "degradations": tuple(_step(d) for d in meta["degradations"]),
+            "degradations": _recorded(meta["degradations"]),
             "degradation_seed": meta["degradation_seed"],
         }
     except (KeyError, TypeError, ValueError) as exc:
@@ -226,6 +240,7 @@ def read_scene(path_or_stem) -> Scene:
             f"Invalid scene sidecar {str(sidecar_path)!r}: a field is missing or malformed "
             f"({exc!r})."
         ) from None
+    fields["degradations"] = _steps(fields["degradations"], sidecar_path)
     arrays = {
         "image": _read_png(paths["image"], size, binary=False),
         "mask": _read_png(paths["mask"], size, binary=True),

@@ -12,7 +12,7 @@ from __future__ import annotations
 
 import types
 from collections.abc import Callable, Mapping
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 
 import cv2
 import numpy as np
@@ -44,37 +44,75 @@ class DegradationOption:
     name : str
         The keyword of :func:`degrade`, e.g. ``"angle"``.
     unit : str
+        The unit of its values, for text and metadata, e.g. ``"degrees"``.
     default : float
         The value when the option is not given.
     minimum, maximum : float
-        A valid value is a finite number in ``[minimum, maximum)``.
+        A valid value is a finite number from ``minimum`` to ``maximum``, ``maximum``
+        included unless ``maximum_exclusive``.
+    maximum_exclusive : bool
+        Whether ``maximum`` itself is refused (the angle 180 is the angle 0).
     description : str
+        What the option does, for text and metadata.
     """
 
     name: str
     unit: str
     default: float
     minimum: float
-    maximum: float  # excluded: the angle 180 is the angle 0
+    maximum: float
+    maximum_exclusive: bool
     description: str
+
+    def admits(self, value) -> bool:
+        """Whether ``value`` is a valid value of the option."""
+        if not (is_finite_real(value) and value >= self.minimum):
+            return False
+        return value < self.maximum if self.maximum_exclusive else value <= self.maximum
+
+    @property
+    def range_text(self) -> str:
+        """The valid values, ``"[0, 180)"`` or ``"[0, 1]"``."""
+        return f"[{self.minimum:g}, {self.maximum:g}{')' if self.maximum_exclusive else ']'}"
 
 
 @dataclass(frozen=True)
 class Degradation:
-    """Spec of one degradation kind."""
+    """Spec of one degradation kind.
+
+    Attributes
+    ----------
+    name : str
+        Its key in :data:`DEGRADATIONS`.
+    unit : str
+        The unit of its levels, for text and metadata.
+    levels : tuple of float
+        Default levels for a robustness curve, 0 first.
+    description : str
+        What it does, for text and metadata.
+    maximum : float or None
+        Largest valid level (included), None for no bound.
+    integer : bool
+        Whether levels must be integers.
+    apply : callable
+        ``(float image, level, rng, **options) -> float image``.
+    option_specs : tuple of DegradationOption
+        Its named options, most kinds take none; :attr:`options` by name.
+    """
 
     name: str
     unit: str
-    levels: tuple  # default levels for a robustness curve, 0 first
+    levels: tuple
     description: str
-    maximum: float | None  # largest valid level, None for no bound
-    integer: bool  # whether levels must be integers
-    apply: Callable  # (float image, level, rng, **options) -> float image
-    # Option name -> DegradationOption, read-only; most kinds take none.
-    options: Mapping = field(default_factory=dict)
+    maximum: float | None
+    integer: bool
+    apply: Callable
+    option_specs: tuple = ()
 
-    def __post_init__(self):
-        object.__setattr__(self, "options", types.MappingProxyType(dict(self.options)))
+    @property
+    def options(self) -> Mapping:
+        """Option name -> :class:`DegradationOption`, read-only."""
+        return types.MappingProxyType({o.name: o for o in self.option_specs})
 
 
 def _to_uint8(values: np.ndarray) -> np.ndarray:
@@ -216,17 +254,18 @@ DEGRADATIONS = types.MappingProxyType(
                 sensor.MAX_MOTION,
                 False,
                 sensor.motion_blur,
-                {
-                    "angle": DegradationOption(
+                (
+                    DegradationOption(
                         "angle",
                         "degrees",
                         0.0,
                         0.0,
                         180.0,
+                        True,
                         "Direction of the streak, counter-clockwise as seen in the image: "
                         "0 horizontal, 90 vertical, 45 from bottom-left to top-right.",
-                    )
-                },
+                    ),
+                ),
             ),
             Degradation(
                 "defocus",
@@ -315,8 +354,8 @@ def _check_level(spec: Degradation, level) -> float:
 
 def check_options(kind, options) -> dict:
     """``options`` of the degradation ``kind`` checked against its specs
-    (:attr:`Degradation.options`), as floats with the defaults filled in; no image is
-    degraded.
+    (:attr:`Degradation.options`), as plain floats (-0.0 as 0.0) with the defaults filled
+    in; no image is degraded.
 
     Parameters
     ----------
@@ -365,12 +404,13 @@ def check_options(kind, options) -> dict:
                 "option", name, spec.options, context=f" of degradation {kind!r}"
             )
         option = spec.options[name]
-        if not (is_finite_real(value) and option.minimum <= value < option.maximum):
+        if not option.admits(value):
             raise ValueError(
                 f"Invalid option {name!r} of degradation {kind!r}. Should be a finite number "
-                f"in [{option.minimum:g}, {option.maximum:g}) ({option.unit}). Got: {value!r}"
+                f"in {option.range_text} ({option.unit}). Got: {value!r}"
             )
-    return {name: float(options.get(name, o.default)) for name, o in spec.options.items()}
+    # + 0.0 makes -0.0 a plain 0.0: one value, one cache key, one text.
+    return {name: float(options.get(name, o.default)) + 0.0 for name, o in spec.options.items()}
 
 
 def _check_seed(seed):
@@ -468,10 +508,11 @@ def apply_degradations(image, steps, *, seed=0) -> np.ndarray:
 
 
 def check_steps(steps) -> list:
-    """``steps`` of :func:`apply_degradations` as a list of ``(kind, level)`` pairs and
-    ``(kind, level, options)`` triples, each kind a name of :data:`DEGRADATIONS`, each
-    level valid for it and each triple's options those of :func:`check_options` (floats,
-    defaults filled in); a pair stays a pair.
+    """``steps`` of :func:`apply_degradations`, checked and normalised: a list of
+    ``(kind, level, options)`` triples for the kinds that take options (their options
+    those of :func:`check_options`: floats, defaults filled in) and ``(kind, level)``
+    pairs for the others, each kind a name of :data:`DEGRADATIONS` and each level, a
+    float, valid for it.
 
     Raises
     ------
@@ -480,8 +521,10 @@ def check_steps(steps) -> list:
 
     Examples
     --------
-    >>> check_steps([("blur", 1), ("motion_blur", 5, {"angle": 45})])
-    [('blur', 1), ('motion_blur', 5, {'angle': 45.0})]
+    >>> check_steps([("blur", 1), ("motion_blur", 5, {"angle": 45}), ("jpeg", 50, {})])
+    [('blur', 1.0), ('motion_blur', 5.0, {'angle': 45.0}), ('jpeg', 50.0)]
+    >>> check_steps([("motion_blur", 5)])
+    [('motion_blur', 5.0, {'angle': 0.0})]
     """
     if isinstance(steps, str | bytes) or not hasattr(steps, "__iter__"):
         raise ValueError(
@@ -498,6 +541,7 @@ def check_steps(steps) -> list:
         kind, level, *options = step
         if not isinstance(kind, str) or kind not in DEGRADATIONS:
             raise unknown_name_error("degradation", kind, DEGRADATIONS)
-        _check_level(DEGRADATIONS[kind], level)
-        checked.append((kind, level, check_options(kind, *options)) if options else (kind, level))
+        level = _check_level(DEGRADATIONS[kind], level)
+        options = check_options(kind, options[0] if options else {})
+        checked.append((kind, level, options) if DEGRADATIONS[kind].options else (kind, level))
     return checked

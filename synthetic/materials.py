@@ -104,15 +104,27 @@ def _brick(rng, strength):
 
 
 #: Reflectance of a stair's contrasting nosing strip (an aluminium or painted anti-slip
-#: insert): 30 points of light-reflectance value above concrete's 0.35, the difference that
-#: BS 8300-2:2018 (5.8.2) asks of a nosing against its tread and riser.
+#: insert): 30 points of light-reflectance value above concrete's 0.35, the least
+#: difference that UK guidance (Approved Document M; BS 8300's visual contrast) counts as
+#: a visual contrast.
 NOSING_REFLECTANCE = 0.65
 
 
 def with_strip(texture: Texture, band: tuple[float, float]) -> Texture:
-    """``texture`` with a uniform nosing strip (:data:`NOSING_REFLECTANCE`) where the
-    surface coordinate ``t`` lies in ``band = (t0, t1)`` metres; no random draw, so the
-    other surfaces' textures stay as they were.
+    """``texture`` with a uniform nosing strip where the surface's ``t`` lies in ``band``.
+
+    Parameters
+    ----------
+    texture : Texture
+        The surface's own texture.
+    band : (float, float)
+        ``(t0, t1)``, in metres of the surface's ``t`` coordinate, both ends included.
+
+    Returns
+    -------
+    Texture
+        :data:`NOSING_REFLECTANCE` inside the band, ``texture`` elsewhere. It draws
+        nothing at random, so the other surfaces' textures stay as they were.
 
     Examples
     --------

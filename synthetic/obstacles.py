@@ -103,6 +103,13 @@ def _band(start, width):
     return (start, start + width) if width > 0 else None
 
 
+def _end_band(length, width):
+    """The strip at the far end of a face whose ``t`` runs over ``[0, length]``: the last
+    ``width`` metres of it (all of it if the face is narrower)."""
+    width = min(width, length)
+    return _band(length - width, width)
+
+
 def _wall(y, z0, z1, material, surface="facade", x0=-_WIDE, x1=_WIDE, *, obstacle=False) -> Face:
     """A vertical wall facing the camera (normal -Y) at depth ``y``."""
     return _box_face(
@@ -164,7 +171,7 @@ def _stairs_up(p) -> Layout:
                 (width, 0, 0),
                 (0, 0, rise),
                 (0, -1, 0),
-                strip=_band(rise - min(strip, rise), min(strip, rise)),
+                strip=_end_band(rise, strip),
             )
         )
         parts[f"nosing_{i + 1}"] = [_line((-half, y, z + rise), (half, y, z + rise))]
@@ -189,7 +196,9 @@ def _stairs_up(p) -> Layout:
 
 def _stairs_down(p) -> Layout:
     d, k, rise, going = p["distance"], p["steps"], p["rise"], p["going"]
-    strip = p["nosing_strip"]  # on each walking surface, before the edge where it drops
+    # The strip is on each walking surface, before the edge where it drops; the risers
+    # face away from the camera, so theirs would never be seen.
+    strip = p["nosing_strip"]
     bottom = -k * rise
     far = d + k * going + 6.0
     items = [
@@ -207,7 +216,7 @@ def _stairs_down(p) -> Layout:
                 "concrete",
                 f"tread_{i + 1}",
                 obstacle=True,
-                strip=_band(going - min(strip, going), min(strip, going)),
+                strip=_end_band(going, strip),
             )
         )
     # Risers face away from the camera: never seen, but they cast the shadows of the steps.
@@ -232,7 +241,7 @@ def _stairs_down(p) -> Layout:
             "landing",
             -_WIDE,
             _WIDE,
-            strip=_band(d - min(strip, d), min(strip, d)),
+            strip=_end_band(d, strip),
         )
     )
     for i in range(k):
@@ -379,14 +388,16 @@ _STEPS = {
     "rise": (0.17, 0.08, 0.25, "height of a step, metres"),
     "going": (0.30, 0.2, 0.5, "depth of a tread, metres"),
     # Plain concrete by default: a flight seen from above shows tread after tread of one
-    # material, so its nosings have almost no contrast. Public stairs carry contrasting
-    # nosings (BS 8300-2:2018, 5.8.2: 50-65 mm on the tread and on the riser).
+    # material, so its nosings have almost no contrast. BS 8300-2:2018 (10.1.4) recommends
+    # for every nosing a permanently contrasting strip 50-65 mm wide from the front edge
+    # of the tread and 30-55 mm from the top of the riser; one width here serves both
+    # (0.055 lies in both ranges).
     "nosing_strip": (
         0.0,
         0.0,
         0.1,
-        "depth of a contrasting strip along each nosing (reflectance 0.65 against the "
-        "concrete's 0.35), on the tread and the riser, metres; 0 for none",
+        "width of a contrasting strip along each nosing (reflectance 0.65 against the "
+        "concrete's 0.35), on the tread and, going up, the riser, metres; 0 for none",
     ),
 }
 _LATERAL = (0.0, -5.0, 5.0, "offset to the right of the camera's line of sight, metres")

@@ -68,25 +68,14 @@ def _filtered(image: np.ndarray, kernel: np.ndarray) -> np.ndarray:
     return _encoded(out.astype(np.float64))
 
 
-def _streak(length: float) -> np.ndarray:
-    """A centred 1-D box of ``length`` pixels, with fractional weights at both ends."""
-    cells = 2 * int(np.ceil((length - 1) / 2)) + 1  # odd, so the streak stays centred
-    centres = np.arange(cells) - cells // 2
-    # Overlap of each cell [c - 1/2, c + 1/2] with the streak [-length/2, length/2].
-    weights = np.clip(
-        np.minimum(centres + 0.5, length / 2) - np.maximum(centres - 0.5, -length / 2), 0, 1
-    )
-    return weights / weights.sum()
-
-
 def motion_blur_vertical(image, length, rng):
     """Vertical motion blur of ``length`` pixels: the camera bobbing with each step."""
-    return _filtered(image, _streak(length)[:, None])
+    return _filtered(image, _segment(length, 90))
 
 
 def motion_blur_horizontal(image, length, rng):
     """Horizontal motion blur of ``length`` pixels: the lateral sway of a walk."""
-    return _filtered(image, _streak(length)[None, :])
+    return _filtered(image, _segment(length, 0))
 
 
 def _segment(length: float, angle: float) -> np.ndarray:
@@ -94,12 +83,13 @@ def _segment(length: float, angle: float) -> np.ndarray:
 
     Each cell weighs the length of the segment inside it (slab clipping of the segment's
     parameter against the cell's rows and columns), so the kernel is exact at every angle;
-    at 0 and 90 degrees it is :func:`_streak` laid along a row or a column. The angle is
-    counter-clockwise as seen in the image (rows grow downwards).
+    at 0 and 90 degrees it is a centred 1-D box along a row or a column, with fractional
+    weights at both ends. The angle is counter-clockwise as seen in the image (rows grow
+    downwards).
     """
     theta = np.deg2rad(angle)
     direction = (-np.sin(theta), np.cos(theta))  # (row, column) of a unit step along the streak
-    # Odd sides as in _streak, so the segment stays centred; an axis the segment does not
+    # Odd sides, so the segment stays centred; an axis the segment does not
     # move along (a zero component) has one cell, which holds the whole segment.
     halves = [int(np.ceil((length * abs(d) - 1) / 2)) for d in direction]
     start = np.full([2 * h + 1 for h in halves], -length / 2)

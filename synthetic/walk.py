@@ -179,10 +179,20 @@ def iter_sequence(shape, *, frames, fps=30.0, gait=None, start=None, **scene) ->
     rendered only when the iterator reaches it, so a consumer that keeps no frame holds one
     in memory whatever ``frames`` is.
 
-    Returns
-    -------
-    iterator of StreetScene
+    Parameters
+    ----------
+    shape, frames, fps, gait, start, **scene
+        As for :func:`make_sequence`.
+
+    Yields
+    ------
+    StreetScene
         The frames of ``make_sequence(shape, frames=frames, ...)``, in order.
+
+    Raises
+    ------
+    ValueError
+        At the call, as :func:`make_sequence` for the same argument.
 
     Examples
     --------

@@ -1,5 +1,5 @@
 """Helpers of the command-line tests: ``csm-bench`` in-process, its one-line errors, and
-the inputs the tests write (a profile, a video)."""
+the inputs the tests write (a profile, a video) and what they read back (a video)."""
 
 from __future__ import annotations
 
@@ -71,6 +71,19 @@ def write_video(path: Path, frames: int = 6, size=(96, 64)) -> Path:
     writer.release()
     os.replace(ascii_name, path)
     return path
+
+
+def assert_video_holds(path: Path, images) -> None:
+    """Assert that the video at ``path`` holds exactly ``images`` (gray), frame by frame."""
+    capture = cv2.VideoCapture(str(path))
+    try:
+        for k, image in enumerate(images):
+            ok, bgr = capture.read()
+            assert ok, f"frame {k} missing"
+            assert np.array_equal(cv2.cvtColor(bgr, cv2.COLOR_BGR2GRAY), image), f"frame {k}"
+        assert not capture.read()[0], "more frames than images"
+    finally:
+        capture.release()
 
 
 def console_status_when_interrupted() -> int:

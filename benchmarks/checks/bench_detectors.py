@@ -89,10 +89,8 @@ def test_csm_configs(benchmark, count, frame):
 
 
 def test_csm_extra_configs(benchmark, frame):
-    """Each round calls 2 configurations, 4 and Sobel dx+dy once each, timed one by
-    one, the order cycling through all six: the three see the machine in one state, so
-    the round's (4 - 2) / 2 over half of Sobel dx+dy is what each configuration beyond
-    two costs in Sobel passes, without the noise of three separate medians."""
+    """What each configuration beyond two costs, in rounds of three paired calls
+    (:func:`benchmarks.checks.timing.paired_extra_config` describes the method)."""
     calls = [
         partial(csm.combined_edges, frame, CSM_CONFIGS[2]),
         partial(csm.combined_edges, frame, CSM_CONFIGS[4]),

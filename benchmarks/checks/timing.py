@@ -10,9 +10,8 @@ machine are noise, ratios within one run are not (much). Both references are Ope
 compiled, single-threaded code, so the ratios compare compiled code with compiled code.
 Each row also keeps the quartiles of its rounds, so the table shows how much noise
 there was. The speed targets (:data:`TARGETS`) are marked pass/fail, never asserted.
-What each configuration beyond two costs is not read from two rows' medians (each the
-noise of its own rounds): the :data:`PAIRED` rows time 2 and 4 configurations and Sobel
-dx+dy side by side, round by round (:func:`paired_extra_config`).
+The :data:`PAIRED` rows measure what each configuration beyond two costs
+(:func:`paired_extra_config` says how).
 
 Run ``csm-bench timing-table BENCHMARK_JSON [--out RESULTS_DIR]`` to print the
 table (Markdown) and write ``timing.json`` into the results directory
@@ -123,6 +122,14 @@ def bench_frame(size: str, frame: str = "clean") -> np.ndarray:
 
 def paired_extra_config(two, four, sobel) -> dict:
     """What each configuration that 4 adds to 2 costs, in Sobel passes, round by round.
+
+    This cost is not read from two rows' medians, each the noise of its own rounds: each
+    round of a :data:`PAIRED` benchmark calls ``csm.combined_edges`` with 2
+    configurations, with 4, and ``cv2.Sobel`` dx plus dy once each, timed one by one
+    (the order cycling through all six), so the three see the machine in one state. A
+    round's ``(four - two) / 2`` is the cost of one added configuration and
+    ``sobel / 2`` that of one Sobel derivative; their ratio is the cost in Sobel passes,
+    summarised by its median and quartiles over the rounds.
 
     Parameters
     ----------
@@ -276,9 +283,8 @@ def timing_table(benchmarks, *, name: str | None = None) -> list[dict]:
         :data:`REFERENCE`, of :data:`SOBEL`, on the same size and frame; None without
         one; None in :data:`PAIRED` rows, whose rounds time three calls),
         ``extra_config_to_sobel_pass``, ``extra_config_q1`` and ``extra_config_q3``
-        (:data:`PAIRED` rows: the median and quartiles over the rounds of what each
-        configuration that 4 adds to 2 costs, over half of Sobel dx+dy of the same
-        round, :func:`paired_extra_config`; else None), ``target`` (the row's targets,
+        (:data:`PAIRED` rows: the median and quartiles of :func:`paired_extra_config`;
+        else None), ``target`` (the row's targets,
         each with PASS, FAIL or n/a, or None) and ``meets_target`` (all targets met;
         None without targets or values). Quartiles and rounds are None when the JSON
         lacks them.
@@ -386,27 +392,29 @@ def _seconds(value: float) -> str:
 
 def format_markdown(rows: list[dict]) -> str:
     """The timing table as Markdown: method, size, frame, median, IQR, rounds, ratios to
-    Canny and to Sobel dx+dy, targets. The Sobel column of a :data:`PAIRED` row holds
-    its ``extra_config_to_sobel_pass`` and the quartiles of its rounds."""
+    Canny and to Sobel dx+dy, the Sobel passes per configuration beyond 2 of a
+    :data:`PAIRED` row (``extra_config_to_sobel_pass`` and its quartiles), targets."""
     lines = [
-        f"| method | size | frame | median | IQR | rounds | x {REFERENCE} | x {SOBEL} | target |",
-        "|---|---|---|---:|---:|---:|---:|---:|---|",
+        f"| method | size | frame | median | IQR | rounds | x {REFERENCE} | x {SOBEL} "
+        "| Sobel passes per config beyond 2 (IQR) | target |",
+        "|---|---|---|---:|---:|---:|---:|---:|---:|---|",
     ]
     for r in rows:
         canny, sobel = (
             "" if r.get(key) is None else f"{r[key]:.2f}"
             for key in ("ratio_to_canny", "ratio_to_sobel")
         )
+        extra = ""
         if r.get("extra_config_to_sobel_pass") is not None:
-            sobel = (
-                f"{r['extra_config_to_sobel_pass']:+.2f} pass/config (IQR "
-                f"{r['extra_config_q1']:.2f} - {r['extra_config_q3']:.2f})"
+            extra = (
+                f"{r['extra_config_to_sobel_pass']:+.2f} ({r['extra_config_q1']:.2f} - "
+                f"{r['extra_config_q3']:.2f})"
             )
         q1, q3 = r.get("q1_s"), r.get("q3_s")
         spread = "" if q1 is None or q3 is None else f"{_seconds(q1)} - {_seconds(q3)}"
         rounds = "" if r.get("rounds") is None else str(r["rounds"])
         lines.append(
             f"| {r['method']} | {r['size']} | {r.get('frame', '')} | {_seconds(r['time_s'])} "
-            f"| {spread} | {rounds} | {canny} | {sobel} | {r['target'] or ''} |"
+            f"| {spread} | {rounds} | {canny} | {sobel} | {extra} | {r['target'] or ''} |"
         )
     return "\n".join(lines)

@@ -113,8 +113,8 @@ def add_parser(subparsers) -> argparse.ArgumentParser:
         help="degradation applied after rendering, repeatable, applied in order "
         "(kinds: gaussian_noise, salt_pepper, blur, illumination, jpeg, and the body-camera "
         "motion_blur_vertical, motion_blur_horizontal, motion_blur (option angle in degrees, "
-        "[0, 180), counter-clockwise, 0 horizontal: motion_blur=5,angle=30; not with "
-        "--sequence), defocus, low_light, over_exposure, vignetting)",
+        "[0, 180), counter-clockwise, 0 horizontal: motion_blur=5,angle=30), defocus, "
+        "low_light, over_exposure, vignetting)",
     )
     parser.set_defaults(func=run)
     return parser
@@ -165,8 +165,11 @@ def _steps(items: list[str]) -> list[tuple]:
                 "Invalid --degrade. Should be KIND=LEVEL[,OPTION=VALUE...], e.g. blur=1.5 or "
                 f"motion_blur=5,angle=30. Got: {item!r}"
             )
-        if len(set(names[1:])) != len(names) - 1:
-            raise CliError(f"Invalid --degrade. Should not repeat an option. Got: {item!r}")
+        repeated = [name for k, name in enumerate(names) if k and name in names[1:k]]
+        if repeated:
+            raise CliError(
+                f"Invalid --degrade. Should not repeat an option ({repeated[0]!r}). Got: {item!r}"
+            )
         (kind, level), *options = pairs
         step = (kind, level, dict(options)) if options else (kind, level)
         try:
@@ -242,14 +245,9 @@ def _run_sequence(args) -> int:
         scene["distance"] = _number(args.distance, "--distance", low, high)
     size = _size(args.size or DEFAULT_SEQUENCE_SIZE)
     steps = _steps(args.degrade)
-    for item, step in zip(args.degrade, steps, strict=True):
-        if len(step) == 3:  # benchmarks.running.sequences degrades with (kind, level) pairs
-            raise CliError(
-                f"Invalid --degrade. A --sequence takes no degradation options. Got: {item!r}"
-            )
     # The noise of the profiles' walks (benchmarks.running.sequence_runner): one degradation on a
     # walk of seed S reproduces that walk's frames.
-    noise_seed = degradation_seed(seed, "+".join(kind for kind, _ in steps), stream=2)
+    noise_seed = degradation_seed(seed, "+".join(step[0] for step in steps), stream=2)
     # Fail on a walk into the obstacle (the walk made at the smallest size), a bad size or
     # a bad level (one plain frame at that size) before anything is written.
     make_sequence(args.sequence, frames=frames, fps=fps, **{**scene, "size": (8, 8)})

@@ -24,6 +24,7 @@ from __future__ import annotations
 
 import json
 import math
+import shutil
 import zipfile
 from collections.abc import Sequence
 from pathlib import Path
@@ -67,8 +68,9 @@ def write_sequence(frames, out, *, fps=30.0, seed=0, progress=None) -> Path:
     (:func:`synthetic.walk.iter_sequence`, :func:`benchmarks.running.sequences.degrade_frames`)
     are therefore held a few at a time, whatever their number. The video and the motion
     file are renamed into place once every frame is written, the manifest after them; a
-    failure or a Ctrl-C before then leaves no video, no motion file and no manifest (the
-    frames' files already written stay, and :func:`read_sequence` refuses the folder).
+    failure or a Ctrl-C before then leaves no video, no motion file and no manifest (in a
+    folder that was there before, the frames' files already written stay, and
+    :func:`read_sequence` refuses the folder; a folder it created is removed).
 
     Parameters
     ----------
@@ -98,64 +100,74 @@ def write_sequence(frames, out, *, fps=30.0, seed=0, progress=None) -> Path:
     from synthetic import scene_files
 
     out = Path(out)
-    records = []
-    with (
-        atomic_path(out / VIDEO) as video_tmp,
-        atomic_path(out / MOTION) as motion_tmp,
-        zipfile.ZipFile(
-            motion_tmp, mode="w", compression=zipfile.ZIP_DEFLATED, allowZip64=True
-        ) as motions,
-        _VideoWriter(video_tmp, out / VIDEO, fps=fps) as video,
-    ):
-        for k, (frame, frame_truth) in enumerate(iter_truth(frames, fps=fps)):
-            video.write(frame.image)
-            if k == 0:
-                first = {
-                    "obstacle": frame.shape,
-                    "size": list(frame.image.shape[:2]),
-                    "params": {key: v for key, v in frame.params.items() if key != "camera"},
-                    "degradations": [{"kind": kind, "level": v} for kind, v in frame.degradations],
-                }
-                # An older sequence's manifest goes before the first frame's files: a
-                # write cut short then leaves a folder that read_sequence refuses, not
-                # one that mixes two walks under the old manifest.
-                (out / MANIFEST).unlink(missing_ok=True)
-            stem = _stem(k)
-            for file, data in scene_files(frame, stem).items():
-                atomic_write_bytes(out / file, data)
-            if frame_truth.motion is not None:
-                _write_member(motions, str(k), frame_truth.motion)
-            records.append(
-                {
-                    "frame": k,
-                    "time_s": frame_truth.time_s,
-                    "distance_m": frame_truth.distance_m,
-                    "camera": dict(frame.params["camera"]),
-                    "stem": stem,
-                }
-            )
-            if progress is not None:
-                progress()
-        if not records:  # before the video and the motion file are renamed into place
-            raise ValueError(
-                f"Invalid frames. Should be a non-empty list of scenes. Got: {frames!r}"
-            )
-    manifest = {
-        "format": FORMAT,
-        "version": FORMAT_VERSION,
-        "obstacle": first["obstacle"],
-        "size": first["size"],
-        "fps": float(fps),
-        "seed": int(seed),
-        "params": first["params"],
-        "degradations": first["degradations"],
-        "video": VIDEO,
-        "codec": CODEC,
-        "lossless": True,
-        "motion": MOTION,
-        "frames": records,
-    }
-    return atomic_write_json(out / MANIFEST, manifest)
+    # The topmost folder of ``out`` this call creates, removed on a failure: an error
+    # leaves no empty or partial folder that was not there before.
+    created = next((f for f in reversed((out, *out.parents)) if not f.exists()), None)
+    try:
+        records = []
+        with (
+            atomic_path(out / VIDEO) as video_tmp,
+            atomic_path(out / MOTION) as motion_tmp,
+            zipfile.ZipFile(
+                motion_tmp, mode="w", compression=zipfile.ZIP_DEFLATED, allowZip64=True
+            ) as motions,
+            _VideoWriter(video_tmp, out / VIDEO, fps=fps) as video,
+        ):
+            for k, (frame, frame_truth) in enumerate(iter_truth(frames, fps=fps)):
+                video.write(frame.image)
+                stem = _stem(k)
+                files = scene_files(frame, stem)
+                if k == 0:
+                    first = {
+                        "obstacle": frame.shape,
+                        "size": list(frame.image.shape[:2]),
+                        "params": {key: v for key, v in frame.params.items() if key != "camera"},
+                        # As the frame's sidecar records them (a step's options when given).
+                        "degradations": json.loads(files[f"{stem}.json"])["degradations"],
+                    }
+                    # An older sequence's manifest goes before the first frame's files: a
+                    # write cut short then leaves a folder that read_sequence refuses, not
+                    # one that mixes two walks under the old manifest.
+                    (out / MANIFEST).unlink(missing_ok=True)
+                for file, data in files.items():
+                    atomic_write_bytes(out / file, data)
+                if frame_truth.motion is not None:
+                    _write_member(motions, str(k), frame_truth.motion)
+                records.append(
+                    {
+                        "frame": k,
+                        "time_s": frame_truth.time_s,
+                        "distance_m": frame_truth.distance_m,
+                        "camera": dict(frame.params["camera"]),
+                        "stem": stem,
+                    }
+                )
+                if progress is not None:
+                    progress()
+            if not records:  # before the video and the motion file are renamed into place
+                raise ValueError(
+                    f"Invalid frames. Should be a non-empty list of scenes. Got: {frames!r}"
+                )
+        manifest = {
+            "format": FORMAT,
+            "version": FORMAT_VERSION,
+            "obstacle": first["obstacle"],
+            "size": first["size"],
+            "fps": float(fps),
+            "seed": int(seed),
+            "params": first["params"],
+            "degradations": first["degradations"],
+            "video": VIDEO,
+            "codec": CODEC,
+            "lossless": True,
+            "motion": MOTION,
+            "frames": records,
+        }
+        return atomic_write_json(out / MANIFEST, manifest)
+    except BaseException:
+        if created is not None:
+            shutil.rmtree(created, ignore_errors=True)
+        raise
 
 
 def _write_member(archive: zipfile.ZipFile, name: str, array: np.ndarray) -> None:
@@ -221,7 +233,7 @@ def _check_record(k: int, record) -> None:
             raise ValueError(f"frames[{k}].{key} should be a finite number. Got: {value!r}")
 
 
-def check_video(video, folder, truth: list) -> None:
+def check_video(video, folder, truth: Sequence) -> None:
     """Check that ``video`` holds the frames of the sequence in ``folder``: as many, of
     the truth's size, and its first frame the same pixels as the folder's first image
     (the video is lossless), so that a video is not scored against another's truth.
@@ -320,7 +332,9 @@ def read_sequence(folder) -> tuple[SequenceTruth, dict]:
 
     Every frame's files and motion field are read once here, so that a folder at fault
     is refused at once; the truth returned reads them again frame by frame as it is used
-    (:class:`SequenceTruth`), so that a long walk is never held whole.
+    (:class:`SequenceTruth`), so that a long walk is never held whole. The cost is I/O:
+    the folder is read once to check it, then once more per method that scores the walk
+    (and ``motion.npz`` is opened once per frame read).
 
     Parameters
     ----------

@@ -85,7 +85,8 @@ def degradation_spec(kind: str) -> dict:
     (``[0, maximum]``, maximum None for no bound), ``description`` and
     ``moves_geometry`` (a scene degradation: the ground truth moves with it), and for a
     kind with options, ``options``: per option its ``unit``, ``default``, ``range``
-    (``[minimum, maximum)``) and ``description``."""
+    (``[minimum, maximum]``), ``maximum_exclusive`` (whether ``maximum`` itself is
+    refused) and ``description``."""
     scene = SCENE_DEGRADATIONS.get(kind)
     spec = scene or synthetic.DEGRADATIONS[kind]
     record = {
@@ -101,6 +102,7 @@ def degradation_spec(kind: str) -> dict:
                 "unit": o.unit,
                 "default": o.default,
                 "range": [o.minimum, o.maximum],
+                "maximum_exclusive": o.maximum_exclusive,
                 "description": o.description,
             }
             for name, o in options.items()

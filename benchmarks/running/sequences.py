@@ -123,7 +123,8 @@ def degrade_sequence(frames: Sequence, steps, *, seed=0) -> list:
 
     Frame ``k``'s noise has its own seed, drawn from ``SeedSequence([seed, k])``, so that
     noise does not repeat from frame to frame; the truth is unchanged. No steps (or only
-    level-0 ones, the clean image) give the frames themselves.
+    level-0 ones, the clean image) give the frames themselves. A step is a ``(kind, level)``
+    pair or a ``(kind, level, options)`` triple, as in :func:`synthetic.apply_degradations`.
 
     Examples
     --------
@@ -142,15 +143,49 @@ def degrade_frames(frames: Iterable, steps, *, seed=0) -> Iterator:
     Frame ``k`` gets the noise it gets in :func:`degrade_sequence` (its seed depends only on
     ``seed`` and ``k``), so a walk degraded while it is rendered (``frames`` an iterator,
     :func:`synthetic.walk.iter_sequence`) is the same walk, held one frame at a time.
+
+    Parameters
+    ----------
+    frames : iterable of synthetic.street.StreetScene
+        The frames, clean.
+    steps : sequence of (str, float) or (str, float, mapping)
+        As for :func:`degrade_sequence` (checked at once); ``"none"`` and level-0 steps are
+        left out.
+    seed : int, optional
+        An integer >= 0 (checked at once).
+
+    Returns
+    -------
+    iterator of synthetic.street.StreetScene
+        Each frame degraded, in order; the frames themselves when no step is left.
+
+    Raises
+    ------
+    ValueError
+        For a bad step or seed, at the call.
     """
     import synthetic
+    from synthetic.checks import check_seed
 
-    steps = [(kind, level) for kind, level in steps if kind != "none" and level != 0]
+    seed = check_seed(seed)
+    if isinstance(steps, str | bytes) or not hasattr(steps, "__iter__"):
+        synthetic.check_steps(steps)  # raises, naming the value
+    steps = synthetic.check_steps([step for step in steps if not _is_clean_step(step)])
+    if not steps:
+        return iter(frames)
+    return _degraded(frames, steps, seed)
+
+
+def _is_clean_step(step) -> bool:
+    # "none", or a level 0: no change to the image (check_steps knows no kind "none").
+    return isinstance(step, tuple | list) and len(step) > 1 and (step[0] == "none" or step[1] == 0)
+
+
+def _degraded(frames: Iterable, steps: list, seed: int) -> Iterator:
+    import synthetic
+
     for k, frame in enumerate(frames):
-        if not steps:
-            yield frame
-            continue
-        frame_seed = int(np.random.SeedSequence([int(seed), k]).generate_state(1)[0])
+        frame_seed = int(np.random.SeedSequence([seed, k]).generate_state(1)[0])
         yield synthetic.degrade_scene(frame, steps, seed=frame_seed)
 
 
@@ -183,9 +218,10 @@ def sequence_truth(frames: Sequence, *, fps: float = 30.0) -> list[FrameTruth]:
 def iter_truth(frames: Iterable, *, fps: float = 30.0) -> Iterator[tuple]:
     """Each frame of a walking sequence with its truth, one frame at a time.
 
-    Only the previous frame is kept (its world points give the motion into the next), so
-    a walk rendered as it is read (:func:`synthetic.walk.iter_sequence`) is held a frame or
-    two at a time. The truths are those of :func:`sequence_truth`.
+    Only the previous frame (its world points give the motion into the next) and frame
+    0's truth (each next truth is checked against it) are kept, so a walk rendered as it
+    is read (:func:`synthetic.walk.iter_sequence`) is held a frame or two at a time. The
+    truths are those of :func:`sequence_truth`.
 
     Parameters
     ----------

@@ -9,7 +9,7 @@ from dataclasses import dataclass
 import pandas as pd
 
 from ..paper import PAPER_SHAPES
-from ..tables import SCENE_KEYS, clean_rows, first_seed
+from ..tables import SCENE_KEYS, clean_rows, first_seed, is_clean
 
 __all__ = [
     "CANNY_PRECISION_MAX",
@@ -185,7 +185,7 @@ def condition_rows(table: pd.DataFrame, view: str) -> pd.DataFrame:
     rows = table[table["protocol"] == protocol]
     if view == "paper":
         rows = rows[rows["seed"] == first_seed(table[table["protocol"] == "default"])]
-    rows = rows.assign(degradation=rows["degradation"].where(rows["level"] != 0, "none"))
+    rows = rows.assign(degradation=rows["degradation"].mask(is_clean(rows), "none"))
     return first_labels(rows.drop_duplicates(subset=[*SCENE_KEYS, "label"], keep="first"))
 
 

@@ -9,7 +9,7 @@ import pandas as pd
 from bench_common.results.rules import FLOODED_GROUND, unflooded
 
 from ..paper import PAPER_SHAPES
-from ..tables import SCENE_KEYS, clean_rows
+from ..tables import SCENE_KEYS, clean_rows, full_groups
 from .basis import (
     CANNY_PRECISION_MAX,
     CROSS_JACCARD,
@@ -234,12 +234,16 @@ def horizontal_vertical(table: pd.DataFrame, *, view: str) -> Check:
 
 def wearable_hv(table: pd.DataFrame, *, view: str) -> Check:
     """CSM's recall of horizontal parts and of vertical parts of the street obstacles, each
-    averaged over the conditions (clean and every degradation level), above every other
-    method's; a map that floods the ground (:data:`FLOODED_GROUND`) finds no part."""
+    averaged over the conditions (clean and every degradation level) of the groups that
+    hold every obstacle (:func:`~reports.tables.full_groups`; a group of fewer obstacles
+    would weigh its own in a mean of its conditions), above every other method's; a map
+    that floods the ground (:data:`FLOODED_GROUND`) finds no part."""
     if not {*ORIENTED_RECALL.values(), "ground_false_rate"} <= set(table.columns):
         return no_data("obstacle scenes (part recall per orientation)")
     rows = condition_rows(table, view)
     rows = rows[rows["part_recall"].notna()]
+    groups = full_groups(rows)
+    rows = rows[rows["group"].isin(groups)]
     flooded = rows["ground_false_rate"] > FLOODED_GROUND
     rows = rows.assign(
         **{c: unflooded(rows[c], rows["ground_false_rate"]) for c in ORIENTED_RECALL.values()}
@@ -267,7 +271,9 @@ def wearable_hv(table: pd.DataFrame, *, view: str) -> Check:
         )
     return Check(
         ok,
-        "; ".join(numbers) + f" (part recall{at}, mean over {conditions} conditions; "
+        "; ".join(numbers) + f" (part recall{at}, mean over {conditions} conditions of "
+        f"{'group' if len(groups) == 1 else 'groups'} {', '.join(f'`{g}`' for g in groups)}, "
+        "those holding every obstacle; "
         f"{int(flooded.sum())} of {len(rows)} maps flooded the ground, counted as finding none)",
     )
 

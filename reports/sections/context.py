@@ -23,6 +23,7 @@ from ..document import Figure, Paragraph, Table, fmt_number
 __all__ = [
     "INTERVAL_NOTE",
     "Context",
+    "chain_steps_text",
     "chain_text",
     "ci",
     "condition_text",
@@ -166,31 +167,49 @@ def _option_text(metadata: dict, kind: str, options: dict) -> str:
 def _step_text(metadata: dict, step: dict) -> str:
     kind, level = step.get("kind", "?"), step.get("level", float("nan"))
     unit = degradation_unit(metadata, kind)
-    options = {k: v for k, v in step.items() if k not in ("kind", "level")}
+    options = step.get("options") or {}
     return (
         f"{kind} {level:g}" + (f" ({unit})" if unit else "") + _option_text(metadata, kind, options)
     )
 
 
+def chain_steps_text(group: dict, metadata: dict) -> str:
+    """A scene group's ``before`` and ``after`` steps, in order, "low_light 4 (EV), then
+    ...": the image of its level-0 cases (its chain only)."""
+    steps = [*(group.get("before") or []), *(group.get("after") or [])]
+    return ", then ".join(_step_text(metadata, step) for step in steps)
+
+
 def chain_text(group: dict, metadata: dict) -> str:
     """What a profile's scene group (its record in metadata.json) adds to its own
-    degradations: "every case also goes through: before its own degradation, ...; after
-    it, ..." (units and options as the run recorded them) and the options of the
-    degradations it sweeps; "" for a group with neither."""
-    parts = []
+    degradations: "every case is of the scene with ..." for a scene degradation of its
+    ``before`` chain (one that moves the geometry, as the run recorded it: a parameter of
+    every case's scene, before every image step), "every case also goes through: before
+    its own degradation, ...; after it, ..." (units and options as the run recorded them)
+    and the options of the degradations it sweeps; "" for a group with none of these."""
+    specs = metadata.get("degradations", {})
+    before = group.get("before") or []
+    scene = [step for step in before if specs.get(step.get("kind"), {}).get("moves_geometry")]
     before, after = (
-        ", then ".join(_step_text(metadata, step) for step in group.get(name) or [])
-        for name in ("before", "after")
+        ", then ".join(_step_text(metadata, step) for step in steps)
+        for steps in ([step for step in before if step not in scene], group.get("after") or [])
     )
     chains = [f"before its own degradation, {before}"] if before else []
     if after:
         chains.append(f"after {'it' if before else 'its own degradation'}, {after}")
-    if chains:
+    parts = []
+    if scene:
+        parts.append(
+            "every case is of the scene with "
+            + ", ".join(_step_text(metadata, step) for step in scene)
+            + (", then goes through: " + "; ".join(chains) if chains else "")
+        )
+    elif chains:
         parts.append("every case also goes through: " + "; ".join(chains))
     options = group.get("degradation_options") or {}
     if options:
         parts.append(
-            "options of the swept degradations: "
+            "it sweeps "
             + ", ".join(f"{k}{_option_text(metadata, k, v)}" for k, v in options.items())
         )
     return "; ".join(parts)

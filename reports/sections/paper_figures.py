@@ -106,9 +106,8 @@ def _spread(values, k=3):
 def _map_rows(ctx: Context, rows: pd.DataFrame, *, vary: str):
     """The grid rows (title, cells) of the maps of ``rows``' cases, varying ``vary``."""
     grid = []
-    for case in rows.drop_duplicates(
-        ["shape", "sweep", "sweep_value", "degradation", "level"]
-    ).itertuples(index=False):
+    rows = rows.drop_duplicates(["shape", "sweep", "sweep_value", "degradation", "level"])
+    for case, clean in zip(rows.itertuples(index=False), T.is_clean(rows), strict=True):
         folder = map_folder(
             ctx.results_dir / MAPS_DIR,
             group=case.group,
@@ -121,7 +120,13 @@ def _map_rows(ctx: Context, rows: pd.DataFrame, *, vary: str):
         if not folder.is_dir():
             continue
         if vary == "level":
-            title = "clean" if case.level == 0 else f"{case.degradation} {case.level:g}"
+            title = (
+                "clean"
+                if clean
+                else "chain only"  # level 0 of a chained group (T.is_clean)
+                if case.level == 0
+                else f"{case.degradation} {case.level:g}"
+            )
         else:
             title = f"{case.sweep} {case.sweep_value:g}"
         cells = [

@@ -147,7 +147,7 @@ def scenes(ctx: Context) -> list:
             Paragraph(
                 f"Group `{name}`, {size} images. Ground truth `{contour.get('name', '?')}`: "
                 f"{contour.get('definition', 'not recorded')}."
-                + (f" Besides its degradations, {chain}." if chain else "")
+                + (f" {chain[0].upper()}{chain[1:]}." if chain else "")
             )
         )
         street = _street_text(entry)

@@ -24,6 +24,7 @@ from bench_common.results.timing import REFERENCE, SOBEL, TIMING_FILE, read_timi
 
 from ..common import display_name
 from ..document import Bullets, Heading, Paragraph
+from ..tables import full_groups
 from .context import chain_text, condition_text, degradation_unit
 from .wearable_figures import example_figures, recall_figure
 from .wearable_tables import (
@@ -97,16 +98,31 @@ def _wide(frame: pd.DataFrame, index: list[str], value: str) -> pd.DataFrame:
 CONDITION = ["group", "degradation", "level"]
 
 
-def _condition(ctx, group: str, degradation: str, level: float) -> str:
-    """A condition for the text: :func:`condition_text`, after its group's name when the
-    section has several groups, "its chain" in a group with chains (clean is the chain
-    alone there)."""
+def _condition_names(ctx) -> dict[str, tuple[str, bool]]:
+    """Per group of the section: its name in a condition's text ("" when the section has
+    one group and it has no chain; a chained group's is named with its chain's steps, as
+    "`dusk` (low_light 4 + jpeg 25)"), and whether it has a chain."""
+    groups = list(dict.fromkeys(ctx.table.loc[ctx.table["part_recall"].notna(), "group"]))
+    records = {g.get("group"): g for g in ctx.profile.get("scenes", [])}
+    names = {}
+    for group in groups:
+        record = records.get(group, {})
+        steps = [*(record.get("before") or []), *(record.get("after") or [])]
+        chain = " + ".join(f"{s.get('kind', '?')} {s.get('level', float('nan')):g}" for s in steps)
+        name = f"`{group}` ({chain})" if chain else f"`{group}`" if len(groups) > 1 else ""
+        names[group] = (name, bool(chain))
+    return names
+
+
+def _condition(names: dict, group: str, degradation: str, level: float) -> str:
+    """A condition for the text: :func:`condition_text`, after its group's name from
+    :func:`_condition_names`; in a chained group "chain only" (its clean case) or "chain
+    and <degradation level>"."""
     text = condition_text(degradation, level)
-    record = next((g for g in ctx.profile.get("scenes", []) if g.get("group") == group), {})
-    if record.get("before") or record.get("after"):
-        text = "its chain only" if text == "clean" else f"its chain with {text}"
-    groups = set(ctx.table.loc[ctx.table["part_recall"].notna(), "group"])
-    return f"`{group}`: {text}" if len(groups) > 1 else text
+    name, chained = names.get(group, (f"`{group}`", False))
+    if chained:
+        text = "chain only" if text == "clean" else f"chain and {text}"
+    return f"{name}: {text}" if name else text
 
 
 def _best(summary: pd.DataFrame, labels: list[str]) -> dict:
@@ -135,9 +151,10 @@ def _recall_table(ctx, summary: pd.DataFrame):
     share = _wide(summary, CONDITION, "flooded")
     labels = [lab for lab in ctx.labels if lab in wide.columns]
     best = _best(summary, labels)
+    names = _condition_names(ctx)
     display = pd.DataFrame(
         {
-            "condition": [_condition(ctx, *key) for key in wide.index],
+            "condition": [_condition(names, *key) for key in wide.index],
             **{
                 lab: [
                     _flood_cell(wide.loc[key, lab], raw.loc[key, lab], share.loc[key, lab])
@@ -160,8 +177,11 @@ def _recall_table(ctx, summary: pd.DataFrame):
 
 
 def _overall_table(ctx, rows: pd.DataFrame):
-    """Per method, the mean over every condition of each obstacle score, the part
-    scores under the flood rule per map, the raw part recall beside them."""
+    """Per method, the mean over every condition of the groups that hold every obstacle
+    (:func:`~reports.tables.full_groups`) of each obstacle score, the part scores under
+    the flood rule per map, the raw part recall beside them."""
+    groups = full_groups(rows)
+    rows = rows[rows["group"].isin(groups)]
     scores = [c + UNFLOODED for c in PART_SCORES if c in rows.columns]
     columns = [*scores, "part_recall", "ground_false_rate", "flooded"]
     per_condition = rows.groupby([*CONDITION, "label"], sort=False)[columns].mean()
@@ -183,10 +203,12 @@ def _overall_table(ctx, rows: pd.DataFrame):
         "wearable_overall",
         overall.reset_index(),
         display,
-        "Obstacle scores per method, mean over the conditions (each condition's mean over "
-        "the obstacles and seeds). The part scores count every part of a map that takes "
-        f"more than {FLOODED_GROUND:g} of the walkable ground for contour as not found (per "
-        "map); the raw part recall does not",
+        "Obstacle scores per method, mean over the conditions of "
+        f"{'group' if len(groups) == 1 else 'groups'} {', '.join(f'`{g}`' for g in groups)} "
+        "(each condition's mean over the obstacles and seeds; a group of fewer obstacles is "
+        "left out, its means would be over others). The part scores count every part of a "
+        f"map that takes more than {FLOODED_GROUND:g} of the walkable ground for contour as "
+        "not found (per map); the raw part recall does not",
     )
 
 
@@ -395,7 +417,7 @@ def wearable(ctx) -> list:
     )
     blocks.append(_overall_table(ctx, rows))
     labels = [lab for lab in ctx.labels if lab in set(summary["label"])]
-    lines = []
+    lines, names = [], _condition_names(ctx)
     for key, best in _best(summary, labels).items():
         mine = np.logical_and.reduce([summary[c] == v for c, v in zip(CONDITION, key)])
         frame = summary[mine].set_index("label")
@@ -404,7 +426,7 @@ def wearable(ctx) -> list:
             for lab in labels
             if frame.loc[lab, "flooded"] > 0
         ]
-        text = f"{_condition(ctx, *key)}: "
+        text = f"{_condition(names, *key)}: "
         if not best:
             text += "no method finds a part"
         else:

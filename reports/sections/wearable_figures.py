@@ -14,7 +14,8 @@ from bench_common.results.sequences import UNFLOODED
 from .. import figures as F
 from ..common import display_name
 from ..document import Paragraph
-from .context import degradation_unit
+from ..tables import chained_groups
+from .context import chain_steps_text, degradation_unit
 
 __all__ = ["example_figures", "recall_figure"]
 
@@ -89,13 +90,22 @@ def _cells(ctx, folder) -> list:
 def example_figures(ctx) -> list:
     """A mosaic of each obstacle (clean) and one of each degradation at its strongest
     level (on the first obstacle), from the maps the run saved (those of the first seed,
-    in folders named by the case's own degradation: a clean case may be level 0 of any)."""
+    in folders named by the case's own degradation: a clean case may be level 0 of any).
+    The obstacles are those of the first group without a before/after chain; when every
+    group has one, of the first group, at level 0 its chain only (so captioned)."""
     if not (ctx.results_dir / MAPS_DIR).is_dir():
         return [Paragraph("Not in this results directory: example maps (the run used --no-maps).")]
     table = ctx.table
     rows = table[(table["protocol"] == "default") & table["part_recall"].notna()]
-    group = rows["group"].iloc[0]
+    chained = chained_groups(ctx.metadata)
+    groups = list(dict.fromkeys(rows["group"]))
+    group = next((g for g in groups if g not in chained), groups[0])
     rows = rows[rows["group"] == group]
+    if group in chained:
+        record = next(g for g in ctx.profile.get("scenes", []) if g.get("group") == group)
+        state, tile = f"its chain only: {chain_steps_text(record, ctx.metadata)}", "chain only"
+    else:
+        state, tile = "clean", "clean"
     scenes = []
     for shape in dict.fromkeys(rows["shape"]):
         clean = rows[(rows["shape"] == shape) & (rows["level"] == 0)]
@@ -106,7 +116,7 @@ def example_figures(ctx) -> list:
             scenes.append((shape, _cells(ctx, folder)))
     first_shape = rows["shape"].iloc[0]
     mine = rows[(rows["shape"] == first_shape) & (rows["level"] > 0)]
-    degraded = [] if not scenes else [("clean", scenes[0][1])]
+    degraded = [] if not scenes else [(tile, scenes[0][1])]
     for kind in dict.fromkeys(mine["degradation"]):
         level = float(mine.loc[mine["degradation"] == kind, "level"].max())
         folder = _map_folder(ctx, group, first_shape, kind, level)
@@ -118,7 +128,7 @@ def example_figures(ctx) -> list:
             ctx.add_figure(
                 "wearable_scenes",
                 F.maps_figure(scenes),
-                f"Each obstacle of group `{group}`, clean (first evaluation seed): image, "
+                f"Each obstacle of group `{group}`, {state} (first evaluation seed): image, "
                 "ground truth and each method's map at its defaults",
             )
         )

@@ -156,7 +156,7 @@ class TestGenerate:
         + [
             (
                 "motion_blur=5,angle=30,angle=40",
-                "Invalid --degrade. Should not repeat an option. "
+                "Invalid --degrade. Should not repeat an option ('angle'). "
                 "Got: 'motion_blur=5,angle=30,angle=40'",
             ),
             (
@@ -195,14 +195,14 @@ class TestGenerate:
         assert _error_line(capsys) == f"csm-bench generate: error: {message}"
         assert not out.exists()  # nothing written
 
-    def test_a_sequence_takes_no_degradation_options(self, main, tmp_path, capsys):
+    def test_a_sequence_refuses_a_bad_option_before_writing(self, main, tmp_path, capsys):
         out = tmp_path / "never"
         argv = ["generate", "--out", str(out), "--sequence", "curb", "--frames", "2",
-                "--degrade", "motion_blur=5,angle=30"]  # fmt: skip
+                "--degrade", "motion_blur=5,angle=200"]  # fmt: skip
         assert main(argv) == 2
-        assert _error_line(capsys) == (
-            "csm-bench generate: error: Invalid --degrade. A --sequence takes no degradation "
-            "options. Got: 'motion_blur=5,angle=30'"
+        assert _error_line(capsys).startswith(
+            "csm-bench generate: error: Invalid --degrade 'motion_blur=5,angle=200': Invalid "
+            "option 'angle' of degradation 'motion_blur'."
         )
         assert not out.exists()
 

@@ -48,7 +48,10 @@ CHAINED = """
 degradations = { none = [0], motion_blur = [3, 5], defocus = [2] }
 degradation_options = { motion_blur = { angle = 30 } }
 before = [{ kind = "low_light", level = 4 }, { kind = "rolling_shutter", level = 4 }]
-after = [{ kind = "motion_blur", level = 2, angle = 90 }, { kind = "gaussian_noise", level = 5 }]
+after = [
+    { kind = "motion_blur", level = 2, options = { angle = 90 } },
+    { kind = "gaussian_noise", level = 5 },
+]
 """
 
 
@@ -69,7 +72,7 @@ class TestParsing:
             {"kind": "rolling_shutter", "level": 4.0},
         ]
         assert record["after"] == [
-            {"kind": "motion_blur", "level": 2.0, "angle": 90.0},
+            {"kind": "motion_blur", "level": 2.0, "options": {"angle": 90.0}},
             {"kind": "gaussian_noise", "level": 5.0},
         ]
         assert record["degradation_options"] == {"motion_blur": {"angle": 30.0}}
@@ -125,19 +128,19 @@ class TestErrors:
             ),
             (
                 'before = [{ kind = "defocus", level = -1 }]',
-                "'scenes[0].before[0].level' should be a finite number >= 0. Got: -1",
+                "'scenes[0].before[0].level' should hold finite numbers >= 0. Got: -1",
             ),
             (
                 'before = [{ kind = "defocus", level = "2" }]',
-                "'scenes[0].before[0].level' should be a finite number >= 0. Got: '2'",
+                "'scenes[0].before[0].level' should hold finite numbers >= 0. Got: '2'",
             ),
             (
                 'before = [{ kind = "defocus", level = true }]',
-                "'scenes[0].before[0].level' should be a finite number >= 0. Got: True",
+                "'scenes[0].before[0].level' should hold finite numbers >= 0. Got: True",
             ),
             (
                 'before = [{ kind = "defocus", level = nan }]',
-                "'scenes[0].before[0].level' should be a finite number >= 0. Got: nan",
+                "'scenes[0].before[0].level' should hold finite numbers >= 0. Got: nan",
             ),
             (
                 'after = [{ kind = "blur", level = 1 }, { kind = "defocus", level = 0 }]',
@@ -154,27 +157,45 @@ class TestErrors:
                 "'scenes[0].after[0].level': Invalid level for jpeg. Should be an integer",
             ),
             (
-                'after = [{ kind = "motion_blur", level = 2, angel = 30 }]',
-                "'scenes[0].after[0].angel': Unknown option 'angel' of degradation "
+                'after = [{ kind = "motion_blur", level = 2, options = { angel = 30 } }]',
+                "'scenes[0].after[0].options.angel': Unknown option 'angel' of degradation "
                 "'motion_blur'. Did you mean 'angle'?",
             ),
             (
-                'after = [{ kind = "motion_blur", level = 2, angle = 180 }]',
-                "'scenes[0].after[0].angle': Invalid option 'angle' of degradation "
+                'after = [{ kind = "motion_blur", level = 2, options = { angle = 180 } }]',
+                "'scenes[0].after[0].options.angle': Invalid option 'angle' of degradation "
                 "'motion_blur'. Should be a finite number in [0, 180) (degrees). Got: 180",
             ),
             (
-                'after = [{ kind = "low_light", level = 2, angle = 30 }]',
-                "'scenes[0].after[0].angle': Invalid option 'angle' of degradation "
+                'after = [{ kind = "low_light", level = 2, options = { angle = 30 } }]',
+                "'scenes[0].after[0].options.angle': Invalid option 'angle' of degradation "
                 "'low_light'. It takes no options",
             ),
             (
-                'after = [{ kind = "rolling_shutter", level = 2, angle = 30 }]',
-                "unknown key 'angle' in scenes[0].after[0]. Allowed keys: kind, level",
+                'before = [{ kind = "rolling_shutter", level = 2, options = { angle = 30 } }]',
+                "unknown key 'options' in scenes[0].before[0]. Allowed keys: kind, level",
             ),
             (
-                'after = [{ kind = "rolling_shutter", level = 300 }]',
-                "'scenes[0].after[0].level': Invalid level for rolling_shutter. Should be a "
+                # An option is given in the step's options table, not beside kind and level.
+                'after = [{ kind = "motion_blur", level = 2, angle = 30 }]',
+                "'scenes[0].after[0]': Unknown key 'angle'. Available: kind, level, options; "
+                "give the options of motion_blur as options = { angle = ... }",
+            ),
+            (
+                'after = [{ kind = "blur", level = 2, optoins = { angle = 30 } }]',
+                "'scenes[0].after[0]': Unknown key 'optoins'. Did you mean 'options'?",
+            ),
+            (
+                'after = [{ kind = "motion_blur", level = 2, options = 30 }]',
+                "'scenes[0].after[0].options' should be a non-empty table { option = value }",
+            ),
+            (
+                'after = [{ kind = "motion_blur", level = 2, options = {} }]',
+                "'scenes[0].after[0].options' should be a non-empty table { option = value }",
+            ),
+            (
+                'before = [{ kind = "rolling_shutter", level = 300 }]',
+                "'scenes[0].before[0].level': Invalid level for rolling_shutter. Should be a "
                 "number in [0, 200]",
             ),
             (
@@ -183,9 +204,27 @@ class TestErrors:
                 "'scenes[0].before[0].kind': 'rolling_shutter' is also swept by the group",
             ),
             (
-                'before = [{ kind = "rolling_shutter", level = 2 }]\n'
+                'before = [{ kind = "rolling_shutter", level = 2 }, '
+                '{ kind = "rolling_shutter", level = 3 }]',
+                "'scenes[0].before[1].kind': 'rolling_shutter' is in the group's chains twice",
+            ),
+            (
                 'after = [{ kind = "rolling_shutter", level = 3 }]',
-                "'scenes[0].after[0].kind': 'rolling_shutter' is in the group's chains twice",
+                "'scenes[0].after[0].kind': 'rolling_shutter' is a scene degradation; it acts "
+                "on the scene, before every image step, so it belongs in 'before'",
+            ),
+            (
+                "degradations = { blur = [1] }\ndegradation_options = { blur = {} }",
+                "'scenes[0].degradation_options.blur': blur takes no options; remove it. Got: {}",
+            ),
+            (
+                "degradations = { motion_blur = [2] }\ndegradation_options = { motion_blur = {} }",
+                "'scenes[0].degradation_options.motion_blur': the table is empty; remove it.",
+            ),
+            (
+                "degradation_options = { none = {} }",
+                "'scenes[0].degradation_options.none': the group sweeps no image "
+                "degradation, so it takes no degradation options",
             ),
             (
                 "params = { rolling_shutter = 5 }\n"
@@ -299,9 +338,9 @@ class TestRender:
         np.testing.assert_array_equal(render_case(case)[1], _by_hand(case, clean.image, steps))
 
     def test_a_scene_degradation_in_a_chain_moves_the_truth(self, tmp_path):
-        text = 'after = [{ kind = "rolling_shutter", level = 40 }]'
+        text = 'before = [{ kind = "rolling_shutter", level = 40 }]'
         (case,) = build_cases(_load(tmp_path, text))
-        assert case.scene_params == {"rolling_shutter": 40.0} and case.after == ()
+        assert case.scene_params == {"rolling_shutter": 40.0} and case.before == ()
         scene, image = render_case(case)
         clean = synthetic.make_scene("pole", size=SIZE, seed=0)
         direct = synthetic.make_scene("pole", size=SIZE, seed=0, rolling_shutter=40.0)
@@ -355,20 +394,27 @@ class TestCacheKeys:
         ]
 
 
+#: The head of a profile that tunes Sobel: its [[scenes]] follow.
+TUNED = """
+name = "chain-run"
+size = [32, 32]
+seeds = [0]
+tuning_seeds = [100]
+tune_budget = 2
+
+[[methods]]
+name = "sobel"
+tune = true
+"""
+
+
 class TestTuning:
     def test_a_chained_group_tunes_on_its_own_chain(self, tmp_path):
         path = tmp_path / "t.toml"
         path.write_text(
-            textwrap.dedent(
+            TUNED
+            + textwrap.dedent(
                 """
-                name = "t"
-                size = [32, 32]
-                seeds = [0]
-                tuning_seeds = [100]
-                tune_budget = 2
-                [[methods]]
-                name = "sobel"
-                tune = true
                 [[scenes]]
                 group = "plain"
                 shapes = ["circle"]
@@ -392,17 +438,9 @@ class TestTuning:
         assert [c.before for c in cases] == [(), (), *[(("gaussian_noise", 20.0, ()),)] * 2]
 
 
-RUN = """
-name = "chain-run"
-size = [32, 32]
-seeds = [0]
-tuning_seeds = [100]
-tune_budget = 2
-
-[[methods]]
-name = "sobel"
-tune = true
-
+RUN = (
+    TUNED
+    + """
 [[scenes]]
 group = "plain"
 shapes = ["circle"]
@@ -418,6 +456,7 @@ before = [{ kind = "low_light", level = 4 }]
 after = [{ kind = "blur", level = 1 }]
 tune = true
 """
+)
 
 
 class TestRun:
@@ -444,17 +483,25 @@ class TestRun:
             ("chained", "none"), ("chained", "motion_blur"),
         ]  # fmt: skip
         assert set(meta["degradations"]) == {"motion_blur", "low_light", "blur"}
-        assert meta["degradations"]["motion_blur"]["options"]["angle"]["unit"] == "degrees"
+        angle = meta["degradations"]["motion_blur"]["options"]["angle"]
+        assert angle["unit"] == "degrees"
+        # The range of an option says whether its maximum is valid; a kind without options
+        # is recorded as before options existed.
+        assert angle["range"] == [0.0, 180.0] and angle["maximum_exclusive"] is True
+        assert set(meta["degradations"]["blur"]) == {
+            "unit", "range", "description", "moves_geometry"
+        }  # fmt: skip
         chained = meta["profile"]["scenes"][1]
         assert chained["before"] == [{"kind": "low_light", "level": 4.0}]
         report = (out / "report" / "report.md").read_text()
         expected = (
             "every case also goes through: before its own degradation, low_light 4 (EV "
-            "below a 10,000 e- exposure); after it, blur 1 (pixels (sigma)); options of the "
-            "swept degradations: motion_blur at angle 30 deg"
+            "below a 10,000 e- exposure); after it, blur 1 (pixels (sigma)); it sweeps "
+            "motion_blur at angle 30 deg"
         )
         assert "Group `chained`, 32x32 images." in report
-        assert report.count(expected) == 2, report  # the Scenes section and the differences
+        assert report.count(expected) == 1, report  # the differences
+        assert report.count("E" + expected[1:]) == 1, report  # a sentence of the Scenes section
         scenes = report[report.index("Group `plain`") :].split("\n\n")[0]
         assert "every case also goes through" not in scenes
 
@@ -492,7 +539,7 @@ class TestWearableSection:
         section = report.split("## Wearable conditions", 1)[1].split("\n## ", 1)[0]
         for condition in (
             "`street`: clean", "`street`: defocus 2",
-            "`dusk`: its chain only", "`dusk`: its chain with defocus 2",
+            "`dusk` (low_light 6): chain only", "`dusk` (low_light 6): chain and defocus 2",
         ):  # fmt: skip
             assert f"| {condition} |" in section, section
         assert (
@@ -506,3 +553,95 @@ class TestWearableSection:
             clean = table[(table["group"] == group) & (table["level"] == 0)]
             assert mine["part_recall"].tolist() == [pytest.approx(clean["part_recall"].mean())]
         assert len(summary) == 4
+
+
+SM_PROFILE = """
+name = "sm"
+size = [48, 64]
+seeds = [0]
+[[methods]]
+name = "sm"
+[[methods]]
+name = "csm"
+[[scenes]]
+group = "plain"
+shapes = ["circle"]
+[[scenes]]
+group = "dark"
+shapes = ["circle"]
+after = [{ kind = "low_light", level = 8 }, { kind = "gaussian_noise", level = 40 }]
+"""
+
+
+class TestCleanRule:
+    def test_a_chained_group_is_never_clean(self, tmp_path, capsys):
+        from reports.claims import checks
+        from reports.loading import load_results
+        from reports.tables import clean_rows
+
+        path = tmp_path / "p.toml"
+        path.write_text(SM_PROFILE)
+        out = tmp_path / "out"
+        assert main(["run", "--profile", str(path), "--out", str(out), "--workers", "1",
+                     "--no-progress"]) == 0  # fmt: skip
+        capsys.readouterr()
+        table, _, _ = load_results(out)
+        assert set(table["group"]) == {"plain", "dark"}  # both groups ran at level 0
+        assert set(clean_rows(table, protocol="default")["group"]) == {"plain"}
+        check = checks.csm_improves_on_sm(table, view="default")
+        assert "on 0 of 1 clean scenes" in check.numbers, check.numbers
+        plain = table[(table["group"] == "plain") & (table["protocol"] == "default")]
+        f1 = plain.set_index("method")["tol_f1"]
+        assert f"mean {f1['csm']:.3g} against {f1['sm']:.3g}" in check.numbers
+        report = (out / "report" / "report.md").read_text()
+        assert "CSM ahead by >= 0.05 on 0 of 1 clean scenes" in report
+
+
+class TestChainText:
+    def test_a_scene_degradation_is_a_parameter_of_the_scene(self):
+        from reports.sections.context import chain_text
+
+        metadata = {
+            "degradations": {
+                "rolling_shutter": {"unit": "pixels", "moves_geometry": True},
+                "gaussian_noise": {"unit": "gray levels", "moves_geometry": False},
+            }
+        }
+        group = {
+            "before": [{"kind": "rolling_shutter", "level": 6.0}],
+            "after": [{"kind": "gaussian_noise", "level": 5.0}],
+        }
+        assert chain_text(group, metadata) == (
+            "every case is of the scene with rolling_shutter 6 (pixels), then goes through: "
+            "after its own degradation, gaussian_noise 5 (gray levels)"
+        )
+        group["after"] = []
+        assert chain_text(group, metadata) == (
+            "every case is of the scene with rolling_shutter 6 (pixels)"
+        )
+
+
+class TestWearableExamples:
+    def _report(self, tmp_path, capsys, text):
+        path = tmp_path / "p.toml"
+        path.write_text(text)
+        out = tmp_path / "out"
+        assert main(["run", "--profile", str(path), "--out", str(out), "--workers", "1",
+                     "--no-progress"]) == 0  # fmt: skip
+        capsys.readouterr()
+        return (out / "report" / "report.md").read_text()
+
+    def test_the_clean_examples_come_from_a_group_without_a_chain(self, tmp_path, capsys):
+        header, street, dusk = WEARABLE.split("[[scenes]]")
+        report = self._report(tmp_path, capsys, f"{header}[[scenes]]{dusk}\n[[scenes]]{street}")
+        assert "Each obstacle of group `street`, clean (first evaluation seed)" in report
+        assert "group `dusk`, clean" not in report
+
+    def test_every_group_chained_is_captioned_with_its_chain(self, tmp_path, capsys):
+        header, _, dusk = WEARABLE.split("[[scenes]]")
+        report = self._report(tmp_path, capsys, f"{header}[[scenes]]{dusk}")
+        assert (
+            "Each obstacle of group `dusk`, its chain only: low_light 6 (EV below a 10,000 "
+            "e- exposure) (first evaluation seed)" in report
+        ), report
+        assert ", clean (first evaluation seed)" not in report

@@ -855,17 +855,19 @@ class TestTimingTable:
         lines = timing.format_markdown(timing.timing_table(data)).splitlines()
         assert lines[0] == (
             "| method | size | frame | median | IQR | rounds | x cv2.Canny | x cv2.Sobel dx+dy "
-            "| target |"
+            "| Sobel passes per config beyond 2 (IQR) | target |"
         )
+        assert lines[1].count("|") == lines[0].count("|")
         assert lines[4] == (
             "| csm.combined_edges, 2 configs | 640x480 | clean | 800.0 us | 750.0 us - 900.0 us "
-            "| 412 | 0.40 | 2.00 | <= 2 x Sobel: PASS; <= 0.3 x Canny: FAIL |"
+            "| 412 | 0.40 | 2.00 |  | <= 2 x Sobel: PASS; <= 0.3 x Canny: FAIL |"
         )
         assert "60.00 ms" in lines[6] and "FAIL" in lines[6]
-        assert lines[8] == "| ga |  |  | 1.50 s |  |  |  |  |  |"
+        assert lines[8] == "| ga |  |  | 1.50 s |  |  |  |  |  |  |"
+        # The paired row's cost per configuration has its own column, not the Sobel ratio's.
         assert lines[9] == (
-            f"| {timing.PAIRED} | 640x480 | clean | 2.40 ms |  |  |  | +0.45 pass/config "
-            "(IQR 0.40 - 0.55) | +<= 0.5 Sobel pass/config: PASS |"
+            f"| {timing.PAIRED} | 640x480 | clean | 2.40 ms |  |  |  |  | +0.45 (0.40 - 0.55) "
+            "| +<= 0.5 Sobel pass/config: PASS |"
         )
 
     def test_file_and_timing_json(self, data, tmp_path, capsys):

@@ -7,7 +7,7 @@ import json
 import shutil
 
 import pytest
-from cli_helpers import one_line_error, run_cli
+from cli_helpers import assert_video_holds, one_line_error, run_cli
 
 from benchmarks.cli import main
 from benchmarks.files.sequence_files import MANIFEST, MOTION, VIDEO, read_sequence
@@ -138,7 +138,6 @@ class TestStreamedWrite:
     def test_generate_writes_the_files_of_the_walk_made_in_memory(self, tmp_path, capsys):
         import io
 
-        import cv2
         import numpy as np
 
         from benchmarks.running.sequences import sequence_truth
@@ -155,12 +154,7 @@ class TestStreamedWrite:
         expected = io.BytesIO()  # the motion file np.savez_compressed wrote, byte for byte
         np.savez_compressed(expected, **{str(k): t.motion for k, t in enumerate(truth) if k})
         assert (folder / MOTION).read_bytes() == expected.getvalue()
-        capture = cv2.VideoCapture(str(folder / VIDEO))
-        for frame in walk:
-            ok, bgr = capture.read()
-            assert ok and np.array_equal(cv2.cvtColor(bgr, cv2.COLOR_BGR2GRAY), frame.image)
-        assert not capture.read()[0]
-        capture.release()
+        assert_video_holds(folder / VIDEO, [frame.image for frame in walk])
         manifest = json.loads((folder / MANIFEST).read_text())
         assert manifest["degradations"] == [{"kind": "low_light", "level": 4.0}]
         assert manifest["size"] == [48, 64] and manifest["seed"] == 1
@@ -228,11 +222,10 @@ class TestStreamedWrite:
                 assert {p.name: p.read_bytes() for p in old.iterdir()} == before
                 assert len(read_sequence(old)[0]) == 3
                 continue
+            if folder == fresh:  # a folder the write made goes with its failure
+                assert not folder.exists()
+                continue
             assert MANIFEST not in names
-            if folder == fresh:
-                assert names == {f"frame_{k:04d}{s}" for k in range(at)
-                                 for s in (".png", "_contour.png", "_mask.png", "_ground.png",
-                                           ".json")}  # fmt: skip
             with pytest.raises(ValueError, match="no sequence.json"):
                 read_sequence(folder)
         monkeypatch.undo()
@@ -263,3 +256,53 @@ class TestTruthReadFrameByFrame:
         (folder / "frame_0002_mask.png").unlink()
         with pytest.raises(ValueError, match="Invalid sequence folder.*missing or malformed"):
             read_sequence(folder)
+
+
+class TestOptions:
+    """Steps with options, ``(kind, level, options)``, through the sequence API and
+    ``generate --sequence``."""
+
+    def test_generate_a_walk_with_an_option(self, tmp_path, capsys):
+        import numpy as np
+
+        import synthetic
+        from benchmarks.running.cases import degradation_seed
+        from benchmarks.running.sequences import degrade_sequence
+        from synthetic.walk import make_sequence
+
+        out = tmp_path / "walk"
+        argv = ["generate", "--sequence", "curb", *ARGS, "--antialias", "1",
+                "--degrade", "motion_blur=3,angle=30", "--out", out]  # fmt: skip
+        code, _, err = run_cli(argv, capsys)
+        assert code == 0, err
+        truth, manifest = read_sequence(out)
+        step = {"kind": "motion_blur", "level": 3.0, "options": {"angle": 30.0}}
+        assert manifest["degradations"] == [step] and len(truth) == 3
+        frames = make_sequence("curb", frames=3, size=(48, 64), antialias=1)
+        seed = degradation_seed(0, "motion_blur", stream=2)
+        walk = degrade_sequence(frames, [("motion_blur", 3, {"angle": 30})], seed=seed)
+        flat = degrade_sequence(frames, [("motion_blur", 3)], seed=seed)  # the angle 0
+        for k, frame in enumerate(walk):
+            assert json.loads((out / f"frame_{k:04d}.json").read_text())["degradations"] == [step]
+            back = synthetic.read_scene(out / f"frame_{k:04d}")
+            assert back.degradations == (("motion_blur", 3.0, {"angle": 30.0}),)
+            np.testing.assert_array_equal(back.image, frame.image)
+            assert not np.array_equal(back.image, flat[k].image)
+
+    def test_a_pair_records_no_options(self, walks, tmp_path):
+        from benchmarks.files.sequence_files import write_sequence
+        from benchmarks.running.sequences import degrade_frames
+        from synthetic.walk import iter_sequence
+
+        walk = iter_sequence("curb", frames=2, size=(24, 32), antialias=1)
+        write_sequence(degrade_frames(walk, [("gaussian_noise", 10)]), tmp_path / "w")
+        manifest = json.loads((tmp_path / "w" / MANIFEST).read_text())
+        assert manifest["degradations"] == [{"kind": "gaussian_noise", "level": 10.0}]
+
+    def test_an_error_leaves_no_new_folder(self, tmp_path):
+        from benchmarks.files.sequence_files import write_sequence
+
+        out = tmp_path / "new" / "walk"
+        with pytest.raises(ValueError, match="Invalid frames"):
+            write_sequence(iter(()), out)
+        assert not (tmp_path / "new").exists()

@@ -5,11 +5,10 @@ from __future__ import annotations
 
 import json
 
-import cv2
 import numpy as np
 import pandas as pd
 import pytest
-from cli_helpers import one_line_error, run_cli
+from cli_helpers import assert_video_holds, one_line_error, run_cli
 
 import baselines
 import synthetic
@@ -30,6 +29,7 @@ from benchmarks.running.sequence_runner import SequenceCase, render_sequence
 from benchmarks.running.sequences import (
     CRITICAL_PARTS,
     critical_part,
+    degrade_frames,
     degrade_sequence,
     score_maps,
     score_sequence,
@@ -209,6 +209,18 @@ class TestDegradeSequence:
         again = degrade_sequence(walk, [("gaussian_noise", 10)], seed=3)
         assert all(np.array_equal(a.image, b.image) for a, b in zip(noisy, again))
 
+    def test_steps_and_seed_are_checked_at_the_call(self):
+        def never():  # the frames are never asked for
+            raise AssertionError("frames read")
+            yield
+
+        with pytest.raises(ValueError, match=r"Unknown degradation 'blurr'"):
+            degrade_frames(never(), [("blurr", 1)])
+        with pytest.raises(ValueError, match=r"Invalid level for blur.*Got: -1"):
+            degrade_frames(never(), [("none", 0), ("blur", -1)])
+        with pytest.raises(ValueError, match=r"seed.*Got: -1"):
+            degrade_frames(never(), [("blur", 1)], seed=-1)
+
     def test_level_zero_is_clean(self, walk):
         assert degrade_sequence(walk, [("gaussian_noise", 0)], seed=3) == list(walk)
         assert degrade_sequence(walk, [("none", 0)], seed=3) == list(walk)
@@ -223,12 +235,7 @@ class TestSequenceFiles:
         assert manifest["degradations"] == [{"kind": "gaussian_noise", "level": 5.0}]
         assert [r["camera"] for r in manifest["frames"]] == [f.params["camera"] for f in walk]
         # The video gives back every frame exactly.
-        capture = cv2.VideoCapture(str(tmp_path / VIDEO))
-        for frame in noisy:
-            ok, bgr = capture.read()
-            assert ok and np.array_equal(cv2.cvtColor(bgr, cv2.COLOR_BGR2GRAY), frame.image)
-        assert not capture.read()[0]
-        capture.release()
+        assert_video_holds(tmp_path / VIDEO, [frame.image for frame in noisy])
         # And the truth read back scores the same maps as the scenes.
         expected = sequence_truth(noisy)
         for read, made in zip(truth, expected):

@@ -543,6 +543,33 @@ class TestClaim:
         assert "horizontal parts: CSM 0.450, best other canny 0.700" in check.numbers
         assert "1 of 4 maps flooded the ground" in check.numbers
 
+    def test_only_the_groups_holding_every_obstacle(self):
+        # A group of the stairs alone (every part horizontal) must not weigh in a mean
+        # of conditions over the street's obstacles: the claim and the overall table use
+        # the full group alone.
+        full = pd.concat([
+            _claim_table(0.9, 0.8, 0.7, 0.6),
+            _claim_table(0.5, 0.4, 0.3, 0.2).assign(shape="stairs"),
+        ])  # fmt: skip
+        stairs = _claim_table(0.1, 0.1, 0.9, 0.9).assign(shape="stairs", group="stairs-only")
+        check = wearable_hv(pd.concat([full, stairs]), view="default")
+        alone = wearable_hv(full, view="default")
+        assert check.passed is alone.passed is True
+        assert check.numbers == alone.numbers
+        assert "horizontal parts: CSM 0.700, best other canny 0.500" in check.numbers
+        assert "mean over 2 conditions of group `street`, those holding every" in check.numbers
+        ctx = _Tables(pd.concat([full, stairs]), labels=["csm", "canny"])
+        overall = ctx.display(_overall_table(ctx, wearable_rows(ctx.table)))
+        only = _Tables(full, labels=["csm", "canny"])
+        assert overall.equals(only.display(_overall_table(only, wearable_rows(only.table))))
+        assert overall["horizontal parts"].tolist() == ["0.700", "0.500"]
+        # The per-condition table keeps every group.
+        recall = ctx.display(_recall_table(ctx, part_recall_summary(ctx.table)))
+        assert recall["condition"].tolist() == [
+            "`street`: clean", "`street`: low_light 8",
+            "`stairs-only`: clean", "`stairs-only`: low_light 8",
+        ]  # fmt: skip
+
     def test_behind_on_one_orientation(self):
         check = wearable_hv(_claim_table(0.9, 0.5, 0.7, 0.6), view="default")
         assert check.passed is False

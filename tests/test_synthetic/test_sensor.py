@@ -46,7 +46,7 @@ class TestMotionBlur:
 
     @pytest.mark.parametrize("length", [0.5, 1, 2.5, 4, 9, 25.25])
     def test_streak_weights(self, length):
-        weights = sensor._streak(length)
+        weights = sensor._segment(length, 0)[0]
         assert len(weights) % 2 == 1 and weights.sum() == pytest.approx(1)
         np.testing.assert_allclose(weights, weights[::-1])  # centred
         # The box covers `length` pixels: every full cell weighs 1/length.
@@ -102,13 +102,29 @@ class TestMotionBlurAngle:
         assert out.shape == image.shape and out.dtype == np.uint8
         assert (out != image).any()
 
-    @pytest.mark.parametrize("length", LENGTHS)
-    def test_kernel_is_the_streak_at_0_and_90(self, length):
-        streak = sensor._streak(length)
-        for angle, expected in ((0, streak[None, :]), (90, streak[:, None])):
+    @pytest.mark.parametrize(
+        ("length", "box"),
+        [
+            (0.5, [1.0]),
+            (1, [1.0]),
+            (2, [0.25, 0.5, 0.25]),  # half a cell at each end
+            (2.5, [0.3, 0.4, 0.3]),  # 0.75, 1, 0.75 over 2.5
+            (3, [1 / 3, 1 / 3, 1 / 3]),
+            (4, [0.125, 0.25, 0.25, 0.25, 0.125]),
+            (7.25, [0.125 / 7.25, *[1 / 7.25] * 7, 0.125 / 7.25]),  # 1/8 of a cell at each end
+        ],
+    )
+    def test_kernel_is_a_box_at_0_and_90(self, length, box):
+        # At 0 and 90 degrees the segment is the centred 1-D box of `length` pixels, each
+        # end cell weighing the part of it the box covers.
+        for angle, expected in ((0, np.array([box])), (90, np.array([box]).T)):
             kernel = sensor._segment(length, angle)
             assert kernel.shape == expected.shape
-            np.testing.assert_allclose(kernel, expected, rtol=0, atol=1e-12)
+            np.testing.assert_allclose(kernel, expected, rtol=0, atol=1e-15)
+
+    @pytest.mark.parametrize("length", LENGTHS)
+    def test_kernel_at_90_is_the_kernel_at_0_turned(self, length):
+        np.testing.assert_array_equal(sensor._segment(length, 90), sensor._segment(length, 0).T)
 
     @pytest.mark.parametrize(("angle", "kind"), [(0, "horizontal"), (90, "vertical")])
     def test_degrade_at_0_and_90_is_the_axis_kind(self, angle, kind):

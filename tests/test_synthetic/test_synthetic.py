@@ -5,6 +5,7 @@ from __future__ import annotations
 import dataclasses
 import json
 import math
+import re
 
 import cv2
 import numpy as np
@@ -622,6 +623,9 @@ class TestDegradations:
             DEGRADATIONS["motion_blur"].options["x"] = None  # read-only
         with pytest.raises(dataclasses.FrozenInstanceError):
             DEGRADATIONS["motion_blur"].options["angle"].default = 5
+        # A spec is hashable (frozen, its options a tuple), as it was before it had options.
+        assert len({DEGRADATIONS[k] for k in DEGRADATIONS}) == len(DEGRADATIONS)
+        assert hash(DEGRADATIONS["blur"]) == hash(DEGRADATIONS["blur"])
 
     def test_existing_positional_construction_has_no_options(self):
         spec = synthetic.Degradation("k", "u", (0, 1), "d", 1.0, False, lambda im, lv, rng: im)
@@ -811,8 +815,20 @@ class TestOptions:
         checked = synthetic.check_options("motion_blur", {"angle": 30})
         assert checked == {"angle": 30.0} and type(checked["angle"]) is float
         assert synthetic.check_options("blur", {}) == {}
+        zero = synthetic.check_options("motion_blur", {"angle": -0.0})["angle"]
+        assert math.copysign(1, zero) == 1 and type(zero) is float  # -0.0 is the angle 0
+        assert str(synthetic.check_options("motion_blur", {"angle": np.float32(-0.0)})) == str(
+            {"angle": 0.0}
+        )
         spec = DEGRADATIONS["motion_blur"].options["angle"]
         assert (spec.unit, spec.default, spec.minimum, spec.maximum) == ("degrees", 0, 0, 180)
+        assert spec.maximum_exclusive and spec.range_text == "[0, 180)"
+        assert spec.admits(179.9) and not spec.admits(180) and not spec.admits(True)
+
+    def test_an_inclusive_maximum_admits_itself(self):
+        spec = synthetic.DegradationOption("x", "u", 0.5, 0.0, 1.0, False, "d")
+        assert spec.admits(1.0) and not spec.admits(1.01) and not spec.admits(-0.1)
+        assert spec.range_text == "[0, 1]"
 
     def test_degrade_takes_the_options(self):
         image = make_scene("triangle", size=(32, 32), seed=1).image
@@ -888,11 +904,18 @@ class TestOptions:
             apply_degradations(image, [("blur", 1), ("motion_blur", 5)], seed=1),
         )
 
-    def test_check_steps_keeps_pairs_and_checks_triples(self):
+    def test_check_steps_normalises_steps(self):
         from synthetic.degrade import check_steps
 
-        steps = check_steps(iter([["blur", 1], ("motion_blur", 5, {}), ("jpeg", 50, {})]))
-        assert steps == [("blur", 1), ("motion_blur", 5, {"angle": 0.0}), ("jpeg", 50, {})]
+        # A triple exactly for a kind with options (defaults filled in), float levels.
+        steps = check_steps(
+            iter([["blur", 1], ("motion_blur", 5, {}), ("jpeg", 50, {}), ("motion_blur", 3)])
+        )
+        assert steps == [
+            ("blur", 1.0), ("motion_blur", 5.0, {"angle": 0.0}), ("jpeg", 50.0),
+            ("motion_blur", 3.0, {"angle": 0.0}),
+        ]  # fmt: skip
+        assert all(type(level) is float for _, level, *_ in steps)
 
     @pytest.mark.parametrize(
         ("step", "match"),
@@ -1018,6 +1041,31 @@ class TestDataset:
         _write(files, tmp_path)
         with pytest.raises(ValueError, match=r"Invalid scene sidecar .*malformed"):
             read_scene(tmp_path / "m")
+
+    @pytest.mark.parametrize(
+        ("edit", "got"),
+        [
+            ({"kind": "bogus"}, "Unknown degradation 'bogus'"),
+            ({"level": -1}, "Invalid level for motion_blur. .*Got: -1"),
+            ({"level": True}, "Invalid level for motion_blur. .*Got: True"),
+            ({"options": {"bogus": 3}}, "Unknown option 'bogus'"),
+            ({"options": {"angle": 999}}, "Invalid option 'angle' .*Got: 999"),
+            ({"options": {"angle": True}}, "Invalid option 'angle' .*Got: True"),
+        ],
+    )
+    def test_invalid_recorded_steps(self, tmp_path, edit, got):
+        # They were read back as they were: True as 1.0, an angle of 999.
+        s = degrade_scene(make_scene("circle", size=(16, 16)), [("motion_blur", 3, {})])
+        files = scene_files(s, "m")
+        meta = json.loads(files["m.json"])
+        meta["degradations"][0].update(edit)
+        files["m.json"] = json.dumps(meta).encode()
+        _write(files, tmp_path)
+        with pytest.raises(ValueError) as err:
+            read_scene(tmp_path / "m")
+        text = str(err.value)
+        assert text.startswith(f"Invalid scene sidecar {str(tmp_path / 'm.json')!r}: "), text
+        assert re.search(got, text), text
 
     @pytest.mark.parametrize("value", [None, np.zeros((8, 8), np.uint8), {"image": 1}])
     def test_not_a_scene(self, value):

@@ -38,12 +38,14 @@ Format::
     degradation_options = { motion_blur = { angle = 30 } }  # optional: options of the
                                    # degradations swept here (synthetic.check_options)
     before = [{ kind = "low_light", level = 4 }]  # optional chains: every case of the
-    after = [{ kind = "motion_blur", level = 5, angle = 30 }]  # group goes scene -> before,
-                                   # in order -> its own degradation at its level (none
-                                   # at level 0) -> after, in order; a step is a kind, a
-                                   # level > 0 and the kind's options; a scene degradation
-                                   # in a chain is a parameter of every case's scene (not
-                                   # also swept or in params); each step draws its own noise
+    after = [{ kind = "motion_blur", level = 5, options = { angle = 30 } }]  # group goes
+                                   # scene -> before, in order -> its own degradation at
+                                   # its level (none at level 0) -> after, in order; a step
+                                   # is a kind, a level > 0 and, optionally, the kind's
+                                   # options as a table (as in degradation_options); a
+                                   # scene degradation in a chain is a parameter of every
+                                   # case's scene (not also swept or in params); each step
+                                   # draws its own noise
     tune = true                    # optional: the tuned protocol tunes on this group
                                    # (a profile tunes methods and groups, or neither)
     contour = "inner4"             # optional: the ground-truth definition (synthetic.CONTOURS)

@@ -113,8 +113,9 @@ def scene_groups(tables, size: tuple[int, int], source: str) -> tuple[SceneGroup
 def _chains(table: dict, degs, shapes, params, sweep, where: str, source: str) -> tuple:
     """A group's ``before`` and ``after`` chains: ``((kind, level, options), ...)`` each,
     every step checked (:func:`_step`). A scene degradation in a chain is a scene parameter
-    of every case's scene: on scenes that take it, in the chains once, and neither swept by
-    the group nor in its ``params`` or ``sweep``."""
+    of every case's scene, rendered before every image step: in ``before`` only, on scenes
+    that take it, in the chains once, and neither swept by the group nor in its ``params``
+    or ``sweep``."""
     from benchmarks.running.cases import SCENE_DEGRADATIONS
 
     swept = {kind for kind, _ in degs} | ({sweep[0]} if sweep is not None else set())
@@ -132,6 +133,12 @@ def _chains(table: dict, degs, shapes, params, sweep, where: str, source: str) -
             key = f"{where}.{name}[{j}]"
             kind, level, options = _step(step, key, source)
             if kind in SCENE_DEGRADATIONS:
+                if name == "after":
+                    raise fail(
+                        source,
+                        f"'{key}.kind': {kind!r} is a scene degradation; it acts on the "
+                        "scene, before every image step, so it belongs in 'before'",
+                    )
                 if kind in swept:
                     raise fail(
                         source,
@@ -152,8 +159,9 @@ def _chains(table: dict, degs, shapes, params, sweep, where: str, source: str) -
 
 
 def _step(step, key: str, source: str) -> tuple:
-    """One step of a chain at ``key``, ``{ kind, level, <the kind's options> }``: ``(kind,
-    level, options)``, the options the step gives as sorted ``(name, value)`` pairs."""
+    """One step of a chain at ``key``, ``{ kind, level }`` or ``{ kind, level, options =
+    { name = value } }``: ``(kind, level, options)``, the options the step gives as sorted
+    ``(name, value)`` pairs."""
     import synthetic
     from benchmarks.running.cases import SCENE_DEGRADATIONS
 
@@ -170,22 +178,32 @@ def _step(step, key: str, source: str) -> tuple:
         raise fail(source, f"'{key}.kind': {unknown_name_error('degradation', kind, kinds)}")
     if "level" not in step:
         raise fail(source, f"{key!r} should give the level of {kind} as 'level'. Got: {step!r}")
-    level = step["level"]
-    if isinstance(level, bool) or not isinstance(level, (int, float)) or not 0 <= level < math.inf:
-        raise fail(source, f"'{key}.level' should be a finite number >= 0. Got: {level!r}")
+    extra = sorted(set(step) - {"kind", "level", "options"})
+    if extra:
+        error = unknown_name_error("key", extra[0], ["kind", "level", "options"])
+        hint = ""
+        if kind in synthetic.DEGRADATIONS and extra[0] in synthetic.DEGRADATIONS[kind].options:
+            hint = f"; give the options of {kind} as options = {{ {extra[0]} = ... }}"
+        raise fail(source, f"{key!r}: {error}{hint}")
+    (level,) = _levels([step["level"]], f"{key}.level", source)
     if level == 0:
         raise fail(
             source,
             f"'{key}.level': level 0 of {kind} does nothing (the image as it is); give a "
             f"level > 0 or remove the step. Got: {level!r}",
         )
-    level = float(level)
     if kind in SCENE_DEGRADATIONS:  # its level is checked with the group's scenes
         check_keys(step, {"kind", "level"}, key, source)  # a scene degradation has no options
         return kind, level, ()
     _check_levels(kind, (level,), f"{key}.level", source)
-    given = {k: v for k, v in step.items() if k not in ("kind", "level")}
-    return kind, level, _options(kind, given, key, source)
+    given = step.get("options", {})
+    if not isinstance(given, dict) or "options" in step and not given:
+        raise fail(
+            source,
+            f"'{key}.options' should be a non-empty table {{ option = value }}, e.g. "
+            f"{{ angle = 30 }}. Got: {given!r}",
+        )
+    return kind, level, _options(kind, given, f"{key}.options", source)
 
 
 def _options(kind: str, given: dict, key: str, source: str) -> tuple:
@@ -219,6 +237,12 @@ def _degradation_options(table: dict, degs, where: str, source: str) -> dict:
     swept = [kind for kind, _ in degs if kind in synthetic.DEGRADATIONS]
     options = {}
     for kind, values in given.items():
+        if not swept:
+            raise fail(
+                source,
+                f"'{key}.{kind}': the group sweeps no image degradation, so it takes no "
+                f"degradation options. Got: {values!r}",
+            )
         if kind not in swept:
             error = unknown_name_error(
                 "degradation", kind, swept, context=" among the image degradations it sweeps"
@@ -228,6 +252,10 @@ def _degradation_options(table: dict, degs, where: str, source: str) -> dict:
             raise fail(
                 source, f"'{key}.{kind}' should be a table {{ option = value }}. Got: {values!r}"
             )
+        if not values:
+            takes = synthetic.DEGRADATIONS[kind].options
+            why = "the table is empty" if takes else f"{kind} takes no options"
+            raise fail(source, f"'{key}.{kind}': {why}; remove it. Got: {values!r}")
         options[kind] = _options(kind, values, f"{key}.{kind}", source)
     return options
 

@@ -22,7 +22,7 @@ class MethodSpec:
 
 #: A step of a group's chain: ``(kind, level, options)``, ``options`` the degradation's
 #: options the profile gives, as sorted ``(name, value)`` pairs.
-Step = tuple[str, float, tuple[tuple[str, object], ...]]
+Step = tuple[str, float, tuple[tuple[str, float], ...]]
 
 
 @dataclass(frozen=True)
@@ -60,7 +60,10 @@ class SceneGroup:
         for name in ("before", "after"):
             steps = getattr(self, name)
             if steps:
-                d[name] = [{"kind": k, "level": lv, **dict(o)} for k, lv, o in steps]
+                d[name] = [
+                    {"kind": k, "level": lv, **({"options": dict(o)} if o else {})}
+                    for k, lv, o in steps
+                ]
         if self.degradation_options:
             d["degradation_options"] = {k: dict(o) for k, o in self.degradation_options.items()}
         return d
