@@ -104,6 +104,7 @@ def test_csm_extra_configs(benchmark, frame):
     def one_round():
         seconds = [0.0] * len(calls)
         for k in orders[len(rounds) % len(orders)]:
+            calls[k]()  # untimed: the timed call then runs warm, as in its own row
             start = time.perf_counter()
             calls[k]()
             seconds[k] = time.perf_counter() - start

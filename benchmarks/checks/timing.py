@@ -125,8 +125,12 @@ def paired_extra_config(two, four, sobel) -> dict:
 
     This cost is not read from two rows' medians, each the noise of its own rounds: each
     round of a :data:`PAIRED` benchmark calls ``csm.combined_edges`` with 2
-    configurations, with 4, and ``cv2.Sobel`` dx plus dy once each, timed one by one
-    (the order cycling through all six), so the three see the machine in one state. A
+    configurations, with 4, and ``cv2.Sobel`` dx plus dy, the order cycling through all
+    six, so the three see the machine in one state. Each is called twice in a row and
+    the second call timed, so that it runs warm, as in its own row: timed right after
+    another method's call, it found that method's data in the caches (on an AMD EPYC
+    with AVX-512, 0.48-0.50 Sobel pass per configuration in one run, where the separate
+    rows' medians gave 0.20-0.33; the warm rounds 0.27-0.40 in a later process). A
     round's ``(four - two) / 2`` is the cost of one added configuration and
     ``sobel / 2`` that of one Sobel derivative; their ratio is the cost in Sobel passes,
     summarised by its median and quartiles over the rounds.
