@@ -19,6 +19,8 @@ the files alone. One job per module:
   summary, the dataset-level curve, the per-image table);
 - :mod:`~bench_common.results.rules`: the rules by which the obstacle columns are read
   (a part found, a map flooding the ground).
+- :mod:`~bench_common.results.json_file`: reading a results JSON file (:func:`read_json`),
+  with the one message for a file that is not UTF-8 JSON.
 """
 
 from __future__ import annotations

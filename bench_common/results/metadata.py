@@ -7,9 +7,10 @@ metric's ``unit`` says about its range (:data:`UNIT_BOUNDS`, :func:`metric_bound
 
 from __future__ import annotations
 
-import json
 import math
 from pathlib import Path
+
+from bench_common.results.json_file import read_json
 
 __all__ = ["METADATA_FILE", "UNIT_BOUNDS", "metric_bounds", "metric_record", "read_metadata"]
 
@@ -165,17 +166,7 @@ def read_metadata(path) -> dict:
         names the file, the key and the value.
     """
     path = Path(path)
-    try:
-        metadata = json.loads(path.read_text(encoding="utf-8"))
-    except UnicodeDecodeError as exc:
-        raise ValueError(
-            f"Invalid metadata.json {str(path)!r}: not UTF-8 text: {exc.reason} at byte {exc.start}"
-        ) from None
-    except json.JSONDecodeError as exc:
-        raise ValueError(
-            f"Invalid metadata.json {str(path)!r}: not valid JSON: {exc.msg} at line "
-            f"{exc.lineno}, column {exc.colno}"
-        ) from None
+    metadata = read_json(path, METADATA_FILE)
     _check_types(metadata, _METADATA_TYPES, "", path)
     _check_bounds(metadata, path)
     if "rows" not in metadata:

@@ -6,11 +6,11 @@
 
 from __future__ import annotations
 
-import json
 import math
 from pathlib import Path
 
 from bench_common.atomic import atomic_write_json
+from bench_common.results.json_file import read_json
 
 __all__ = ["OPTIMIZERS_FILE", "read_optimizers", "write_optimizers"]
 
@@ -53,18 +53,7 @@ def read_optimizers(path) -> dict:
         the value.
     """
     path = Path(path)
-    try:
-        data = json.loads(path.read_text(encoding="utf-8"))
-    except UnicodeDecodeError as exc:
-        raise ValueError(
-            f"Invalid {OPTIMIZERS_FILE} {str(path)!r}: not UTF-8 text: {exc.reason} at byte "
-            f"{exc.start}"
-        ) from None
-    except json.JSONDecodeError as exc:
-        raise ValueError(
-            f"Invalid {OPTIMIZERS_FILE} {str(path)!r}: not valid JSON: {exc.msg} at line "
-            f"{exc.lineno}, column {exc.colno}"
-        ) from None
+    data = read_json(path, OPTIMIZERS_FILE)
     if not isinstance(data, dict):
         raise _invalid(path, "the top level", "an object", data)
     records = data.get("records", [])

@@ -218,8 +218,9 @@ def rank_of(values: pd.Series, method: str) -> int:
     return 1 + int((values.drop(method) > values[method]).sum())
 
 
-def shape_table(table, view, name, need):
-    """Per-shape means of metric ``name`` for Table 1's shapes; None if incomplete."""
+def shape_table(table, view, name, need, *, others=False):
+    """Per-shape means of metric ``name`` for Table 1's shapes; None if incomplete (or,
+    with ``others``, if there is no method beside ``need``'s to compare with)."""
     rows = select_rows(table, view, groups=["shapes"], shapes=PAPER_SHAPES)
     col = metric_column(view, name)
     wide = by_method(rows, col, index="shape")
@@ -229,6 +230,8 @@ def shape_table(table, view, name, need):
     absent = [s for s in PAPER_SHAPES if s not in wide.index]
     if missing or absent:
         return None, f"{col} of {', '.join(missing + absent)}"
+    if others and wide.shape[1] < 2:
+        return None, "only one method"
     return wide.loc[list(PAPER_SHAPES)], col
 
 

@@ -119,11 +119,9 @@ def cross_jaccard_csm_sobel(table: pd.DataFrame, *, view: str) -> Check:
 
 def comparable_accuracy(table: pd.DataFrame, *, view: str) -> Check:
     """On each shape, CSM's F1 is within the band of the median of the others' F1."""
-    wide, col = shape_table(table, view, "f1", ["csm"])
+    wide, col = shape_table(table, view, "f1", ["csm"], others=True)
     if wide is None:
         return no_data(col)
-    if wide.shape[1] < 2:
-        return no_data("only one method")
     median = wide.drop(columns="csm").median(axis=1)
     delta = wide["csm"] - median
     numbers = "; ".join(
@@ -395,11 +393,9 @@ def preadjusted_high(table: pd.DataFrame, *, view: str = "tuned") -> Check:
 
 def sobel_highest_f1(table: pd.DataFrame, *, view: str) -> Check:
     """Sobel's F1 is above every other method's on each of the three shapes."""
-    wide, col = shape_table(table, view, "f1", ["sobel"])
+    wide, col = shape_table(table, view, "f1", ["sobel"], others=True)
     if wide is None:
         return no_data(col)
-    if wide.shape[1] < 2:
-        return no_data("only one method")
     others = wide.drop(columns="sobel").max(axis=1)
     return Check(bool((wide["sobel"] > others).all()), per_shape_numbers(wide, col))
 
